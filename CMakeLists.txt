@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+project(v2v VERSION 0.1.0 LANGUAGES C CXX)
+
+# v2v: V2VNet cooperative perception as a distributed DDS runtime. See README.md and
+# ../shared/DESIGN.md. Modules are static libraries whose dependency arrows point one way:
+#   core <- sim, perception, compression <- aggregation <- runtime <- cli
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Release, Debug, RelWithDebInfo)" FORCE)
+endif()
+
+option(V2V_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(V2V_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+include(cmake/Dependencies.cmake)
+include(cmake/Warnings.cmake)
+
+if(V2V_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(cli)
+
+if(V2V_BUILD_TESTS)
+  enable_testing()
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs every Debian (bookworm) package v2v needs to build, test and run.
+# Idempotent: packages already present are skipped by apt. Run as root.
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  # core / sim
+  libeigen3-dev libpcl-dev libcairo2-dev libpng-dev
+  # perception / compression / aggregation
+  libtorch-dev libdraco-dev libzstd-dev
+  # runtime: both DDS vendors and their IDL compilers
+  cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev fastddsgen
+  # CLI, config, tests, benchmarks
+  libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install.sh: must run as root (apt-get install)" >&2
+  exit 1
+fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install.sh: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+echo "install.sh: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
