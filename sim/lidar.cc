@@ -172,6 +172,7 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
       double block = max_range;  // every beam has ended by here
       auto add = [&](const Eigen::Vector2d& center, double cs, double sn, double hl, double hw, float zmin, float zmax,
                      int32_t hit, float reflect) {
+        if (hit == sdv) return;  // a LiDAR never sees its own vehicle
         Candidate k;
         if (!SlabInterval(o, d, center, cs, sn, hl, hw, max_range, &k.t_in, &k.t_out, &k.side_cos)) return;
         k.z_min = zmin, k.z_max = zmax, k.hit = hit, k.reflect = reflect;
