@@ -29,7 +29,7 @@ struct CityOptions {
 };
 
 struct TrafficOptions {
-  double vehicles_per_km_lane = 22.0;  // density of moving vehicles (paper ~10 SDV candidates)
+  double vehicles_per_km_lane = 11.0;  // density of moving vehicles (=> ~10 SDV candidates, as the paper)
   double speed_min_mps = 8.0;          // desired speeds drawn per vehicle
   double speed_max_mps = 20.0;
   double van_share = 0.2;

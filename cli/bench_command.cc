@@ -1,0 +1,95 @@
+// `v2v bench ...`: measured numbers for the README (speed is measured here, never asserted
+// in tests). Writes JSON and prints a table.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/progress_bar.h"
+#include "core/atomic_file.h"
+#include "sim/dataset.h"
+#include "sim/lidar.h"
+#include "sim/scene.h"
+
+namespace v2v::cli {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+
+struct BenchSimArgs {
+  int sweeps = 20;
+  int snippets = 100;
+  std::string out = "bench_sim.json";
+};
+
+void RunBenchSim(const GlobalOptions& g, const BenchSimArgs& a) {
+  sim::SimConfig config = LoadSimConfigOrThrow(g);
+  nlohmann::json j;
+  // Dense scene: twice the default traffic density, the default 64 x 2048 LiDAR.
+  sim::SimConfig dense = config;
+  dense.traffic.vehicles_per_km_lane *= 2.0;
+  const sim::Scene scene = sim::GenerateScene(dense, config.dataset.test.first_seed);
+  const sim::RayCaster caster(scene);
+  int near_actors = 0;
+  const Eigen::Vector2d ego = scene.actors[static_cast<size_t>(scene.recording_actor)].track.PoseAt(SimTime()).translation();
+  for (const sim::Actor& ac : scene.actors) near_actors += (ac.track.PoseAt(SimTime()).translation() - ego).norm() < 100;
+  j["dense_scene"] = {{"seed", scene.seed}, {"actors", scene.actors.size()}, {"actors_within_100m", near_actors},
+                      {"buildings", scene.city.buildings.size()},
+                      {"vehicles_per_km_lane", dense.traffic.vehicles_per_km_lane}};
+  for (int threads : {1, 2}) {
+    ProgressBar bar("ray casting, " + std::to_string(threads) + " thread(s)", a.sweeps);
+    int64_t rays = 0, points = 0;
+    caster.CastFrame(scene.recording_actor, 0, threads);  // warm-up
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < a.sweeps; ++i) {
+      const sim::LidarSweep s = caster.CastFrame(scene.recording_actor, 5 + i * 10 % 240, threads);
+      rays += s.rays;
+      points += static_cast<int64_t>(s.points.size());
+      bar.Update(i + 1);
+    }
+    bar.Finish();
+    const double sec = Seconds(t0);
+    j["raycast_threads_" + std::to_string(threads)] = {
+        {"sweeps", a.sweeps}, {"rays_per_sweep", rays / a.sweeps}, {"points_per_sweep", points / a.sweeps},
+        {"ms_per_sweep", 1e3 * sec / a.sweeps}, {"mrays_per_s", rays / sec / 1e6}};
+  }
+  {
+    ProgressBar bar("index of " + std::to_string(a.snippets) + " snippets", a.snippets);
+    sim::SimConfig c = config;
+    c.dataset.train.count = std::max(c.dataset.train.count, a.snippets);
+    const auto t0 = std::chrono::steady_clock::now();
+    const sim::DatasetIndex index = sim::BuildIndex(c, sim::Split::kTrain, a.snippets, [&](int d, int) { bar.Update(d); });
+    bar.Finish();
+    const double sec = Seconds(t0);
+    j["index"] = {{"snippets", index.snippets}, {"samples", index.samples.size()}, {"seconds", sec}};
+  }
+  Check(WriteFileAtomically(a.out, j.dump(2) + "\n"));
+  const auto& r1 = j["raycast_threads_1"];
+  const auto& r2 = j["raycast_threads_2"];
+  std::printf("\n| measure (v2v bench sim) | value | target |\n|---|---|---|\n");
+  std::printf("| ray casting, 1 core | %.1f M rays/s | >= 3 (goal 10) |\n", r1["mrays_per_s"].get<double>());
+  std::printf("| 64x2048 sweep, dense scene, 1 thread | %.1f ms | <= 50 ms |\n", r1["ms_per_sweep"].get<double>());
+  std::printf("| 64x2048 sweep, dense scene, 2 threads | %.1f ms | |\n", r2["ms_per_sweep"].get<double>());
+  std::printf("| label/track index, %d snippets | %.1f s | <= 60 s |\n", a.snippets, j["index"]["seconds"].get<double>());
+  std::printf("dense scene: %d actors within 100 m of the ego; %lld points per sweep\nwrote %s\n", near_actors,
+              static_cast<long long>(r1["points_per_sweep"].get<int64_t>()), a.out.c_str());
+}
+
+}  // namespace
+
+void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
+  CLI::App* bench = app.add_subcommand("bench", "benchmarks whose numbers the README reports");
+  bench->require_subcommand(1);
+  auto* cmd = bench->add_subcommand("sim", "ray-casting throughput and dataset index generation time");
+  auto a = std::make_shared<BenchSimArgs>();
+  cmd->add_option("--sweeps", a->sweeps, "sweeps to time per thread count")->capture_default_str()->check(CLI::Range(1, 10000));
+  cmd->add_option("--snippets", a->snippets, "snippets to index")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--out", a->out, "JSON file to write")->capture_default_str();
+  cmd->callback([&g, a] { RunBenchSim(g, *a); });
+}
+
+}  // namespace v2v::cli

@@ -1,0 +1,35 @@
+// Subcommand registration for the `v2v` binary: each Add*Command attaches its subcommands
+// and their options to the app and sets the callback that runs it. Callbacks report
+// failure by throwing CommandError (caught in main and turned into a message and exit 1).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "core/status.h"
+#include "sim/sim_config.h"
+
+namespace v2v::cli {
+
+struct CommandError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Throws CommandError with the status message unless OK.
+inline void Check(const Status& s) {
+  if (!s.ok()) throw CommandError(s.message());
+}
+
+// Options every subcommand shares.
+struct GlobalOptions {
+  std::string config_path;  // empty: built-in defaults (== deploy/configs/default.json)
+};
+
+// The sim section of the config named by --config (or the defaults).
+sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g);
+
+void AddSimCommand(CLI::App& app, const GlobalOptions& g);
+void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
+
+}  // namespace v2v::cli

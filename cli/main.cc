@@ -1,0 +1,25 @@
+// v2v: one binary, git-style subcommands. `v2v --help` lists them.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"v2v — V2VNet cooperative perception over DDS: simulator, training, evaluation, vehicle nodes and fleets"};
+  app.set_version_flag("--version", "v2v 0.1.0");
+  app.require_subcommand(1);
+  v2v::cli::GlobalOptions global;
+  app.add_option("--config", global.config_path, "experiment config (JSON); default: built-in = deploy/configs/default.json")
+      ->check(CLI::ExistingFile);
+  v2v::cli::AddSimCommand(app, global);
+  v2v::cli::AddBenchCommand(app, global);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const v2v::cli::CommandError& e) {
+    std::fprintf(stderr, "v2v: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

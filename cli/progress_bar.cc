@@ -1,0 +1,39 @@
+#include "cli/progress_bar.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace v2v::cli {
+
+ProgressBar::ProgressBar(std::string label, int total)
+    : label_(std::move(label)), total_(std::max(1, total)), tty_(::isatty(2) != 0),
+      start_(std::chrono::steady_clock::now()) {}
+
+void ProgressBar::Update(int done) {
+  const double frac = std::clamp(static_cast<double>(done) / total_, 0.0, 1.0);
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double rate = elapsed > 0 ? done / elapsed : 0.0;
+  const double eta = rate > 0 ? (total_ - done) / rate : 0.0;
+  if (tty_) {
+    const int width = 30, fill = static_cast<int>(frac * width);
+    std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %.1f/s  ETA %.0fs ", label_.c_str(), fill,
+                 "##############################", width - fill, "", done, total_, rate, eta);
+    std::fflush(stderr);
+  } else {
+    const int decile = static_cast<int>(frac * 10);
+    if (decile != last_decile_) {
+      last_decile_ = decile;
+      std::fprintf(stderr, "%s: %d/%d (%.0f %%), %.1f/s, ETA %.0fs\n", label_.c_str(), done, total_, 100 * frac, rate, eta);
+    }
+  }
+}
+
+void ProgressBar::Finish() {
+  if (finished_) return;
+  finished_ = true;
+  if (tty_) std::fprintf(stderr, "\n");
+}
+
+}  // namespace v2v::cli

@@ -1,0 +1,192 @@
+// `v2v sim ...`: generate, inspect and export V2V-Sim data.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.h"
+#include "cli/progress_bar.h"
+#include "core/atomic_file.h"
+#include "sim/bev_render.h"
+#include "sim/dataset.h"
+#include "sim/dataset_stats.h"
+#include "sim/labels.h"
+#include "sim/lidar.h"
+#include "sim/pcd_export.h"
+#include "sim/scene.h"
+#include "sim/sdv_selection.h"
+
+namespace v2v::cli {
+
+sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g) {
+  if (g.config_path.empty()) return sim::SimConfig();
+  auto c = sim::LoadSimConfig(g.config_path);
+  Check(c.status());
+  return *c;
+}
+
+namespace {
+
+struct SceneArgs {
+  int64_t seed = -1;  // -1: first seed of the test split
+  int frame = 50;
+  int max_sdvs = -1;  // other SDVs besides the ego; -1: every candidate
+  int threads = 2;
+};
+
+void AddSceneArgs(CLI::App* cmd, SceneArgs& a) {
+  cmd->add_option("--seed", a.seed, "snippet seed (default: first seed of the test split)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--frame", a.frame, "frame index within the 25 s snippet (10 Hz)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--sdvs", a.max_sdvs, "SDVs besides the ego (default: every candidate within 70 m)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", a.threads, "ray-casting threads")->capture_default_str()->check(CLI::Range(1, 64));
+}
+
+struct LoadedFrame {
+  sim::Scene scene;
+  std::vector<int> sdvs;
+};
+
+LoadedFrame LoadFrame(const sim::SimConfig& config, const SceneArgs& a) {
+  if (a.frame >= config.NumFrames())
+    throw CommandError("--frame must be in [0, " + std::to_string(config.NumFrames()) + "), got " + std::to_string(a.frame));
+  const uint64_t seed = a.seed >= 0 ? static_cast<uint64_t>(a.seed) : config.dataset.test.first_seed;
+  LoadedFrame f{sim::GenerateScene(config, seed), {}};
+  f.sdvs = sim::SelectSdvs(f.scene, a.frame, 1.0, a.max_sdvs);
+  return f;
+}
+
+std::vector<sim::LidarSweep> CastAll(const LoadedFrame& f, int frame, int threads) {
+  const sim::RayCaster caster(f.scene);
+  std::vector<sim::LidarSweep> sweeps;
+  ProgressBar bar("ray casting", static_cast<int>(f.sdvs.size()));
+  for (int id : f.sdvs) {
+    sweeps.push_back(caster.CastFrame(id, frame, threads));
+    bar.Update(static_cast<int>(sweeps.size()));
+  }
+  bar.Finish();
+  return sweeps;
+}
+
+void RunRender(const GlobalOptions& g, const SceneArgs& a, const std::string& out, bool ego_only_panel) {
+  const sim::SimConfig config = LoadSimConfigOrThrow(g);
+  const LoadedFrame f = LoadFrame(config, a);
+  const auto sweeps = CastAll(f, a.frame, a.threads);
+  sim::BevRenderOptions o;
+  o.both_panels = !ego_only_panel;
+  Check(sim::RenderBevPng(f.scene, a.frame, sweeps, out, o));
+  std::printf("wrote %s (seed %llu, frame %d, %zu SDVs)\n", out.c_str(), static_cast<unsigned long long>(f.scene.seed),
+              a.frame, f.sdvs.size());
+}
+
+void RunExport(const GlobalOptions& g, const SceneArgs& a, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  const sim::SimConfig config = LoadSimConfigOrThrow(g);
+  if (fs::exists(out_dir) && !(fs::is_directory(out_dir) && fs::is_empty(out_dir)))
+    throw CommandError(out_dir + " exists and is not an empty directory");
+  const LoadedFrame f = LoadFrame(config, a);
+  const auto sweeps = CastAll(f, a.frame, a.threads);
+  // Everything is written into a staging directory that is renamed into place at the end,
+  // so a failed export never leaves a directory that looks complete.
+  const fs::path target = fs::absolute(out_dir);
+  const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
+  std::error_code ec;
+  fs::create_directories(staging, ec);
+  if (ec) throw CommandError("cannot create " + staging.string() + ": " + ec.message());
+  auto fail = [&](const Status& s) {
+    fs::remove_all(staging, ec);
+    Check(s);
+  };
+  sim::FrameLabels labels = sim::LabelFrame(f.scene, a.frame, f.sdvs[0], f.sdvs);
+  std::vector<std::vector<int>> counts;
+  for (const auto& s : sweeps) counts.push_back(sim::PointsPerActor(s, f.scene.actors.size()));
+  sim::AttachVisibility(labels, counts);
+  for (const auto& s : sweeps) {
+    fail(sim::WriteSweepPcd(s, (staging / ("sweep_sdv" + std::to_string(s.sdv) + ".pcd")).string()));
+  }
+  fail(WriteFileAtomically((staging / "labels.json").string(), sim::LabelsToJson(labels)));
+  fail(WriteFileAtomically((staging / "config.json").string(), sim::SimConfigToJsonText(config)));
+  if (fs::exists(target)) fs::remove(target, ec);  // the empty directory checked above
+  fs::rename(staging, target, ec);
+  if (ec) fail(IoError("cannot move " + staging.string() + " to " + target.string() + ": " + ec.message()));
+  std::printf("wrote %zu sweeps (PCD) and labels.json to %s\n", sweeps.size(), target.c_str());
+}
+
+}  // namespace
+
+void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
+  CLI::App* simcmd = app.add_subcommand("sim", "V2V-Sim: procedural multi-vehicle LiDAR scenes");
+  simcmd->require_subcommand(1);
+
+  {
+    auto* cmd = simcmd->add_subcommand("index", "generate a split's snippets and write the sample index (JSON)");
+    auto split = std::make_shared<std::string>("test");
+    auto snippets = std::make_shared<int>(-1);
+    auto out = std::make_shared<std::string>();
+    cmd->add_option("--split", *split, "train, val or test")->capture_default_str()->check(CLI::IsMember({"train", "val", "test"}));
+    cmd->add_option("--snippets", *snippets, "at most this many snippets (default: the whole split)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--out", *out, "index file to write")->required();
+    cmd->callback([&g, split, snippets, out] {
+      const sim::SimConfig config = LoadSimConfigOrThrow(g);
+      auto s = sim::ParseSplit(*split);
+      Check(s.status());
+      const int total = *snippets < 0 ? sim::SplitSeeds(config.dataset, *s).count
+                                      : std::min(*snippets, sim::SplitSeeds(config.dataset, *s).count);
+      ProgressBar bar("generating " + *split, total);
+      const sim::DatasetIndex index = sim::BuildIndex(config, *s, *snippets, [&](int d, int) { bar.Update(d); });
+      bar.Finish();
+      Check(WriteFileAtomically(*out, sim::IndexToJson(index)));
+      std::printf("wrote %s: %d snippets, %zu samples\n", out->c_str(), index.snippets, index.samples.size());
+    });
+  }
+  {
+    auto* cmd = simcmd->add_subcommand("render", "write a BEV picture (PNG) of one frame: ego-only vs all SDVs");
+    auto a = std::make_shared<SceneArgs>();
+    auto out = std::make_shared<std::string>("bev.png");
+    auto single = std::make_shared<bool>(false);
+    AddSceneArgs(cmd, *a);
+    cmd->add_option("--out", *out, "PNG file to write")->capture_default_str();
+    cmd->add_flag("--single-panel", *single, "only the all-SDVs panel");
+    cmd->callback([&g, a, out, single] { RunRender(g, *a, *out, *single); });
+  }
+  {
+    auto* cmd = simcmd->add_subcommand("stats", "candidates per sample and LiDAR visibility of objects");
+    auto o = std::make_shared<sim::DatasetStatsOptions>();
+    auto split = std::make_shared<std::string>("val");
+    auto json_out = std::make_shared<std::string>();
+    cmd->add_option("--split", *split, "train, val or test")->capture_default_str()->check(CLI::IsMember({"train", "val", "test"}));
+    cmd->add_option("--snippets", o->snippets, "snippets to sample")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--samples", o->samples_per_snippet, "frames per snippet")->capture_default_str()->check(CLI::Range(1, 250));
+    cmd->add_option("--threads", o->threads, "ray-casting threads")->capture_default_str()->check(CLI::Range(1, 64));
+    cmd->add_option("--json", *json_out, "also write the statistics as JSON");
+    cmd->callback([&g, o, split, json_out] {
+      const sim::SimConfig config = LoadSimConfigOrThrow(g);
+      auto s = sim::ParseSplit(*split);
+      Check(s.status());
+      o->split = *s;
+      ProgressBar bar("stats " + *split, std::min(o->snippets, sim::SplitSeeds(config.dataset, *s).count) *
+                                              o->samples_per_snippet);
+      const sim::DatasetStats st = sim::ComputeDatasetStats(config, *o, [&](int d, int) { bar.Update(d); });
+      bar.Finish();
+      std::cout << sim::DatasetStatsTable(st);
+      if (!json_out->empty()) Check(WriteFileAtomically(*json_out, sim::DatasetStatsToJson(st)));
+    });
+  }
+  {
+    auto* cmd = simcmd->add_subcommand("export", "write every SDV's sweep of one frame as PCD plus labels.json");
+    auto a = std::make_shared<SceneArgs>();
+    auto out = std::make_shared<std::string>();
+    AddSceneArgs(cmd, *a);
+    cmd->add_option("--out", *out, "directory to create (must not exist or be empty)")->required();
+    cmd->callback([&g, a, out] { RunExport(g, *a, *out); });
+  }
+  {
+    auto* cmd = simcmd->add_subcommand("config", "print the resolved sim config (defaults merged with --config)");
+    cmd->callback([&g] { std::cout << sim::SimConfigToJsonText(LoadSimConfigOrThrow(g)) << "\n"; });
+  }
+}
+
+}  // namespace v2v::cli
