@@ -96,6 +96,7 @@ void RunExport(const GlobalOptions& g, const SceneArgs& a, const std::string& ou
   fs::create_directories(staging, ec);
   if (ec) throw CommandError("cannot create " + staging.string() + ": " + ec.message());
   auto fail = [&](const Status& s) {
+    if (s.ok()) return;
     fs::remove_all(staging, ec);
     Check(s);
   };

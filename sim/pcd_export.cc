@@ -41,19 +41,25 @@ Status WriteSweepPcd(const LidarSweep& sweep, const std::string& path) {
                                          static_cast<float>(pose.translation().z()), 0.0f);
   cloud.sensor_orientation_ = pose.rotation().cast<float>();
   return WriteViaTempFile(path, [&](const std::string& tmp) -> Status {
-    if (cloud.empty()) {
+    // PCL reports some failures by exception, others by return code; both become Status.
+    try {
       // PCL refuses to write empty clouds in binary; an empty ASCII file is still valid PCD.
-      if (pcl::io::savePCDFileASCII(tmp, cloud) != 0) return IoError("cannot write " + path);
-      return Status::Ok();
+      const int rc = cloud.empty() ? pcl::io::savePCDFileASCII(tmp, cloud) : pcl::io::savePCDFileBinary(tmp, cloud);
+      if (rc != 0) return IoError("cannot write " + path);
+    } catch (const std::exception& e) {
+      return IoError("cannot write " + path + ": " + e.what());
     }
-    if (pcl::io::savePCDFileBinary(tmp, cloud) != 0) return IoError("cannot write " + path);
     return Status::Ok();
   });
 }
 
 StatusOr<LidarSweep> ReadSweepPcd(const std::string& path) {
   pcl::PointCloud<PcdPoint> cloud;
-  if (pcl::io::loadPCDFile(path, cloud) != 0) return DataLossError("cannot read PCD file " + path);
+  try {
+    if (pcl::io::loadPCDFile(path, cloud) != 0) return DataLossError("cannot read PCD file " + path);
+  } catch (const std::exception& e) {
+    return DataLossError("cannot read PCD file " + path + ": " + e.what());
+  }
   LidarSweep s;
   s.pose = Se3(cloud.sensor_orientation_.cast<double>(), cloud.sensor_origin_.head<3>().cast<double>());
   for (const PcdPoint& q : cloud) s.points.push_back({q.x, q.y, q.z, q.intensity, q.t, q.hit});

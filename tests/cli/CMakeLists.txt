@@ -1,0 +1,3 @@
+v2v_add_gtest(cli_test cli_test.cc)
+target_compile_definitions(cli_test PRIVATE V2V_BINARY="$<TARGET_FILE:v2v>")
+add_dependencies(cli_test v2v)

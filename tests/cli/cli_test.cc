@@ -1,0 +1,116 @@
+// The v2v binary as a user meets it: exit codes, messages, files written or not.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code;
+  std::string output;  // stdout + stderr
+};
+
+CliRun V2v(const std::string& args) {
+  const std::string cmd = std::string(V2V_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path TempDir(const std::string& name) {
+  fs::path d = fs::path(testing::TempDir()) / ("v2v_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(CliTest, HelpListsSubcommands) {
+  const CliRun r = V2v("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.output.find("sim"), std::string::npos);
+  EXPECT_NE(r.output.find("bench"), std::string::npos);
+  const CliRun s = V2v("sim --help");
+  EXPECT_EQ(s.code, 0);
+  for (const char* sub : {"index", "render", "stats", "export", "config"}) EXPECT_NE(s.output.find(sub), std::string::npos);
+}
+
+TEST(CliTest, UnknownOptionOrMissingSubcommandFails) {
+  EXPECT_NE(V2v("sim render --bogus 3").code, 0);
+  EXPECT_NE(V2v("").code, 0);
+  EXPECT_NE(V2v("sim index --split nowhere --out x.json").code, 0);
+}
+
+TEST(CliTest, OutOfRangeFrameIsAClearError) {
+  const CliRun r = V2v("sim render --frame 999 --out /tmp/never.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("--frame must be in [0, 250), got 999"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists("/tmp/never.png"));
+}
+
+TEST(CliTest, BadConfigValueNamesTheKey) {
+  const fs::path d = TempDir("config");
+  std::ofstream(d / "bad.json") << R"({"sim": {"lidar": {"beams": 0}}})";
+  const CliRun r = V2v("--config " + (d / "bad.json").string() + " sim config");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("sim.lidar.beams must be in [1, 256], got 0"), std::string::npos) << r.output;
+  EXPECT_NE(V2v("--config /nonexistent.json sim config").code, 0);
+  fs::remove_all(d);
+}
+
+TEST(CliTest, UnwritableOutputFailsAndLeavesNothing) {
+  const CliRun r = V2v("sim render --sdvs 1 --out /nonexistent-dir/bev.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("cannot write /nonexistent-dir/bev.png"), std::string::npos) << r.output;
+}
+
+TEST(CliTest, RenderWritesAPng) {
+  const fs::path d = TempDir("render");
+  const CliRun r = V2v("sim render --sdvs 2 --frame 20 --out " + (d / "bev.png").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream f(d / "bev.png", std::ios::binary);
+  char magic[8] = {};
+  f.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  fs::remove_all(d);
+}
+
+TEST(CliTest, ExportWritesSweepsAndLabelsAndRefusesANonEmptyDirectory) {
+  const fs::path d = TempDir("export");
+  const fs::path out = d / "frame";
+  const CliRun r = V2v("sim export --sdvs 1 --frame 30 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "labels.json"));
+  EXPECT_TRUE(fs::exists(out / "config.json"));
+  int pcds = 0;
+  for (const auto& e : fs::directory_iterator(out)) pcds += e.path().extension() == ".pcd";
+  EXPECT_EQ(pcds, 2);
+  const CliRun again = V2v("sim export --sdvs 1 --frame 30 --out " + out.string());
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.output.find("exists and is not an empty directory"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path(), out) << "no staging directory left behind";
+  fs::remove_all(d);
+}
+
+TEST(CliTest, IndexWritesJson) {
+  const fs::path d = TempDir("index");
+  const CliRun r = V2v("sim index --split val --snippets 1 --out " + (d / "index.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream f(d / "index.json");
+  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"split\": \"val\""), std::string::npos);
+  EXPECT_NE(text.find("\"candidates\""), std::string::npos);
+  fs::remove_all(d);
+}
+
+}  // namespace
