@@ -131,22 +131,27 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
   const uint64_t sweep_seed =
       HashSeed(scene_.seed, {0x11DAull, static_cast<uint64_t>(sdv), static_cast<uint64_t>(start.ns())});
 
-  std::vector<double> tan_phi(static_cast<size_t>(beams)), cos_phi(static_cast<size_t>(beams));
+  std::vector<double> tan_phi(static_cast<size_t>(beams)), cos_phi(static_cast<size_t>(beams)),
+      abs_sin_phi(static_cast<size_t>(beams));
   for (int b = 0; b < beams; ++b) {
     const double phi = DegToRad(beams == 1 ? lo.fov_down_deg
                                            : lo.fov_down_deg + (lo.fov_up_deg - lo.fov_down_deg) * b / (beams - 1));
     tan_phi[static_cast<size_t>(b)] = std::tan(phi);
     cos_phi[static_cast<size_t>(b)] = std::cos(phi);
+    abs_sin_phi[static_cast<size_t>(b)] = std::abs(std::sin(phi));
   }
   const double tan_max = *std::max_element(tan_phi.begin(), tan_phi.end());
 
   // Moving actors that can come into range during this sweep (20 m/s * 0.1 s margin).
   std::vector<int> nearby;
+  std::vector<Eigen::Vector2d> nearby_start;  // their centres at sweep start, for culling
   for (int id : im.moving) {
     if (id == sdv) continue;
-    const double d = (scene_.actors[static_cast<size_t>(id)].track.PoseAt(start).translation() -
-                      start_pose.translation()).norm();
-    if (d < max_range + im.bound_radius[static_cast<size_t>(id)] + 5.0) nearby.push_back(id);
+    const Eigen::Vector2d p = scene_.actors[static_cast<size_t>(id)].track.PoseAt(start).translation();
+    if ((p - start_pose.translation()).norm() < max_range + im.bound_radius[static_cast<size_t>(id)] + 5.0) {
+      nearby.push_back(id);
+      nearby_start.push_back(p);
+    }
   }
 
   LidarSweep sweep;
@@ -154,10 +159,10 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
   sweep.start = start;
   sweep.pose = Se3::FromSe2(start_pose);
   sweep.rays = static_cast<int64_t>(beams) * columns;
-  std::vector<LidarPoint> slots(static_cast<size_t>(beams) * columns);
-  std::vector<uint8_t> valid(slots.size(), 0);
-
-  auto cast_columns = [&](int c_begin, int c_end) {
+  // Each thread appends the points of its contiguous column range in (column, beam) order;
+  // the ranges are concatenated in order, so the result does not depend on thread count.
+  auto cast_columns = [&](int c_begin, int c_end, std::vector<LidarPoint>* out) {
+    out->reserve(static_cast<size_t>(c_end - c_begin) * static_cast<size_t>(beams));
     std::vector<int> stamp(im.boxes.size(), -1);
     std::vector<Candidate> cands;
     cands.reserve(64);
@@ -204,10 +209,11 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
         }
       }
       // Moving actors: cull by a bounding circle at sweep start, then place exactly at tau.
-      for (int id : nearby) {
+      for (size_t ni = 0; ni < nearby.size(); ++ni) {
+        const int id = nearby[ni];
         const Actor& a = scene_.actors[static_cast<size_t>(id)];
         const double r = im.bound_radius[static_cast<size_t>(id)] + 2.5;
-        const Eigen::Vector2d rel = a.track.PoseAt(start).translation() - o;
+        const Eigen::Vector2d rel = nearby_start[ni] - o;
         const double along = rel.dot(d);
         if (along < -r || along > block + r) continue;
         if (std::abs(rel.x() * d.y() - rel.y() * d.x()) > r) continue;
@@ -229,7 +235,7 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
         if (tp < 0) {
           const double s_ground = -z0 / tp;
           if (s_ground < best) best = s_ground, hit = kHitGround, reflect = kReflectGround,
-                                    cos_inc = static_cast<float>(std::abs(std::sin(std::atan(tp))));
+                                    cos_inc = static_cast<float>(abs_sin_phi[static_cast<size_t>(b)]);
         }
         for (const Candidate& k : cands) {
           if (k.t_in >= best) break;
@@ -263,7 +269,7 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
         const double s_h = range * cp;
         const Eigen::Vector2d pw = o + s_h * d;
         const Eigen::Vector2d pv = start_inv * pw;
-        LidarPoint& pt = slots[static_cast<size_t>(c) * beams + b];
+        LidarPoint pt;
         pt.x = static_cast<float>(pv.x());
         pt.y = static_cast<float>(pv.y());
         pt.z = static_cast<float>(z0 + s_h * tp);
@@ -271,24 +277,26 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
         pt.intensity = static_cast<float>(std::clamp(reflect * (0.35 + 0.65 * cos_inc) + noise, 0.0, 1.0));
         pt.time_s = static_cast<float>(dt);
         pt.hit = hit;
-        valid[static_cast<size_t>(c) * beams + b] = 1;
+        out->push_back(pt);
       }
     }
   };
 
   threads = std::clamp(threads, 1, columns);
   if (threads == 1) {
-    cast_columns(0, columns);
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(cast_columns, columns * t / threads, columns * (t + 1) / threads);
-    for (auto& th : pool) th.join();
+    cast_columns(0, columns, &sweep.points);
+    return sweep;
   }
+  std::vector<std::vector<LidarPoint>> parts(static_cast<size_t>(threads));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back(cast_columns, columns * t / threads, columns * (t + 1) / threads, &parts[static_cast<size_t>(t)]);
+  }
+  for (auto& th : pool) th.join();
   size_t n = 0;
-  for (uint8_t v : valid) n += v;
+  for (const auto& p : parts) n += p.size();
   sweep.points.reserve(n);
-  for (size_t i = 0; i < slots.size(); ++i)
-    if (valid[i]) sweep.points.push_back(slots[i]);
+  for (const auto& p : parts) sweep.points.insert(sweep.points.end(), p.begin(), p.end());
   return sweep;
 }
 
