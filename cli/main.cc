@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   CLI::App app{"v2v — V2VNet cooperative perception over DDS: simulator, training, evaluation, vehicle nodes and fleets"};
   app.set_version_flag("--version", "v2v 0.1.0");
   app.require_subcommand(1);
+  app.fallthrough();  // --config may also follow the subcommand
   v2v::cli::GlobalOptions global;
   app.add_option("--config", global.config_path, "experiment config (JSON); default: built-in = deploy/configs/default.json")
       ->check(CLI::ExistingFile);

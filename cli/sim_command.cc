@@ -31,7 +31,7 @@ namespace {
 
 struct SceneArgs {
   int64_t seed = -1;  // -1: first seed of the test split
-  int frame = 50;
+  int frame = 150;
   int max_sdvs = -1;  // other SDVs besides the ego; -1: every candidate
   int threads = 2;
 };
