@@ -156,7 +156,7 @@ City BuildCity(const CityOptions& o, Rng& rng) {
       const Eigen::Vector2d d = DirectionVector(lane.dir), n = RightNormal(lane.dir);
       const double curb_offset = o.lanes_per_direction * o.lane_width_m + o.shoulder_m / 2.0;
       const Eigen::Vector2d base = city.nodes[lane.from_node].position + n * curb_offset;
-      for (double u = city.box_half + 8.0; u + 8.0 <= s - city.box_half; u += 7.0) {
+      for (double u = city.box_half + 10.0; u + 10.0 <= s - city.box_half; u += 7.0) {
         city.parking_slots.push_back({base + d * u, static_cast<double>(std::atan2(d.y(), d.x()))});
       }
     }

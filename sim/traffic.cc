@@ -16,6 +16,9 @@ constexpr double kMaxDecel = 9.0;
 constexpr double kLateralAccel = 2.5;  // comfort limit on arcs (m/s^2)
 constexpr double kLookahead = 150.0;
 constexpr double kDivergeZone = 15.0;  // connectors from one lane overlap for their first metres
+// Vehicles wait this far before the intersection box (a crosswalk's width), which keeps
+// them clear of the rear of a long vehicle swinging out as it turns.
+constexpr double kStopSetback = 4.5;
 
 // Worst-case footprints of the two size classes used for intersection conflicts.
 constexpr double kSmallLength = 6.0, kSmallWidth = 2.3, kLargeLength = 13.0, kLargeWidth = 2.8;
@@ -231,8 +234,10 @@ class TrafficSim {
   bool Green(int node, int dir, double t) const {
     const Node& n = city_.nodes[static_cast<size_t>(node)];
     const double g = config_.traffic.green_s;
+    // Floor division and a non-negative modulo: t is negative during the warm-up.
     const int64_t phase = static_cast<int64_t>(std::floor((t + n.phase_offset_s) / g));
-    const size_t idx = static_cast<size_t>(phase % static_cast<int64_t>(n.approaches.size()));
+    const int64_t count = static_cast<int64_t>(n.approaches.size());
+    const size_t idx = static_cast<size_t>(((phase % count) + count) % count);
     return n.approaches[idx] == dir;
   }
 
@@ -289,7 +294,7 @@ class TrafficSim {
       const Connector& con = Con(me.next_connector);
       if (r + 1 >= occ.size()) {
         if (!me.committed) {
-          consider(dist - me.length / 2.0 - 0.5, 0.0);  // stop line
+          consider(dist - me.length / 2.0 - kStopSetback, 0.0);  // stop line
         } else {
           for (int c : lane.exits) {
             for (int j : occupancy_[static_cast<size_t>(num_lanes_ + c)]) {
