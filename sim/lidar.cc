@@ -159,10 +159,12 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
   sweep.start = start;
   sweep.pose = Se3::FromSe2(start_pose);
   sweep.rays = static_cast<int64_t>(beams) * columns;
-  // Each thread appends the points of its contiguous column range in (column, beam) order;
-  // the ranges are concatenated in order, so the result does not depend on thread count.
-  auto cast_columns = [&](int c_begin, int c_end, std::vector<LidarPoint>* out) {
-    out->reserve(static_cast<size_t>(c_end - c_begin) * static_cast<size_t>(beams));
+  // Column c writes its returns, in beam order, from slot c * beams on and records how
+  // many; one in-place compaction afterwards keeps (column, beam) order, so the result does
+  // not depend on the thread count and no second buffer is touched.
+  sweep.points.resize(static_cast<size_t>(beams) * static_cast<size_t>(columns));
+  std::vector<int> returns(static_cast<size_t>(columns), 0);
+  auto cast_columns = [&](int c_begin, int c_end) {
     std::vector<int> stamp(im.boxes.size(), -1);
     std::vector<Candidate> cands;
     cands.reserve(64);
@@ -269,7 +271,7 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
         const double s_h = range * cp;
         const Eigen::Vector2d pw = o + s_h * d;
         const Eigen::Vector2d pv = start_inv * pw;
-        LidarPoint pt;
+        LidarPoint& pt = sweep.points[static_cast<size_t>(c) * beams + returns[static_cast<size_t>(c)]++];
         pt.x = static_cast<float>(pv.x());
         pt.y = static_cast<float>(pv.y());
         pt.z = static_cast<float>(z0 + s_h * tp);
@@ -277,26 +279,24 @@ LidarSweep RayCaster::Cast(int sdv, SimTime start, int threads) const {
         pt.intensity = static_cast<float>(std::clamp(reflect * (0.35 + 0.65 * cos_inc) + noise, 0.0, 1.0));
         pt.time_s = static_cast<float>(dt);
         pt.hit = hit;
-        out->push_back(pt);
       }
     }
   };
 
   threads = std::clamp(threads, 1, columns);
   if (threads == 1) {
-    cast_columns(0, columns, &sweep.points);
-    return sweep;
+    cast_columns(0, columns);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(cast_columns, columns * t / threads, columns * (t + 1) / threads);
+    for (auto& th : pool) th.join();
   }
-  std::vector<std::vector<LidarPoint>> parts(static_cast<size_t>(threads));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back(cast_columns, columns * t / threads, columns * (t + 1) / threads, &parts[static_cast<size_t>(t)]);
-  }
-  for (auto& th : pool) th.join();
   size_t n = 0;
-  for (const auto& p : parts) n += p.size();
-  sweep.points.reserve(n);
-  for (const auto& p : parts) sweep.points.insert(sweep.points.end(), p.begin(), p.end());
+  for (int c = 0; c < columns; ++c) {
+    const size_t from = static_cast<size_t>(c) * beams;
+    for (int k = 0; k < returns[static_cast<size_t>(c)]; ++k) sweep.points[n++] = sweep.points[from + static_cast<size_t>(k)];
+  }
+  sweep.points.resize(n);
   return sweep;
 }
 

@@ -19,6 +19,7 @@ constexpr double kDivergeZone = 15.0;  // connectors from one lane overlap for t
 // Vehicles wait this far before the intersection box (a crosswalk's width), which keeps
 // them clear of the rear of a long vehicle swinging out as it turns.
 constexpr double kStopSetback = 4.5;
+constexpr double kRoomGap = 4.0;  // free length an exit lane must offer per entering vehicle
 
 // Worst-case footprints of the two size classes used for intersection conflicts.
 constexpr double kSmallLength = 6.0, kSmallWidth = 2.3, kLargeLength = 13.0, kLargeWidth = 2.8;
@@ -109,6 +110,7 @@ class TrafficSim {
         num_lanes_(static_cast<int>(city.lanes.size())) {
     occupancy_.resize(city.lanes.size() + city.connectors.size());
     hold_count_.assign(city.connectors.size() * 2, 0);
+    pending_.assign(city.lanes.size(), 0.0);
     node_connectors_.resize(city.nodes.size());
     for (const Connector& c : city.connectors) node_connectors_[static_cast<size_t>(c.node)].push_back(c.id);
   }
@@ -253,6 +255,7 @@ class TrafficSim {
   }
 
   bool TryCommit(Vehicle& me, double t) {
+    if (me.holding >= 0) return false;  // still clearing the previous intersection
     const Lane& lane = LaneOf(me.element);
     const Connector& con = Con(me.next_connector);
     if (!Green(lane.to_node, lane.dir, t)) return false;
@@ -262,13 +265,16 @@ class TrafficSim {
         if (conflicts_.At(con.canonical, me.large, Con(c).canonical, large != 0)) return false;
       }
     }
-    // Do not block the box: the exit lane must have room for us.
+    // Do not block the box: the exit lane must have room for us and for every vehicle
+    // already committed to it that has not reached it yet.
+    const double needed = pending_[static_cast<size_t>(con.to_lane)] + me.length + kRoomGap;
     if (const Vehicle* last = FirstOn(con.to_lane)) {
-      if (last->s - last->length / 2 < me.length + 4.0) return false;
+      if (last->s - last->length / 2 < needed) return false;
     }
     me.committed = true;
     me.holding = con.id;
     ++hold_count_[static_cast<size_t>(con.id * 2 + me.large)];
+    pending_[static_cast<size_t>(con.to_lane)] += me.length + kRoomGap;
     return true;
   }
 
@@ -346,16 +352,15 @@ class TrafficSim {
         return vehicles_[static_cast<size_t>(a)].s < vehicles_[static_cast<size_t>(b)].s;
       });
     }
-    // Commit decisions, front of each queue first.
+    // Commit decisions: only the front vehicle of a lane may commit, so a committed vehicle
+    // never waits in a queue while it holds conflicting connectors against other approaches.
     for (int lane = 0; lane < num_lanes_; ++lane) {
       const auto& occ = occupancy_[static_cast<size_t>(lane)];
-      for (auto it = occ.rbegin(); it != occ.rend(); ++it) {
-        Vehicle& me = vehicles_[static_cast<size_t>(*it)];
-        if (me.committed) continue;
-        const double dist_line = Path(lane).length - me.s - me.length / 2.0;
-        if (dist_line < std::max(20.0, me.v * me.v / (2.0 * kIdmDecel) + 12.0)) TryCommit(me, t);
-        break;  // only the first uncommitted vehicle in a lane may commit
-      }
+      if (occ.empty()) continue;
+      Vehicle& me = vehicles_[static_cast<size_t>(occ.back())];
+      if (me.committed) continue;
+      const double dist_line = Path(lane).length - me.s - me.length / 2.0;
+      if (dist_line < std::max(20.0, me.v * me.v / (2.0 * kIdmDecel) + 12.0)) TryCommit(me, t);
     }
     std::vector<double> acc(vehicles_.size());
     for (int i = 0; i < static_cast<int>(vehicles_.size()); ++i) acc[static_cast<size_t>(i)] = Acceleration(i);
@@ -389,6 +394,7 @@ class TrafficSim {
         const Connector& con = Con(me.element - num_lanes_);
         me.s -= con.path.length;
         me.element = con.to_lane;
+        pending_[static_cast<size_t>(con.to_lane)] -= me.length + kRoomGap;
         me.next_connector = ChooseExit(LaneOf(con.to_lane));
       }
     }
@@ -402,6 +408,7 @@ class TrafficSim {
   std::vector<Vehicle> vehicles_;
   std::vector<std::vector<int>> occupancy_;
   std::vector<int> hold_count_;  // [connector * 2 + large]
+  std::vector<double> pending_;  // per lane: length committed to enter it but not yet in
   std::vector<std::vector<int>> node_connectors_;
   int forced_stops_ = 0;
 };
