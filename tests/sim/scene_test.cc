@@ -63,13 +63,18 @@ TEST(SceneTest, TrafficIsCollisionFreeWithPlausibleSpeeds) {
         ASSERT_GE(v, 0.0);
       }
     }
+    int moving = 0, never_moved = 0;
     for (const Actor& a : s.actors) {
       if (a.parked) continue;
+      ++moving;
       const double d = (a.track.PoseAt(SimTime::FromSeconds(25)).translation() -
                         a.track.PoseAt(SimTime::FromSeconds(0)).translation()).norm();
       if (d > 20) ++stopped_then_moved;
+      if (d < 0.5) ++never_moved;
     }
     EXPECT_GT(stopped_then_moved, 10) << "traffic flows";
+    // A red light lasts at most 24 s; vehicles held for the whole snippet mean a jammed junction.
+    EXPECT_LT(never_moved, moving / 20 + 1) << "seed " << seed << ": " << never_moved << " of " << moving;
   }
 }
 
