@@ -27,6 +27,8 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(sim)
+add_subdirectory(idl)
+add_subdirectory(runtime)
 add_subdirectory(cli)
 
 if(V2V_BUILD_TESTS)

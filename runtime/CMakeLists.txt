@@ -1,0 +1,22 @@
+# runtime: DDS transport (two vendors behind one interface), QoS, link model, clock,
+# fusion window, validation, node and fleet. Knows nothing of tensors.
+file(READ ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml V2V_CYCLONE_XML)
+file(READ ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml V2V_FASTDDS_XML)
+configure_file(transport/builtin_configs.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/runtime/transport/builtin_configs.h @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml)
+
+add_library(v2v_runtime STATIC qos.cc transport/transport.cc)
+target_link_libraries(v2v_runtime PUBLIC v2v_core PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
+v2v_target_warnings(v2v_runtime)
+
+# Each vendor backend is its own library so vendor headers stay in one translation unit.
+add_library(v2v_transport_cyclone STATIC transport/cyclone_transport.cc)
+target_link_libraries(v2v_transport_cyclone PRIVATE v2v_core v2v_idl_cyclone)
+target_include_directories(v2v_transport_cyclone PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+v2v_target_warnings(v2v_transport_cyclone)
+
+add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc)
+target_link_libraries(v2v_transport_fastdds PRIVATE v2v_core v2v_idl_fastdds)
+target_include_directories(v2v_transport_fastdds PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+v2v_target_warnings(v2v_transport_fastdds)

@@ -1,0 +1,332 @@
+// Fast DDS backend (C++ API, 2.9). Profiles are loaded from XML before any participant is
+// created (Fast DDS applies <participant> profiles only at creation); every QoS policy we
+// rely on is then set explicitly on each endpoint.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
+#include <mutex>
+#include <unistd.h>
+
+#include "runtime/transport/builtin_configs.h"
+#include "runtime/transport/transport_internal.h"
+#include "v2v_messagesPubSubTypes.h"
+
+namespace v2v::runtime::internal {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+constexpr const char* kParticipantProfile = "v2v_participant";
+
+Status FastError(const std::string& what) { return Status(StatusCode::kUnavailable, "fastdds: " + what); }
+
+dds::TypeSupport MakeType(TopicKind k) {
+  switch (k) {
+    case TopicKind::kFeatureFrame: return dds::TypeSupport(new ::v2v::FeatureFramePubSubType());
+    case TopicKind::kLidarFrame: return dds::TypeSupport(new ::v2v::LidarFramePubSubType());
+    case TopicKind::kDetectionFrame: return dds::TypeSupport(new ::v2v::DetectionFramePubSubType());
+    case TopicKind::kFleetControl: return dds::TypeSupport(new ::v2v::FleetControlPubSubType());
+  }
+  return dds::TypeSupport(nullptr);
+}
+
+eprosima::fastrtps::Duration_t Dur(int64_t ns) {
+  if (ns <= 0) return eprosima::fastrtps::c_TimeInfinite;
+  return eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1'000'000'000),
+                                        static_cast<uint32_t>(ns % 1'000'000'000));
+}
+
+template <typename Qos>
+void ApplyCommon(const QosProfile& q, Qos* qos) {
+  qos->reliability().kind =
+      q.reliability == Reliability::kReliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos->reliability().max_blocking_time = Dur(q.max_blocking_ns);
+  qos->durability().kind =
+      q.durability == Durability::kTransientLocal ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  qos->history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  qos->history().depth = q.history_depth;
+  qos->deadline().period = Dur(q.deadline_ns);
+  qos->lifespan().duration = Dur(q.lifespan_ns);
+  qos->latency_budget().duration = q.latency_budget_ns > 0 ? Dur(q.latency_budget_ns) : eprosima::fastrtps::c_TimeZero;
+  qos->resource_limits().max_samples = q.max_samples;
+  qos->resource_limits().max_instances = 1;
+  qos->resource_limits().max_samples_per_instance = q.max_samples;
+  qos->resource_limits().allocated_samples = std::min(q.max_samples, 4);
+  // Payloads are unbounded sequences: allocate per sample instead of preallocating the
+  // generated (tiny) maximum size.
+  qos->endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+}
+
+void ToF(const FrameHeader& h, ::v2v::FrameHeader* f) {
+  f->sender_id(h.sender_id);
+  f->seq(h.seq);
+  f->sweep_start_ns(h.sweep_start_ns);
+  ::v2v::Pose6 p;
+  p.x(h.pose.x), p.y(h.pose.y), p.z(h.pose.z), p.qw(h.pose.qw), p.qx(h.pose.qx), p.qy(h.pose.qy), p.qz(h.pose.qz);
+  f->pose(p);
+  f->version_major(h.version_major);
+  f->version_minor(h.version_minor);
+}
+
+FrameHeader FromF(const ::v2v::FrameHeader& f) {
+  FrameHeader h;
+  h.sender_id = f.sender_id();
+  h.seq = f.seq();
+  h.sweep_start_ns = f.sweep_start_ns();
+  const ::v2v::Pose6& p = f.pose();
+  h.pose = {p.x(), p.y(), p.z(), p.qw(), p.qx(), p.qy(), p.qz()};
+  h.version_major = f.version_major();
+  h.version_minor = f.version_minor();
+  return h;
+}
+
+class FastWriter final : public Writer {
+ public:
+  FastWriter(dds::Publisher* pub, dds::DataWriter* w, TopicKind kind) : pub_(pub), writer_(w), kind_(kind) {}
+  ~FastWriter() override { pub_->delete_datawriter(writer_); }
+
+  Status Publish(const AnyMessage& m) override {
+    if (KindOf(m) != kind_) return InvalidArgumentError("message type does not match the writer's topic");
+    bool ok = false;
+    switch (kind_) {
+      case TopicKind::kFeatureFrame: {
+        const auto& f = std::get<FeatureFrame>(m);
+        ::v2v::FeatureFrame s;
+        ToF(f.header, &s.header());
+        s.codec_id(f.codec_id), s.codec_version(f.codec_version), s.channels(f.channels), s.height(f.height),
+            s.width(f.width), s.crc32c(f.crc32c), s.bitstream(f.bitstream);
+        ok = writer_->write(&s);
+        break;
+      }
+      case TopicKind::kLidarFrame: {
+        const auto& f = std::get<LidarFrame>(m);
+        ::v2v::LidarFrame s;
+        ToF(f.header, &s.header());
+        s.codec_id(f.codec_id), s.codec_version(f.codec_version), s.num_points(f.num_points), s.crc32c(f.crc32c),
+            s.payload(f.payload);
+        ok = writer_->write(&s);
+        break;
+      }
+      case TopicKind::kDetectionFrame: {
+        const auto& f = std::get<DetectionFrame>(m);
+        ::v2v::DetectionFrame s;
+        ToF(f.header, &s.header());
+        for (const Detection& d : f.detections) {
+          ::v2v::Detection o;
+          o.x(d.x), o.y(d.y), o.length(d.length), o.width(d.width), o.heading(d.heading), o.score(d.score),
+              o.waypoints(d.waypoints);
+          s.detections().push_back(o);
+        }
+        ok = writer_->write(&s);
+        break;
+      }
+      case TopicKind::kFleetControl: {
+        const auto& f = std::get<FleetControl>(m);
+        ::v2v::FleetControl s;
+        s.command(f.command), s.epoch_unix_ns(f.epoch_unix_ns), s.time_scale(f.time_scale), s.run_id(f.run_id);
+        ok = writer_->write(&s);
+        break;
+      }
+    }
+    return ok ? Status::Ok() : FastError("write failed");
+  }
+
+  EndpointStatus GetStatus() override {
+    EndpointStatus s;
+    dds::PublicationMatchedStatus pm;
+    if (writer_->get_publication_matched_status(pm) == ReturnCode_t::RETCODE_OK) s.matched = pm.current_count;
+    dds::OfferedDeadlineMissedStatus dm;
+    if (writer_->get_offered_deadline_missed_status(dm) == ReturnCode_t::RETCODE_OK)
+      s.deadline_missed = static_cast<uint64_t>(dm.total_count);
+    return s;
+  }
+
+ private:
+  dds::Publisher* pub_;
+  dds::DataWriter* writer_;
+  TopicKind kind_;
+};
+
+class FastReader final : public Reader {
+ public:
+  FastReader(dds::Subscriber* sub, dds::DataReader* r, TopicKind kind) : sub_(sub), reader_(r), kind_(kind) {}
+  ~FastReader() override { sub_->delete_datareader(reader_); }
+
+  StatusOr<size_t> Take(std::vector<Received>* out, size_t max) override {
+    size_t taken = 0;
+    while (taken < max) {
+      dds::SampleInfo info;
+      Received r;
+      ReturnCode_t rc = ReturnCode_t::RETCODE_NO_DATA;
+      switch (kind_) {
+        case TopicKind::kFeatureFrame: {
+          ::v2v::FeatureFrame s;
+          rc = reader_->take_next_sample(&s, &info);
+          if (rc == ReturnCode_t::RETCODE_OK && info.valid_data) {
+            FeatureFrame f;
+            f.header = FromF(s.header());
+            f.codec_id = s.codec_id(), f.codec_version = s.codec_version(), f.channels = s.channels();
+            f.height = s.height(), f.width = s.width(), f.crc32c = s.crc32c();
+            f.bitstream = std::move(s.bitstream());
+            r.message = std::move(f);
+          }
+          break;
+        }
+        case TopicKind::kLidarFrame: {
+          ::v2v::LidarFrame s;
+          rc = reader_->take_next_sample(&s, &info);
+          if (rc == ReturnCode_t::RETCODE_OK && info.valid_data) {
+            LidarFrame f;
+            f.header = FromF(s.header());
+            f.codec_id = s.codec_id(), f.codec_version = s.codec_version(), f.num_points = s.num_points();
+            f.crc32c = s.crc32c();
+            f.payload = std::move(s.payload());
+            r.message = std::move(f);
+          }
+          break;
+        }
+        case TopicKind::kDetectionFrame: {
+          ::v2v::DetectionFrame s;
+          rc = reader_->take_next_sample(&s, &info);
+          if (rc == ReturnCode_t::RETCODE_OK && info.valid_data) {
+            DetectionFrame f;
+            f.header = FromF(s.header());
+            for (const ::v2v::Detection& d : s.detections())
+              f.detections.push_back({d.x(), d.y(), d.length(), d.width(), d.heading(), d.score(), d.waypoints()});
+            r.message = std::move(f);
+          }
+          break;
+        }
+        case TopicKind::kFleetControl: {
+          ::v2v::FleetControl s;
+          rc = reader_->take_next_sample(&s, &info);
+          if (rc == ReturnCode_t::RETCODE_OK && info.valid_data)
+            r.message = FleetControl{s.command(), s.epoch_unix_ns(), s.time_scale(), s.run_id()};
+          break;
+        }
+      }
+      if (rc == ReturnCode_t::RETCODE_NO_DATA) break;
+      if (rc != ReturnCode_t::RETCODE_OK) return FastError("take_next_sample failed");
+      if (!info.valid_data) continue;
+      r.info.source_timestamp_ns = info.source_timestamp.to_ns();
+      const auto& guid = info.sample_identity.writer_guid();
+      std::string key(reinterpret_cast<const char*>(guid.guidPrefix.value), sizeof(guid.guidPrefix.value));
+      key.append(reinterpret_cast<const char*>(guid.entityId.value), sizeof(guid.entityId.value));
+      r.info.writer_id = std::hash<std::string>()(key);
+      out->push_back(std::move(r));
+      ++taken;
+    }
+    return taken;
+  }
+
+  bool WaitForData(int64_t timeout_ns) override {
+    if (reader_->get_unread_count() > 0) return true;
+    return reader_->wait_for_unread_message(Dur(std::max<int64_t>(timeout_ns, 1)));
+  }
+
+  EndpointStatus GetStatus() override {
+    EndpointStatus s;
+    dds::SubscriptionMatchedStatus sm;
+    if (reader_->get_subscription_matched_status(sm) == ReturnCode_t::RETCODE_OK) s.matched = sm.current_count;
+    dds::RequestedDeadlineMissedStatus dm;
+    if (reader_->get_requested_deadline_missed_status(dm) == ReturnCode_t::RETCODE_OK)
+      s.deadline_missed = static_cast<uint64_t>(dm.total_count);
+    dds::SampleLostStatus sl;
+    if (reader_->get_sample_lost_status(sl) == ReturnCode_t::RETCODE_OK) s.samples_lost = static_cast<uint64_t>(sl.total_count);
+    dds::SampleRejectedStatus sr;
+    if (reader_->get_sample_rejected_status(sr) == ReturnCode_t::RETCODE_OK)
+      s.samples_rejected = static_cast<uint64_t>(sr.total_count);
+    return s;
+  }
+
+ private:
+  dds::Subscriber* sub_;
+  dds::DataReader* reader_;
+  TopicKind kind_;
+};
+
+class FastTransport final : public Transport {
+ public:
+  explicit FastTransport(dds::DomainParticipant* p) : participant_(p) {
+    publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  }
+  ~FastTransport() override {
+    participant_->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  Vendor vendor() const override { return Vendor::kFastDds; }
+
+  StatusOr<std::unique_ptr<Writer>> CreateWriter(TopicKind kind, const std::string& topic,
+                                                 const QosProfile& q) override {
+    V2V_ASSIGN_OR_RETURN(dds::Topic * t, Topic(kind, topic));
+    dds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
+    ApplyCommon(q, &qos);
+    // Large frames are fragmented; asynchronous publication keeps write() from blocking
+    // the sweep loop on socket pressure.
+    qos.publish_mode().kind = dds::ASYNCHRONOUS_PUBLISH_MODE;
+    dds::DataWriter* w = publisher_->create_datawriter(t, qos);
+    if (w == nullptr) return FastError("create_datawriter failed for " + topic);
+    return std::unique_ptr<Writer>(new FastWriter(publisher_, w, kind));
+  }
+
+  StatusOr<std::unique_ptr<Reader>> CreateReader(TopicKind kind, const std::string& topic,
+                                                 const QosProfile& q) override {
+    V2V_ASSIGN_OR_RETURN(dds::Topic * t, Topic(kind, topic));
+    dds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
+    ApplyCommon(q, &qos);
+    dds::DataReader* r = subscriber_->create_datareader(t, qos);
+    if (r == nullptr) return FastError("create_datareader failed for " + topic);
+    return std::unique_ptr<Reader>(new FastReader(subscriber_, r, kind));
+  }
+
+ private:
+  StatusOr<dds::Topic*> Topic(TopicKind kind, const std::string& name) {
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    dds::TypeSupport type = MakeType(kind);
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) return FastError("register_type failed");
+    dds::Topic* t = participant_->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) return FastError("create_topic failed for " + name);
+    topics_[name] = t;
+    return t;
+  }
+
+  dds::DomainParticipant* participant_;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, dds::Topic*> topics_;
+};
+
+}  // namespace
+
+StatusOr<std::unique_ptr<Transport>> CreateFastDdsTransport(const TransportOptions& options) {
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  {
+    // Profiles are process-wide in Fast DDS; load them once, before the first participant.
+    static std::mutex mu;
+    static std::string loaded;
+    std::lock_guard<std::mutex> lock(mu);
+    V2V_ASSIGN_OR_RETURN(std::string xml, VendorConfigXml(options, kBuiltinFastDdsXml));
+    if (loaded != xml) {
+      if (factory->load_XML_profiles_string(xml.c_str(), xml.size()) != ReturnCode_t::RETCODE_OK)
+        return FastError("cannot load XML profiles" + (options.config_file.empty() ? "" : " from " + options.config_file));
+      loaded = xml;
+    }
+  }
+  dds::DomainParticipant* p = factory->create_participant_with_profile(static_cast<dds::DomainId_t>(options.domain_id),
+                                                                       kParticipantProfile);
+  if (p == nullptr) return FastError("create_participant_with_profile(" + std::string(kParticipantProfile) + ") failed");
+  return std::unique_ptr<Transport>(new FastTransport(p));
+}
+
+}  // namespace v2v::runtime::internal

@@ -1,0 +1,83 @@
+// Transport: the vendor-neutral DDS interface of the runtime, in the spirit of ROS 2's rmw —
+// create writers/readers for a topic with one of our QoS profiles, publish, take with
+// sample info, and read status counters (matched, deadline missed, sample lost/rejected).
+// Nothing else. Two backends (Cyclone DDS C API, Fast DDS C++ API) implement it, chosen at
+// run time, and talk to each other on the wire.
+//
+// Threading: a Transport and its endpoints may be used from one thread at a time each;
+// Publish and Take never throw (vendor errors become Status).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+#include "runtime/messages.h"
+#include "runtime/qos.h"
+
+namespace v2v::runtime {
+
+enum class Vendor : uint8_t { kCyclone = 0, kFastDds = 1 };
+const char* VendorName(Vendor v);
+StatusOr<Vendor> ParseVendor(const std::string& name);  // "cyclone" | "fastdds"
+
+struct SampleInfo {
+  int64_t source_timestamp_ns = 0;  // writer's clock (unix ns), from DDS
+  uint64_t writer_id = 0;           // stable per remote writer within this reader
+};
+
+struct Received {
+  AnyMessage message;
+  SampleInfo info;
+};
+
+struct EndpointStatus {
+  int matched = 0;                // peers currently matched
+  uint64_t deadline_missed = 0;   // total
+  uint64_t samples_lost = 0;      // reader: total lost (known gaps)
+  uint64_t samples_rejected = 0;  // reader: total rejected by resource limits
+};
+
+class Writer {
+ public:
+  virtual ~Writer() = default;
+  // kInvalidArgument if the message type does not match the topic; kUnavailable /
+  // kInternal with the vendor's code otherwise.
+  virtual Status Publish(const AnyMessage& message) = 0;
+  virtual EndpointStatus GetStatus() = 0;
+};
+
+class Reader {
+ public:
+  virtual ~Reader() = default;
+  // Appends up to `max` samples (valid data only) to `out`; returns how many.
+  virtual StatusOr<size_t> Take(std::vector<Received>* out, size_t max = 64) = 0;
+  // Blocks until data is available or `timeout_ns` passes; true if data is available.
+  virtual bool WaitForData(int64_t timeout_ns) = 0;
+  virtual EndpointStatus GetStatus() = 0;
+};
+
+struct TransportOptions {
+  int domain_id = 0;
+  // Vendor XML (deploy/dds/cyclonedds.xml or fastdds.xml). Empty: the built-in copy of
+  // that file (loopback, unicast discovery for >= 16 processes, large buffers).
+  std::string config_file;
+};
+
+class Transport {
+ public:
+  virtual ~Transport() = default;
+  virtual Vendor vendor() const = 0;
+  virtual StatusOr<std::unique_ptr<Writer>> CreateWriter(TopicKind kind, const std::string& topic,
+                                                         const QosProfile& qos) = 0;
+  virtual StatusOr<std::unique_ptr<Reader>> CreateReader(TopicKind kind, const std::string& topic,
+                                                         const QosProfile& qos) = 0;
+};
+
+// The factory: one DomainParticipant of the chosen vendor. kUnavailable if the vendor
+// cannot start (bad XML, no network interface).
+StatusOr<std::unique_ptr<Transport>> CreateTransport(Vendor vendor, const TransportOptions& options = {});
+
+}  // namespace v2v::runtime

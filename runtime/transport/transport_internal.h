@@ -1,0 +1,17 @@
+// Backend constructors, used only by the factory in transport.cc.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "runtime/transport/transport.h"
+
+namespace v2v::runtime::internal {
+
+StatusOr<std::unique_ptr<Transport>> CreateCycloneTransport(const TransportOptions& options);
+StatusOr<std::unique_ptr<Transport>> CreateFastDdsTransport(const TransportOptions& options);
+
+// The vendor XML to use: the named file, or the built-in copy of deploy/dds/<file>.
+StatusOr<std::string> VendorConfigXml(const TransportOptions& options, const char* builtin);
+
+}  // namespace v2v::runtime::internal

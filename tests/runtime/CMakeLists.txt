@@ -1,0 +1,2 @@
+v2v_add_gtest(transport_test transport_test.cc)
+target_link_libraries(transport_test PRIVATE v2v_runtime)
