@@ -14,6 +14,8 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev fastddsgen
   # CLI, config, tests, benchmarks
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # CRC-32C (boost::crc_optimal)
+  libboost-dev
 )
 
 if [ "$(id -u)" -ne 0 ]; then

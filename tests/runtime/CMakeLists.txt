@@ -1,2 +1,5 @@
 v2v_add_gtest(transport_test transport_test.cc)
 target_link_libraries(transport_test PRIVATE v2v_runtime)
+
+v2v_add_gtest(runtime_logic_test link_model_test.cc fusion_window_test.cc validation_test.cc)
+target_link_libraries(runtime_logic_test PRIVATE v2v_runtime)

@@ -1,0 +1,58 @@
+// Validation of every received sample before anything uses it (DESIGN.md: nothing from
+// the network is trusted). A frame is checked for size bounds, message version, codec id
+// and version, tensor shape bounds, CRC-32C of its payload, finite and plausible pose,
+// sweep time neither in the future nor older than max age, and a known sender. The first
+// failing check is the reason; callers count reasons and drop the frame.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <set>
+#include <string>
+
+#include "runtime/messages.h"
+
+namespace v2v::runtime {
+
+// Frozen values: reports and metrics files use them.
+enum class RejectReason : uint8_t {
+  kNone = 0,
+  kTooLarge = 1,
+  kEmptyPayload = 2,
+  kBadVersion = 3,
+  kUnknownCodec = 4,
+  kBadShape = 5,
+  kBadCrc = 6,
+  kNonFinitePose = 7,
+  kPoseOutOfBounds = 8,
+  kFromFuture = 9,
+  kTooOld = 10,
+  kUnknownSender = 11,
+  kOwnMessage = 12,
+};
+constexpr int kNumRejectReasons = 13;
+const char* RejectReasonName(RejectReason r);
+
+struct ValidationLimits {
+  size_t max_payload_bytes = 4u << 20;
+  uint32_t max_channels = 512, max_height = 2048, max_width = 2048;
+  uint32_t max_lidar_points = 400'000;
+  size_t max_detections = 2000;
+  int64_t max_future_ns = 100'000'000;  // sweep start may lead the receiver's clock by this
+  int64_t max_age_ns = 1'000'000'000;
+  double max_abs_position_m = 1e5;
+  uint32_t self_id = UINT32_MAX;
+  std::set<uint32_t> known_senders;  // empty: any sender
+};
+
+RejectReason ValidateFeatureFrame(const FeatureFrame& f, const ValidationLimits& l, int64_t now_ns);
+RejectReason ValidateLidarFrame(const LidarFrame& f, const ValidationLimits& l, int64_t now_ns);
+RejectReason ValidateDetectionFrame(const DetectionFrame& f, const ValidationLimits& l, int64_t now_ns);
+
+struct RejectCounters {
+  std::array<uint64_t, kNumRejectReasons> by_reason{};
+  void Add(RejectReason r) { ++by_reason[static_cast<size_t>(r)]; }
+  uint64_t Rejected() const;  // all but kNone
+};
+
+}  // namespace v2v::runtime
