@@ -31,5 +31,6 @@ sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g);
 
 void AddSimCommand(CLI::App& app, const GlobalOptions& g);
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
+void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace v2v::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.add_option("--config", global.config_path, "experiment config (JSON); default: built-in = deploy/configs/default.json")
       ->check(CLI::ExistingFile);
   v2v::cli::AddSimCommand(app, global);
+  v2v::cli::AddRuntimeCommands(app, global);
   v2v::cli::AddBenchCommand(app, global);
   try {
     app.parse(argc, argv);

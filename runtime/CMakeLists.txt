@@ -10,6 +10,11 @@ add_library(v2v_runtime STATIC qos.cc crc32c.cc validation.cc link/link_model.cc
 target_link_libraries(v2v_runtime PUBLIC v2v_core PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
 v2v_target_warnings(v2v_runtime)
 
+# The vehicle node and the fleet launcher: the runtime's wiring (V2V-Sim is the sensor).
+add_library(v2v_node STATIC node/payload_source.cc node/vehicle_node.cc fleet/fleet_launcher.cc)
+target_link_libraries(v2v_node PUBLIC v2v_runtime v2v_sim PRIVATE nlohmann_json::nlohmann_json)
+v2v_target_warnings(v2v_node)
+
 # Each vendor backend is its own library so vendor headers stay in one translation unit.
 add_library(v2v_transport_cyclone STATIC transport/cyclone_transport.cc)
 target_link_libraries(v2v_transport_cyclone PRIVATE v2v_core v2v_idl_cyclone)

@@ -2,12 +2,14 @@
 //
 // Frames arrive (after the link model) with their sender, sequence number, sender sweep
 // start and modelled arrival time. For the receiver's sweep starting at t, Collect(t)
-// returns the latest frame per sender whose sweep start lies in [t - max_age, t + window]
-// and that arrived by the deadline t + window, with its time delay dt = t - sender start
-// (DESIGN.md's definition). Frames are counted and dropped when they repeat a (sender, seq)
-// (duplicate), are older than the newest seen from that sender (out of order), or are
-// older than max_age at insertion (stale); a frame that misses a sweep's deadline is
-// counted late once and stays for the next sweep while it is young enough.
+// returns per sender the newest frame whose sweep start lies in [t - max_age, t] and that
+// arrived by the deadline t + window, with its time delay dt = t - sender start >= 0
+// (DESIGN.md's definition); frames that start after t wait for a later sweep. Frames are
+// counted and dropped when they repeat a (sender, seq) (duplicate), are older than the
+// newest seen from that sender (out of order), or are older than max_age at insertion or
+// before being fused (stale); an eligible frame that misses a sweep's deadline is counted
+// late once and stays for the next sweep while it is young enough; older frames passed
+// over by a newer fused one are counted replaced.
 //
 // T is the payload (a FeatureFrame, LidarFrame, ...): the window never looks inside it.
 #pragma once
@@ -51,36 +53,44 @@ class FusionWindow {
     if (s.seen && e.seq == s.newest_seq) return Count(WindowVerdict::kDuplicate);
     if (s.seen && e.seq < s.newest_seq) return Count(WindowVerdict::kOutOfOrder);
     if (e.sweep_start_ns < now_sweep_ns - o_.max_age_ns) return Count(WindowVerdict::kStale);
-    if (s.has_frame) ++counters_.replaced;  // a newer frame supersedes one never fused
     s.seen = true;
     s.newest_seq = e.seq;
-    s.has_frame = true;
-    s.late_counted = false;
-    s.frame = std::move(e);
+    s.frames.push_back({std::move(e), false});
+    if (s.frames.size() > kMaxPerSender) {
+      s.frames.erase(s.frames.begin());
+      ++counters_.replaced;
+    }
     return Count(WindowVerdict::kAccepted);
   }
 
   // The set to fuse for the receiver sweep starting at t (deadline t + window), sorted by
-  // sender. Returned frames are consumed.
+  // sender. Returned frames, and older ones of the same sender, are consumed.
   std::vector<WindowEntry<T>> Collect(int64_t t_ns) {
     std::vector<WindowEntry<T>> out;
     const int64_t deadline = t_ns + o_.window_ns;
     for (auto& [id, s] : senders_) {
-      if (!s.has_frame) continue;
-      WindowEntry<T>& f = s.frame;
-      if (f.sweep_start_ns < t_ns - o_.max_age_ns) {  // aged out without being fused
-        s.has_frame = false;
+      auto& q = s.frames;
+      while (!q.empty() && q.front().entry.sweep_start_ns < t_ns - o_.max_age_ns) {
+        q.erase(q.begin());
         ++counters_.stale;
-        continue;
       }
-      if (f.sweep_start_ns > deadline) continue;  // belongs to a later sweep
-      if (f.arrival_ns > deadline) {
-        if (!s.late_counted) ++counters_.late, s.late_counted = true;
-        continue;
+      int pick = -1;
+      for (int i = 0; i < static_cast<int>(q.size()); ++i) {
+        Held& h = q[static_cast<size_t>(i)];
+        if (h.entry.sweep_start_ns > t_ns) break;  // frames are in seq (= time) order
+        if (h.entry.arrival_ns <= deadline) {
+          pick = i;
+        } else if (!h.late_counted) {
+          h.late_counted = true;
+          ++counters_.late;
+        }
       }
-      f.delta_t_ns = t_ns - f.sweep_start_ns;
-      out.push_back(std::move(f));
-      s.has_frame = false;
+      if (pick < 0) continue;
+      counters_.replaced += static_cast<uint64_t>(pick);
+      WindowEntry<T> e = std::move(q[static_cast<size_t>(pick)].entry);
+      e.delta_t_ns = t_ns - e.sweep_start_ns;
+      out.push_back(std::move(e));
+      q.erase(q.begin(), q.begin() + pick + 1);
     }
     return out;
   }
@@ -89,12 +99,15 @@ class FusionWindow {
   const WindowOptions& options() const { return o_; }
 
  private:
+  static constexpr size_t kMaxPerSender = 4;
+  struct Held {
+    WindowEntry<T> entry;
+    bool late_counted = false;
+  };
   struct Sender {
     bool seen = false;
     uint64_t newest_seq = 0;
-    bool has_frame = false;
-    bool late_counted = false;
-    WindowEntry<T> frame;
+    std::vector<Held> frames;  // seq order
   };
   WindowVerdict Count(WindowVerdict v) {
     switch (v) {

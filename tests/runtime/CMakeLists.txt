@@ -3,3 +3,11 @@ target_link_libraries(transport_test PRIVATE v2v_runtime)
 
 v2v_add_gtest(runtime_logic_test link_model_test.cc fusion_window_test.cc validation_test.cc)
 target_link_libraries(runtime_logic_test PRIVATE v2v_runtime)
+
+# Multi-process integration tests (real processes over loopback DDS).
+add_executable(fleet_test fleet_test.cc)
+target_link_libraries(fleet_test PRIVATE GTest::gtest_main v2v_runtime nlohmann_json::nlohmann_json)
+target_compile_definitions(fleet_test PRIVATE V2V_BINARY="$<TARGET_FILE:v2v>")
+add_dependencies(fleet_test v2v)
+v2v_target_warnings(fleet_test)
+gtest_discover_tests(fleet_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)

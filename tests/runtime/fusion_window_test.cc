@@ -13,19 +13,24 @@ WindowEntry<std::string> E(uint32_t sender, uint64_t seq, int64_t start_ms, int6
   return {sender, seq, start_ms * kMs, arrival_ms * kMs, 0, "s" + std::to_string(sender) + "#" + std::to_string(seq)};
 }
 
-TEST(FusionWindowTest, KeepsTheLatestFramePerSenderAndReportsDeltaT) {
+TEST(FusionWindowTest, FusesTheNewestEligibleFramePerSenderWithDeltaT) {
   FusionWindow<std::string> dut;  // window 100 ms, max age 200 ms
-  EXPECT_EQ(dut.Insert(E(1, 0, 950, 980), 1000 * kMs), WindowVerdict::kAccepted);
-  EXPECT_EQ(dut.Insert(E(1, 1, 1020, 1060), 1000 * kMs), WindowVerdict::kAccepted);
+  EXPECT_EQ(dut.Insert(E(1, 0, 900, 930), 1000 * kMs), WindowVerdict::kAccepted);
+  EXPECT_EQ(dut.Insert(E(1, 1, 950, 980), 1000 * kMs), WindowVerdict::kAccepted);
+  EXPECT_EQ(dut.Insert(E(1, 2, 1020, 1060), 1000 * kMs), WindowVerdict::kAccepted);  // for a later sweep
   EXPECT_EQ(dut.Insert(E(2, 7, 990, 1090), 1000 * kMs), WindowVerdict::kAccepted);
   const auto got = dut.Collect(1000 * kMs);
   ASSERT_EQ(got.size(), 2u);
   EXPECT_EQ(got[0].payload, "s1#1");
-  EXPECT_EQ(got[0].delta_t_ns, -20 * kMs);
+  EXPECT_EQ(got[0].delta_t_ns, 50 * kMs);
   EXPECT_EQ(got[1].payload, "s2#7");
   EXPECT_EQ(got[1].delta_t_ns, 10 * kMs);
-  EXPECT_EQ(dut.counters().replaced, 1u);
-  EXPECT_TRUE(dut.Collect(1100 * kMs).empty()) << "frames are consumed";
+  EXPECT_EQ(dut.counters().replaced, 1u) << "s1#0 was passed over";
+  const auto next = dut.Collect(1100 * kMs);
+  ASSERT_EQ(next.size(), 1u);
+  EXPECT_EQ(next[0].payload, "s1#2");
+  EXPECT_EQ(next[0].delta_t_ns, 80 * kMs);
+  EXPECT_TRUE(dut.Collect(1200 * kMs).empty()) << "frames are consumed";
 }
 
 TEST(FusionWindowTest, DuplicatesOutOfOrderAndStaleAreCountedAndDropped) {
@@ -57,8 +62,8 @@ TEST(FusionWindowTest, FramesAgeOutAndFutureFramesWait) {
   EXPECT_TRUE(dut.Collect(1300 * kMs).empty());
   EXPECT_EQ(dut.counters().stale, 1u) << "never arrived in time, then too old";
   ASSERT_EQ(dut.Insert(E(5, 0, 1600, 1610), 1300 * kMs), WindowVerdict::kAccepted);
-  EXPECT_TRUE(dut.Collect(1400 * kMs).empty()) << "starts after this sweep's deadline";
-  EXPECT_EQ(dut.Collect(1550 * kMs).size(), 1u);
+  EXPECT_TRUE(dut.Collect(1550 * kMs).empty()) << "starts after this sweep";
+  EXPECT_EQ(dut.Collect(1600 * kMs).size(), 1u);
 }
 
 }  // namespace

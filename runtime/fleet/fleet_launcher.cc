@@ -1,0 +1,210 @@
+#include "runtime/fleet/fleet_launcher.h"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "runtime/sim_clock.h"
+
+namespace v2v::runtime {
+namespace {
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
+  return v[i];
+}
+
+std::string LastLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  // Child: die with the launcher, log to a file, become the node.
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (getppid() == 1) _exit(127);
+  FILE* log = std::fopen(log_path.c_str(), "w");
+  if (log) {
+    dup2(fileno(log), 1);
+    dup2(fileno(log), 2);
+  }
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  execv(argv[0], argv.data());
+  std::fprintf(stderr, "exec %s failed: %s\n", argv[0], std::strerror(errno));
+  _exit(127);
+}
+
+}  // namespace
+
+StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* interrupt) {
+  namespace fs = std::filesystem;
+  if (o.sdvs.empty()) return InvalidArgumentError("fleet: no SDVs");
+  if (o.dds != "cyclone" && o.dds != "fastdds" && o.dds != "mixed")
+    return InvalidArgumentError("fleet: --dds must be cyclone, fastdds or mixed");
+  std::error_code ec;
+  fs::create_directories(o.out_dir, ec);
+  if (ec) return IoError("fleet: cannot create " + o.out_dir + ": " + ec.message());
+
+  const int64_t epoch = SimClock::WallNowNs() + static_cast<int64_t>(o.startup_s * 1e9) -
+                        static_cast<int64_t>(o.first_frame * 100'000'000LL / o.time_scale);
+  std::string fleet_list;
+  for (size_t i = 0; i < o.sdvs.size(); ++i) fleet_list += (i ? "," : "") + std::to_string(o.sdvs[i]);
+
+  FleetReport report;
+  for (size_t i = 0; i < o.sdvs.size(); ++i) {
+    const uint32_t id = o.sdvs[i];
+    const std::string vendor = o.dds == "mixed" ? (i % 2 ? "fastdds" : "cyclone") : o.dds;
+    std::vector<std::string> args = {o.v2v_binary};
+    if (!o.config_path.empty()) args.insert(args.end(), {"--config", o.config_path});
+    args.insert(args.end(), {"node", "--seed", std::to_string(o.seed), "--id", std::to_string(id), "--fleet",
+                             fleet_list, "--first-frame", std::to_string(o.first_frame), "--frames",
+                             std::to_string(o.num_frames), "--epoch-ns", std::to_string(epoch), "--time-scale",
+                             std::to_string(o.time_scale), "--dds", vendor, "--payload-bytes",
+                             std::to_string(o.payload_bytes), "--link", o.link, "--rate-scale",
+                             std::to_string(o.rate_scale), "--metrics",
+                             (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".jsonl")).string()});
+    if (!o.topic_suffix.empty()) args.insert(args.end(), {"--topic-suffix", o.topic_suffix});
+    NodeResult r;
+    r.id = id;
+    r.pid = Spawn(args, (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".log")).string());
+    if (r.pid < 0) return InternalError("fleet: fork failed");
+    report.nodes.push_back(r);
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const double run_s = o.startup_s + (o.num_frames * 0.1 + 0.5) / o.time_scale;
+  const double timeout_s = run_s + 20.0;
+  std::vector<bool> done(report.nodes.size(), false), kill_done(o.kill_after.size(), false);
+  bool terminating = false;
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  while (std::count(done.begin(), done.end(), false) > 0) {
+    for (size_t k = 0; k < o.kill_after.size(); ++k) {
+      const auto [idx, at] = o.kill_after[k];
+      if (!kill_done[k] && idx < report.nodes.size() && elapsed() >= at) {
+        kill_done[k] = true;
+        if (!done[idx]) {
+          ::kill(report.nodes[idx].pid, SIGKILL);
+          report.nodes[idx].killed_by_launcher = true;
+        }
+      }
+    }
+    if (!terminating && ((interrupt && interrupt->load()) || elapsed() > timeout_s)) {
+      terminating = true;
+      for (size_t i = 0; i < report.nodes.size(); ++i)
+        if (!done[i]) ::kill(report.nodes[i].pid, SIGTERM);
+    }
+    if (terminating && elapsed() > timeout_s + 5.0) {
+      for (size_t i = 0; i < report.nodes.size(); ++i)
+        if (!done[i]) ::kill(report.nodes[i].pid, SIGKILL);
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      for (size_t i = 0; i < report.nodes.size(); ++i) {
+        if (report.nodes[i].pid != pid) continue;
+        done[i] = true;
+        if (WIFEXITED(status)) report.nodes[i].exit_code = WEXITSTATUS(status);
+        if (WIFSIGNALED(status)) report.nodes[i].term_signal = WTERMSIG(status);
+      }
+      continue;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+
+  // Aggregate.
+  nlohmann::json nodes = nlohmann::json::array();
+  std::vector<double> latency, delta_t;
+  uint64_t sent_bytes = 0, fused = 0, sweeps = 0, misses = 0;
+  std::map<std::string, uint64_t> rejected, link_drops;
+  report.all_ok = true;
+  std::ostringstream table;
+  table << "| node | pid | exit | sweeps | sent KB | fused/sweep | rejected | link drops | deadline misses |\n"
+           "|---|---|---|---|---|---|---|---|---|\n";
+  for (NodeResult& r : report.nodes) {
+    r.summary_json = LastLine((fs::path(o.out_dir) / ("node_" + std::to_string(r.id) + ".jsonl")).string());
+    nlohmann::json s = nlohmann::json::parse(r.summary_json, nullptr, false);
+    const bool has_summary = !s.is_discarded() && s.is_object() && s.value("type", "") == "summary";
+    const bool ok = r.exit_code == 0 && has_summary;
+    report.all_ok = report.all_ok && ok;
+    nlohmann::json n{{"id", r.id}, {"pid", r.pid}, {"exit_code", r.exit_code}, {"signal", r.term_signal},
+                     {"killed_by_launcher", r.killed_by_launcher}, {"ok", ok}};
+    std::string status = r.term_signal ? std::string("signal ") + strsignal(r.term_signal) : std::to_string(r.exit_code);
+    if (has_summary) {
+      n["summary"] = s;
+      for (double v : s["arrival_latency_ms"]) latency.push_back(v);
+      for (double v : s["delta_t_ms"]) delta_t.push_back(v);
+      sent_bytes += s["sent_bytes"].get<uint64_t>();
+      fused += s["fused_frames"].get<uint64_t>();
+      sweeps += s["sweeps"].get<uint64_t>();
+      misses += s["deadline_misses"].get<uint64_t>();
+      uint64_t rej = 0, drops = 0;
+      for (auto it = s["rejected"].begin(); it != s["rejected"].end(); ++it) rejected[it.key()] += it->get<uint64_t>(), rej += it->get<uint64_t>();
+      for (auto it = s["link_drops"].begin(); it != s["link_drops"].end(); ++it) link_drops[it.key()] += it->get<uint64_t>(), drops += it->get<uint64_t>();
+      char line[256];
+      std::snprintf(line, sizeof(line), "| %u | %d | %s | %llu | %.0f | %.2f | %llu | %llu | %llu |\n", r.id, r.pid,
+                    status.c_str(), static_cast<unsigned long long>(s["sweeps"].get<uint64_t>()),
+                    s["sent_bytes"].get<uint64_t>() / 1024.0,
+                    s["sweeps"].get<uint64_t>() ? s["fused_frames"].get<double>() / s["sweeps"].get<double>() : 0.0,
+                    static_cast<unsigned long long>(rej), static_cast<unsigned long long>(drops),
+                    static_cast<unsigned long long>(s["deadline_misses"].get<uint64_t>()));
+      table << line;
+    } else {
+      table << "| " << r.id << " | " << r.pid << " | " << status << (r.killed_by_launcher ? " (killed by launcher)" : "")
+            << " | - | - | - | - | - | - |\n";
+    }
+    nodes.push_back(n);
+  }
+  const double sim_seconds = o.num_frames * 0.1;
+  nlohmann::json j;
+  j["seed"] = o.seed;
+  j["sdvs"] = o.sdvs;
+  j["frames"] = o.num_frames;
+  j["time_scale"] = o.time_scale;
+  j["dds"] = o.dds;
+  j["link"] = o.link;
+  j["payload_bytes"] = o.payload_bytes;
+  j["nodes"] = nodes;
+  j["totals"] = {{"sweeps", sweeps},
+                 {"fused_per_sweep", sweeps ? static_cast<double>(fused) / static_cast<double>(sweeps) : 0.0},
+                 {"bytes_on_air_per_s", sim_seconds > 0 ? static_cast<double>(sent_bytes) / sim_seconds : 0.0},
+                 {"arrival_latency_ms", {{"p50", Percentile(latency, 0.5)}, {"p99", Percentile(latency, 0.99)}}},
+                 {"delta_t_ms", {{"min", Percentile(delta_t, 0.0)}, {"p50", Percentile(delta_t, 0.5)}, {"max", Percentile(delta_t, 1.0)}}},
+                 {"rejected", rejected},
+                 {"link_drops", link_drops},
+                 {"deadline_misses", misses},
+                 {"all_ok", report.all_ok}};
+  report.json = j.dump(2);
+  char tail[512];
+  std::snprintf(tail, sizeof(tail),
+                "fused frames per sweep %.2f | bytes on air %.2f Mbit/s | arrival latency p50 %.1f ms p99 %.1f ms | "
+                "dt p50 %.1f ms | deadline misses %llu\n",
+                j["totals"]["fused_per_sweep"].get<double>(), j["totals"]["bytes_on_air_per_s"].get<double>() * 8e-6,
+                Percentile(latency, 0.5), Percentile(latency, 0.99), Percentile(delta_t, 0.5),
+                static_cast<unsigned long long>(misses));
+  table << tail;
+  report.table = table.str();
+  std::ofstream(fs::path(o.out_dir) / "report.json") << report.json << "\n";
+  return report;
+}
+
+}  // namespace v2v::runtime

@@ -1,0 +1,56 @@
+// The fleet launcher (`v2v fleet`): starts one `v2v node` process per SDV of a V2V-Sim
+// scenario, all on one sim-clock epoch, watches them, survives any child's crash (it is
+// reported, the others go on), never leaves orphans (children die with the launcher via
+// PR_SET_PDEATHSIG, and are SIGTERMed / SIGKILLed on timeout or interrupt), and
+// aggregates the nodes' metrics into one report.
+#pragma once
+
+#include <sys/types.h>
+
+#include <atomic>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/status.h"
+
+namespace v2v::runtime {
+
+struct FleetOptions {
+  std::string v2v_binary;          // the `v2v` executable to run nodes with
+  std::string config_path;         // passed to nodes (--config), may be empty
+  uint64_t seed = 300000;
+  std::vector<uint32_t> sdvs;      // vehicle ids (the first is the recording vehicle)
+  int first_frame = 0;
+  int num_frames = 50;
+  double time_scale = 1.0;
+  double startup_s = 3.0;          // wall time for processes to start and discover
+  std::string dds = "cyclone";     // cyclone | fastdds | mixed (alternating per node)
+  size_t payload_bytes = 30'000;
+  std::string link = "radio";      // ideal | radio
+  double rate_scale = 1.0;
+  std::string topic_suffix;        // isolates concurrent fleets
+  std::string out_dir;             // node_<id>.jsonl, node_<id>.log, report.json
+  std::vector<std::pair<size_t, double>> kill_after;  // (sdv index, wall seconds after start): SIGKILL
+};
+
+struct NodeResult {
+  uint32_t id = 0;
+  pid_t pid = 0;
+  int exit_code = -1;     // when it exited normally
+  int term_signal = 0;    // when a signal ended it
+  bool killed_by_launcher = false;
+  std::string summary_json;  // the node's summary line ("" if it wrote none)
+};
+
+struct FleetReport {
+  std::vector<NodeResult> nodes;
+  std::string json;   // the aggregated report (also written to out_dir/report.json)
+  std::string table;  // human-readable summary
+  bool all_ok = false;
+};
+
+// Runs the fleet to completion. `interrupt` (e.g. set by SIGINT) stops it early.
+StatusOr<FleetReport> RunFleet(const FleetOptions& options, const std::atomic<bool>* interrupt = nullptr);
+
+}  // namespace v2v::runtime

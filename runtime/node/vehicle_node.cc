@@ -1,0 +1,266 @@
+#include "runtime/node/vehicle_node.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "core/se3.h"
+#include "runtime/crc32c.h"
+#include "runtime/sim_clock.h"
+
+namespace v2v::runtime {
+namespace {
+
+constexpr int64_t kSweepPeriodNs = 100'000'000;
+constexpr size_t kHeaderBytes = 120;  // FeatureFrame fields around the bitstream, on the wire
+
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+Pose6 ToPose6(const Se2& p) {
+  const Se3 s = Se3::FromSe2(p);
+  const Eigen::Quaterniond& q = s.rotation();
+  return {s.translation().x(), s.translation().y(), s.translation().z(), q.w(), q.x(), q.y(), q.z()};
+}
+
+}  // namespace
+
+struct VehicleNode::Impl {
+  NodeOptions o;
+  const sim::Scene* scene = nullptr;
+  std::unique_ptr<PayloadSource> source;
+  FuseCallback fuse;
+  std::unique_ptr<Transport> transport;
+  std::unique_ptr<Writer> feature_writer, detection_writer;
+  std::unique_ptr<Reader> feature_reader;
+  std::unique_ptr<LinkModel> link;
+  FusionWindow<FeatureFrame> window;
+  std::map<std::pair<uint32_t, uint64_t>, FeatureFrame> pending;
+  NodeSummary summary;
+  std::ofstream metrics;
+  SimClock clock{0, 1.0};
+
+  Se2 PoseAt(int64_t t_ns) const {
+    return scene->actors.at(o.id).track.PoseAt(SimTime::FromNanoseconds(t_ns));
+  }
+
+  void Ingest() {
+    const double c0 = ThreadCpuMs();
+    std::vector<Received> got;
+    while (true) {
+      got.clear();
+      auto n = feature_reader->Take(&got, 64);
+      if (!n.ok() || *n == 0) break;
+      const int64_t now = clock.NowNs();
+      for (Received& r : got) {
+        auto& f = std::get<FeatureFrame>(r.message);
+        if (f.header.sender_id == o.id) continue;  // DDS hands a participant its own samples too
+        ++summary.received_samples;
+        summary.received_bytes += f.bitstream.size();
+        const RejectReason why = ValidateFeatureFrame(f, o.limits, now);
+        summary.rejects.Add(why);
+        if (why != RejectReason::kNone) continue;
+        Transmission t;
+        t.sender = f.header.sender_id;
+        t.seq = f.header.seq;
+        t.ready_ns = f.header.sweep_start_ns + kSweepPeriodNs;
+        t.bytes = f.bitstream.size() + kHeaderBytes;
+        t.sender_position = Eigen::Vector2d(f.header.pose.x, f.header.pose.y);
+        link->Submit(t);
+        pending[{t.sender, t.seq}] = std::move(f);
+      }
+    }
+    summary.cpu_ms_receive += ThreadCpuMs() - c0;
+  }
+
+  void WaitUntil(int64_t sim_ns, const std::atomic<bool>& stop) {
+    while (!stop.load()) {
+      const int64_t wall_left = clock.WallFromSim(sim_ns) - SimClock::WallNowNs();
+      if (wall_left <= 0) break;
+      feature_reader->WaitForData(std::min<int64_t>(wall_left, 5'000'000));
+      Ingest();
+    }
+    Ingest();
+  }
+
+  Status Publish(int frame, int64_t start_ns) {
+    const double c0 = ThreadCpuMs();
+    V2V_ASSIGN_OR_RETURN(Payload p, source->Produce(o.id, frame));
+    FeatureFrame f;
+    f.header.sender_id = o.id;
+    f.header.seq = static_cast<uint64_t>(frame);
+    f.header.sweep_start_ns = start_ns;
+    f.header.pose = ToPose6(PoseAt(start_ns));
+    f.codec_id = p.codec_id, f.codec_version = p.codec_version;
+    f.channels = p.channels, f.height = p.height, f.width = p.width;
+    f.crc32c = Crc32c(p.bytes.data(), p.bytes.size());
+    f.bitstream = std::move(p.bytes);
+    const size_t bytes = f.bitstream.size();
+    V2V_RETURN_IF_ERROR(feature_writer->Publish(f));
+    ++summary.sent_frames;
+    summary.sent_bytes += bytes;
+    summary.cpu_ms_publish += ThreadCpuMs() - c0;
+    return Status::Ok();
+  }
+
+  Status Deadline(int frame, int64_t start_ns, int64_t lateness_ns) {
+    const double c0 = ThreadCpuMs();
+    const int64_t deadline = start_ns + o.window.window_ns;
+    link->SetReceiverPosition(PoseAt(start_ns).translation());
+    for (const LinkOutcome& out : link->Advance(deadline)) {
+      auto it = pending.find({out.sender, out.seq});
+      if (it == pending.end()) continue;
+      if (!out.delivered) {
+        ++summary.link_drops[static_cast<size_t>(out.drop)];
+        pending.erase(it);
+        continue;
+      }
+      summary.arrival_latency_ms.push_back(
+          static_cast<double>(out.arrival_ns - (it->second.header.sweep_start_ns + kSweepPeriodNs)) * 1e-6);
+      WindowEntry<FeatureFrame> e;
+      e.sender = out.sender;
+      e.seq = out.seq;
+      e.sweep_start_ns = it->second.header.sweep_start_ns;
+      e.arrival_ns = out.arrival_ns;
+      e.payload = std::move(it->second);
+      pending.erase(it);
+      window.Insert(std::move(e), start_ns);
+    }
+    const auto set = window.Collect(start_ns);
+    std::vector<FusedFrame> inputs;
+    nlohmann::json senders = nlohmann::json::array(), dts = nlohmann::json::array();
+    for (const auto& e : set) {
+      inputs.push_back({e.sender, e.delta_t_ns, e.payload.header.pose, &e.payload});
+      summary.delta_t_ms.push_back(static_cast<double>(e.delta_t_ns) * 1e-6);
+      senders.push_back(e.sender);
+      dts.push_back(static_cast<double>(e.delta_t_ns) * 1e-6);
+    }
+    summary.fused_frames += inputs.size();
+    DetectionFrame det = fuse ? fuse(frame, inputs) : DetectionFrame{};
+    det.header.sender_id = o.id;
+    det.header.seq = static_cast<uint64_t>(frame);
+    det.header.sweep_start_ns = start_ns;
+    det.header.pose = ToPose6(PoseAt(start_ns));
+    const Status st = detection_writer->Publish(det);
+    summary.cpu_ms_fuse += ThreadCpuMs() - c0;
+    ++summary.sweeps;
+    if (metrics.is_open()) {
+      nlohmann::json j{{"type", "sweep"}, {"id", o.id}, {"frame", frame}, {"t_ns", start_ns},
+                       {"fused", inputs.size()}, {"senders", senders}, {"delta_t_ms", dts},
+                       {"lateness_ms", static_cast<double>(lateness_ns) * 1e-6}, {"detections", det.detections.size()}};
+      metrics << j.dump() << "\n";
+    }
+    return st;
+  }
+};
+
+StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& options, const sim::Scene& scene,
+                                                           std::unique_ptr<PayloadSource> source, FuseCallback fuse) {
+  if (options.id >= scene.actors.size()) return InvalidArgumentError("node: vehicle id " + std::to_string(options.id) + " is not in the scene");
+  if (scene.actors[options.id].parked) return InvalidArgumentError("node: vehicle " + std::to_string(options.id) + " is parked");
+  if (options.num_frames < 1 || options.first_frame < 0 || options.first_frame + options.num_frames > scene.NumFrames())
+    return InvalidArgumentError("node: frames [" + std::to_string(options.first_frame) + ", " +
+                                std::to_string(options.first_frame + options.num_frames) + ") are outside the snippet");
+  if (options.time_scale <= 0) return InvalidArgumentError("node: time scale must be > 0");
+  std::unique_ptr<VehicleNode> node(new VehicleNode());
+  auto impl = std::make_unique<Impl>();
+  impl->o = options;
+  impl->o.limits.self_id = options.id;
+  impl->o.limits.known_senders = std::set<uint32_t>(options.fleet.begin(), options.fleet.end());
+  impl->o.limits.max_age_ns = std::max(impl->o.limits.max_age_ns, options.window.max_age_ns + kSweepPeriodNs);
+  impl->scene = &scene;
+  impl->source = std::move(source);
+  impl->fuse = std::move(fuse);
+  impl->window = FusionWindow<FeatureFrame>(options.window);
+  impl->clock = SimClock(options.epoch_unix_ns, options.time_scale);
+  impl->summary.id = options.id;
+  V2V_ASSIGN_OR_RETURN(impl->link, CreateLinkModel(options.link, options.id));
+  V2V_ASSIGN_OR_RETURN(impl->transport, CreateTransport(options.vendor, options.transport));
+  const std::string features = std::string(DefaultTopicName(TopicKind::kFeatureFrame)) + options.topic_suffix;
+  const std::string detections = std::string(DefaultTopicName(TopicKind::kDetectionFrame)) + options.topic_suffix;
+  V2V_ASSIGN_OR_RETURN(impl->feature_writer, impl->transport->CreateWriter(TopicKind::kFeatureFrame, features, SensorStreamQos()));
+  QosProfile rq = SensorStreamQos();
+  rq.history_depth = 64;  // a reader hears every SDV: keep a sweep's worth from all of them
+  rq.max_samples = 256;
+  V2V_ASSIGN_OR_RETURN(impl->feature_reader, impl->transport->CreateReader(TopicKind::kFeatureFrame, features, rq));
+  V2V_ASSIGN_OR_RETURN(impl->detection_writer,
+                       impl->transport->CreateWriter(TopicKind::kDetectionFrame, detections, SensorStreamQos()));
+  if (!options.metrics_path.empty()) {
+    impl->metrics.open(options.metrics_path, std::ios::out | std::ios::trunc);
+    if (!impl->metrics) return IoError("node: cannot write metrics file " + options.metrics_path);
+  }
+  node->impl_ = std::move(impl);
+  return node;
+}
+
+VehicleNode::~VehicleNode() = default;
+
+StatusOr<NodeSummary> VehicleNode::Run() {
+  Impl& m = *impl_;
+  struct Event {
+    int64_t t;
+    int kind;  // 0 publish, 1 deadline
+    int frame;
+    int64_t start;
+  };
+  std::vector<Event> events;
+  for (int k = m.o.first_frame; k < m.o.first_frame + m.o.num_frames; ++k) {
+    const int64_t start = m.scene->SweepStart(static_cast<int>(m.o.id), k).ns();
+    events.push_back({start + kSweepPeriodNs, 0, k, start});
+    events.push_back({start + m.o.window.window_ns, 1, k, start});
+  }
+  std::sort(events.begin(), events.end(),
+            [](const Event& a, const Event& b) { return std::tie(a.t, a.kind, a.frame) < std::tie(b.t, b.kind, b.frame); });
+  for (const Event& e : events) {
+    if (stop_.load()) break;
+    m.WaitUntil(e.t, stop_);
+    if (stop_.load()) break;
+    const int64_t lateness = m.clock.NowNs() - e.t;
+    if (lateness > m.o.miss_tolerance_ns) ++m.summary.deadline_misses;
+    const Status s = e.kind == 0 ? m.Publish(e.frame, e.start) : m.Deadline(e.frame, e.start, lateness);
+    if (!s.ok()) return s;
+  }
+  m.summary.stopped_early = stop_.load();
+  m.summary.window = m.window.counters();
+  if (m.metrics.is_open()) {
+    m.metrics << NodeSummaryToJson(m.summary) << "\n";
+    m.metrics.flush();
+  }
+  return m.summary;
+}
+
+std::string NodeSummaryToJson(const NodeSummary& s) {
+  nlohmann::json j;
+  j["type"] = "summary";
+  j["id"] = s.id;
+  j["sweeps"] = s.sweeps;
+  j["sent_frames"] = s.sent_frames;
+  j["sent_bytes"] = s.sent_bytes;
+  j["received_samples"] = s.received_samples;
+  j["received_bytes"] = s.received_bytes;
+  j["fused_frames"] = s.fused_frames;
+  j["deadline_misses"] = s.deadline_misses;
+  j["stopped_early"] = s.stopped_early;
+  nlohmann::json rej;
+  for (int r = 1; r < kNumRejectReasons; ++r)
+    if (s.rejects.by_reason[static_cast<size_t>(r)]) rej[RejectReasonName(static_cast<RejectReason>(r))] = s.rejects.by_reason[static_cast<size_t>(r)];
+  j["rejected"] = rej.is_null() ? nlohmann::json::object() : rej;
+  nlohmann::json drops;
+  for (int d = 1; d < 4; ++d) drops[LinkDropName(static_cast<LinkDrop>(d))] = s.link_drops[static_cast<size_t>(d)];
+  j["link_drops"] = drops;
+  j["window"] = {{"accepted", s.window.accepted}, {"duplicate", s.window.duplicate},
+                 {"out_of_order", s.window.out_of_order}, {"stale", s.window.stale},
+                 {"late", s.window.late}, {"replaced", s.window.replaced}};
+  j["arrival_latency_ms"] = s.arrival_latency_ms;
+  j["delta_t_ms"] = s.delta_t_ms;
+  j["cpu_ms"] = {{"publish", s.cpu_ms_publish}, {"receive", s.cpu_ms_receive}, {"fuse", s.cpu_ms_fuse}};
+  return j.dump();
+}
+
+}  // namespace v2v::runtime

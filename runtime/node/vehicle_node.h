@@ -1,0 +1,93 @@
+// VehicleNode: one SDV as one process. Per sweep of its own LiDAR (V2V-Sim trigger time):
+//   at sweep end       : payload source -> FeatureFrame (pose, sweep start, CRC) -> publish;
+//   continuously       : take frames from DDS -> validate (drop with a counted reason) ->
+//                        link model (this receiver's radio);
+//   at the deadline    : link outcomes -> fusion window -> fuse callback -> DetectionFrame.
+// Everything is scheduled on the sim clock, so results do not depend on host speed as long
+// as deadlines are met (misses are counted). Writes one JSON line per sweep and a summary
+// line at the end (docs/runtime.md lists the fields). Stop() (e.g. from SIGTERM) ends the
+// loop after the current event; DDS entities are deleted on destruction.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+#include "runtime/link/link_model.h"
+#include "runtime/messages.h"
+#include "runtime/node/payload_source.h"
+#include "runtime/transport/transport.h"
+#include "runtime/validation.h"
+#include "runtime/window/fusion_window.h"
+#include "sim/scene.h"
+
+namespace v2v::runtime {
+
+struct NodeOptions {
+  uint32_t id = 0;                 // actor id of this SDV in the scene
+  std::vector<uint32_t> fleet;     // all SDV ids (known senders); empty: any
+  int first_frame = 0;
+  int num_frames = 50;
+  int64_t epoch_unix_ns = 0;       // wall time of sim time 0
+  double time_scale = 1.0;
+  Vendor vendor = Vendor::kCyclone;
+  TransportOptions transport;
+  std::string topic_suffix;        // appended to topic names (isolates test runs)
+  LinkOptions link;
+  WindowOptions window{200'000'000, 300'000'000};
+  ValidationLimits limits;
+  int64_t miss_tolerance_ns = 20'000'000;  // lateness (sim) beyond which an event is a deadline miss
+  std::string metrics_path;        // JSON lines; empty: none
+};
+
+// What the fuse callback gets: the frames of one window, with dt and relative pose.
+struct FusedFrame {
+  uint32_t sender = 0;
+  int64_t delta_t_ns = 0;
+  Pose6 sender_pose;
+  const FeatureFrame* frame = nullptr;
+};
+using FuseCallback = std::function<DetectionFrame(int frame, const std::vector<FusedFrame>& inputs)>;
+
+struct NodeSummary {
+  uint32_t id = 0;
+  int sweeps = 0;
+  uint64_t sent_frames = 0, sent_bytes = 0;
+  uint64_t received_samples = 0, received_bytes = 0;
+  uint64_t fused_frames = 0;
+  uint64_t deadline_misses = 0;
+  RejectCounters rejects;
+  std::array<uint64_t, 4> link_drops{};  // by LinkDrop
+  WindowCounters window;
+  std::vector<double> arrival_latency_ms;  // modelled arrival - ready
+  std::vector<double> delta_t_ms;          // fused frames
+  double cpu_ms_publish = 0, cpu_ms_receive = 0, cpu_ms_fuse = 0;
+  bool stopped_early = false;
+};
+
+class VehicleNode {
+ public:
+  // `scene` gives the node its poses and trigger times; it must outlive the node.
+  static StatusOr<std::unique_ptr<VehicleNode>> Create(const NodeOptions& options, const sim::Scene& scene,
+                                                       std::unique_ptr<PayloadSource> source, FuseCallback fuse = nullptr);
+  ~VehicleNode();
+
+  // Runs all sweeps (blocking). Returns the summary; kUnavailable on transport failure.
+  StatusOr<NodeSummary> Run();
+  // Thread- and signal-safe: ends Run() after the current event.
+  void Stop() { stop_.store(true); }
+
+ private:
+  VehicleNode() = default;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::atomic<bool> stop_{false};
+};
+
+std::string NodeSummaryToJson(const NodeSummary& s);
+
+}  // namespace v2v::runtime

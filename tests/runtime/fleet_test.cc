@@ -1,0 +1,155 @@
+// Multi-process integration: real `v2v node` processes over loopback DDS.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "runtime/crc32c.h"
+#include "runtime/sim_clock.h"
+#include "runtime/transport/transport.h"
+
+namespace v2v::runtime {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  fs::path d = fs::path(::testing::TempDir()) / ("v2v_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+int Shell(const std::string& cmd) {
+  const int s = std::system(cmd.c_str());
+  return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+}
+
+nlohmann::json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+TEST(FleetTest, FourNodesExchangeAndFuseFramesWithBothVendors) {
+  const fs::path d = TempDir("fleet4");
+  const std::string suffix = "_t" + std::to_string(::getpid());
+  const int rc = Shell(std::string(V2V_BINARY) + " fleet --sdvs 4 --frames 20 --startup 3 --dds mixed --out " +
+                       d.string() + " --topic-suffix " + suffix + " > " + (d / "out.txt").string() + " 2>&1");
+  ASSERT_EQ(rc, 0) << std::ifstream(d / "out.txt").rdbuf();
+  const nlohmann::json r = ReadJson(d / "report.json");
+  ASSERT_TRUE(r.is_object());
+  EXPECT_TRUE(r["totals"]["all_ok"].get<bool>());
+  EXPECT_EQ(r["nodes"].size(), 4u);
+  EXPECT_EQ(r["totals"]["sweeps"].get<int>(), 80);
+  EXPECT_GT(r["totals"]["fused_per_sweep"].get<double>(), 0.5);
+  EXPECT_TRUE(r["totals"]["rejected"].empty());
+  for (const auto& n : r["nodes"]) {
+    EXPECT_EQ(n["summary"]["sent_frames"].get<int>(), 20);
+    for (double dt : n["summary"]["delta_t_ms"]) {
+      EXPECT_GE(dt, 0.0);
+      EXPECT_LE(dt, 300.0);
+    }
+  }
+  fs::remove_all(d);
+}
+
+TEST(FleetTest, KilledNodeIsReportedAndTheOthersKeepRunning) {
+  const fs::path d = TempDir("fleetkill");
+  const std::string suffix = "_k" + std::to_string(::getpid());
+  const int rc = Shell(std::string(V2V_BINARY) + " fleet --sdvs 3 --frames 30 --startup 3 --kill 1:4.0 --out " +
+                       d.string() + " --topic-suffix " + suffix + " > " + (d / "out.txt").string() + " 2>&1");
+  EXPECT_EQ(rc, 1) << "the launcher reports the failure";
+  const nlohmann::json r = ReadJson(d / "report.json");
+  ASSERT_TRUE(r.is_object());
+  const auto& nodes = r["nodes"];
+  ASSERT_EQ(nodes.size(), 3u);
+  EXPECT_EQ(nodes[1]["signal"].get<int>(), SIGKILL);
+  EXPECT_TRUE(nodes[1]["killed_by_launcher"].get<bool>());
+  for (size_t i : {0u, 2u}) {
+    EXPECT_TRUE(nodes[i]["ok"].get<bool>());
+    EXPECT_EQ(nodes[i]["summary"]["sweeps"].get<int>(), 30);
+  }
+  std::ifstream out_file(d / "out.txt");
+  const std::string out((std::istreambuf_iterator<char>(out_file)), std::istreambuf_iterator<char>());
+  EXPECT_NE(out.find("killed by launcher"), std::string::npos) << out;
+  fs::remove_all(d);
+}
+
+// A rogue publisher sends one malformed frame of every validation class; the node rejects
+// each with its reason, keeps running and finishes every sweep.
+TEST(FleetTest, RogueFramesAreRejectedWithReasonsAndTheNodeKeepsRunning) {
+  const fs::path d = TempDir("rogue");
+  const std::string suffix = "_r" + std::to_string(::getpid());
+  const int64_t epoch = SimClock::WallNowNs() + 3'000'000'000LL;
+  // Vehicle ids come from the default scenario; any moving actor works as the node.
+  const std::string node_cmd = std::string(V2V_BINARY) + " node --seed 300000 --id 0 --fleet 0,5 --frames 40 --epoch-ns " +
+                               std::to_string(epoch) + " --link ideal --topic-suffix " + suffix + " --metrics " +
+                               (d / "node.jsonl").string() + " > " + (d / "node.log").string() + " 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", node_cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  auto transport = CreateTransport(Vendor::kFastDds);
+  ASSERT_TRUE(transport.ok());
+  auto writer = (*transport)->CreateWriter(TopicKind::kFeatureFrame, std::string("v2v_features") + suffix, SensorStreamQos());
+  ASSERT_TRUE(writer.ok());
+  const SimClock clock(epoch, 1.0);
+  clock.SleepUntil(1'000'000'000);  // the node runs from sim 0 to 4 s
+  auto good = [&](uint64_t seq) {
+    FeatureFrame f;
+    f.header.sender_id = 5;
+    f.header.seq = seq;
+    f.header.sweep_start_ns = clock.NowNs() - 50'000'000;
+    f.header.pose = {1, 2, 0, 1, 0, 0, 0};
+    f.codec_id = 1;
+    f.channels = 8, f.height = 8, f.width = 8;
+    f.bitstream.assign(500, 3);
+    f.crc32c = Crc32c(f.bitstream.data(), f.bitstream.size());
+    return f;
+  };
+  std::vector<std::pair<std::string, std::function<void(FeatureFrame&)>>> rogues = {
+      {"too_large", [](FeatureFrame& f) { f.bitstream.assign(5u << 20, 1); }},
+      {"empty_payload", [](FeatureFrame& f) { f.bitstream.clear(); }},
+      {"bad_version", [](FeatureFrame& f) { f.header.version_major = 7; }},
+      {"unknown_codec", [](FeatureFrame& f) { f.codec_id = 99; }},
+      {"bad_shape", [](FeatureFrame& f) { f.height = 0; }},
+      {"bad_crc", [](FeatureFrame& f) { f.crc32c ^= 1; }},
+      {"non_finite_pose", [](FeatureFrame& f) { f.header.pose.qx = NAN; }},
+      {"pose_out_of_bounds", [](FeatureFrame& f) { f.header.pose.x = 1e12; }},
+      {"from_future", [](FeatureFrame& f) { f.header.sweep_start_ns += 10'000'000'000LL; }},
+      {"too_old", [](FeatureFrame& f) { f.header.sweep_start_ns -= 10'000'000'000LL; }},
+      {"unknown_sender", [](FeatureFrame& f) { f.header.sender_id = 4242; }},
+  };
+  uint64_t seq = 0;
+  for (int round = 0; round < 3; ++round) {  // best effort: send each class a few times
+    for (auto& [name, mutate] : rogues) {
+      FeatureFrame f = good(seq++);
+      mutate(f);
+      ASSERT_TRUE((*writer)->Publish(f).ok()) << name;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << std::ifstream(d / "node.log").rdbuf();
+  std::ifstream in(d / "node.jsonl");
+  std::string line, last;
+  while (std::getline(in, line)) last = line;
+  const nlohmann::json s = nlohmann::json::parse(last, nullptr, false);
+  ASSERT_TRUE(s.is_object()) << last;
+  EXPECT_EQ(s["sweeps"].get<int>(), 40);
+  for (auto& [name, mutate] : rogues) EXPECT_GE(s["rejected"].value(name, 0), 1) << name;
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace v2v::runtime
