@@ -90,6 +90,7 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--snippets", a->snippets, "snippets to index")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--out", a->out, "JSON file to write")->capture_default_str();
   cmd->callback([&g, a] { RunBenchSim(g, *a); });
+  AddBenchTransportCommands(bench);
 }
 
 }  // namespace v2v::cli

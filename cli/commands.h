@@ -32,5 +32,6 @@ sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g);
 void AddSimCommand(CLI::App& app, const GlobalOptions& g);
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
 void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g);
+void AddBenchTransportCommands(CLI::App* bench);
 
 }  // namespace v2v::cli

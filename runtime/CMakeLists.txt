@@ -16,12 +16,12 @@ target_link_libraries(v2v_node PUBLIC v2v_runtime v2v_sim PRIVATE nlohmann_json:
 v2v_target_warnings(v2v_node)
 
 # Each vendor backend is its own library so vendor headers stay in one translation unit.
-add_library(v2v_transport_cyclone STATIC transport/cyclone_transport.cc)
+add_library(v2v_transport_cyclone STATIC transport/cyclone_transport.cc transport/cyclone_raw_path.cc)
 target_link_libraries(v2v_transport_cyclone PRIVATE v2v_core v2v_idl_cyclone)
 target_include_directories(v2v_transport_cyclone PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 v2v_target_warnings(v2v_transport_cyclone)
 
-add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc)
+add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc transport/fastdds_raw_path.cc)
 target_link_libraries(v2v_transport_fastdds PRIVATE v2v_core v2v_idl_fastdds)
 target_include_directories(v2v_transport_fastdds PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 v2v_target_warnings(v2v_transport_fastdds)

@@ -309,20 +309,24 @@ class FastTransport final : public Transport {
 
 }  // namespace
 
+Status EnsureFastDdsProfiles(const std::string& xml, const std::string& source) {
+  // Profiles are process-wide in Fast DDS; load each distinct XML once, before the first
+  // participant that uses it (loading the same profile twice is an error there).
+  static std::mutex mu;
+  static std::string loaded;
+  std::lock_guard<std::mutex> lock(mu);
+  if (loaded == xml) return Status::Ok();
+  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(xml.c_str(), xml.size()) !=
+      ReturnCode_t::RETCODE_OK)
+    return FastError("cannot load XML profiles from " + source);
+  loaded = xml;
+  return Status::Ok();
+}
+
 StatusOr<std::unique_ptr<Transport>> CreateFastDdsTransport(const TransportOptions& options) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
-  {
-    // Profiles are process-wide in Fast DDS; load them once, before the first participant.
-    static std::mutex mu;
-    static std::string loaded;
-    std::lock_guard<std::mutex> lock(mu);
-    V2V_ASSIGN_OR_RETURN(std::string xml, VendorConfigXml(options, kBuiltinFastDdsXml));
-    if (loaded != xml) {
-      if (factory->load_XML_profiles_string(xml.c_str(), xml.size()) != ReturnCode_t::RETCODE_OK)
-        return FastError("cannot load XML profiles" + (options.config_file.empty() ? "" : " from " + options.config_file));
-      loaded = xml;
-    }
-  }
+  V2V_ASSIGN_OR_RETURN(std::string xml, VendorConfigXml(options, kBuiltinFastDdsXml));
+  V2V_RETURN_IF_ERROR(EnsureFastDdsProfiles(xml, options.config_file.empty() ? "the built-in config" : options.config_file));
   dds::DomainParticipant* p = factory->create_participant_with_profile(static_cast<dds::DomainId_t>(options.domain_id),
                                                                        kParticipantProfile);
   if (p == nullptr) return FastError("create_participant_with_profile(" + std::string(kParticipantProfile) + ") failed");
