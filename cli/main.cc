@@ -1,10 +1,17 @@
 // v2v: one binary, git-style subcommands. `v2v --help` lists them.
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
 #include "cli/commands.h"
 
 int main(int argc, char** argv) {
+  // Frames of 0.3-3 MB are allocated and freed every sweep. glibc serves such sizes with
+  // fresh mmaps, and page faults are slow on this class of VM (measured: they dominated
+  // ray casting and transport latency); keep large blocks on the heap and never trim it.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{"v2v — V2VNet cooperative perception over DDS: simulator, training, evaluation, vehicle nodes and fleets"};
   app.set_version_flag("--version", "v2v 0.1.0");
   app.require_subcommand(1);
