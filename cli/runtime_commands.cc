@@ -62,6 +62,7 @@ struct NodeArgs {
   size_t payload_bytes = 30'000;
   std::string link = "radio";
   double rate_scale = 1.0;
+  double rate_mbps = 0.0;
   std::string metrics;
   std::string topic_suffix;
   int domain = 0;
@@ -85,6 +86,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   Check(policy.status());
   o.link.policy = *policy;
   o.link.rate_scale = a.rate_scale;
+  if (a.rate_mbps > 0) o.link.rate_table = {{0.0, a.rate_mbps}};
   o.link.seed = a.seed;
   o.metrics_path = a.metrics;
   o.topic_suffix = a.topic_suffix;
@@ -109,6 +111,7 @@ struct FleetArgs {
   size_t payload_bytes = 30'000;
   std::string link = "radio";
   double rate_scale = 1.0;
+  double rate_mbps = 0.0;
   std::string out = "out/fleet";
   std::vector<std::string> kills;
   std::string topic_suffix;
@@ -148,6 +151,7 @@ void RunFleetCommand(const GlobalOptions& g, const FleetArgs& a) {
   o.payload_bytes = a.payload_bytes;
   o.link = a.link;
   o.rate_scale = a.rate_scale;
+  o.rate_mbps = a.rate_mbps;
   o.out_dir = a.out;
   o.topic_suffix = a.topic_suffix;
   for (const std::string& k : a.kills) {
@@ -187,6 +191,7 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--payload-bytes", a->payload_bytes, "synthetic frame size")->capture_default_str()->check(CLI::Range(1, 4 << 20));
     cmd->add_option("--link", a->link, "ideal, radio or trace")->capture_default_str();
     cmd->add_option("--rate-scale", a->rate_scale, "multiplies the radio rate table")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--rate-mbps", a->rate_mbps, "flat radio rate instead of the distance table")->check(CLI::PositiveNumber);
     cmd->add_option("--metrics", a->metrics, "JSON-lines metrics file");
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates runs)");
     cmd->add_option("--domain", a->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
@@ -205,6 +210,7 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--payload-bytes", a->payload_bytes, "synthetic frame size")->capture_default_str()->check(CLI::Range(1, 4 << 20));
     cmd->add_option("--link", a->link, "ideal or radio")->capture_default_str()->check(CLI::IsMember({"ideal", "radio"}));
     cmd->add_option("--rate-scale", a->rate_scale, "multiplies the radio rate table")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--rate-mbps", a->rate_mbps, "flat radio rate instead of the distance table")->check(CLI::PositiveNumber);
     cmd->add_option("--out", a->out, "output directory (metrics, logs, report.json)")->capture_default_str();
     cmd->add_option("--kill", a->kills, "fault injection: SIGKILL SDV INDEX after SECONDS (INDEX:SECONDS, repeatable)");
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates concurrent fleets)");

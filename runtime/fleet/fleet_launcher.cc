@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -84,6 +85,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                              std::to_string(o.rate_scale), "--metrics",
                              (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".jsonl")).string()});
     if (!o.topic_suffix.empty()) args.insert(args.end(), {"--topic-suffix", o.topic_suffix});
+    if (o.rate_mbps > 0) args.insert(args.end(), {"--rate-mbps", std::to_string(o.rate_mbps)});
     NodeResult r;
     r.id = id;
     r.pid = Spawn(args, (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".log")).string());
@@ -133,13 +135,13 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
 
   // Aggregate.
   nlohmann::json nodes = nlohmann::json::array();
-  std::vector<double> latency, delta_t;
+  std::vector<double> latency, delta_t, cpu_per_sweep;
   uint64_t sent_bytes = 0, fused = 0, sweeps = 0, misses = 0;
   std::map<std::string, uint64_t> rejected, link_drops;
   report.all_ok = true;
   std::ostringstream table;
-  table << "| node | pid | exit | sweeps | sent KB | fused/sweep | rejected | link drops | deadline misses |\n"
-           "|---|---|---|---|---|---|---|---|---|\n";
+  table << "| node | pid | exit | sweeps | sent KB | fused/sweep | rejected | link drops | deadline misses | CPU ms/sweep |\n"
+           "|---|---|---|---|---|---|---|---|---|---|\n";
   for (NodeResult& r : report.nodes) {
     r.summary_json = LastLine((fs::path(o.out_dir) / ("node_" + std::to_string(r.id) + ".jsonl")).string());
     nlohmann::json s = nlohmann::json::parse(r.summary_json, nullptr, false);
@@ -160,17 +162,21 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
       uint64_t rej = 0, drops = 0;
       for (auto it = s["rejected"].begin(); it != s["rejected"].end(); ++it) rejected[it.key()] += it->get<uint64_t>(), rej += it->get<uint64_t>();
       for (auto it = s["link_drops"].begin(); it != s["link_drops"].end(); ++it) link_drops[it.key()] += it->get<uint64_t>(), drops += it->get<uint64_t>();
+      const auto& cpu = s["cpu_ms"];
+      const double cpu_total = cpu["publish"].get<double>() + cpu["receive"].get<double>() + cpu["fuse"].get<double>();
+      const double n_sweeps = std::max(1.0, s["sweeps"].get<double>());
+      cpu_per_sweep.push_back(cpu_total / n_sweeps);
       char line[256];
-      std::snprintf(line, sizeof(line), "| %u | %d | %s | %llu | %.0f | %.2f | %llu | %llu | %llu |\n", r.id, r.pid,
+      std::snprintf(line, sizeof(line), "| %u | %d | %s | %llu | %.0f | %.2f | %llu | %llu | %llu | %.2f |\n", r.id, r.pid,
                     status.c_str(), static_cast<unsigned long long>(s["sweeps"].get<uint64_t>()),
                     s["sent_bytes"].get<uint64_t>() / 1024.0,
                     s["sweeps"].get<uint64_t>() ? s["fused_frames"].get<double>() / s["sweeps"].get<double>() : 0.0,
                     static_cast<unsigned long long>(rej), static_cast<unsigned long long>(drops),
-                    static_cast<unsigned long long>(s["deadline_misses"].get<uint64_t>()));
+                    static_cast<unsigned long long>(s["deadline_misses"].get<uint64_t>()), cpu_total / n_sweeps);
       table << line;
     } else {
       table << "| " << r.id << " | " << r.pid << " | " << status << (r.killed_by_launcher ? " (killed by launcher)" : "")
-            << " | - | - | - | - | - | - |\n";
+            << " | - | - | - | - | - | - | - |\n";
     }
     nodes.push_back(n);
   }
@@ -192,6 +198,9 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                  {"rejected", rejected},
                  {"link_drops", link_drops},
                  {"deadline_misses", misses},
+                 {"deadline_miss_rate", sweeps ? static_cast<double>(misses) / (2.0 * static_cast<double>(sweeps)) : 0.0},
+                 {"cpu_ms_per_sweep_per_node", {{"mean", cpu_per_sweep.empty() ? 0.0 : std::accumulate(cpu_per_sweep.begin(), cpu_per_sweep.end(), 0.0) / static_cast<double>(cpu_per_sweep.size())},
+                                                {"max", Percentile(cpu_per_sweep, 1.0)}}},
                  {"all_ok", report.all_ok}};
   report.json = j.dump(2);
   char tail[512];

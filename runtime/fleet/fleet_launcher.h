@@ -29,6 +29,7 @@ struct FleetOptions {
   size_t payload_bytes = 30'000;
   std::string link = "radio";      // ideal | radio
   double rate_scale = 1.0;
+  double rate_mbps = 0.0;          // > 0: flat radio rate instead of the distance table
   std::string topic_suffix;        // isolates concurrent fleets
   std::string out_dir;             // node_<id>.jsonl, node_<id>.log, report.json
   std::vector<std::pair<size_t, double>> kill_after;  // (sdv index, wall seconds after start): SIGKILL

@@ -23,11 +23,12 @@ double ThreadCpuMs() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
-Pose6 ToPose6(const Se2& p) {
-  const Se3 s = Se3::FromSe2(p);
+Pose6 ToPose6(const Se3& s) {
   const Eigen::Quaterniond& q = s.rotation();
   return {s.translation().x(), s.translation().y(), s.translation().z(), q.w(), q.x(), q.y(), q.z()};
 }
+Pose6 ToPose6(const Se2& p) { return ToPose6(Se3::FromSe2(p)); }
+Se3 FromPose6(const Pose6& p) { return Se3(Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz), Eigen::Vector3d(p.x, p.y, p.z)); }
 
 }  // namespace
 
@@ -133,10 +134,12 @@ struct VehicleNode::Impl {
       window.Insert(std::move(e), start_ns);
     }
     const auto set = window.Collect(start_ns);
+    const Se3 receiver_inv = Se3::FromSe2(PoseAt(start_ns)).inverse();
     std::vector<FusedFrame> inputs;
     nlohmann::json senders = nlohmann::json::array(), dts = nlohmann::json::array();
     for (const auto& e : set) {
-      inputs.push_back({e.sender, e.delta_t_ns, e.payload.header.pose, &e.payload});
+      inputs.push_back({e.sender, e.delta_t_ns, e.payload.header.pose,
+                        ToPose6(receiver_inv * FromPose6(e.payload.header.pose)), &e.payload});
       summary.delta_t_ms.push_back(static_cast<double>(e.delta_t_ns) * 1e-6);
       senders.push_back(e.sender);
       dts.push_back(static_cast<double>(e.delta_t_ns) * 1e-6);

@@ -37,7 +37,7 @@ struct NodeOptions {
   Vendor vendor = Vendor::kCyclone;
   TransportOptions transport;
   std::string topic_suffix;        // appended to topic names (isolates test runs)
-  LinkOptions link;
+  LinkOptions link;             // receiver id and seed are set by the node
   WindowOptions window{200'000'000, 300'000'000};
   ValidationLimits limits;
   int64_t miss_tolerance_ns = 20'000'000;  // lateness (sim) beyond which an event is a deadline miss
@@ -47,8 +47,9 @@ struct NodeOptions {
 // What the fuse callback gets: the frames of one window, with dt and relative pose.
 struct FusedFrame {
   uint32_t sender = 0;
-  int64_t delta_t_ns = 0;
-  Pose6 sender_pose;
+  int64_t delta_t_ns = 0;       // receiver sweep start - sender sweep start
+  Pose6 sender_pose;            // as the sender reported it (world frame)
+  Pose6 relative_pose;          // sender frame in the receiver's frame: T_receiver^-1 * T_sender
   const FeatureFrame* frame = nullptr;
 };
 using FuseCallback = std::function<DetectionFrame(int frame, const std::vector<FusedFrame>& inputs)>;
