@@ -9,4 +9,5 @@ bash deploy/build.sh
 mkdir -p out
 ./build/v2v sim render --out out/bev.png
 ./build/v2v sim stats --split val --snippets 5 --samples 3 --json out/sim_stats.json
-echo "main job done: out/bev.png, out/sim_stats.json"
+./build/v2v fleet --sdvs 5 --frames 50 --out out/fleet
+echo "main job done: out/bev.png, out/sim_stats.json, out/fleet/report.json"
