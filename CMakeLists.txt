@@ -27,6 +27,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(sim)
+add_subdirectory(perception)
 add_subdirectory(idl)
 add_subdirectory(runtime)
 add_subdirectory(cli)

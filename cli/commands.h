@@ -33,5 +33,6 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g);
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
 void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g);
 void AddBenchTransportCommands(CLI::App* bench);
+void AddScoreCommand(CLI::App& app);
 
 }  // namespace v2v::cli

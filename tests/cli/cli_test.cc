@@ -113,4 +113,20 @@ TEST(CliTest, IndexWritesJson) {
   fs::remove_all(d);
 }
 
+TEST(CliTest, ScoreReportsMetricsAndRejectsBadFiles) {
+  const fs::path d = TempDir("score");
+  std::ofstream(d / "gt.json") << R"({"frames": [{"id": "f", "objects": [{"x": 0, "y": 0, "length": 4, "width": 2, "heading": 0}]}]})";
+  std::ofstream(d / "det.json") << R"({"frames": [{"id": "f", "detections": [{"x": 0, "y": 0, "length": 4, "width": 2, "heading": 0, "score": 1}]}]})";
+  std::ofstream(d / "bad.json") << R"({"frames": [{"id": "f", "detections": [{"x": "zero"}]}]})";
+  const CliRun ok = V2v("score --gt " + (d / "gt.json").string() + " --det " + (d / "det.json").string() + " --plot " +
+                        (d / "pr.png").string());
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("| 100.0 | 100.0 |"), std::string::npos) << ok.output;
+  EXPECT_TRUE(fs::exists(d / "pr.png"));
+  const CliRun bad = V2v("score --gt " + (d / "gt.json").string() + " --det " + (d / "bad.json").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.output.find("missing number 'x'"), std::string::npos) << bad.output;
+  fs::remove_all(d);
+}
+
 }  // namespace

@@ -1,4 +1,5 @@
 // Multi-process integration: real `v2v node` processes over loopback DDS.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -79,6 +80,38 @@ TEST(FleetTest, KilledNodeIsReportedAndTheOthersKeepRunning) {
   std::ifstream out_file(d / "out.txt");
   const std::string out((std::istreambuf_iterator<char>(out_file)), std::istreambuf_iterator<char>());
   EXPECT_NE(out.find("killed by launcher"), std::string::npos) << out;
+  fs::remove_all(d);
+}
+
+// The launcher dies without cleaning up (SIGKILL): its node processes must not outlive it.
+TEST(FleetTest, NodesDieWithAKilledLauncher) {
+  const fs::path d = TempDir("orphans");
+  const std::string suffix = "_o" + std::to_string(::getpid());
+  const pid_t launcher = fork();
+  if (launcher == 0) {
+    const std::string out = (d / "out.txt").string();
+    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execl(V2V_BINARY, V2V_BINARY, "fleet", "--sdvs", "3", "--frames", "200", "--startup", "2", "--out", d.string().c_str(),
+          "--topic-suffix", suffix.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  auto nodes_alive = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator("/proc")) {
+      std::ifstream cmd(e.path() / "cmdline");
+      std::string c((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
+      n += c.find(suffix) != std::string::npos && c.find("node") != std::string::npos;
+    }
+    return n;
+  };
+  for (int i = 0; i < 100 && nodes_alive() < 3; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(nodes_alive(), 3);
+  ::kill(launcher, SIGKILL);
+  waitpid(launcher, nullptr, 0);
+  for (int i = 0; i < 100 && nodes_alive() > 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(nodes_alive(), 0) << "orphaned node processes";
   fs::remove_all(d);
 }
 

@@ -1,0 +1,276 @@
+#include "perception/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+
+#include "core/atomic_file.h"
+
+namespace v2v::perception {
+namespace {
+
+struct Ranked {
+  size_t frame, det;
+  double score;
+};
+
+std::vector<Ranked> GlobalOrder(const std::vector<EvalFrame>& frames) {
+  std::vector<Ranked> r;
+  for (size_t f = 0; f < frames.size(); ++f)
+    for (size_t d = 0; d < frames[f].detections.size(); ++d) r.push_back({f, d, frames[f].detections[d].score});
+  // Stable on ties so results do not depend on the sort implementation.
+  std::stable_sort(r.begin(), r.end(), [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
+  return r;
+}
+
+// Greedy matching in global score order; match[i] = ground-truth index or -1.
+std::vector<int> Match(const std::vector<EvalFrame>& frames, const std::vector<Ranked>& order, double thr) {
+  std::vector<std::vector<bool>> used(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) used[f].assign(frames[f].ground_truth.size(), false);
+  std::vector<int> match(order.size(), -1);
+  for (size_t i = 0; i < order.size(); ++i) {
+    const EvalFrame& fr = frames[order[i].frame];
+    const RotatedBox& b = fr.detections[order[i].det].box;
+    double best = -1.0;
+    int best_j = -1;
+    for (size_t j = 0; j < fr.ground_truth.size(); ++j) {
+      if (used[order[i].frame][j]) continue;
+      const double iou = IoU(b, fr.ground_truth[j].box);
+      if (iou > best) best = iou, best_j = static_cast<int>(j);
+    }
+    if (best_j >= 0 && best >= thr) {
+      used[order[i].frame][static_cast<size_t>(best_j)] = true;
+      match[i] = best_j;
+    }
+  }
+  return match;
+}
+
+int CountGroundTruth(const std::vector<EvalFrame>& frames) {
+  int n = 0;
+  for (const EvalFrame& f : frames) n += static_cast<int>(f.ground_truth.size());
+  return n;
+}
+
+}  // namespace
+
+ApResult AveragePrecision(const std::vector<EvalFrame>& frames, double thr) {
+  ApResult r;
+  r.num_ground_truth = CountGroundTruth(frames);
+  const std::vector<Ranked> order = GlobalOrder(frames);
+  r.num_detections = static_cast<int>(order.size());
+  if (r.num_ground_truth == 0) return r;
+  const std::vector<int> match = Match(frames, order, thr);
+  int tp = 0;
+  for (size_t i = 0; i < order.size(); ++i) {
+    tp += match[i] >= 0;
+    r.curve.recall.push_back(static_cast<double>(tp) / r.num_ground_truth);
+    r.curve.precision.push_back(static_cast<double>(tp) / static_cast<double>(i + 1));
+    r.curve.score.push_back(order[i].score);
+  }
+  // All-point interpolation over the precision envelope.
+  std::vector<double> env = r.curve.precision;
+  for (size_t i = env.size(); i-- > 1;) env[i - 1] = std::max(env[i - 1], env[i]);
+  double prev_recall = 0.0;
+  for (size_t i = 0; i < env.size(); ++i) {
+    r.ap += (r.curve.recall[i] - prev_recall) * env[i];
+    prev_recall = r.curve.recall[i];
+  }
+  return r;
+}
+
+RotatedBox ForecastBox(const RotatedBox& box, const Trajectory& f, int i) {
+  RotatedBox b = box;
+  const Eigen::Vector2d prev = i == 0 ? box.center : f.waypoints[static_cast<size_t>(i - 1)];
+  const Eigen::Vector2d cur = f.waypoints[static_cast<size_t>(i)];
+  b.center = cur;
+  const Eigen::Vector2d step = cur - prev;
+  if (step.norm() > 0.2) {  // moving: point along the motion; keep the original sense
+    const double h = std::atan2(step.y(), step.x());
+    const double d = WrapAngle(h - box.heading);
+    b.heading = std::abs(d) > kPi / 2 ? WrapAngle(h + kPi) : h;
+  }
+  return b;
+}
+
+ForecastResult EvaluateForecast(const std::vector<EvalFrame>& frames, double recall_target, double tau) {
+  ForecastResult r;
+  const int n_gt = CountGroundTruth(frames);
+  const std::vector<Ranked> order = GlobalOrder(frames);
+  if (order.empty()) return r;
+  const std::vector<int> match = Match(frames, order, 0.5);
+  // Operating point: first k with recall >= target, else the highest recall reached.
+  size_t k = order.size();
+  int tp = 0, best_tp = 0;
+  size_t best_k = order.size();
+  for (size_t i = 0; i < order.size(); ++i) {
+    tp += match[i] >= 0;
+    if (tp > best_tp) best_tp = tp, best_k = i + 1;
+    if (n_gt > 0 && static_cast<double>(tp) / n_gt >= recall_target) {
+      k = i + 1;
+      break;
+    }
+  }
+  if (n_gt == 0 || static_cast<double>(tp) / n_gt < recall_target) k = best_k;
+  r.score_threshold = order[k - 1].score;
+  r.detections_at_operating_point = static_cast<int>(k);
+  double l2[3] = {0, 0, 0};
+  for (size_t i = 0; i < k; ++i) {
+    if (match[i] < 0) continue;
+    ++r.true_positives;
+    const Trajectory& det = frames[order[i].frame].detections[order[i].det].forecast;
+    const Trajectory& gt = frames[order[i].frame].ground_truth[static_cast<size_t>(match[i])].forecast;
+    for (int s = 0; s < 3; ++s) l2[s] += WaypointError(det, gt, 2 * s + 1);
+  }
+  r.recall = n_gt > 0 ? static_cast<double>(r.true_positives) / n_gt : 0.0;
+  if (r.true_positives > 0) {
+    r.l2_1s = l2[0] / r.true_positives;
+    r.l2_2s = l2[1] / r.true_positives;
+    r.l2_3s = l2[2] / r.true_positives;
+  }
+  // TCR among the operating point's detections, frame by frame.
+  std::map<size_t, std::vector<size_t>> by_frame;
+  for (size_t i = 0; i < k; ++i) by_frame[order[i].frame].push_back(order[i].det);
+  int colliding = 0;
+  for (const auto& [f, dets] : by_frame) {
+    const EvalFrame& fr = frames[f];
+    for (size_t a = 0; a < dets.size(); ++a) {
+      bool hit = false;
+      for (int w = 0; w < kNumWaypoints && !hit; ++w) {
+        const ScoredDetection& da = fr.detections[dets[a]];
+        const RotatedBox ba = ForecastBox(da.box, da.forecast, w);
+        for (size_t b = 0; b < dets.size() && !hit; ++b) {
+          if (a == b) continue;
+          const ScoredDetection& db = fr.detections[dets[b]];
+          hit = IoU(ba, ForecastBox(db.box, db.forecast, w)) > tau;
+        }
+      }
+      colliding += hit;
+    }
+  }
+  r.tcr_percent = 100.0 * colliding / static_cast<double>(k);
+  return r;
+}
+
+Metrics Evaluate(const std::vector<EvalFrame>& frames) {
+  return {AveragePrecision(frames, 0.5), AveragePrecision(frames, 0.7), EvaluateForecast(frames)};
+}
+
+namespace {
+
+using nlohmann::json;
+
+Status ParseBox(const json& j, const std::string& where, RotatedBox* b, Trajectory* f) {
+  for (const char* k : {"x", "y", "length", "width", "heading"})
+    if (!j.contains(k) || !j[k].is_number()) return InvalidArgumentError(where + ": missing number '" + k + "'");
+  b->center = Eigen::Vector2d(j["x"].get<double>(), j["y"].get<double>());
+  b->length = j["length"].get<double>();
+  b->width = j["width"].get<double>();
+  b->heading = j["heading"].get<double>();
+  for (double v : {b->center.x(), b->center.y(), b->length, b->width, b->heading})
+    if (!std::isfinite(v)) return InvalidArgumentError(where + ": non-finite box value");
+  if (b->length <= 0 || b->width <= 0) return InvalidArgumentError(where + ": length and width must be > 0");
+  const auto it = j.find("future");
+  if (it == j.end()) {  // no forecast: stationary
+    f->waypoints.fill(b->center);
+    return Status::Ok();
+  }
+  if (!it->is_array() || it->size() != static_cast<size_t>(kNumWaypoints))
+    return InvalidArgumentError(where + ": 'future' must hold 6 [x, y] waypoints");
+  for (int i = 0; i < kNumWaypoints; ++i) {
+    const json& w = (*it)[static_cast<size_t>(i)];
+    if (!w.is_array() || w.size() != 2 || !w[0].is_number() || !w[1].is_number())
+      return InvalidArgumentError(where + ": waypoint " + std::to_string(i) + " must be [x, y]");
+    f->waypoints[static_cast<size_t>(i)] = Eigen::Vector2d(w[0].get<double>(), w[1].get<double>());
+    if (!f->waypoints[static_cast<size_t>(i)].allFinite()) return InvalidArgumentError(where + ": non-finite waypoint");
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::map<std::string, json>> ReadFrames(const std::string& path) {
+  V2V_ASSIGN_OR_RETURN(std::string text, ReadFile(path));
+  json root = json::parse(text, nullptr, false);
+  if (root.is_discarded() || !root.is_object() || !root.contains("frames") || !root["frames"].is_array())
+    return DataLossError(path + ": not a scoring file (expected {\"frames\": [...]})");
+  std::map<std::string, json> out;
+  for (const json& f : root["frames"]) {
+    if (!f.is_object() || !f.contains("id") || !f["id"].is_string())
+      return InvalidArgumentError(path + ": every frame needs a string 'id'");
+    if (!out.emplace(f["id"].get<std::string>(), f).second)
+      return InvalidArgumentError(path + ": duplicate frame id '" + f["id"].get<std::string>() + "'");
+  }
+  return out;
+}
+
+}  // namespace
+
+StatusOr<std::vector<EvalFrame>> LoadScoringFiles(const std::string& gt_path, const std::string& det_path) {
+  V2V_ASSIGN_OR_RETURN(auto gt, ReadFrames(gt_path));
+  V2V_ASSIGN_OR_RETURN(auto det, ReadFrames(det_path));
+  for (const auto& [id, f] : det)
+    if (!gt.count(id)) return InvalidArgumentError(det_path + ": frame '" + id + "' is not in the ground truth");
+  std::vector<EvalFrame> frames;
+  for (const auto& [id, g] : gt) {
+    EvalFrame ef;
+    ef.id = id;
+    const json objects = g.value("objects", json::array());
+    if (!objects.is_array()) return InvalidArgumentError(gt_path + ": frame '" + id + "': 'objects' must be an array");
+    for (size_t i = 0; i < objects.size(); ++i) {
+      GroundTruthObject o;
+      V2V_RETURN_IF_ERROR(ParseBox(objects[i], gt_path + ": frame '" + id + "' object " + std::to_string(i), &o.box, &o.forecast));
+      ef.ground_truth.push_back(o);
+    }
+    auto it = det.find(id);
+    if (it != det.end()) {
+      const json dets = it->second.value("detections", json::array());
+      if (!dets.is_array()) return InvalidArgumentError(det_path + ": frame '" + id + "': 'detections' must be an array");
+      for (size_t i = 0; i < dets.size(); ++i) {
+        ScoredDetection d;
+        const std::string where = det_path + ": frame '" + id + "' detection " + std::to_string(i);
+        V2V_RETURN_IF_ERROR(ParseBox(dets[i], where, &d.box, &d.forecast));
+        if (!dets[i].contains("score") || !dets[i]["score"].is_number() || !std::isfinite(dets[i]["score"].get<double>()))
+          return InvalidArgumentError(where + ": missing finite 'score'");
+        d.score = dets[i]["score"].get<double>();
+        ef.detections.push_back(d);
+      }
+    }
+    frames.push_back(std::move(ef));
+  }
+  return frames;
+}
+
+std::string MetricsToJson(const Metrics& m) {
+  json j;
+  j["ap50"] = m.ap50.ap * 100;
+  j["ap70"] = m.ap70.ap * 100;
+  j["num_ground_truth"] = m.ap50.num_ground_truth;
+  j["num_detections"] = m.ap50.num_detections;
+  j["operating_point"] = {{"score_threshold", m.forecast.score_threshold},
+                          {"recall", m.forecast.recall},
+                          {"detections", m.forecast.detections_at_operating_point},
+                          {"true_positives", m.forecast.true_positives}};
+  j["l2_m"] = {{"1s", m.forecast.l2_1s}, {"2s", m.forecast.l2_2s}, {"3s", m.forecast.l2_3s}};
+  j["tcr_percent"] = m.forecast.tcr_percent;
+  j["pr_curve_iou50"] = {{"recall", m.ap50.curve.recall}, {"precision", m.ap50.curve.precision}};
+  j["pr_curve_iou70"] = {{"recall", m.ap70.curve.recall}, {"precision", m.ap70.curve.precision}};
+  return j.dump(1);
+}
+
+std::string MetricsTable(const Metrics& m) {
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "| AP@0.5 | AP@0.7 | l2 1 s | l2 2 s | l2 3 s | TCR | objects | detections |\n"
+                "|---|---|---|---|---|---|---|---|\n"
+                "| %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %d | %d |\n"
+                "operating point: score >= %.3f, recall %.3f (%d true positives at IoU 0.5)\n",
+                100 * m.ap50.ap, 100 * m.ap70.ap, m.forecast.l2_1s, m.forecast.l2_2s, m.forecast.l2_3s,
+                m.forecast.tcr_percent, m.ap50.num_ground_truth, m.ap50.num_detections, m.forecast.score_threshold,
+                m.forecast.recall, m.forecast.true_positives);
+  return buf;
+}
+
+}  // namespace v2v::perception

@@ -1,0 +1,89 @@
+// Detection and forecasting metrics, exactly as DESIGN.md defines them, so every tool
+// (v2v eval, v2v score, the fleet's online scorer) agrees:
+//
+//  AP at an IoU threshold: rotated-box BEV IoU; the detections of all frames are sorted
+//  globally by score (per-frame sorting inflates AP, see OpenCOOD #101) and matched
+//  greedily in that order to the unmatched ground-truth box of highest IoU in their frame,
+//  each ground-truth box once; AP is the area under the all-point interpolated precision
+//  envelope (VOC 2010): sum over recall steps of (r_i - r_{i-1}) * max_{r' >= r_i} p(r').
+//
+//  Operating point: the score threshold at which recall first reaches 0.9 (or the highest
+//  recall reached). There:
+//   - l2 at 1, 2, 3 s: mean centre displacement of forecast waypoints 1, 3, 5 (0-based)
+//     against the matched ground truth, over true positives at IoU 0.5;
+//   - TCR(tau): the percentage of detections whose forecast box at some waypoint overlaps
+//     another detection's forecast box at the same waypoint with IoU > tau (tau = 0.01).
+//     A forecast box keeps the detection's size, sits at the waypoint, and points along
+//     the motion between waypoints (the current heading while nearly stationary).
+//
+// Callers filter the region and drop SDVs before scoring; frames without ground truth or
+// detections are fine.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/rotated_box.h"
+#include "core/status.h"
+#include "core/trajectory.h"
+
+namespace v2v::perception {
+
+struct ScoredDetection {
+  RotatedBox box;
+  double score = 0.0;
+  Trajectory forecast;
+};
+
+struct GroundTruthObject {
+  RotatedBox box;
+  Trajectory forecast;
+};
+
+struct EvalFrame {
+  std::string id;
+  std::vector<GroundTruthObject> ground_truth;
+  std::vector<ScoredDetection> detections;
+};
+
+struct PrCurve {
+  std::vector<double> recall, precision, score;  // one point per detection, score order
+};
+
+struct ApResult {
+  double ap = 0.0;  // in [0, 1]
+  int num_ground_truth = 0;
+  int num_detections = 0;
+  PrCurve curve;
+};
+
+ApResult AveragePrecision(const std::vector<EvalFrame>& frames, double iou_threshold);
+
+struct ForecastResult {
+  double score_threshold = 0.0;
+  double recall = 0.0;           // recall reached at the operating point (IoU 0.5)
+  int true_positives = 0;
+  double l2_1s = 0.0, l2_2s = 0.0, l2_3s = 0.0;  // metres
+  double tcr_percent = 0.0;
+  int detections_at_operating_point = 0;
+};
+
+ForecastResult EvaluateForecast(const std::vector<EvalFrame>& frames, double recall_target = 0.9,
+                                double tcr_tau = 0.01);
+
+// The box a forecast implies at waypoint i (0-based).
+RotatedBox ForecastBox(const RotatedBox& box, const Trajectory& forecast, int i);
+
+struct Metrics {
+  ApResult ap50, ap70;
+  ForecastResult forecast;
+};
+Metrics Evaluate(const std::vector<EvalFrame>& frames);
+
+// JSON I/O of the scoring format (docs/metrics.md): ground truth and detections in two
+// files keyed by frame id. kInvalidArgument / kDataLoss with the offending path on bad input.
+StatusOr<std::vector<EvalFrame>> LoadScoringFiles(const std::string& gt_path, const std::string& det_path);
+std::string MetricsToJson(const Metrics& m);
+std::string MetricsTable(const Metrics& m);
+
+}  // namespace v2v::perception

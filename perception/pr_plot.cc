@@ -1,0 +1,74 @@
+#include "perception/pr_plot.h"
+
+#include <cairo.h>
+
+#include <cstdio>
+
+#include "core/atomic_file.h"
+
+namespace v2v::perception {
+
+Status WritePrCurvePng(const std::vector<std::pair<std::string, const ApResult*>>& curves, const std::string& path) {
+  const int w = 640, h = 520, left = 70, right = 20, top = 40, bottom = 60;
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+  cairo_t* cr = cairo_create(surface);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  const double pw = w - left - right, ph = h - top - bottom;
+  auto px = [&](double r) { return left + r * pw; };
+  auto py = [&](double p) { return top + (1.0 - p) * ph; };
+  // Grid and axes.
+  cairo_set_line_width(cr, 1);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 12);
+  for (int i = 0; i <= 10; ++i) {
+    const double v = i / 10.0;
+    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+    cairo_move_to(cr, px(v), py(0));
+    cairo_line_to(cr, px(v), py(1));
+    cairo_move_to(cr, px(0), py(v));
+    cairo_line_to(cr, px(1), py(v));
+    cairo_stroke(cr);
+    char t[8];
+    std::snprintf(t, sizeof(t), "%.1f", v);
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    cairo_move_to(cr, px(v) - 8, py(0) + 16);
+    cairo_show_text(cr, t);
+    cairo_move_to(cr, px(0) - 30, py(v) + 4);
+    cairo_show_text(cr, t);
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_rectangle(cr, px(0), py(1), pw, ph);
+  cairo_stroke(cr);
+  cairo_set_font_size(cr, 14);
+  cairo_move_to(cr, px(0.45), h - 18);
+  cairo_show_text(cr, "recall");
+  cairo_save(cr);
+  cairo_move_to(cr, 22, py(0.42));
+  cairo_rotate(cr, -1.5707963);
+  cairo_show_text(cr, "precision");
+  cairo_restore(cr);
+  const double colors[][3] = {{0.0, 0.45, 0.7}, {0.84, 0.37, 0.0}, {0.0, 0.62, 0.45}, {0.8, 0.47, 0.65}};
+  for (size_t c = 0; c < curves.size(); ++c) {
+    const ApResult& r = *curves[c].second;
+    const double* col = colors[c % 4];
+    cairo_set_source_rgb(cr, col[0], col[1], col[2]);
+    cairo_set_line_width(cr, 2);
+    cairo_move_to(cr, px(0), py(r.curve.precision.empty() ? 0 : r.curve.precision.front()));
+    for (size_t i = 0; i < r.curve.recall.size(); ++i) cairo_line_to(cr, px(r.curve.recall[i]), py(r.curve.precision[i]));
+    cairo_stroke(cr);
+    char label[128];
+    std::snprintf(label, sizeof(label), "%s: AP %.1f", curves[c].first.c_str(), 100 * r.ap);
+    cairo_move_to(cr, px(0.55), py(0.95) + 18.0 * static_cast<double>(c));
+    cairo_show_text(cr, label);
+  }
+  cairo_destroy(cr);
+  const Status st = WriteViaTempFile(path, [&](const std::string& tmp) -> Status {
+    const cairo_status_t cs = cairo_surface_write_to_png(surface, tmp.c_str());
+    return cs == CAIRO_STATUS_SUCCESS ? Status::Ok() : IoError("cannot write " + path + ": " + cairo_status_to_string(cs));
+  });
+  cairo_surface_destroy(surface);
+  return st;
+}
+
+}  // namespace v2v::perception
