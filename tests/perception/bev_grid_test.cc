@@ -56,3 +56,37 @@ TEST(BevGridTest, RotationCompensationAndRejects) {
 
 }  // namespace
 }  // namespace v2v::perception
+
+#include "perception/targets.h"
+
+namespace v2v::perception {
+namespace {
+
+TEST(TargetsTest, DecodeInvertsTargets) {
+  const BevGrid g;
+  GroundTruthObject a{{Eigen::Vector2d(10.3, -4.1), 4.6, 1.9, 0.4}, {}};
+  GroundTruthObject b{{Eigen::Vector2d(-50.2, 20.7), 12.0, 2.5, -2.0}, {}};
+  for (int w = 0; w < kNumWaypoints; ++w) {
+    a.forecast.waypoints[static_cast<size_t>(w)] = a.box.center + Eigen::Vector2d(2.0 * (w + 1), 0.1 * w);
+    b.forecast.waypoints[static_cast<size_t>(w)] = b.box.center;
+  }
+  const CellTargets t = MakeTargets(g, {a, b});
+  EXPECT_GE(t.positives, 2);
+  const auto dets = Decode(g, t.cls.data(), t.box.data(), t.forecast.data());
+  ASSERT_EQ(dets.size(), 2u) << "NMS keeps one detection per object";
+  for (const ScoredDetection& d : dets) {
+    const GroundTruthObject& o = (d.box.center - a.box.center).norm() < 1.0 ? a : b;
+    EXPECT_NEAR(IoU(d.box, o.box), 1.0, 1e-4);
+    EXPECT_NEAR((d.forecast.waypoints[5] - o.forecast.waypoints[5]).norm(), 0.0, 1e-4);
+  }
+}
+
+TEST(TargetsTest, SmallObjectClaimsTheCellAtItsCentre) {
+  const BevGrid g;
+  const GroundTruthObject tiny{{Eigen::Vector2d(0.9, 0.9), 0.5, 0.5, 0.0}, {}};
+  const CellTargets t = MakeTargets(g, {tiny});
+  EXPECT_EQ(t.positives, 1);
+}
+
+}  // namespace
+}  // namespace v2v::perception

@@ -1,0 +1,91 @@
+#include "perception/targets.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace v2v::perception {
+
+CellTargets MakeTargets(const BevGrid& g, const std::vector<GroundTruthObject>& objects) {
+  const int rows = g.OutRows(), cols = g.OutCols();
+  const size_t plane = static_cast<size_t>(rows) * static_cast<size_t>(cols);
+  CellTargets t;
+  t.cls.assign(plane, 0.0f);
+  t.box.assign(plane * kBoxValues, 0.0f);
+  t.forecast.assign(plane * kForecastValues, 0.0f);
+  const double cell = g.OutCell();
+  auto set = [&](size_t idx, int r, int c, const GroundTruthObject& o) {
+    if (t.cls[idx] == 0.0f) ++t.positives;
+    t.cls[idx] = 1.0f;
+    const double dx = (o.box.center.x() - g.OutCellX(r)) / cell, dy = (o.box.center.y() - g.OutCellY(c)) / cell;
+    const float vals[kBoxValues] = {static_cast<float>(dx), static_cast<float>(dy),
+                                    static_cast<float>(std::log(std::max(0.1, o.box.length))),
+                                    static_cast<float>(std::log(std::max(0.1, o.box.width))),
+                                    static_cast<float>(std::sin(o.box.heading)), static_cast<float>(std::cos(o.box.heading))};
+    for (int k = 0; k < kBoxValues; ++k) t.box[plane * static_cast<size_t>(k) + idx] = vals[k];
+    for (int w = 0; w < kNumWaypoints; ++w) {
+      const Eigen::Vector2d d = (o.forecast.waypoints[static_cast<size_t>(w)] - o.box.center) / kWaypointScale;
+      t.forecast[plane * static_cast<size_t>(2 * w) + idx] = static_cast<float>(d.x());
+      t.forecast[plane * static_cast<size_t>(2 * w + 1) + idx] = static_cast<float>(d.y());
+    }
+  };
+  for (const GroundTruthObject& o : objects) {
+    const double reach = 0.5 * std::hypot(o.box.length, o.box.width);
+    const int r0 = std::max(0, static_cast<int>(std::floor((o.box.center.x() - reach - g.x_min) / cell)));
+    const int r1 = std::min(rows - 1, static_cast<int>(std::floor((o.box.center.x() + reach - g.x_min) / cell)));
+    const int c0 = std::max(0, static_cast<int>(std::floor((o.box.center.y() - reach - g.y_min) / cell)));
+    const int c1 = std::min(cols - 1, static_cast<int>(std::floor((o.box.center.y() + reach - g.y_min) / cell)));
+    bool any = false;
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c)
+        if (o.box.Contains(Eigen::Vector2d(g.OutCellX(r), g.OutCellY(c)))) {
+          set(static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c), r, c, o);
+          any = true;
+        }
+    if (!any) {
+      const int r = static_cast<int>(std::floor((o.box.center.x() - g.x_min) / cell));
+      const int c = static_cast<int>(std::floor((o.box.center.y() - g.y_min) / cell));
+      if (r >= 0 && r < rows && c >= 0 && c < cols) set(static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c), r, c, o);
+    }
+  }
+  return t;
+}
+
+std::vector<ScoredDetection> Decode(const BevGrid& g, const float* scores, const float* box, const float* forecast,
+                                    const DecodeOptions& o) {
+  const int rows = g.OutRows(), cols = g.OutCols();
+  const size_t plane = static_cast<size_t>(rows) * static_cast<size_t>(cols);
+  std::vector<size_t> cand;
+  for (size_t i = 0; i < plane; ++i)
+    if (std::isfinite(scores[i]) && scores[i] >= o.score_threshold) cand.push_back(i);
+  std::sort(cand.begin(), cand.end(), [&](size_t a, size_t b) { return scores[a] > scores[b]; });
+  std::vector<ScoredDetection> kept;
+  const double cell = g.OutCell();
+  for (size_t idx : cand) {
+    if (static_cast<int>(kept.size()) >= o.max_detections) break;
+    const int r = static_cast<int>(idx / static_cast<size_t>(cols)), c = static_cast<int>(idx % static_cast<size_t>(cols));
+    auto v = [&](int k) { return static_cast<double>(box[plane * static_cast<size_t>(k) + idx]); };
+    ScoredDetection d;
+    d.score = scores[idx];
+    d.box.center = Eigen::Vector2d(g.OutCellX(r) + v(0) * cell, g.OutCellY(c) + v(1) * cell);
+    d.box.length = std::exp(std::clamp(v(2), -2.0, 3.5));
+    d.box.width = std::exp(std::clamp(v(3), -2.0, 2.5));
+    d.box.heading = std::atan2(v(4), v(5));
+    if (!d.box.center.allFinite() || !std::isfinite(d.box.heading)) continue;
+    for (int w = 0; w < kNumWaypoints; ++w) {
+      d.forecast.waypoints[static_cast<size_t>(w)] =
+          d.box.center + kWaypointScale * Eigen::Vector2d(forecast[plane * static_cast<size_t>(2 * w) + idx],
+                                                          forecast[plane * static_cast<size_t>(2 * w + 1) + idx]);
+    }
+    bool suppressed = false;
+    for (const ScoredDetection& k : kept)
+      if ((k.box.center - d.box.center).squaredNorm() < 400.0 && IoU(k.box, d.box) > o.nms_iou) {
+        suppressed = true;
+        break;
+      }
+    if (!suppressed) kept.push_back(d);
+  }
+  return kept;
+}
+
+}  // namespace v2v::perception

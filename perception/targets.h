@@ -1,0 +1,43 @@
+// Training targets and decoding for the anchor-free detection + forecast head, on the
+// output grid (BevGrid::OutRows x OutCols, 2 m cells by default). Torch-free.
+//
+// Per cell: a classification target (1 inside a ground-truth box; a small object that
+// covers no cell centre claims the cell nearest its centre) and, for positive cells, 6 box
+// values (dx, dy: centre offset from the cell centre in cells; log length, log width;
+// sin and cos of heading) and 12 forecast values ((waypoint - centre) / kWaypointScale).
+#pragma once
+
+#include <vector>
+
+#include "core/rotated_box.h"
+#include "core/trajectory.h"
+#include "perception/bev_grid.h"
+#include "perception/metrics.h"
+
+namespace v2v::perception {
+
+constexpr int kBoxValues = 6;
+constexpr int kForecastValues = 2 * kNumWaypoints;
+constexpr double kWaypointScale = 10.0;
+
+struct CellTargets {
+  std::vector<float> cls;       // OutRows * OutCols
+  std::vector<float> box;       // kBoxValues planes
+  std::vector<float> forecast;  // kForecastValues planes
+  int positives = 0;
+};
+
+CellTargets MakeTargets(const BevGrid& grid, const std::vector<GroundTruthObject>& objects);
+
+struct DecodeOptions {
+  double score_threshold = 0.1;
+  int max_detections = 200;
+  double nms_iou = 0.1;  // vehicles do not overlap: suppress any real overlap
+};
+
+// Inverts MakeTargets on network outputs (score = sigmoid(logit) already applied), then
+// rotated-box NMS. Planes as in CellTargets.
+std::vector<ScoredDetection> Decode(const BevGrid& grid, const float* scores, const float* box, const float* forecast,
+                                    const DecodeOptions& options = DecodeOptions());
+
+}  // namespace v2v::perception
