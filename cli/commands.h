@@ -34,5 +34,6 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
 void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g);
 void AddBenchTransportCommands(CLI::App* bench);
 void AddScoreCommand(CLI::App& app);
+void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace v2v::cli

@@ -6,3 +6,14 @@ v2v_target_warnings(v2v_metrics)
 add_library(v2v_metrics_plot STATIC pr_plot.cc)
 target_link_libraries(v2v_metrics_plot PUBLIC v2v_metrics PRIVATE PkgConfig::CAIRO)
 v2v_target_warnings(v2v_metrics_plot)
+
+# The network (libtorch). Only this library and its users compile torch headers.
+add_library(v2v_pnp_net STATIC pnp_net.cc)
+target_link_libraries(v2v_pnp_net PUBLIC v2v_metrics ${TORCH_LIBRARIES})
+target_include_directories(v2v_pnp_net SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+v2v_target_warnings(v2v_pnp_net)
+
+# Training and No-Fusion evaluation on V2V-Sim (glue between sim/ and perception/).
+add_library(v2v_train STATIC train/sample_builder.cc train/trainer.cc)
+target_link_libraries(v2v_train PUBLIC v2v_pnp_net v2v_sim PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+v2v_target_warnings(v2v_train)

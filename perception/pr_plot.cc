@@ -59,7 +59,7 @@ Status WritePrCurvePng(const std::vector<std::pair<std::string, const ApResult*>
     cairo_stroke(cr);
     char label[128];
     std::snprintf(label, sizeof(label), "%s: AP %.1f", curves[c].first.c_str(), 100 * r.ap);
-    cairo_move_to(cr, px(0.55), py(0.95) + 18.0 * static_cast<double>(c));
+    cairo_move_to(cr, px(0.05), py(0.12) + 18.0 * static_cast<double>(c));
     cairo_show_text(cr, label);
   }
   cairo_destroy(cr);

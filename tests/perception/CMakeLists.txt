@@ -1,2 +1,8 @@
 v2v_add_gtest(metrics_test metrics_test.cc bev_grid_test.cc)
 target_link_libraries(metrics_test PRIVATE v2v_metrics v2v_sim)
+
+add_executable(train_test train_test.cc)
+target_link_libraries(train_test PRIVATE GTest::gtest_main v2v_train nlohmann_json::nlohmann_json)
+target_compile_definitions(train_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+v2v_target_warnings(train_test)
+gtest_discover_tests(train_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS integration TIMEOUT 600)

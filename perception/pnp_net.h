@@ -1,0 +1,76 @@
+// The single-vehicle perception-and-prediction network (libtorch). Include only from .cc
+// files that need tensors: torch headers cost ~25 s per translation unit.
+//
+//   BEV occupancy (C_in x H x W) --LidarBackbone: three 3x3 convs, strides 2, 1, 2-->
+//   z (C x H/4 x W/4), the intermediate representation later issues compress and fuse
+//   --OutputNetwork: four Inception-like blocks, then a detection head (1 score logit +
+//   6 box values per cell) and a forecast head (12 waypoint values per cell).
+// Backbone and output network are separate modules with z as the only thing between them.
+// No ConvTranspose2d (slow with Debian's reference BLAS, DESIGN.md).
+#pragma once
+
+#include <torch/torch.h>
+
+#include "perception/targets.h"
+
+namespace v2v::perception {
+
+struct NetConfig {
+  int in_channels = 40;
+  int z_channels = 64;
+};
+
+struct ConvBnReluImpl : torch::nn::Module {
+  ConvBnReluImpl(int in, int out, int stride, int dilation = 1);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::nn::Conv2d conv{nullptr};
+  torch::nn::BatchNorm2d bn{nullptr};
+};
+TORCH_MODULE(ConvBnRelu);
+
+struct LidarBackboneImpl : torch::nn::Module {
+  explicit LidarBackboneImpl(const NetConfig& c);
+  torch::Tensor forward(const torch::Tensor& x);
+  ConvBnRelu c1{nullptr}, c2{nullptr}, c3{nullptr};
+};
+TORCH_MODULE(LidarBackbone);
+
+// Multi-scale context: 1x1, 3x3 and dilated 3x3 branches, concatenated, projected, residual.
+struct InceptionBlockImpl : torch::nn::Module {
+  explicit InceptionBlockImpl(int channels);
+  torch::Tensor forward(const torch::Tensor& x);
+  ConvBnRelu b1{nullptr}, b3{nullptr}, b5{nullptr};
+  torch::nn::Conv2d project{nullptr};
+};
+TORCH_MODULE(InceptionBlock);
+
+struct HeadOutput {
+  torch::Tensor score_logits;  // N x 1 x h x w
+  torch::Tensor box;           // N x 6 x h x w
+  torch::Tensor forecast;      // N x 12 x h x w
+};
+
+struct OutputNetworkImpl : torch::nn::Module {
+  explicit OutputNetworkImpl(const NetConfig& c);
+  HeadOutput forward(const torch::Tensor& z);
+  torch::nn::Sequential blocks{nullptr};
+  torch::nn::Conv2d det{nullptr}, fcst{nullptr};
+};
+TORCH_MODULE(OutputNetwork);
+
+struct PnpNetImpl : torch::nn::Module {
+  explicit PnpNetImpl(const NetConfig& c);
+  HeadOutput forward(const torch::Tensor& bev) { return head->forward(backbone->forward(bev)); }
+  LidarBackbone backbone{nullptr};
+  OutputNetwork head{nullptr};
+};
+TORCH_MODULE(PnpNet);
+
+struct LossTerms {
+  torch::Tensor total, cls, box, forecast;
+};
+// Focal loss (alpha 0.25, gamma 2) on scores normalised by positives; smooth-l1 on box
+// and forecast values at positive cells.
+LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::Tensor& box, const torch::Tensor& fcst);
+
+}  // namespace v2v::perception

@@ -1,0 +1,334 @@
+#include "perception/train/trainer.h"
+
+#include <chrono>
+#include <condition_variable>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "perception/pnp_net.h"
+#include "perception/train/sample_builder.h"
+#include "sim/random.h"
+#include "sim/scene.h"
+#include "sim/sdv_selection.h"
+
+namespace v2v::perception {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kSnippetsPerBatch = 4;
+
+struct SampleSpec {
+  uint64_t seed;
+  int frame;
+  int slot;
+};
+
+// Sample i: four snippets in flight (slots), 25 samples from each, then four new ones.
+SampleSpec SpecFor(const sim::SimConfig& c, uint64_t seed, int64_t i, int pool) {
+  sim::SplitRange r = c.dataset.train;
+  if (pool > 0) r.count = std::min(r.count, pool);
+  const int64_t per = 25;
+  const int64_t block = i / (per * kSnippetsPerBatch);
+  const int slot = static_cast<int>(i % kSnippetsPerBatch);
+  const int64_t j = (i / kSnippetsPerBatch) % per;
+  const uint64_t h = sim::HashSeed(seed, {static_cast<uint64_t>(block), static_cast<uint64_t>(slot)});
+  const uint64_t snippet = r.first_seed + h % static_cast<uint64_t>(std::max(1, r.count));
+  // Frames 5, 15, ..., 245 in a per-snippet permutation.
+  const int64_t perm = (j * 7 + static_cast<int64_t>(h % 25)) % per;
+  return {snippet, 5 + static_cast<int>(perm) * 10, slot};
+}
+
+struct Batch {
+  torch::Tensor bev, cls, box, fcst;
+};
+
+class Loader {
+ public:
+  Loader(const sim::SimConfig& c, const BevGrid& g, uint64_t seed, int batch, int64_t first_sample, int pool)
+      : c_(c), g_(g), seed_(seed), batch_(batch), pool_(pool), next_(first_sample) {
+    worker_ = std::thread([this] { Run(); });
+  }
+  ~Loader() {
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    worker_.join();
+  }
+  Batch Next() {
+    std::unique_lock<std::mutex> l(mu_);
+    cv_.wait(l, [&] { return !queue_.empty(); });
+    Batch b = std::move(queue_.front());
+    queue_.pop_front();
+    cv_.notify_all();
+    return b;
+  }
+
+ private:
+  void Run() {
+    std::map<int, std::pair<uint64_t, std::unique_ptr<sim::Scene>>> scenes;
+    std::map<int, std::unique_ptr<sim::RayCaster>> casters;
+    const int64_t plane = static_cast<int64_t>(g_.OutRows()) * g_.OutCols();
+    while (true) {
+      {
+        std::unique_lock<std::mutex> l(mu_);
+        cv_.wait(l, [&] { return stop_ || queue_.size() < 3; });
+        if (stop_) return;
+      }
+      Batch b;
+      b.bev = torch::zeros({batch_, g_.Channels(), g_.Rows(), g_.Cols()});
+      b.cls = torch::zeros({batch_, 1, g_.OutRows(), g_.OutCols()});
+      b.box = torch::zeros({batch_, kBoxValues, g_.OutRows(), g_.OutCols()});
+      b.fcst = torch::zeros({batch_, kForecastValues, g_.OutRows(), g_.OutCols()});
+      for (int k = 0; k < batch_; ++k) {
+        const int64_t i = next_++;
+        const SampleSpec s = SpecFor(c_, seed_, i, pool_);
+        auto& entry = scenes[s.slot];
+        if (!entry.second || entry.first != s.seed) {
+          casters.erase(s.slot);
+          entry = {s.seed, std::make_unique<sim::Scene>(sim::GenerateScene(c_, s.seed))};
+          casters[s.slot] = std::make_unique<sim::RayCaster>(*entry.second);
+        }
+        const sim::Scene& scene = *entry.second;
+        // The viewpoint: the recording vehicle or one of its candidates.
+        std::vector<int> sdvs = sim::SelectSdvs(scene, s.frame, 1.0);
+        const uint64_t pick = sim::HashSeed(seed_, {0xAB, static_cast<uint64_t>(i)});
+        const int sdv = sdvs[pick % sdvs.size()];
+        const BevSample sample = BuildSample(g_, scene, *casters[s.slot], sdv, s.frame, 1);
+        std::memcpy(b.bev[k].data_ptr<float>(), sample.bev.data(), sample.bev.size() * sizeof(float));
+        const CellTargets t = MakeTargets(g_, sample.objects);
+        std::memcpy(b.cls[k].data_ptr<float>(), t.cls.data(), static_cast<size_t>(plane) * sizeof(float));
+        std::memcpy(b.box[k].data_ptr<float>(), t.box.data(), t.box.size() * sizeof(float));
+        std::memcpy(b.fcst[k].data_ptr<float>(), t.forecast.data(), t.forecast.size() * sizeof(float));
+      }
+      std::lock_guard<std::mutex> l(mu_);
+      queue_.push_back(std::move(b));
+      cv_.notify_all();
+    }
+  }
+
+  const sim::SimConfig& c_;
+  const BevGrid& g_;
+  uint64_t seed_;
+  int batch_;
+  int pool_;
+  int64_t next_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<Batch> queue_;
+  bool stop_ = false;
+  std::thread worker_;
+};
+
+Status SaveAtomically(const std::function<void(const std::string&)>& save, const fs::path& path) {
+  const fs::path tmp = path.string() + ".tmp";
+  try {
+    save(tmp.string());
+  } catch (const std::exception& e) {
+    return IoError("cannot write " + path.string() + ": " + e.what());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) return IoError("cannot move " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  return Status::Ok();
+}
+
+NetConfig NetFor(const BevGrid& g, int z_channels) { return {g.Channels(), z_channels}; }
+
+}  // namespace
+
+StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, const TrainOptions& o,
+                                    const std::function<void(const TrainProgress&)>& progress) {
+  std::error_code ec;
+  fs::create_directories(o.out_dir, ec);
+  if (ec) return IoError("cannot create " + o.out_dir + ": " + ec.message());
+  at::set_num_threads(o.threads);
+  torch::manual_seed(o.seed);
+  PnpNet net(NetFor(g, o.z_channels));
+  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr).weight_decay(1e-5));
+  int step = 0;
+  const fs::path ckpt = fs::path(o.out_dir) / "checkpoint.pt";
+  if (o.resume && fs::exists(ckpt)) {
+    try {
+      torch::serialize::InputArchive in;
+      in.load_from(ckpt.string());
+      net->load(in);
+      torch::serialize::InputArchive opt_in;
+      in.read("optimizer", opt_in);
+      opt.load(opt_in);
+      torch::Tensor s;
+      in.read("step", s);
+      step = static_cast<int>(s.item<int64_t>());
+    } catch (const std::exception& e) {
+      return DataLossError("cannot resume from " + ckpt.string() + ": " + e.what());
+    }
+  }
+  auto save_checkpoint = [&]() -> Status {
+    return SaveAtomically([&](const std::string& p) {
+      torch::serialize::OutputArchive out;
+      net->save(out);
+      torch::serialize::OutputArchive opt_out;
+      opt.save(opt_out);
+      out.write("optimizer", opt_out);
+      out.write("step", torch::tensor(static_cast<int64_t>(step)));
+      out.save_to(p);
+    }, ckpt);
+  };
+  std::ofstream log(fs::path(o.out_dir) / "train_log.jsonl", std::ios::app);
+  Loader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch, o.pool_snippets);
+  net->train();
+  const auto t0 = std::chrono::steady_clock::now();
+  TrainResult r;
+  double ema = 0;
+  const int start_step = step;
+  while (step < o.steps) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.time_budget_s > 0 && elapsed > o.time_budget_s) break;
+    if (o.max_steps_this_run > 0 && step - start_step >= o.max_steps_this_run) break;
+    // Cosine decay to 5 % of the initial rate.
+    const double lr = o.lr * (0.05 + 0.95 * 0.5 * (1 + std::cos(3.14159265358979 * step / o.steps)));
+    for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    Batch b = loader.Next();
+    const HeadOutput out = net->forward(b.bev);
+    const LossTerms l = PnpLoss(out, b.cls, b.box, b.fcst);
+    opt.zero_grad();
+    l.total.backward();
+    torch::nn::utils::clip_grad_norm_(net->parameters(), 10.0);
+    opt.step();
+    ++step;
+    const double loss = l.total.item<double>();
+    ema = step == start_step + 1 ? loss : 0.95 * ema + 0.05 * loss;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    TrainProgress p{step, o.steps, ema, l.cls.item<double>(), l.box.item<double>(), l.forecast.item<double>(),
+                    (step - start_step) * o.batch / std::max(el, 1e-9), el};
+    if (progress) progress(p);
+    if (step % 10 == 0 && log) {
+      log << nlohmann::json{{"step", step}, {"loss", loss}, {"loss_ema", ema}, {"cls", p.cls}, {"box", p.box},
+                            {"forecast", p.forecast}, {"lr", lr}, {"samples_per_s", p.samples_per_s}, {"elapsed_s", el}}
+                 .dump()
+          << "\n";
+      log.flush();
+    }
+    if (step % o.checkpoint_every == 0) V2V_RETURN_IF_ERROR(save_checkpoint());
+  }
+  V2V_RETURN_IF_ERROR(save_checkpoint());
+  V2V_RETURN_IF_ERROR(SaveAtomically([&](const std::string& p) {
+    torch::serialize::OutputArchive out;
+    net->save(out);
+    out.save_to(p);
+  }, fs::path(o.out_dir) / "model.pt"));
+  r.steps_done = step;
+  r.finished = step >= o.steps;
+  r.final_loss = ema;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+StatusOr<EvalResult> EvaluateNoFusion(const sim::SimConfig& c, const BevGrid& g, const EvalOptions& o,
+                                      const std::function<void(int, int)>& progress) {
+  at::set_num_threads(o.threads);
+  PnpNet net(NetFor(g, o.z_channels));
+  try {
+    torch::serialize::InputArchive in;
+    in.load_from(o.weights);
+    net->load(in);
+  } catch (const std::exception& e) {
+    return DataLossError("cannot load weights " + o.weights + " (missing, corrupt, or trained with another grid/net config): " +
+                         std::string(e.what()).substr(0, 300));
+  }
+  net->eval();
+  torch::NoGradGuard no_grad;
+  EvalResult r;
+  std::vector<EvalFrame> seen;
+  const sim::SplitRange& range = sim::SplitSeeds(c.dataset, o.split);
+  const int n = std::min(o.snippets, range.count);
+  int done = 0;
+  const int per = (c.NumFrames() - c.dataset.first_frame + o.frame_stride - 1) / o.frame_stride;
+  for (int i = 0; i < n; ++i) {
+    const sim::Scene scene = sim::GenerateScene(c, range.first_seed + static_cast<uint64_t>(i));
+    const sim::RayCaster caster(scene);
+    for (int frame = c.dataset.first_frame; frame < scene.NumFrames(); frame += o.frame_stride) {
+      const int ego = scene.recording_actor;
+      const std::vector<int> sdvs = sim::SelectSdvs(scene, frame, 1.0);
+      auto t0 = std::chrono::steady_clock::now();
+      const BevSample s = BuildSample(g, scene, caster, ego, frame, o.threads);
+      auto t1 = std::chrono::steady_clock::now();
+      const torch::Tensor x = torch::from_blob(const_cast<float*>(s.bev.data()), {1, g.Channels(), g.Rows(), g.Cols()});
+      const torch::Tensor z = net->backbone->forward(x);
+      auto t2 = std::chrono::steady_clock::now();
+      const HeadOutput out = net->head->forward(z);
+      const torch::Tensor score = torch::sigmoid(out.score_logits).contiguous();
+      const torch::Tensor box = out.box.contiguous(), fc = out.forecast.contiguous();
+      auto t3 = std::chrono::steady_clock::now();
+      std::vector<ScoredDetection> dets = Decode(g, score.data_ptr<float>(), box.data_ptr<float>(), fc.data_ptr<float>());
+      auto t4 = std::chrono::steady_clock::now();
+      // The voxelisation time excludes ray casting: time the voxeliser alone on this sample's sweeps.
+      r.ms_backbone += std::chrono::duration<double, std::milli>(t2 - t1).count();
+      r.ms_head += std::chrono::duration<double, std::milli>(t3 - t2).count();
+      r.ms_decode += std::chrono::duration<double, std::milli>(t4 - t3).count();
+      (void)t0;
+      // Score: SDVs are excluded from ground truth, and detections on them are ignored.
+      EvalFrame all{std::to_string(scene.seed) + "/" + std::to_string(frame), {}, {}};
+      EvalFrame vis = all;
+      std::vector<RotatedBox> ignored_all, ignored_vis;
+      for (size_t k = 0; k < s.objects.size(); ++k) {
+        const bool is_sdv = std::find(sdvs.begin(), sdvs.end(), s.actor_ids[k]) != sdvs.end();
+        if (is_sdv) {
+          ignored_all.push_back(s.objects[k].box);
+          ignored_vis.push_back(s.objects[k].box);
+          continue;
+        }
+        all.ground_truth.push_back(s.objects[k]);
+        if (s.points[k] > 20) vis.ground_truth.push_back(s.objects[k]);
+        else ignored_vis.push_back(s.objects[k].box);
+      }
+      auto keep = [](const ScoredDetection& d, const std::vector<RotatedBox>& ignored, const std::vector<GroundTruthObject>& gt) {
+        double best_ignored = 0, best_gt = 0;
+        for (const RotatedBox& b : ignored) best_ignored = std::max(best_ignored, IoU(d.box, b));
+        for (const GroundTruthObject& g_obj : gt) best_gt = std::max(best_gt, IoU(d.box, g_obj.box));
+        return !(best_ignored > 0.1 && best_ignored >= best_gt);
+      };
+      for (const ScoredDetection& d : dets) {
+        if (keep(d, ignored_all, all.ground_truth)) all.detections.push_back(d);
+        if (keep(d, ignored_vis, vis.ground_truth)) vis.detections.push_back(d);
+      }
+      r.frames_all.push_back(std::move(all));
+      seen.push_back(std::move(vis));
+      ++r.frames;
+      if (progress) progress(++done, n * per);
+    }
+  }
+  // Voxeliser timing on a representative sample (ray casting is the simulator's cost).
+  {
+    const sim::Scene scene = sim::GenerateScene(c, range.first_seed);
+    const sim::RayCaster caster(scene);
+    std::vector<std::vector<BevPoint>> pts(static_cast<size_t>(g.past_sweeps));
+    std::vector<SweepView> views;
+    for (int t = 0; t < g.past_sweeps; ++t) {
+      const sim::LidarSweep sw = caster.CastFrame(scene.recording_actor, 100 - t, o.threads);
+      for (const auto& p : sw.points) pts[static_cast<size_t>(t)].push_back({p.x, p.y, p.z, p.intensity});
+      views.push_back({pts[static_cast<size_t>(t)].data(), pts[static_cast<size_t>(t)].size(), Se2()});
+    }
+    std::vector<float> buf(static_cast<size_t>(g.Channels()) * g.Rows() * g.Cols());
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < 10; ++k) Voxelize(g, views, buf.data());
+    r.ms_voxelize = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 10.0;
+  }
+  if (r.frames > 0) {
+    r.ms_backbone /= r.frames;
+    r.ms_head /= r.frames;
+    r.ms_decode /= r.frames;
+  }
+  r.all = Evaluate(r.frames_all);
+  r.seen_20 = Evaluate(seen);
+  return r;
+}
+
+}  // namespace v2v::perception

@@ -1,0 +1,73 @@
+// Stage "pretrain": trains backbone + output network on single-vehicle V2V-Sim samples
+// (the paper's first stage), and evaluates No Fusion. Torch-free interface.
+//
+// Data: sample i is a pure function of (seed, i) — snippet, frame and SDV drawn from the
+// train split by hashing — so a resumed run sees exactly the samples an uninterrupted one
+// would. Each batch mixes four snippets. Checkpoints (model, optimiser, step) are written
+// atomically every `checkpoint_every` steps and at the end (or when the time budget ends);
+// `resume` continues from out_dir/checkpoint.pt.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/status.h"
+#include "perception/bev_grid.h"
+#include "perception/metrics.h"
+#include "sim/dataset.h"
+#include "sim/sim_config.h"
+
+namespace v2v::perception {
+
+struct TrainOptions {
+  std::string out_dir;
+  int steps = 3000;
+  int batch = 4;
+  double lr = 2e-3;
+  uint64_t seed = 1;
+  int checkpoint_every = 100;
+  bool resume = false;
+  int threads = 2;
+  double time_budget_s = 0.0;  // > 0: stop (with a checkpoint) when exceeded
+  int z_channels = 64;
+  int pool_snippets = 0;       // > 0: draw samples from only this many train snippets (tests)
+  int max_steps_this_run = 0;  // > 0: stop (with a checkpoint) after this many steps; --resume continues
+};
+
+struct TrainProgress {
+  int step = 0, total = 0;
+  double loss = 0, cls = 0, box = 0, forecast = 0, samples_per_s = 0, elapsed_s = 0;
+};
+
+struct TrainResult {
+  int steps_done = 0;
+  bool finished = false;  // reached `steps` (false: stopped by the time budget)
+  double final_loss = 0;
+  double seconds = 0;
+};
+
+StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& sim_config, const BevGrid& grid, const TrainOptions& options,
+                                    const std::function<void(const TrainProgress&)>& progress = nullptr);
+
+struct EvalOptions {
+  std::string weights;  // model.pt
+  sim::Split split = sim::Split::kTest;
+  int snippets = 10;
+  int frame_stride = 25;
+  int threads = 2;
+  int z_channels = 64;
+};
+
+struct EvalResult {
+  Metrics all;          // every object in the region (SDVs excluded), incl. unseen ones
+  Metrics seen_20;      // objects with > 20 points from the ego
+  int frames = 0;
+  double ms_voxelize = 0, ms_backbone = 0, ms_head = 0, ms_decode = 0;  // per frame
+  std::vector<EvalFrame> frames_all;  // for dumping
+};
+
+StatusOr<EvalResult> EvaluateNoFusion(const sim::SimConfig& sim_config, const BevGrid& grid, const EvalOptions& options,
+                                      const std::function<void(int, int)>& progress = nullptr);
+
+}  // namespace v2v::perception

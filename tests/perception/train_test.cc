@@ -1,0 +1,116 @@
+// Training, checkpoints and the shipped weights. Small budgets: these run on CI's 2 cores.
+#include "perception/train/trainer.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "perception/pnp_net.h"
+
+namespace v2v::perception {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  fs::path d = fs::path(::testing::TempDir()) / ("v2v_train_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+torch::Tensor Outputs(const std::string& weights, const torch::Tensor& x) {
+  PnpNet net(NetConfig{BevGrid().Channels(), 64});
+  torch::serialize::InputArchive in;
+  in.load_from(weights);
+  net->load(in);
+  net->eval();
+  torch::NoGradGuard g;
+  const HeadOutput o = net->forward(x);
+  return torch::cat({o.score_logits, o.box, o.forecast}, 1);
+}
+
+TEST(TrainTest, ResumedRunEqualsUninterruptedRunAndCheckpointsRoundTrip) {
+  TrainOptions o;
+  o.batch = 1;
+  o.threads = 1;
+  o.checkpoint_every = 1000;
+  o.pool_snippets = 2;
+  const sim::SimConfig c;
+  const fs::path straight = TempDir("straight"), split = TempDir("split");
+  o.out_dir = straight.string();
+  o.steps = 4;
+  ASSERT_TRUE(TrainPretrain(c, BevGrid(), o).ok());
+  o.out_dir = split.string();
+  o.steps = 4;
+  o.max_steps_this_run = 2;  // as if the session stopped half way
+  auto first = TrainPretrain(c, BevGrid(), o);
+  ASSERT_TRUE(first.ok());
+  EXPECT_FALSE(first->finished);
+  EXPECT_EQ(first->steps_done, 2);
+  o.max_steps_this_run = 0;
+  o.resume = true;
+  auto second = TrainPretrain(c, BevGrid(), o);
+  ASSERT_TRUE(second.ok()) << second.status();
+  EXPECT_EQ(second->steps_done, 4);
+  torch::manual_seed(3);
+  const torch::Tensor x = torch::rand({1, BevGrid().Channels(), BevGrid().Rows(), BevGrid().Cols()}).gt(0.97).to(torch::kFloat);
+  const torch::Tensor a = Outputs((straight / "model.pt").string(), x);
+  const torch::Tensor b = Outputs((split / "model.pt").string(), x);
+  EXPECT_TRUE(torch::allclose(a, b, 1e-5, 1e-6)) << "max diff " << (a - b).abs().max().item<double>();
+  EXPECT_TRUE(torch::equal(a, Outputs((straight / "model.pt").string(), x))) << "loading is deterministic";
+  fs::remove_all(straight);
+  fs::remove_all(split);
+}
+
+TEST(TrainTest, LossFallsWhenFittingAFewFrames) {
+  TrainOptions o;
+  o.out_dir = TempDir("fit").string();
+  o.steps = 60;
+  o.batch = 2;
+  o.pool_snippets = 1;
+  o.checkpoint_every = 1000;
+  std::vector<double> losses;
+  auto r = TrainPretrain(sim::SimConfig(), BevGrid(), o, [&](const TrainProgress& p) { losses.push_back(p.loss); });
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(losses.size(), 60u);
+  EXPECT_LT(losses.back(), 0.6 * losses[4]);
+  fs::remove_all(o.out_dir);
+}
+
+TEST(TrainTest, CorruptOrMissingWeightsAreClearErrors) {
+  EvalOptions o;
+  o.weights = "/nonexistent/model.pt";
+  o.snippets = 1;
+  EXPECT_EQ(EvaluateNoFusion(sim::SimConfig(), BevGrid(), o).status().code(), StatusCode::kDataLoss);
+  const fs::path d = TempDir("corrupt");
+  fs::create_directories(d);
+  std::ofstream(d / "model.pt") << "not a torch archive";
+  o.weights = (d / "model.pt").string();
+  const auto r = EvaluateNoFusion(sim::SimConfig(), BevGrid(), o);
+  EXPECT_EQ(r.status().code(), StatusCode::kDataLoss);
+  EXPECT_NE(r.status().message().find("cannot load weights"), std::string::npos);
+  fs::remove_all(d);
+}
+
+// The shipped weights reproduce the manifest's regression numbers on a fixed test subset.
+TEST(TrainTest, ShippedWeightsReproduceTheirManifest) {
+  const fs::path dir = fs::path(V2V_SOURCE_DIR) / "deploy/models/pretrain";
+  std::ifstream in(dir / "manifest.json");
+  ASSERT_TRUE(in) << "no manifest at " << dir;
+  const nlohmann::json m = nlohmann::json::parse(in);
+  const auto& reg = m.at("regression_subset");
+  EvalOptions o;
+  o.weights = (dir / "model.pt").string();
+  o.snippets = reg.at("snippets").get<int>();
+  o.frame_stride = reg.at("frame_stride").get<int>();
+  auto r = EvaluateNoFusion(sim::SimConfig(), BevGrid(), o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_NEAR(100 * r->all.ap50.ap, reg.at("ap50").get<double>(), 1.0);
+  EXPECT_NEAR(100 * r->all.ap70.ap, reg.at("ap70").get<double>(), 1.0);
+}
+
+}  // namespace
+}  // namespace v2v::perception
