@@ -35,6 +35,26 @@ class LinkRng {
 
 int64_t Ns(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
 
+// Settling order: ready time, then sender and sequence number (a total order, so every
+// receiver settles the same frames the same way).
+void SortByReady(std::vector<Transmission>* t) {
+  std::sort(t->begin(), t->end(), [](const Transmission& a, const Transmission& b) {
+    return std::tie(a.ready_ns, a.sender, a.seq) < std::tie(b.ready_ns, b.sender, b.seq);
+  });
+}
+
+// Linear interpolation in the (distance, rate) table, clamped at both ends.
+double TableRate(const std::vector<std::pair<double, double>>& tab, double d) {
+  if (d <= tab.front().first) return tab.front().second;
+  for (size_t i = 1; i < tab.size(); ++i) {
+    if (d <= tab[i].first) {
+      const double u = (d - tab[i - 1].first) / (tab[i].first - tab[i - 1].first);
+      return tab[i - 1].second + u * (tab[i].second - tab[i - 1].second);
+    }
+  }
+  return tab.back().second;
+}
+
 class IdealLink final : public LinkModel {
  public:
   void SetReceiverPosition(const Eigen::Vector2d&) override {}
@@ -42,9 +62,7 @@ class IdealLink final : public LinkModel {
   std::vector<LinkOutcome> Advance(int64_t now_ns) override {
     std::vector<LinkOutcome> out;
     std::vector<Transmission> keep;
-    std::sort(pending_.begin(), pending_.end(), [](const Transmission& a, const Transmission& b) {
-      return std::tie(a.ready_ns, a.sender, a.seq) < std::tie(b.ready_ns, b.sender, b.seq);
-    });
+    SortByReady(&pending_);
     for (const Transmission& t : pending_) {
       if (t.ready_ns > now_ns) { keep.push_back(t); continue; }
       out.push_back({t.sender, t.seq, true, LinkDrop::kNone, t.ready_ns, t.ready_ns, 0.0});
@@ -69,9 +87,7 @@ class RadioLink final : public LinkModel {
     std::vector<Transmission> ready, keep;
     for (const Transmission& t : pending_) (t.ready_ns <= horizon ? ready : keep).push_back(t);
     pending_ = std::move(keep);
-    std::sort(ready.begin(), ready.end(), [](const Transmission& a, const Transmission& b) {
-      return std::tie(a.ready_ns, a.sender, a.seq) < std::tie(b.ready_ns, b.sender, b.seq);
-    });
+    SortByReady(&ready);
     std::vector<LinkOutcome> out;
     for (const Transmission& t : ready) {
       Drain(t.ready_ns, &out);
@@ -107,7 +123,7 @@ class RadioLink final : public LinkModel {
       if (start > t) return;
       // Airtime at the rate for this distance (the table without the range cut-off, so
       // out-of-range senders still occupy the channel they are heard on).
-      const double rate = std::max(0.1, RateFromTable(w.distance) * o_.rate_scale);
+      const double rate = std::max(0.1, TableRate(o_.rate_table, w.distance) * o_.rate_scale);
       const int64_t end = start + Ns(static_cast<double>(w.t.bytes) * 8.0 / (rate * 1e6));
       busy_until_ = end;
       LinkOutcome r{w.t.sender, w.t.seq, false, LinkDrop::kNone, start, 0, rate};
@@ -124,18 +140,6 @@ class RadioLink final : public LinkModel {
       out->push_back(r);
       waiting_.pop_front();
     }
-  }
-
-  double RateFromTable(double d) const {
-    const auto& tab = o_.rate_table;
-    if (d <= tab.front().first) return tab.front().second;
-    for (size_t i = 1; i < tab.size(); ++i) {
-      if (d <= tab[i].first) {
-        const double u = (d - tab[i - 1].first) / (tab[i].first - tab[i - 1].first);
-        return tab[i - 1].second + u * (tab[i].second - tab[i - 1].second);
-      }
-    }
-    return tab.back().second;
   }
 
   bool Lost(const Waiting& w) {
@@ -172,9 +176,7 @@ class TraceLink final : public LinkModel {
   std::vector<LinkOutcome> Advance(int64_t now_ns) override {
     std::vector<LinkOutcome> out;
     std::vector<Transmission> keep;
-    std::sort(pending_.begin(), pending_.end(), [](const Transmission& a, const Transmission& b) {
-      return std::tie(a.ready_ns, a.sender, a.seq) < std::tie(b.ready_ns, b.sender, b.seq);
-    });
+    SortByReady(&pending_);
     for (const Transmission& t : pending_) {
       if (t.ready_ns > now_ns) { keep.push_back(t); continue; }
       auto it = trace_.find({t.sender, t.seq});
@@ -214,21 +216,7 @@ StatusOr<LinkPolicy> ParseLinkPolicy(const std::string& name) {
 }
 
 double RateAtDistance(const LinkOptions& o, double d) {
-  if (d > o.range_m) return 0.0;
-  const auto& tab = o.rate_table;
-  double r = tab.back().second;
-  if (d <= tab.front().first) {
-    r = tab.front().second;
-  } else {
-    for (size_t i = 1; i < tab.size(); ++i) {
-      if (d <= tab[i].first) {
-        const double u = (d - tab[i - 1].first) / (tab[i].first - tab[i - 1].first);
-        r = tab[i - 1].second + u * (tab[i].second - tab[i - 1].second);
-        break;
-      }
-    }
-  }
-  return r * o.rate_scale;
+  return d > o.range_m ? 0.0 : TableRate(o.rate_table, d) * o.rate_scale;
 }
 
 double FragmentErrorRate(const LinkOptions& o, double d) {
