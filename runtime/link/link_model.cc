@@ -35,12 +35,17 @@ class LinkRng {
 
 int64_t Ns(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
 
-// Settling order: ready time, then sender and sequence number (a total order, so every
-// receiver settles the same frames the same way).
-void SortByReady(std::vector<Transmission>* t) {
-  std::sort(t->begin(), t->end(), [](const Transmission& a, const Transmission& b) {
+// Removes from `pending` the frames ready by `horizon` and returns them in settling order:
+// ready time, then sender and sequence number (a total order, so every receiver settles the
+// same frames the same way).
+std::vector<Transmission> TakeReady(std::vector<Transmission>* pending, int64_t horizon) {
+  std::vector<Transmission> ready, keep;
+  for (const Transmission& t : *pending) (t.ready_ns <= horizon ? ready : keep).push_back(t);
+  *pending = std::move(keep);
+  std::sort(ready.begin(), ready.end(), [](const Transmission& a, const Transmission& b) {
     return std::tie(a.ready_ns, a.sender, a.seq) < std::tie(b.ready_ns, b.sender, b.seq);
   });
+  return ready;
 }
 
 // Linear interpolation in the (distance, rate) table, clamped at both ends.
@@ -61,13 +66,8 @@ class IdealLink final : public LinkModel {
   void Submit(const Transmission& t) override { pending_.push_back(t); }
   std::vector<LinkOutcome> Advance(int64_t now_ns) override {
     std::vector<LinkOutcome> out;
-    std::vector<Transmission> keep;
-    SortByReady(&pending_);
-    for (const Transmission& t : pending_) {
-      if (t.ready_ns > now_ns) { keep.push_back(t); continue; }
+    for (const Transmission& t : TakeReady(&pending_, now_ns))
       out.push_back({t.sender, t.seq, true, LinkDrop::kNone, t.ready_ns, t.ready_ns, 0.0});
-    }
-    pending_ = std::move(keep);
     return out;
   }
 
@@ -84,10 +84,7 @@ class RadioLink final : public LinkModel {
 
   std::vector<LinkOutcome> Advance(int64_t now_ns) override {
     const int64_t horizon = now_ns - Ns(o_.settle_s);
-    std::vector<Transmission> ready, keep;
-    for (const Transmission& t : pending_) (t.ready_ns <= horizon ? ready : keep).push_back(t);
-    pending_ = std::move(keep);
-    SortByReady(&ready);
+    const std::vector<Transmission> ready = TakeReady(&pending_, horizon);
     std::vector<LinkOutcome> out;
     for (const Transmission& t : ready) {
       Drain(t.ready_ns, &out);
@@ -175,10 +172,7 @@ class TraceLink final : public LinkModel {
   void Submit(const Transmission& t) override { pending_.push_back(t); }
   std::vector<LinkOutcome> Advance(int64_t now_ns) override {
     std::vector<LinkOutcome> out;
-    std::vector<Transmission> keep;
-    SortByReady(&pending_);
-    for (const Transmission& t : pending_) {
-      if (t.ready_ns > now_ns) { keep.push_back(t); continue; }
+    for (const Transmission& t : TakeReady(&pending_, now_ns)) {
       auto it = trace_.find({t.sender, t.seq});
       // Frames the trace does not list were not received when it was recorded.
       if (it == trace_.end() || it->second.second) {
@@ -187,7 +181,6 @@ class TraceLink final : public LinkModel {
         out.push_back({t.sender, t.seq, true, LinkDrop::kNone, t.ready_ns, t.ready_ns + Ns(it->second.first), 0.0});
       }
     }
-    pending_ = std::move(keep);
     return out;
   }
 
