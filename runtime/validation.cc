@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "runtime/crc32c.h"
+#include "core/crc32c.h"
 
 namespace v2v::runtime {
 namespace {

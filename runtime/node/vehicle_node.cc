@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/se3.h"
-#include "runtime/crc32c.h"
+#include "core/crc32c.h"
 #include "runtime/sim_clock.h"
 
 namespace v2v::runtime {

@@ -1,0 +1,89 @@
+#include "compression/draco_lidar_codec.h"
+
+#include <draco/compression/decode.h>
+#include <draco/compression/encode.h>
+#include <draco/point_cloud/point_cloud_builder.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "compression/bitstream_container.h"
+
+namespace v2v::compression {
+
+StatusOr<std::vector<uint8_t>> EncodeLidarDraco(const std::vector<LidarPoint>& points, const DracoOptions& o) {
+  if (points.size() > kMaxLidarPoints) return InvalidArgumentError("too many points for one LiDAR message");
+  if (o.position_bits < 1 || o.position_bits > 30 || o.intensity_bits < 1 || o.intensity_bits > 30 || o.speed < 0 ||
+      o.speed > 10)
+    return InvalidArgumentError("Draco options out of range");
+  for (const LidarPoint& p : points)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(p.intensity))
+      return InvalidArgumentError("LiDAR point holds a non-finite value");
+  std::vector<uint8_t> draco_bytes;
+  if (!points.empty()) {
+    draco::PointCloudBuilder b;
+    b.Start(static_cast<draco::PointIndex::ValueType>(points.size()));
+    const int pos = b.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+    const int inten = b.AddAttribute(draco::GeometryAttribute::GENERIC, 1, draco::DT_FLOAT32);
+    b.SetAttributeValuesForAllPoints(pos, &points[0].x, sizeof(LidarPoint));
+    b.SetAttributeValuesForAllPoints(inten, &points[0].intensity, sizeof(LidarPoint));
+    std::unique_ptr<draco::PointCloud> cloud = b.Finalize(false);
+    if (!cloud) return InternalError("Draco could not build the point cloud");
+    draco::Encoder enc;
+    enc.SetAttributeQuantization(draco::GeometryAttribute::POSITION, o.position_bits);
+    enc.SetAttributeQuantization(draco::GeometryAttribute::GENERIC, o.intensity_bits);
+    enc.SetSpeedOptions(o.speed, o.speed);
+    enc.SetEncodingMethod(draco::POINT_CLOUD_KD_TREE_ENCODING);
+    draco::EncoderBuffer buf;
+    const draco::Status s = enc.EncodePointCloudToBuffer(*cloud, &buf);
+    if (!s.ok()) return InternalError(std::string("Draco encode: ") + s.error_msg());
+    draco_bytes.assign(buf.data(), buf.data() + buf.size());
+  }
+  std::vector<uint8_t> head(6);
+  const uint32_t n = static_cast<uint32_t>(points.size());
+  for (int b = 0; b < 4; ++b) head[b] = static_cast<uint8_t>(n >> (8 * b));
+  head[4] = static_cast<uint8_t>(o.position_bits);
+  head[5] = static_cast<uint8_t>(o.intensity_bits);
+  return WriteContainer(CodecId::kDracoLidar, {4, 1, 1}, {}, {head, draco_bytes});
+}
+
+StatusOr<std::vector<LidarPoint>> DecodeDracoBuffer(const uint8_t* data, size_t size, uint32_t expected) {
+  if (expected > kMaxLidarPoints) return DataLossError("LiDAR message declares too many points");
+  if (expected == 0) {
+    if (size != 0) return DataLossError("empty LiDAR message carries Draco data");
+    return std::vector<LidarPoint>{};
+  }
+  draco::DecoderBuffer buf;
+  buf.Init(reinterpret_cast<const char*>(data), size);
+  draco::Decoder dec;
+  auto decoded = dec.DecodePointCloudFromBuffer(&buf);
+  if (!decoded.ok()) return DataLossError(std::string("Draco decode: ") + decoded.status().error_msg());
+  const std::unique_ptr<draco::PointCloud> cloud = std::move(decoded).value();
+  if (cloud->num_points() != expected) return DataLossError("Draco point count differs from the message header");
+  const draco::PointAttribute* pos = cloud->GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  const draco::PointAttribute* inten = cloud->GetNamedAttribute(draco::GeometryAttribute::GENERIC);
+  if (!pos || !inten || pos->num_components() != 3 || inten->num_components() != 1)
+    return DataLossError("Draco point cloud lacks position or intensity");
+  std::vector<LidarPoint> out(expected);
+  for (draco::PointIndex i(0); i < cloud->num_points(); ++i) {
+    float xyz[3] = {0, 0, 0}, v = 0;
+    if (!pos->ConvertValue<float, 3>(pos->mapped_index(i), xyz) || !inten->ConvertValue<float, 1>(inten->mapped_index(i), &v))
+      return DataLossError("Draco attribute value cannot be read");
+    if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2]) || !std::isfinite(v))
+      return DataLossError("Draco decoded a non-finite value");
+    out[i.value()] = {xyz[0], xyz[1], xyz[2], v};
+  }
+  return out;
+}
+
+StatusOr<std::vector<LidarPoint>> DecodeLidarDraco(const uint8_t* data, size_t size) {
+  V2V_ASSIGN_OR_RETURN(const ContainerView c, ParseContainer(data, size));
+  if (c.header.codec != CodecId::kDracoLidar) return InvalidArgumentError("not a Draco LiDAR bitstream");
+  if (c.sections.size() != 2 || c.header.section_lengths[0] != 6 || !(c.header.tensor == Shape3{4, 1, 1}))
+    return DataLossError("Draco LiDAR bitstream has the wrong layout");
+  uint32_t n = 0;
+  for (int b = 0; b < 4; ++b) n |= static_cast<uint32_t>(c.sections[0][b]) << (8 * b);
+  return DecodeDracoBuffer(c.sections[1], c.header.section_lengths[1], n);
+}
+
+}  // namespace v2v::compression

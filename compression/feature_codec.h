@@ -1,0 +1,45 @@
+// A feature codec turns a BEV feature map (C x H x W float32, the backbone's z) into a
+// container bitstream and back. Implementations: raw float32, 8-bit quantisation + zstd
+// (the baseline) and the learned scale hyperprior (compression/learned/, libtorch).
+//
+// Contract for every implementation (tests/compression/feature_codec_battery_test.cc runs the
+// same battery against each): Decode(Encode(m)) has m's shape; Decode of any byte string
+// returns a map or an error and never crashes; the output is bounded by the container's
+// tensor shape limit; Encode is deterministic.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "compression/bitstream_container.h"
+#include "core/status.h"
+
+namespace v2v::compression {
+
+struct FeatureMap {
+  int channels = 0, height = 0, width = 0;
+  std::vector<float> data;  // channel-major, row-major within a channel
+
+  int64_t Elements() const { return static_cast<int64_t>(channels) * height * width; }
+  Shape3 Shape() const {
+    return {static_cast<uint16_t>(channels), static_cast<uint16_t>(height), static_cast<uint16_t>(width)};
+  }
+  // Shape in the container's range and data of matching size, all finite.
+  Status Validate() const;
+};
+
+class FeatureCodec {
+ public:
+  virtual ~FeatureCodec() = default;
+  virtual CodecId id() const = 0;
+  virtual StatusOr<std::vector<uint8_t>> Encode(const FeatureMap& map) const = 0;
+  virtual StatusOr<FeatureMap> Decode(const uint8_t* data, size_t size) const = 0;
+};
+
+std::unique_ptr<FeatureCodec> MakeRawCodec();
+// level: zstd compression level (1..19).
+std::unique_ptr<FeatureCodec> MakeQuantZstdCodec(int level = 3);
+
+}  // namespace v2v::compression

@@ -1,0 +1,95 @@
+#include "compression/draco_lidar_codec.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <tuple>
+
+namespace v2v::compression {
+namespace {
+
+std::vector<LidarPoint> Cloud(int n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> xy(-80, 80), z(-2, 3), i(0, 1);
+  std::vector<LidarPoint> p(n);
+  for (auto& q : p) q = {xy(rng), xy(rng), z(rng), i(rng)};
+  return p;
+}
+
+TEST(DracoLidar, RoundTripWithinTheQuantisationBound) {
+  const auto pts = Cloud(5000, 1);
+  DracoOptions o;
+  o.position_bits = 14;
+  auto bytes = EncodeLidarDraco(pts, o);
+  ASSERT_TRUE(bytes.ok()) << bytes.status();
+  EXPECT_LT(bytes->size(), pts.size() * 16 / 2);
+  auto back = DecodeLidarDraco(bytes->data(), bytes->size());
+  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_EQ(back->size(), pts.size());
+  // Draco reorders points: match each decoded point to its nearest original through a grid.
+  const float step = 160.0f / ((1 << o.position_bits) - 1);  // bounding cube 160 m
+  const float bound = step * 0.5f * 1.01f + 1e-4f;
+  std::multimap<std::tuple<int, int, int>, LidarPoint> grid;
+  auto key = [](const LidarPoint& q) {
+    return std::make_tuple(int(std::floor(q.x)), int(std::floor(q.y)), int(std::floor(q.z)));
+  };
+  for (const auto& q : pts) grid.emplace(key(q), q);
+  float worst = 0, worst_i = 0;
+  for (const auto& d : *back) {
+    float best = 1e9, best_i = 1e9;
+    const auto [kx, ky, kz] = key(d);
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b)
+        for (int c = -1; c <= 1; ++c) {
+          auto range = grid.equal_range({kx + a, ky + b, kz + c});
+          for (auto it = range.first; it != range.second; ++it) {
+            const float e = std::max({std::fabs(it->second.x - d.x), std::fabs(it->second.y - d.y), std::fabs(it->second.z - d.z)});
+            if (e < best) best = e, best_i = std::fabs(it->second.intensity - d.intensity);
+          }
+        }
+    worst = std::max(worst, best);
+    worst_i = std::max(worst_i, best_i);
+  }
+  EXPECT_LE(worst, bound);
+  EXPECT_LE(worst_i, 1.0f / 255 + 1e-3f);
+}
+
+TEST(DracoLidar, EmptyCloudRoundTrips) {
+  auto bytes = EncodeLidarDraco({});
+  ASSERT_TRUE(bytes.ok());
+  auto back = DecodeLidarDraco(bytes->data(), bytes->size());
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->empty());
+}
+
+TEST(DracoLidar, BadInputIsRejected) {
+  auto pts = Cloud(10, 2);
+  pts[3].x = NAN;
+  EXPECT_FALSE(EncodeLidarDraco(pts).ok());
+  DracoOptions o;
+  o.position_bits = 0;
+  EXPECT_FALSE(EncodeLidarDraco(Cloud(10, 2), o).ok());
+  const auto bytes = *EncodeLidarDraco(Cloud(500, 3));
+  std::mt19937 rng(4);
+  for (int k = 0; k < 50; ++k) {
+    auto b = bytes;
+    b[rng() % b.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    EXPECT_FALSE(DecodeLidarDraco(b.data(), b.size()).ok());
+  }
+  // Garbage handed straight to Draco (no checksum in the way) must fail cleanly.
+  std::vector<uint8_t> junk(bytes.begin() + 58, bytes.end());
+  for (int k = 0; k < 200; ++k) {
+    auto b = junk;
+    for (int f = 0; f < 3; ++f) b[rng() % b.size()] = static_cast<uint8_t>(rng());
+    auto r = DecodeDracoBuffer(b.data(), b.size(), 500);
+    if (r.ok()) {
+      EXPECT_EQ(r->size(), 500u);
+    }
+  }
+  EXPECT_FALSE(DecodeDracoBuffer(junk.data(), junk.size(), kMaxLidarPoints + 1).ok());
+}
+
+}  // namespace
+}  // namespace v2v::compression

@@ -1,0 +1,95 @@
+// The same battery for every feature codec (STYLE.md: one test battery per codec family).
+// The learned codec joins this battery in tests/compression/learned_codec_test.cc.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "compression/feature_codec.h"
+
+namespace v2v::compression {
+namespace {
+
+// A sparse, non-negative map like the backbone's ReLU output.
+FeatureMap SparseMap(int c, int h, int w, uint64_t seed) {
+  FeatureMap m{c, h, w, std::vector<float>(static_cast<size_t>(c) * h * w, 0.0f)};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 4.0f);
+  for (auto& v : m.data)
+    if (rng() % 10 == 0) v = u(rng);
+  return m;
+}
+
+struct CodecCase {
+  const char* name;
+  std::function<std::unique_ptr<FeatureCodec>()> make;
+  double max_abs_error;  // per element, for SparseMap's range of 4
+};
+
+class FeatureCodecBattery : public ::testing::TestWithParam<CodecCase> {};
+
+TEST_P(FeatureCodecBattery, RoundTripKeepsShapeAndErrorBound) {
+  auto codec = GetParam().make();
+  const FeatureMap m = SparseMap(8, 20, 12, 1);
+  auto bytes = codec->Encode(m);
+  ASSERT_TRUE(bytes.ok()) << bytes.status();
+  auto back = codec->Decode(bytes->data(), bytes->size());
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->channels, 8);
+  EXPECT_EQ(back->height, 20);
+  EXPECT_EQ(back->width, 12);
+  double worst = 0;
+  for (size_t i = 0; i < m.data.size(); ++i) worst = std::max(worst, std::fabs(double(m.data[i]) - back->data[i]));
+  EXPECT_LE(worst, GetParam().max_abs_error);
+}
+
+TEST_P(FeatureCodecBattery, EncodeIsDeterministic) {
+  auto codec = GetParam().make();
+  const FeatureMap m = SparseMap(4, 16, 16, 2);
+  EXPECT_EQ(*codec->Encode(m), *codec->Encode(m));
+}
+
+TEST_P(FeatureCodecBattery, RejectsInvalidMaps) {
+  auto codec = GetParam().make();
+  FeatureMap m = SparseMap(2, 4, 4, 3);
+  m.data[5] = NAN;
+  EXPECT_FALSE(codec->Encode(m).ok());
+  m.data.pop_back();
+  EXPECT_FALSE(codec->Encode(m).ok());
+  EXPECT_FALSE(codec->Encode(FeatureMap{}).ok());
+}
+
+TEST_P(FeatureCodecBattery, CorruptedTruncatedAndForeignStreamsAreErrorsNotCrashes) {
+  auto codec = GetParam().make();
+  const auto bytes = *codec->Encode(SparseMap(4, 10, 10, 4));
+  std::mt19937 rng(5);
+  for (size_t cut = 0; cut < bytes.size(); cut += 1 + bytes.size() / 40)
+    EXPECT_FALSE(codec->Decode(bytes.data(), cut).ok()) << cut;
+  for (int k = 0; k < 100; ++k) {
+    auto b = bytes;
+    b[rng() % b.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    EXPECT_FALSE(codec->Decode(b.data(), b.size()).ok());  // checksums catch every single flip
+  }
+  std::vector<uint8_t> noise(300);
+  for (auto& v : noise) v = static_cast<uint8_t>(rng());
+  EXPECT_FALSE(codec->Decode(noise.data(), noise.size()).ok());
+  // Another codec's valid stream.
+  auto other = (codec->id() == CodecId::kRawFloat32 ? MakeQuantZstdCodec() : MakeRawCodec())->Encode(SparseMap(2, 3, 3, 6));
+  EXPECT_FALSE(codec->Decode(other->data(), other->size()).ok());
+}
+
+INSTANTIATE_TEST_SUITE_P(Codecs, FeatureCodecBattery,
+                         ::testing::Values(CodecCase{"raw", [] { return MakeRawCodec(); }, 0.0},
+                                           CodecCase{"quantzstd", [] { return MakeQuantZstdCodec(3); }, 4.0 / 255 / 2 + 1e-5}),
+                         [](const ::testing::TestParamInfo<CodecCase>& p) { return std::string(p.param.name); });
+
+TEST(QuantZstdCodec, CompressesSparseMapsWellBelowRaw) {
+  const FeatureMap m = SparseMap(64, 100, 40, 7);
+  const auto raw = *MakeRawCodec()->Encode(m);
+  const auto q = *MakeQuantZstdCodec()->Encode(m);
+  EXPECT_LT(q.size() * 4, raw.size());
+}
+
+}  // namespace
+}  // namespace v2v::compression
