@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "runtime/crc32c.h"
+#include "core/crc32c.h"
 #include "runtime/sim_clock.h"
 #include "runtime/transport/transport.h"
 

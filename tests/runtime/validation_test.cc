@@ -6,7 +6,7 @@
 #include <cstring>
 #include <limits>
 
-#include "runtime/crc32c.h"
+#include "core/crc32c.h"
 #include "runtime/sim_clock.h"
 
 namespace v2v::runtime {
