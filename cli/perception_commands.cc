@@ -1,4 +1,5 @@
 // `v2v train` and `v2v eval` (torch lives behind perception/train/trainer.h).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -9,29 +10,73 @@
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "perception/pr_plot.h"
+#include "perception/train/codec_trainer.h"
 #include "perception/train/trainer.h"
 
 namespace v2v::cli {
 
 void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
   {
-    auto* cmd = app.add_subcommand("train", "train the perception network on V2V-Sim (stage pretrain: single vehicle)");
+    auto* cmd = app.add_subcommand("train", "train on V2V-Sim: stage pretrain (single-vehicle P&P network) or codec (learned feature codec, backbone frozen)");
     auto o = std::make_shared<perception::TrainOptions>();
+    auto co = std::make_shared<perception::CodecTrainOptions>();
     auto stage = std::make_shared<std::string>("pretrain");
     auto budget_min = std::make_shared<double>(0.0);
-    o->out_dir = "deploy/models/pretrain";
-    cmd->add_option("--stage", *stage, "training stage")->capture_default_str()->check(CLI::IsMember({"pretrain"}));
-    cmd->add_option("--out", o->out_dir, "output directory (model.pt, checkpoint.pt, train_log.jsonl)")->capture_default_str();
-    cmd->add_option("--steps", o->steps, "optimiser steps")->capture_default_str()->check(CLI::Range(1, 10000000));
-    cmd->add_option("--batch", o->batch, "samples per step")->capture_default_str()->check(CLI::Range(1, 64));
-    cmd->add_option("--lr", o->lr, "initial learning rate (cosine decay)")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--seed", o->seed, "data and initialisation seed")->capture_default_str();
+    auto out = std::make_shared<std::string>();
+    auto steps = std::make_shared<int>(0);
+    auto batch = std::make_shared<int>(0);
+    auto lr = std::make_shared<double>(0.0);
+    auto seed = std::make_shared<uint64_t>(0);
+    cmd->add_option("--stage", *stage, "training stage: pretrain | codec")->capture_default_str()->check(CLI::IsMember({"pretrain", "codec"}));
+    cmd->add_option("--out", *out, "output directory (model.pt, checkpoint.pt, train_log.jsonl); default deploy/models/STAGE");
+    cmd->add_option("--steps", *steps, "optimiser steps (default: pretrain 3000, codec 3000)")->check(CLI::Range(1, 10000000));
+    cmd->add_option("--batch", *batch, "samples per step (default: pretrain 4, codec 8)")->check(CLI::Range(1, 64));
+    cmd->add_option("--lr", *lr, "initial learning rate, cosine decay (default: pretrain 2e-3, codec 1e-3)")->check(CLI::PositiveNumber);
+    cmd->add_option("--seed", *seed, "data and initialisation seed (default: pretrain 1, codec 2)");
     cmd->add_option("--threads", o->threads, "torch threads")->capture_default_str()->check(CLI::Range(1, 64));
     cmd->add_option("--checkpoint-every", o->checkpoint_every, "steps between checkpoints")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--time-budget-min", *budget_min, "stop (checkpointed) after this many minutes; --resume continues")->check(CLI::NonNegativeNumber);
     cmd->add_flag("--resume", o->resume, "continue from OUT/checkpoint.pt");
-    cmd->callback([&g, o, budget_min] {
+    co->backbone_weights = "deploy/models/pretrain/model.pt";
+    cmd->add_option("--lambda", co->lambda, "codec: distortion weight (rate + lambda * relative MSE)")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--task-weight", co->task_weight, "codec: weight of the frozen output network's loss on z_hat in the distortion (0: reconstruction only)")
+        ->capture_default_str()->check(CLI::NonNegativeNumber);
+    cmd->add_option("--backbone", co->backbone_weights, "codec: frozen pretrained network (model.pt)")->capture_default_str();
+    cmd->callback([&g, o, co, stage, budget_min, out, steps, batch, lr, seed] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
+      const std::string dir = out->empty() ? "deploy/models/" + *stage : *out;
+      if (*stage == "codec") {
+        co->out_dir = dir;
+        if (*steps) co->steps = *steps;
+        if (*batch) co->batch = *batch;
+        if (*lr > 0) co->lr = *lr;
+        if (*seed) co->seed = *seed;
+        co->threads = o->threads;
+        co->checkpoint_every = o->checkpoint_every;
+        co->resume = o->resume;
+        co->time_budget_s = *budget_min * 60.0;
+        if (!std::filesystem::exists(co->backbone_weights)) throw CommandError("backbone weights not found: " + co->backbone_weights);
+        ProgressBar bar("train codec", co->steps);
+        auto r = perception::TrainCodec(config, perception::BevGrid(), *co, [&](const perception::CodecTrainProgress& p) {
+          if (p.step % 5 == 0 || p.step == p.total) {
+            bar.Update(p.step);
+            if (p.step % 100 == 0)
+              std::fprintf(stderr, "step %d loss %.4f (%.0f bytes/message, relative MSE %.4f, task %.4f) %.1f samples/s\n", p.step,
+                           p.loss, p.bytes_per_message, p.rel_mse, p.task, p.samples_per_s);
+          }
+        });
+        bar.Finish();
+        Check(r.status());
+        std::printf("%s after %d steps (%.0f s): %.0f bytes/message (estimated), relative MSE %.4f; model: %s/model.pt\n",
+                    r->finished ? "finished" : "stopped by the time budget", r->steps_done, r->seconds, r->bytes_per_message,
+                    r->rel_mse, dir.c_str());
+        return;
+      }
+      o->out_dir = dir;
+      if (*steps) o->steps = *steps;
+      if (*batch) o->batch = *batch;
+      if (*lr > 0) o->lr = *lr;
+      if (*seed) o->seed = *seed;
       o->time_budget_s = *budget_min * 60.0;
       ProgressBar bar("train", o->steps);
       auto r = perception::TrainPretrain(config, perception::BevGrid(), *o, [&](const perception::TrainProgress& p) {
@@ -46,7 +91,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
       Check(r.status());
       std::printf("%s after %d steps (%.0f s), loss %.4f; weights: %s/model.pt\n",
                   r->finished ? "finished" : "stopped by the time budget", r->steps_done, r->seconds, r->final_loss,
-                  o->out_dir.c_str());
+                  dir.c_str());
     });
   }
   {
@@ -66,6 +111,10 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--threads", o->threads, "threads")->capture_default_str()->check(CLI::Range(1, 64));
     cmd->add_option("--out", *out, "write metrics JSON here");
     cmd->add_option("--plot", *plot, "write PR curves (PNG) here");
+    cmd->add_option("--codec", o->codec, "send z through a feature codec first: none, raw, quantzstd, learned")
+        ->capture_default_str()->check(CLI::IsMember({"none", "raw", "quantzstd", "learned"}));
+    o->codec_weights = "deploy/models/codec/model.pt";
+    cmd->add_option("--codec-weights", o->codec_weights, "learned codec model.pt")->capture_default_str();
     cmd->callback([&g, o, split, out, plot] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
       auto s = sim::ParseSplit(*split);
@@ -81,6 +130,10 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
       std::printf("objects with > 20 LiDAR points: AP@0.5 %.1f, AP@0.7 %.1f\n", 100 * r->seen_20.ap50.ap, 100 * r->seen_20.ap70.ap);
       std::printf("per frame: voxelise %.2f ms, backbone %.2f ms, output network %.2f ms, decode %.2f ms (%d threads)\n",
                   r->ms_voxelize, r->ms_backbone, r->ms_head, r->ms_decode, o->threads);
+      if (o->codec != "none")
+        std::printf("codec %s: %.0f bytes per message (ratio %.0fx vs float32 z), encode %.2f ms, decode %.2f ms\n",
+                    o->codec.c_str(), r->bytes_per_message, 64.0 * 100 * 40 * 4 / std::max(1.0, r->bytes_per_message),
+                    r->ms_codec_encode, r->ms_codec_decode);
       if (!out->empty()) {
         nlohmann::json j = nlohmann::json::parse(perception::MetricsToJson(r->all));
         j["method"] = "nofusion";
@@ -90,6 +143,10 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         j["seen_20"] = {{"ap50", 100 * r->seen_20.ap50.ap}, {"ap70", 100 * r->seen_20.ap70.ap}};
         j["ms_per_frame"] = {{"voxelize", r->ms_voxelize}, {"backbone", r->ms_backbone}, {"head", r->ms_head},
                              {"decode", r->ms_decode}, {"threads", o->threads}};
+        if (o->codec != "none")
+          j["codec"] = {{"name", o->codec}, {"weights", o->codec == "learned" ? o->codec_weights : ""},
+                        {"bytes_per_message", r->bytes_per_message}, {"ms_encode", r->ms_codec_encode},
+                        {"ms_decode", r->ms_codec_decode}};
         Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
       }
       if (!plot->empty())

@@ -4,3 +4,15 @@ add_library(v2v_compression STATIC rans_coder.cc bitstream_container.cc feature_
   quant_zstd_codec.cc draco_lidar_codec.cc)
 target_link_libraries(v2v_compression PUBLIC v2v_core PRIVATE zstd::libzstd_shared draco::draco)
 v2v_target_warnings(v2v_compression)
+
+# Deterministic hyper-synthesis: torch-free, fixed summation order, no FMA contraction.
+add_library(v2v_hyper_synthesis STATIC learned/hyper_synthesis.cc)
+target_link_libraries(v2v_hyper_synthesis PUBLIC v2v_core)
+set_source_files_properties(learned/hyper_synthesis.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+v2v_target_warnings(v2v_hyper_synthesis)
+
+# The learned hyperprior codec (libtorch). Its public header (learned_codec.h) is torch-free.
+add_library(v2v_learned_codec STATIC learned/hyperprior_net.cc learned/codec_export.cc learned/learned_codec.cc)
+target_link_libraries(v2v_learned_codec PUBLIC v2v_compression v2v_hyper_synthesis ${TORCH_LIBRARIES})
+target_include_directories(v2v_learned_codec SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+v2v_target_warnings(v2v_learned_codec)

@@ -47,18 +47,44 @@ StatusOr<std::vector<uint8_t>> EncodeLidarDraco(const std::vector<LidarPoint>& p
   return WriteContainer(CodecId::kDracoLidar, {4, 1, 1}, {}, {head, draco_bytes});
 }
 
+namespace {
+
+// Draco sizes its buffers from counts in the stream without bounding them: a forged point
+// count makes it allocate tens of GB (found by fuzz/fuzz_draco). So the header is checked
+// against what our encoder writes before Draco sees the buffer: "DRACO", version 2.x, point
+// cloud (0), kd-tree method (1), no flags (no metadata), then the int32 point count.
+Status CheckDracoHeader(const uint8_t* data, size_t size, uint32_t expected) {
+  constexpr size_t kHeader = 11;
+  if (size < kHeader + 4 || std::memcmp(data, "DRACO", 5) != 0) return DataLossError("not a Draco buffer");
+  if (data[5] != 2) return DataLossError("unsupported Draco version " + std::to_string(data[5]));
+  if (data[7] != 0 || data[8] != 1) return DataLossError("Draco buffer is not a kd-tree point cloud");
+  if (data[9] != 0 || data[10] != 0) return DataLossError("Draco buffer carries flags/metadata this codec never writes");
+  uint32_t n = 0;
+  for (int b = 0; b < 4; ++b) n |= static_cast<uint32_t>(data[kHeader + b]) << (8 * b);
+  if (n != expected) return DataLossError("Draco point count differs from the message header");
+  return Status::Ok();
+}
+
+}  // namespace
+
 StatusOr<std::vector<LidarPoint>> DecodeDracoBuffer(const uint8_t* data, size_t size, uint32_t expected) {
   if (expected > kMaxLidarPoints) return DataLossError("LiDAR message declares too many points");
   if (expected == 0) {
     if (size != 0) return DataLossError("empty LiDAR message carries Draco data");
     return std::vector<LidarPoint>{};
   }
+  V2V_RETURN_IF_ERROR(CheckDracoHeader(data, size, expected));
   draco::DecoderBuffer buf;
   buf.Init(reinterpret_cast<const char*>(data), size);
   draco::Decoder dec;
-  auto decoded = dec.DecodePointCloudFromBuffer(&buf);
-  if (!decoded.ok()) return DataLossError(std::string("Draco decode: ") + decoded.status().error_msg());
-  const std::unique_ptr<draco::PointCloud> cloud = std::move(decoded).value();
+  std::unique_ptr<draco::PointCloud> cloud;
+  try {
+    auto decoded = dec.DecodePointCloudFromBuffer(&buf);
+    if (!decoded.ok()) return DataLossError(std::string("Draco decode: ") + decoded.status().error_msg());
+    cloud = std::move(decoded).value();
+  } catch (const std::exception& e) {  // e.g. std::bad_alloc under a memory limit
+    return DataLossError(std::string("Draco decode failed: ") + e.what());
+  }
   if (cloud->num_points() != expected) return DataLossError("Draco point count differs from the message header");
   const draco::PointAttribute* pos = cloud->GetNamedAttribute(draco::GeometryAttribute::POSITION);
   const draco::PointAttribute* inten = cloud->GetNamedAttribute(draco::GeometryAttribute::GENERIC);

@@ -10,16 +10,16 @@ namespace {
 constexpr uint64_t kStateLow = 1ull << 31;  // state lives in [kStateLow, kStateLow << 32)
 constexpr int kMaxSymbols = 4096;
 constexpr uint32_t kBypassBits = 4;
-constexpr uint32_t kMaxNibbles = 8;  // a zig-zagged int32 magnitude fits in 8 nibbles
+constexpr uint32_t kMaxNibbles = 9;  // |value - offset| < 2^33, zig-zagged: < 2^34 < 16^9
 
 // Escape payload: zig-zag distance past the table's range (values below map to odd, above
 // to even numbers), so small excursions cost few nibbles.
-uint32_t EscapeMagnitude(int64_t index, int64_t in_range) {
-  if (index < 0) return static_cast<uint32_t>((-index - 1) * 2 + 1);
-  return static_cast<uint32_t>((index - in_range) * 2);
+uint64_t EscapeMagnitude(int64_t index, int64_t in_range) {
+  if (index < 0) return static_cast<uint64_t>((-index - 1) * 2 + 1);
+  return static_cast<uint64_t>((index - in_range) * 2);
 }
 
-uint32_t NibblesFor(uint32_t m) {
+uint32_t NibblesFor(uint64_t m) {
   uint32_t n = 1;
   while (n < kMaxNibbles && (m >> (n * kBypassBits)) != 0) ++n;
   return n;
@@ -84,7 +84,7 @@ double IdealBits(int32_t value, const CdfTable& t) {
   const int64_t index = static_cast<int64_t>(value) - t.offset;
   auto bits = [&](int s) { return -std::log2(static_cast<double>(t.cdf[s + 1] - t.cdf[s]) / kRansTotal); };
   if (index >= 0 && index < n - 1) return bits(static_cast<int>(index));
-  const uint32_t m = EscapeMagnitude(index, n - 1);
+  const uint64_t m = EscapeMagnitude(index, n - 1);
   return bits(n - 1) + kBypassBits * (1 + NibblesFor(m));
 }
 
@@ -96,11 +96,12 @@ void RansEncoder::Put(int32_t value, const CdfTable& t) {
     return;
   }
   PutRaw(t.cdf[n - 1], t.cdf[n] - t.cdf[n - 1]);
-  const uint32_t m = EscapeMagnitude(index, n - 1);
+  const uint64_t m = EscapeMagnitude(index, n - 1);
   const uint32_t nibbles = NibblesFor(m);
   constexpr uint32_t kNibbleFreq = kRansTotal >> kBypassBits;
   PutRaw((nibbles - 1) * kNibbleFreq, kNibbleFreq);
-  for (uint32_t i = 0; i < nibbles; ++i) PutRaw(((m >> (i * kBypassBits)) & 0xF) * kNibbleFreq, kNibbleFreq);
+  for (uint32_t i = 0; i < nibbles; ++i)
+    PutRaw(static_cast<uint32_t>((m >> (i * kBypassBits)) & 0xF) * kNibbleFreq, kNibbleFreq);
 }
 
 std::vector<uint8_t> RansEncoder::Finish() {
@@ -179,6 +180,11 @@ StatusOr<int32_t> RansDecoder::Get(const CdfTable& t) {
   for (uint32_t i = 0; i <= nibbles_minus_1; ++i) {
     V2V_ASSIGN_OR_RETURN(const uint32_t nib, GetRaw(kBypassBits));
     m |= static_cast<uint64_t>(nib) << (i * kBypassBits);
+  }
+  // Only the shortest nibble count is valid, so every value has exactly one code.
+  if (NibblesFor(m) != nibbles_minus_1 + 1) {
+    error_ = DataLossError("rANS escape is not canonical");
+    return error_;
   }
   const int64_t in_range = n - 1;
   const int64_t index = (m & 1) ? -static_cast<int64_t>((m - 1) / 2) - 1 : static_cast<int64_t>(m / 2) + in_range;

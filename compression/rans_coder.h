@@ -10,8 +10,8 @@
 //
 // Alphabet: a table covers values offset .. offset + n - 2; its last symbol (n - 1) is the
 // escape. A value outside the range is coded as the escape followed by a bypass-coded
-// zig-zag magnitude (a nibble count, then 4-bit nibbles at uniform probability), so any
-// int32 can be coded with any table.
+// zig-zag magnitude (a nibble count, then 4-bit nibbles at uniform probability, shortest
+// form only), so any int32 can be coded with any table and every value has one code.
 //
 // Safety: the decoder never reads outside its input, decodes exactly the number of values it
 // is asked for, and reports truncation, trailing data, a bad initial state or a final state

@@ -11,7 +11,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "compression/feature_codec.h"
+#include "compression/learned/learned_codec.h"
 #include "perception/pnp_net.h"
+#include "perception/train/batch_loader.h"
 #include "perception/train/sample_builder.h"
 #include "sim/random.h"
 #include "sim/scene.h"
@@ -21,125 +24,6 @@ namespace v2v::perception {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr int kSnippetsPerBatch = 4;
-
-struct SampleSpec {
-  uint64_t seed;
-  int frame;
-  int slot;
-};
-
-// Sample i: four snippets in flight (slots), 25 samples from each, then four new ones.
-SampleSpec SpecFor(const sim::SimConfig& c, uint64_t seed, int64_t i, int pool) {
-  sim::SplitRange r = c.dataset.train;
-  if (pool > 0) r.count = std::min(r.count, pool);
-  const int64_t per = 25;
-  const int64_t block = i / (per * kSnippetsPerBatch);
-  const int slot = static_cast<int>(i % kSnippetsPerBatch);
-  const int64_t j = (i / kSnippetsPerBatch) % per;
-  const uint64_t h = sim::HashSeed(seed, {static_cast<uint64_t>(block), static_cast<uint64_t>(slot)});
-  const uint64_t snippet = r.first_seed + h % static_cast<uint64_t>(std::max(1, r.count));
-  // Frames 5, 15, ..., 245 in a per-snippet permutation.
-  const int64_t perm = (j * 7 + static_cast<int64_t>(h % 25)) % per;
-  return {snippet, 5 + static_cast<int>(perm) * 10, slot};
-}
-
-struct Batch {
-  torch::Tensor bev, cls, box, fcst;
-};
-
-class Loader {
- public:
-  Loader(const sim::SimConfig& c, const BevGrid& g, uint64_t seed, int batch, int64_t first_sample, int pool)
-      : c_(c), g_(g), seed_(seed), batch_(batch), pool_(pool), next_(first_sample) {
-    worker_ = std::thread([this] { Run(); });
-  }
-  ~Loader() {
-    {
-      std::lock_guard<std::mutex> l(mu_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    worker_.join();
-  }
-  Batch Next() {
-    std::unique_lock<std::mutex> l(mu_);
-    cv_.wait(l, [&] { return !queue_.empty(); });
-    Batch b = std::move(queue_.front());
-    queue_.pop_front();
-    cv_.notify_all();
-    return b;
-  }
-
- private:
-  void Run() {
-    std::map<int, std::pair<uint64_t, std::unique_ptr<sim::Scene>>> scenes;
-    std::map<int, std::unique_ptr<sim::RayCaster>> casters;
-    const int64_t plane = static_cast<int64_t>(g_.OutRows()) * g_.OutCols();
-    while (true) {
-      {
-        std::unique_lock<std::mutex> l(mu_);
-        cv_.wait(l, [&] { return stop_ || queue_.size() < 3; });
-        if (stop_) return;
-      }
-      Batch b;
-      b.bev = torch::zeros({batch_, g_.Channels(), g_.Rows(), g_.Cols()});
-      b.cls = torch::zeros({batch_, 1, g_.OutRows(), g_.OutCols()});
-      b.box = torch::zeros({batch_, kBoxValues, g_.OutRows(), g_.OutCols()});
-      b.fcst = torch::zeros({batch_, kForecastValues, g_.OutRows(), g_.OutCols()});
-      for (int k = 0; k < batch_; ++k) {
-        const int64_t i = next_++;
-        const SampleSpec s = SpecFor(c_, seed_, i, pool_);
-        auto& entry = scenes[s.slot];
-        if (!entry.second || entry.first != s.seed) {
-          casters.erase(s.slot);
-          entry = {s.seed, std::make_unique<sim::Scene>(sim::GenerateScene(c_, s.seed))};
-          casters[s.slot] = std::make_unique<sim::RayCaster>(*entry.second);
-        }
-        const sim::Scene& scene = *entry.second;
-        // The viewpoint: the recording vehicle or one of its candidates.
-        std::vector<int> sdvs = sim::SelectSdvs(scene, s.frame, 1.0);
-        const uint64_t pick = sim::HashSeed(seed_, {0xAB, static_cast<uint64_t>(i)});
-        const int sdv = sdvs[pick % sdvs.size()];
-        const BevSample sample = BuildSample(g_, scene, *casters[s.slot], sdv, s.frame, 1);
-        std::memcpy(b.bev[k].data_ptr<float>(), sample.bev.data(), sample.bev.size() * sizeof(float));
-        const CellTargets t = MakeTargets(g_, sample.objects);
-        std::memcpy(b.cls[k].data_ptr<float>(), t.cls.data(), static_cast<size_t>(plane) * sizeof(float));
-        std::memcpy(b.box[k].data_ptr<float>(), t.box.data(), t.box.size() * sizeof(float));
-        std::memcpy(b.fcst[k].data_ptr<float>(), t.forecast.data(), t.forecast.size() * sizeof(float));
-      }
-      std::lock_guard<std::mutex> l(mu_);
-      queue_.push_back(std::move(b));
-      cv_.notify_all();
-    }
-  }
-
-  const sim::SimConfig& c_;
-  const BevGrid& g_;
-  uint64_t seed_;
-  int batch_;
-  int pool_;
-  int64_t next_;
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<Batch> queue_;
-  bool stop_ = false;
-  std::thread worker_;
-};
-
-Status SaveAtomically(const std::function<void(const std::string&)>& save, const fs::path& path) {
-  const fs::path tmp = path.string() + ".tmp";
-  try {
-    save(tmp.string());
-  } catch (const std::exception& e) {
-    return IoError("cannot write " + path.string() + ": " + e.what());
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return IoError("cannot move " + tmp.string() + " to " + path.string() + ": " + ec.message());
-  return Status::Ok();
-}
-
 NetConfig NetFor(const BevGrid& g, int z_channels) { return {g.Channels(), z_channels}; }
 
 }  // namespace
@@ -179,10 +63,10 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
       out.write("optimizer", opt_out);
       out.write("step", torch::tensor(static_cast<int64_t>(step)));
       out.save_to(p);
-    }, ckpt);
+    }, ckpt.string());
   };
   std::ofstream log(fs::path(o.out_dir) / "train_log.jsonl", std::ios::app);
-  Loader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch, o.pool_snippets);
+  BatchLoader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch, o.pool_snippets);
   net->train();
   const auto t0 = std::chrono::steady_clock::now();
   TrainResult r;
@@ -223,7 +107,7 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
     torch::serialize::OutputArchive out;
     net->save(out);
     out.save_to(p);
-  }, fs::path(o.out_dir) / "model.pt"));
+  }, (fs::path(o.out_dir) / "model.pt").string()));
   r.steps_done = step;
   r.finished = step >= o.steps;
   r.final_loss = ema;
@@ -244,6 +128,16 @@ StatusOr<EvalResult> EvaluateNoFusion(const sim::SimConfig& c, const BevGrid& g,
                          std::string(e.what()).substr(0, 300));
   }
   net->eval();
+  std::unique_ptr<compression::FeatureCodec> codec;
+  if (o.codec == "raw") codec = compression::MakeRawCodec();
+  else if (o.codec == "quantzstd") codec = compression::MakeQuantZstdCodec();
+  else if (o.codec == "learned") {
+    V2V_ASSIGN_OR_RETURN(std::unique_ptr<compression::LearnedCodec> learned, compression::LoadLearnedCodec(o.codec_weights));
+    if (learned->shape().z_channels != o.z_channels) return InvalidArgumentError("codec model does not match the network's z channels");
+    codec = std::move(learned);
+  } else if (o.codec != "none") {
+    return InvalidArgumentError("unknown codec " + o.codec);
+  }
   torch::NoGradGuard no_grad;
   EvalResult r;
   std::vector<EvalFrame> seen;
@@ -261,8 +155,22 @@ StatusOr<EvalResult> EvaluateNoFusion(const sim::SimConfig& c, const BevGrid& g,
       const BevSample s = BuildSample(g, scene, caster, ego, frame, o.threads);
       auto t1 = std::chrono::steady_clock::now();
       const torch::Tensor x = torch::from_blob(const_cast<float*>(s.bev.data()), {1, g.Channels(), g.Rows(), g.Cols()});
-      const torch::Tensor z = net->backbone->forward(x);
+      torch::Tensor z = net->backbone->forward(x).contiguous();
       auto t2 = std::chrono::steady_clock::now();
+      if (codec) {
+        compression::FeatureMap m{static_cast<int>(z.size(1)), static_cast<int>(z.size(2)), static_cast<int>(z.size(3)),
+                                  std::vector<float>(z.data_ptr<float>(), z.data_ptr<float>() + z.numel())};
+        const auto c0 = std::chrono::steady_clock::now();
+        V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, codec->Encode(m));
+        const auto c1 = std::chrono::steady_clock::now();
+        V2V_ASSIGN_OR_RETURN(compression::FeatureMap back, codec->Decode(bytes.data(), bytes.size()));
+        const auto c2 = std::chrono::steady_clock::now();
+        r.bytes_per_message += static_cast<double>(bytes.size());
+        r.ms_codec_encode += std::chrono::duration<double, std::milli>(c1 - c0).count();
+        r.ms_codec_decode += std::chrono::duration<double, std::milli>(c2 - c1).count();
+        z = torch::from_blob(back.data.data(), z.sizes()).clone();
+        t2 = std::chrono::steady_clock::now();
+      }
       const HeadOutput out = net->head->forward(z);
       const torch::Tensor score = torch::sigmoid(out.score_logits).contiguous();
       const torch::Tensor box = out.box.contiguous(), fc = out.forecast.contiguous();
@@ -325,6 +233,9 @@ StatusOr<EvalResult> EvaluateNoFusion(const sim::SimConfig& c, const BevGrid& g,
     r.ms_backbone /= r.frames;
     r.ms_head /= r.frames;
     r.ms_decode /= r.frames;
+    r.bytes_per_message /= r.frames;
+    r.ms_codec_encode /= r.frames;
+    r.ms_codec_decode /= r.frames;
   }
   r.all = Evaluate(r.frames_all);
   r.seen_20 = Evaluate(seen);

@@ -57,6 +57,10 @@ struct EvalOptions {
   int frame_stride = 25;
   int threads = 2;
   int z_channels = 64;
+  // Sends z through a feature codec first (encode, decode, then the output network):
+  // "none", "raw", "quantzstd" or "learned" (codec_weights: the codec model.pt).
+  std::string codec = "none";
+  std::string codec_weights;
 };
 
 struct EvalResult {
@@ -64,6 +68,7 @@ struct EvalResult {
   Metrics seen_20;      // objects with > 20 points from the ego
   int frames = 0;
   double ms_voxelize = 0, ms_backbone = 0, ms_head = 0, ms_decode = 0;  // per frame
+  double bytes_per_message = 0, ms_codec_encode = 0, ms_codec_decode = 0;  // per frame, when a codec is used
   std::vector<EvalFrame> frames_all;  // for dumping
 };
 

@@ -96,6 +96,15 @@ TEST(Rans, EscapesCodeAnyInt32) {
   }
   EXPECT_TRUE(dec.Finish().ok());
   EXPECT_GT(IdealBits(1000, *t), IdealBits(0, *t));
+  // Far from a shifted table's range: |value - offset| beyond 2^31.
+  auto shifted = MakeCdfTable({0.5, 0.5}, 5000);
+  ASSERT_TRUE(shifted.ok());
+  RansEncoder e2;
+  for (int32_t x : {INT32_MIN, INT32_MAX, 5000, 5001, -5000}) e2.Put(x, *shifted);
+  const auto b2 = e2.Finish();
+  RansDecoder d2(b2.data(), b2.size());
+  for (int32_t x : {INT32_MIN, INT32_MAX, 5000, 5001, -5000}) EXPECT_EQ(*d2.Get(*shifted), x);
+  EXPECT_TRUE(d2.Finish().ok());
 }
 
 TEST(Rans, EmptyInputIsAnEightByteStream) {

@@ -1,0 +1,120 @@
+#include "compression/learned/hyperprior_net.h"
+
+#include <cmath>
+
+namespace v2v::compression {
+
+namespace nn = torch::nn;
+
+namespace {
+nn::Conv2d Conv3(int in, int out, int stride = 1) {
+  return nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(1));
+}
+constexpr double kLikelihoodFloor = 1e-9;
+}  // namespace
+
+SimplifiedGdnImpl::SimplifiedGdnImpl(int channels, bool inv) : inverse(inv) {
+  beta = register_parameter("beta", torch::ones({channels}));
+  gamma = register_parameter("gamma", 0.1 * torch::eye(channels));
+}
+
+torch::Tensor SimplifiedGdnImpl::forward(const torch::Tensor& x) {
+  // Non-negative parameters by reparametrisation (absolute value), beta bounded away from 0.
+  const int64_t c = beta.size(0);
+  const torch::Tensor g = torch::abs(gamma).view({c, c, 1, 1});
+  const torch::Tensor norm = torch::conv2d(torch::abs(x), g, torch::abs(beta) + 1e-3);
+  return inverse ? x * norm : x / norm;
+}
+
+FactorizedDensityImpl::FactorizedDensityImpl(int c) : channels(c) {
+  const std::vector<int> dims = {1, 3, 3, 3, 1};
+  const double init_scale = 10.0;
+  const double scale = std::pow(init_scale, 1.0 / (dims.size() - 1));
+  for (size_t k = 0; k + 1 < dims.size(); ++k) {
+    const double init = std::log(std::expm1(1.0 / scale / dims[k + 1]));
+    matrices.push_back(register_parameter("matrix" + std::to_string(k), torch::full({c, dims[k + 1], dims[k]}, init)));
+    biases.push_back(register_parameter("bias" + std::to_string(k), torch::rand({c, dims[k + 1], 1}) - 0.5));
+    if (k + 2 < dims.size())
+      factors.push_back(register_parameter("factor" + std::to_string(k), torch::zeros({c, dims[k + 1], 1})));
+  }
+}
+
+torch::Tensor FactorizedDensityImpl::LogitsCumulative(const torch::Tensor& x) {
+  // N x C x H x W -> C x 1 x (N H W), one small MLP per channel via batched matmul.
+  const auto sizes = x.sizes().vec();
+  torch::Tensor v = x.transpose(0, 1).reshape({channels, 1, -1});
+  for (size_t k = 0; k < matrices.size(); ++k) {
+    v = torch::matmul(torch::softplus(matrices[k]), v) + biases[k];
+    if (k < factors.size()) v = v + torch::tanh(factors[k]) * torch::tanh(v);
+  }
+  return v.reshape({channels, sizes[0], sizes[2], sizes[3]}).transpose(0, 1);
+}
+
+torch::Tensor FactorizedDensityImpl::Likelihood(const torch::Tensor& x) {
+  const torch::Tensor lower = LogitsCumulative(x - 0.5);
+  const torch::Tensor upper = LogitsCumulative(x + 0.5);
+  // Evaluate in the tail where the sigmoid is accurate (Ballé's sign trick).
+  const torch::Tensor sign = -torch::sign(lower + upper).detach();
+  return torch::clamp_min(torch::abs(torch::sigmoid(sign * upper) - torch::sigmoid(sign * lower)), kLikelihoodFloor);
+}
+
+torch::Tensor GaussianLikelihood(const torch::Tensor& x, const torch::Tensor& sigma) {
+  const torch::Tensor v = torch::abs(x);
+  const double k = 1.0 / std::sqrt(2.0);
+  const torch::Tensor upper = 0.5 * torch::erfc(-(0.5 - v) / sigma * k);
+  const torch::Tensor lower = 0.5 * torch::erfc(-(-0.5 - v) / sigma * k);
+  return torch::clamp_min(upper - lower, kLikelihoodFloor);
+}
+
+std::vector<double> ScaleTable() {
+  std::vector<double> t(kScaleLevels);
+  const double a = std::log(kScaleMin), b = std::log(kScaleMax);
+  for (int i = 0; i < kScaleLevels; ++i) t[i] = std::exp(a + (b - a) * i / (kScaleLevels - 1));
+  return t;
+}
+
+HyperpriorNetImpl::HyperpriorNetImpl(const HyperpriorConfig& c) : config(c) {
+  ga1 = register_module("ga1", Conv3(c.z_channels, c.analysis_hidden, 2));
+  gdn = register_module("gdn", SimplifiedGdn(c.analysis_hidden, false));
+  ga2 = register_module("ga2", Conv3(c.analysis_hidden, c.y_channels));
+  ha1 = register_module("ha1", Conv3(c.y_channels, c.hyper_hidden));
+  ha2 = register_module("ha2", Conv3(c.hyper_hidden, c.w_channels, 2));
+  hs1 = register_module("hs1", Conv3(c.w_channels, 4 * c.hyper_synth_hidden));
+  hs2 = register_module("hs2", Conv3(c.hyper_synth_hidden, c.y_channels));
+  gs1 = register_module("gs1", Conv3(c.y_channels, 4 * c.synth_hidden));
+  igdn = register_module("igdn", SimplifiedGdn(c.synth_hidden, true));
+  gs2 = register_module("gs2", Conv3(c.synth_hidden, c.z_channels));
+  density = register_module("density", FactorizedDensity(c.w_channels));
+}
+
+torch::Tensor HyperpriorNetImpl::Analysis(const torch::Tensor& z) { return ga2->forward(gdn->forward(ga1->forward(z))); }
+
+torch::Tensor HyperpriorNetImpl::HyperAnalysis(const torch::Tensor& y) {
+  return ha2->forward(torch::relu(ha1->forward(torch::abs(y))));
+}
+
+torch::Tensor HyperpriorNetImpl::HyperSynthesisLogScale(const torch::Tensor& w_hat) {
+  return hs2->forward(torch::relu(torch::pixel_shuffle(hs1->forward(w_hat), 2)));
+}
+
+torch::Tensor HyperpriorNetImpl::Synthesis(const torch::Tensor& y_hat) {
+  return torch::relu(gs2->forward(igdn->forward(torch::pixel_shuffle(gs1->forward(y_hat), 2))));
+}
+
+HyperpriorNetImpl::Output HyperpriorNetImpl::forward(const torch::Tensor& z, bool training) {
+  const torch::Tensor y = Analysis(z);
+  const torch::Tensor w = HyperAnalysis(y);
+  const torch::Tensor w_q = training ? w + torch::rand_like(w) - 0.5 : torch::round(w);
+  const torch::Tensor log_sigma = torch::clamp(HyperSynthesisLogScale(w_q), std::log(kScaleMin), std::log(kScaleMax));
+  const torch::Tensor sigma = torch::exp(log_sigma);
+  const torch::Tensor y_q = training ? y + torch::rand_like(y) - 0.5 : torch::round(y);
+  const torch::Tensor y_st = y + (torch::round(y) - y).detach();
+  Output o;
+  const double inv_ln2 = 1.0 / std::log(2.0);
+  o.bits_w = -torch::log(density->Likelihood(w_q)).sum({1, 2, 3}) * inv_ln2;
+  o.bits_y = -torch::log(GaussianLikelihood(y_q, sigma)).sum({1, 2, 3}) * inv_ln2;
+  o.z_hat = Synthesis(y_st);
+  return o;
+}
+
+}  // namespace v2v::compression

@@ -1,0 +1,83 @@
+// The learned feature codec's network (libtorch): Ballé et al. 2018 scale hyperprior,
+// adapted to the backbone's BEV feature map z (C x H x W, non-negative). Include only from
+// .cc files: torch headers are expensive.
+//
+//   z --g_a: conv3x3/2, simplified GDN, conv3x3--> y (Cy x H/2 x W/2)        latent, coded
+//   |y| --h_a: conv3x3, ReLU, conv3x3/2--> w (Cw x H/4 x W/4)                 hyper-latent, coded
+//   round(w) --h_s: conv3x3, PixelShuffle(2), ReLU, conv3x3--> log sigma      per-element scale
+//   round(y) --g_s: conv3x3, PixelShuffle(2), inverse GDN, conv3x3, ReLU--> z_hat
+//
+// Rate: w under a factorised, per-channel learned density (the "entropy bottleneck");
+// y under a zero-mean Gaussian with scale sigma, convolved with a unit uniform. Training
+// quantises with additive uniform noise for the rate and straight-through rounding for the
+// reconstruction; at run time both are rounded. No ConvTranspose2d (slow here).
+#pragma once
+
+#include <torch/torch.h>
+
+#include "compression/learned/scale_table.h"
+
+namespace v2v::compression {
+
+struct HyperpriorConfig {
+  int z_channels = 64;
+  int y_channels = 32;
+  int w_channels = 16;
+  int analysis_hidden = 96;   // g_a's middle width
+  int hyper_hidden = 48;      // h_a's middle width
+  int hyper_synth_hidden = 24;  // h_s's width after the pixel shuffle
+  int synth_hidden = 32;      // g_s's width after the pixel shuffle
+};
+
+
+// Simplified GDN (Johnston et al. 2019): y = x / (beta + gamma * |x|), inverse y = x * (...).
+struct SimplifiedGdnImpl : torch::nn::Module {
+  SimplifiedGdnImpl(int channels, bool inverse);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor beta, gamma;
+  bool inverse;
+};
+TORCH_MODULE(SimplifiedGdn);
+
+// Per-channel learned cumulative density (Ballé 2018, appendix 6.1), filters (3, 3, 3).
+struct FactorizedDensityImpl : torch::nn::Module {
+  explicit FactorizedDensityImpl(int channels);
+  // Logits of the CDF at x (N x C x H x W), element-wise per channel.
+  torch::Tensor LogitsCumulative(const torch::Tensor& x);
+  // P(value in [x - 0.5, x + 0.5]), bounded below.
+  torch::Tensor Likelihood(const torch::Tensor& x);
+  int channels;
+  std::vector<torch::Tensor> matrices, biases, factors;
+};
+TORCH_MODULE(FactorizedDensity);
+
+struct HyperpriorNetImpl : torch::nn::Module {
+  explicit HyperpriorNetImpl(const HyperpriorConfig& c);
+  torch::Tensor Analysis(const torch::Tensor& z);
+  torch::Tensor HyperAnalysis(const torch::Tensor& y);
+  torch::Tensor HyperSynthesisLogScale(const torch::Tensor& w_hat);
+  torch::Tensor Synthesis(const torch::Tensor& y_hat);
+
+  struct Output {
+    torch::Tensor z_hat;
+    torch::Tensor bits_y, bits_w;  // per sample (N)
+  };
+  // The training-time forward pass (noise for the rate, straight-through rounding for z_hat).
+  Output forward(const torch::Tensor& z, bool training);
+
+  HyperpriorConfig config;
+  torch::nn::Conv2d ga1{nullptr}, ga2{nullptr}, ha1{nullptr}, ha2{nullptr}, hs1{nullptr}, hs2{nullptr}, gs1{nullptr},
+      gs2{nullptr};
+  SimplifiedGdn gdn{nullptr}, igdn{nullptr};
+  FactorizedDensity density{nullptr};
+};
+TORCH_MODULE(HyperpriorNet);
+
+// Gaussian-conditional likelihood of integer-offset values x under N(0, sigma) * U(-0.5, 0.5).
+torch::Tensor GaussianLikelihood(const torch::Tensor& x, const torch::Tensor& sigma);
+
+// The kScaleLevels scales, log-spaced on [kScaleMin, kScaleMax]; an element uses the
+// smallest scale not below its sigma (ScaleIndexOf in hyper_synthesis.h).
+std::vector<double> ScaleTable();
+
+}  // namespace v2v::compression

@@ -1,0 +1,200 @@
+#include "compression/learned/learned_codec.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "compression/learned/hyper_synthesis.h"
+#include "compression/learned/hyperprior_net.h"
+#include "compression/rans_coder.h"
+
+namespace v2v::compression {
+namespace {
+
+StatusOr<std::vector<CdfTable>> ReadTables(torch::serialize::InputArchive& in, const std::string& name) {
+  torch::Tensor flat, len, off;
+  in.read(name + "_cdf", flat);
+  in.read(name + "_len", len);
+  in.read(name + "_off", off);
+  if (flat.dim() != 1 || len.dim() != 1 || off.dim() != 1 || len.size(0) != off.size(0) || len.size(0) == 0)
+    return DataLossError("codec tables " + name + " are malformed");
+  flat = flat.to(torch::kInt64).contiguous();
+  len = len.to(torch::kInt64).contiguous();
+  off = off.to(torch::kInt64).contiguous();
+  std::vector<CdfTable> tables;
+  int64_t p = 0;
+  for (int64_t i = 0; i < len.size(0); ++i) {
+    const int64_t n = len[i].item<int64_t>();
+    if (n < 2 || p + n > flat.size(0)) return DataLossError("codec tables " + name + " are truncated");
+    CdfTable t;
+    const int64_t o = off[i].item<int64_t>();
+    if (o < INT32_MIN || o > INT32_MAX) return DataLossError("codec table offset out of range");
+    t.offset = static_cast<int32_t>(o);
+    for (int64_t k = 0; k < n; ++k) {
+      const int64_t v = flat[p + k].item<int64_t>();
+      if (v < 0 || v > kRansTotal) return DataLossError("codec table value out of range");
+      t.cdf.push_back(static_cast<uint32_t>(v));
+    }
+    p += n;
+    V2V_RETURN_IF_ERROR(t.Validate());
+    tables.push_back(std::move(t));
+  }
+  if (p != flat.size(0)) return DataLossError("codec tables " + name + " have trailing values");
+  return tables;
+}
+
+Conv3x3Weights ConvWeightsOf(const torch::nn::Conv2d& conv) {
+  Conv3x3Weights w;
+  const torch::Tensor k = conv->weight.detach().to(torch::kFloat32).contiguous();
+  const torch::Tensor b = conv->bias.detach().to(torch::kFloat32).contiguous();
+  w.out = static_cast<int>(k.size(0));
+  w.in = static_cast<int>(k.size(1));
+  w.weight.assign(k.data_ptr<float>(), k.data_ptr<float>() + k.numel());
+  w.bias.assign(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
+  return w;
+}
+
+std::vector<int32_t> RoundToInts(const torch::Tensor& t) {
+  const torch::Tensor r = torch::clamp(torch::round(t), -kMaxLatentMagnitude, kMaxLatentMagnitude).to(torch::kInt32).contiguous();
+  return std::vector<int32_t>(r.data_ptr<int32_t>(), r.data_ptr<int32_t>() + r.numel());
+}
+
+class HyperpriorCodec final : public LearnedCodec {
+ public:
+  HyperpriorCodec(HyperpriorNet net, std::vector<CdfTable> w_tables, std::vector<CdfTable> y_tables, HyperSynthesisWeights hs)
+      : net_(std::move(net)), w_tables_(std::move(w_tables)), y_tables_(std::move(y_tables)), hs_(std::move(hs)) {
+    net_->eval();
+  }
+
+  CodecId id() const override { return CodecId::kLearnedHyperprior; }
+  LearnedCodecShape shape() const override {
+    return {net_->config.z_channels, net_->config.y_channels, net_->config.w_channels};
+  }
+
+  StatusOr<std::vector<uint8_t>> Encode(const FeatureMap& m) const override {
+    V2V_ASSIGN_OR_RETURN(Latents l, Analyse(m));
+    V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> w_bytes, EncodeWithIndexes(l.w, l.w_index, w_tables_));
+    V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> y_bytes, EncodeWithIndexes(l.y, l.y_index, y_tables_));
+    return WriteContainer(id(), m.Shape(), {l.y_shape, l.w_shape}, {w_bytes, y_bytes});
+  }
+
+  StatusOr<double> IdealBits(const FeatureMap& m) const override {
+    V2V_ASSIGN_OR_RETURN(Latents l, Analyse(m));
+    double bits = 0;
+    for (size_t i = 0; i < l.w.size(); ++i) bits += compression::IdealBits(l.w[i], w_tables_[l.w_index[i]]);
+    for (size_t i = 0; i < l.y.size(); ++i) bits += compression::IdealBits(l.y[i], y_tables_[l.y_index[i]]);
+    return bits;
+  }
+
+  StatusOr<FeatureMap> Decode(const uint8_t* data, size_t size) const override {
+    V2V_ASSIGN_OR_RETURN(const ContainerView c, ParseContainer(data, size));
+    if (c.header.codec != id()) return InvalidArgumentError("not a learned-hyperprior bitstream");
+    const Shape3 z = c.header.tensor;
+    V2V_RETURN_IF_ERROR(CheckZShape(z.c, z.h, z.w));
+    const Shape3 ys = YShape(z), ws = WShape(z);
+    if (c.header.latents.size() != 2 || !(c.header.latents[0] == ys) || !(c.header.latents[1] == ws) || c.sections.size() != 2)
+      return DataLossError("learned bitstream's latent shapes do not match this model");
+    std::vector<int32_t> w_hat, y_hat;
+    V2V_RETURN_IF_ERROR(DecodeWithIndexes(c.sections[0], c.header.section_lengths[0], ChannelIndexes(ws), w_tables_, &w_hat));
+    V2V_RETURN_IF_ERROR(CheckMagnitudes(w_hat));
+    const std::vector<int32_t> y_index = ScaleIndexes(hs_, w_hat, ws.c, ws.h, ws.w);
+    V2V_RETURN_IF_ERROR(DecodeWithIndexes(c.sections[1], c.header.section_lengths[1], y_index, y_tables_, &y_hat));
+    V2V_RETURN_IF_ERROR(CheckMagnitudes(y_hat));
+    torch::NoGradGuard g;
+    const torch::Tensor y = torch::tensor(y_hat, torch::kInt32).to(torch::kFloat32).view({1, ys.c, ys.h, ys.w});
+    const torch::Tensor zh = net_->Synthesis(y).contiguous();
+    FeatureMap out{z.c, z.h, z.w, std::vector<float>(zh.data_ptr<float>(), zh.data_ptr<float>() + zh.numel())};
+    for (float v : out.data)
+      if (!std::isfinite(v)) return DataLossError("learned bitstream decodes to non-finite features");
+    return out;
+  }
+
+ private:
+  struct Latents {
+    std::vector<int32_t> w, w_index, y, y_index;
+    Shape3 y_shape, w_shape;
+  };
+
+  Status CheckZShape(int c, int h, int w) const {
+    if (c != net_->config.z_channels || h % 4 != 0 || w % 4 != 0 || h <= 0 || w <= 0)
+      return InvalidArgumentError("feature map " + std::to_string(c) + "x" + std::to_string(h) + "x" + std::to_string(w) +
+                                  " does not fit this codec (needs " + std::to_string(net_->config.z_channels) +
+                                  " channels, height and width divisible by 4)");
+    return Status::Ok();
+  }
+  Shape3 YShape(Shape3 z) const {
+    return {static_cast<uint16_t>(net_->config.y_channels), static_cast<uint16_t>(z.h / 2), static_cast<uint16_t>(z.w / 2)};
+  }
+  Shape3 WShape(Shape3 z) const {
+    return {static_cast<uint16_t>(net_->config.w_channels), static_cast<uint16_t>(z.h / 4), static_cast<uint16_t>(z.w / 4)};
+  }
+  static std::vector<int32_t> ChannelIndexes(Shape3 s) {
+    std::vector<int32_t> idx(static_cast<size_t>(s.Elements()));
+    const size_t plane = static_cast<size_t>(s.h) * s.w;
+    for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int32_t>(i / plane);
+    return idx;
+  }
+  static Status CheckMagnitudes(const std::vector<int32_t>& v) {
+    for (int32_t x : v)
+      if (x > kMaxLatentMagnitude || x < -kMaxLatentMagnitude) return DataLossError("learned bitstream holds an absurd latent value");
+    return Status::Ok();
+  }
+
+  StatusOr<Latents> Analyse(const FeatureMap& m) const {
+    V2V_RETURN_IF_ERROR(m.Validate());
+    V2V_RETURN_IF_ERROR(CheckZShape(m.channels, m.height, m.width));
+    torch::NoGradGuard g;
+    const torch::Tensor z = torch::from_blob(const_cast<float*>(m.data.data()), {1, m.channels, m.height, m.width});
+    const torch::Tensor y = net_->Analysis(z);
+    const torch::Tensor w = net_->HyperAnalysis(y);
+    Latents l;
+    l.y_shape = YShape(m.Shape());
+    l.w_shape = WShape(m.Shape());
+    l.w = RoundToInts(w);
+    l.w_index = ChannelIndexes(l.w_shape);
+    l.y = RoundToInts(y);
+    l.y_index = ScaleIndexes(hs_, l.w, l.w_shape.c, l.w_shape.h, l.w_shape.w);
+    return l;
+  }
+
+  mutable HyperpriorNet net_;  // forward passes are not const in libtorch
+  std::vector<CdfTable> w_tables_, y_tables_;
+  HyperSynthesisWeights hs_;
+};
+
+}  // namespace
+
+StatusOr<std::unique_ptr<LearnedCodec>> LoadLearnedCodec(const std::string& path) {
+  try {
+    torch::serialize::InputArchive in;
+    in.load_from(path);
+    torch::Tensor cfg;
+    in.read("codec.config", cfg);
+    cfg = cfg.to(torch::kInt64).contiguous();
+    if (cfg.dim() != 1 || cfg.size(0) != 7) return DataLossError("codec model " + path + " has a malformed config");
+    HyperpriorConfig c;
+    int* fields[] = {&c.z_channels, &c.y_channels, &c.w_channels, &c.analysis_hidden, &c.hyper_hidden, &c.hyper_synth_hidden,
+                     &c.synth_hidden};
+    for (int i = 0; i < 7; ++i) {
+      const int64_t v = cfg[i].item<int64_t>();
+      if (v < 1 || v > 1024) return DataLossError("codec model " + path + " has an absurd config");
+      *fields[i] = static_cast<int>(v);
+    }
+    HyperpriorNet net(c);
+    net->load(in);
+    V2V_ASSIGN_OR_RETURN(std::vector<CdfTable> w_tables, ReadTables(in, "codec.w"));
+    V2V_ASSIGN_OR_RETURN(std::vector<CdfTable> y_tables, ReadTables(in, "codec.y"));
+    if (static_cast<int>(w_tables.size()) != c.w_channels || static_cast<int>(y_tables.size()) != kScaleLevels)
+      return DataLossError("codec model " + path + " has the wrong number of tables");
+    HyperSynthesisWeights hs{ConvWeightsOf(net->hs1), ConvWeightsOf(net->hs2)};
+    V2V_RETURN_IF_ERROR(hs.Validate(c.w_channels, c.y_channels));
+    return std::unique_ptr<LearnedCodec>(
+        std::make_unique<HyperpriorCodec>(std::move(net), std::move(w_tables), std::move(y_tables), std::move(hs)));
+  } catch (const std::exception& e) {
+    return DataLossError("cannot load codec model " + path + ": " + std::string(e.what()).substr(0, 300));
+  }
+}
+
+}  // namespace v2v::compression

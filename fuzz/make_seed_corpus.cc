@@ -1,0 +1,63 @@
+// Writes the committed seed corpora (fuzz/corpus/<target>/): small valid inputs of every
+// kind each target parses, so fuzzing starts from deep inside the formats.
+// Usage: make_seed_corpus OUT_DIR
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "compression/draco_lidar_codec.h"
+#include "compression/feature_codec.h"
+#include "compression/rans_coder.h"
+
+namespace fs = std::filesystem;
+using namespace v2v::compression;
+
+static void Write(const fs::path& dir, const std::string& name, uint8_t prefix, const std::vector<uint8_t>& body,
+                  int prefix_bytes = 1, uint8_t prefix2 = 0) {
+  fs::create_directories(dir);
+  std::ofstream f(dir / name, std::ios::binary);
+  f.put(static_cast<char>(prefix));
+  if (prefix_bytes > 1) f.put(static_cast<char>(prefix2));
+  f.write(reinterpret_cast<const char*>(body.data()), static_cast<std::streamsize>(body.size()));
+}
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s OUT_DIR\n", argv[0]);
+    return 2;
+  }
+  const fs::path out = argv[1];
+  std::mt19937 rng(1);
+  FeatureMap m{3, 4, 4, std::vector<float>(48)};
+  for (auto& v : m.data) v = (rng() % 3 == 0) ? static_cast<float>(rng() % 100) / 10 : 0.0f;
+  const auto raw = MakeRawCodec()->Encode(m).value();
+  const auto qz = MakeQuantZstdCodec()->Encode(m).value();
+  Write(out / "fuzz_container", "raw_sealed", 1, raw);
+  Write(out / "fuzz_container", "quantzstd_sealed", 1, qz);
+  Write(out / "fuzz_container", "quantzstd_crc", 0, qz);
+
+  const auto t0 = MakeCdfTable({0.97, 0.01, 0.01}, -1).value();
+  const auto t1 = MakeCdfTable(std::vector<double>(300, 1.0 / 300), -150).value();
+  for (int count_code : {0, 1, 3}) {
+    const size_t count = 1 + (static_cast<size_t>(count_code) << 4);
+    RansEncoder enc;
+    for (size_t i = 0; i < count; ++i) {
+      const bool wide = (i * 7 + 5) % 2 == 1;
+      enc.Put(wide ? static_cast<int32_t>(rng() % 300) - 150 : (rng() % 50 == 0 ? 999 : 0), wide ? t1 : t0);
+    }
+    Write(out / "fuzz_rans", "stream_" + std::to_string(count_code), static_cast<uint8_t>(count_code), enc.Finish(), 2, 5);
+  }
+
+  std::vector<LidarPoint> pts(17);
+  for (auto& p : pts) p = {static_cast<float>(rng() % 1000) / 10, static_cast<float>(rng() % 1000) / 10, 1.0f, 0.5f};
+  const auto draco = EncodeLidarDraco(pts).value();
+  Write(out / "fuzz_draco", "container", 1, draco, 2, 1);
+  // Raw Draco buffer (section 1 of the container) for 17 points: prefix byte 1 -> 1 + (1 << 4).
+  const std::vector<uint8_t> buffer(draco.begin() + 52 + 6, draco.end());
+  Write(out / "fuzz_draco", "buffer", 0, buffer, 2, 1);
+  std::printf("seed corpora written to %s\n", out.c_str());
+  return 0;
+}
