@@ -91,6 +91,7 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--out", a->out, "JSON file to write")->capture_default_str();
   cmd->callback([&g, a] { RunBenchSim(g, *a); });
   AddBenchTransportCommands(bench);
+  AddCodecCommands(app, bench, g);
 }
 
 }  // namespace v2v::cli

@@ -33,6 +33,8 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g);
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
 void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g);
 void AddBenchTransportCommands(CLI::App* bench);
+// `v2v inspect` and `v2v bench codec`.
+void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g);
 void AddScoreCommand(CLI::App& app);
 void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g);
 

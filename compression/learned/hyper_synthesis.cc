@@ -62,10 +62,8 @@ int32_t ScaleIndexOf(float log_sigma, double min_scale, double max_scale, int le
   return static_cast<int32_t>(std::ceil(t));
 }
 
-std::vector<int32_t> ScaleIndexes(const HyperSynthesisWeights& wt, const std::vector<int32_t>& w_hat, int w_channels, int h,
-                                  int w) {
+std::vector<float> HyperSynthesisLogScale(const HyperSynthesisWeights& wt, const std::vector<int32_t>& w_hat, int h, int w) {
   std::vector<float> in(w_hat.begin(), w_hat.end());
-  (void)w_channels;
   std::vector<float> a;
   Conv3x3(wt.hs1, in, h, w, &a);
   // PixelShuffle(2): channel c*4 + dy*2 + dx of the low-res map becomes (c, 2y+dy, 2x+dx); ReLU.
@@ -81,6 +79,13 @@ std::vector<int32_t> ScaleIndexes(const HyperSynthesisWeights& wt, const std::ve
       }
   std::vector<float> log_sigma;
   Conv3x3(wt.hs2, up, H, W, &log_sigma);
+  return log_sigma;
+}
+
+std::vector<int32_t> ScaleIndexes(const HyperSynthesisWeights& wt, const std::vector<int32_t>& w_hat, int w_channels, int h,
+                                  int w) {
+  (void)w_channels;
+  const std::vector<float> log_sigma = HyperSynthesisLogScale(wt, w_hat, h, w);
   std::vector<int32_t> idx(log_sigma.size());
   for (size_t i = 0; i < idx.size(); ++i) idx[i] = ScaleIndexOf(log_sigma[i], kScaleMin, kScaleMax, kScaleLevels);
   return idx;

@@ -28,6 +28,10 @@ struct HyperSynthesisWeights {
   Status Validate(int w_channels, int y_channels) const;
 };
 
+// log sigma of every element of y (y_channels x 2h x 2w): h_s(w_hat), fixed order.
+std::vector<float> HyperSynthesisLogScale(const HyperSynthesisWeights& weights, const std::vector<int32_t>& w_hat, int h,
+                                          int w);
+
 // Scale-table index of every element of y (y_channels x 2h x 2w) from the integer
 // hyper-latent w_hat (w_channels x h x w): log sigma = h_s(w_hat), index = the smallest scale
 // of the table (compression/learned/hyperprior_net.h) not below sigma. Non-finite values

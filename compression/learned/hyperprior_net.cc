@@ -20,9 +20,11 @@ SimplifiedGdnImpl::SimplifiedGdnImpl(int channels, bool inv) : inverse(inv) {
 
 torch::Tensor SimplifiedGdnImpl::forward(const torch::Tensor& x) {
   // Non-negative parameters by reparametrisation (absolute value), beta bounded away from 0.
-  const int64_t c = beta.size(0);
-  const torch::Tensor g = torch::abs(gamma).view({c, c, 1, 1});
-  const torch::Tensor norm = torch::conv2d(torch::abs(x), g, torch::abs(beta) + 1e-3);
+  // The channel mix as a batched matmul, not a 1x1 conv2d: this libtorch's 1x1 convolution
+  // gives thread-count-dependent results, and the decoder's z_hat must not.
+  const int64_t n = x.size(0), c = beta.size(0);
+  const torch::Tensor mixed = torch::matmul(torch::abs(gamma), torch::abs(x).reshape({n, c, -1}));
+  const torch::Tensor norm = mixed.view_as(x) + (torch::abs(beta) + 1e-3).view({1, c, 1, 1});
   return inverse ? x * norm : x / norm;
 }
 

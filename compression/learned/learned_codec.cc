@@ -197,4 +197,6 @@ StatusOr<std::unique_ptr<LearnedCodec>> LoadLearnedCodec(const std::string& path
   }
 }
 
+void SetTorchThreads(int threads) { at::set_num_threads(std::max(1, threads)); }
+
 }  // namespace v2v::compression

@@ -37,4 +37,8 @@ class LearnedCodec : public FeatureCodec {
 
 StatusOr<std::unique_ptr<LearnedCodec>> LoadLearnedCodec(const std::string& model_path);
 
+// Threads libtorch may use in this process (g_a, h_a, g_s); the coded symbols and scale
+// indexes do not depend on it.
+void SetTorchThreads(int threads);
+
 }  // namespace v2v::compression

@@ -1,3 +1,10 @@
 v2v_add_gtest(compression_test rans_coder_test.cc bitstream_container_test.cc feature_codec_battery_test.cc
   draco_lidar_codec_test.cc)
 target_link_libraries(compression_test PRIVATE v2v_compression)
+
+# The learned codec (libtorch): its own binary so the torch-free suite stays light.
+add_executable(learned_codec_test learned_codec_test.cc)
+target_link_libraries(learned_codec_test PRIVATE GTest::gtest_main v2v_learned_codec v2v_train nlohmann_json::nlohmann_json)
+target_compile_definitions(learned_codec_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+v2v_target_warnings(learned_codec_test)
+gtest_discover_tests(learned_codec_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)

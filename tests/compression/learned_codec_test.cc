@@ -1,0 +1,245 @@
+// The learned codec: the feature-codec battery on a freshly exported model, the deterministic
+// hyper-synthesis against torch, cross-process / cross-thread decode determinism, and the
+// shipped model reproducing its manifest's bytes on a fixed test frame.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "compression/learned/codec_export.h"
+#include "compression/learned/hyper_synthesis.h"
+#include "compression/learned/hyperprior_net.h"
+#include "compression/learned/learned_codec.h"
+#include "core/crc32c.h"
+#include "perception/train/feature_maps.h"
+#include "sim/sim_config.h"
+
+namespace v2v::compression {
+namespace {
+
+namespace fs = std::filesystem;
+
+FeatureMap SparseZ(uint64_t seed, int c = 64, int h = 100, int w = 40) {
+  FeatureMap m{c, h, w, std::vector<float>(static_cast<size_t>(c) * h * w, 0.0f)};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 3.0f);
+  // Blobs of activity, like objects and road in the BEV.
+  for (int b = 0; b < 40; ++b) {
+    const int y0 = static_cast<int>(rng() % h), x0 = static_cast<int>(rng() % w);
+    for (int ch = 0; ch < c; ++ch)
+      if (rng() % 3 == 0)
+        for (int dy = 0; dy < 3; ++dy)
+          for (int dx = 0; dx < 3; ++dx)
+            if (y0 + dy < h && x0 + dx < w) m.data[(static_cast<size_t>(ch) * h + y0 + dy) * w + x0 + dx] = u(rng);
+  }
+  return m;
+}
+
+// A freshly initialised (untrained) codec, exported and loaded as a shipped one would be.
+const std::string& FreshModel() {
+  static const std::string path = [] {
+    torch::manual_seed(3);
+    HyperpriorNet net(HyperpriorConfig{});
+    net->eval();
+    const std::string p = (fs::temp_directory_path() / ("v2v_fresh_codec_" + std::to_string(getpid()) + ".pt")).string();
+    EXPECT_TRUE(ExportLearnedCodec(net, p).ok());
+    return p;
+  }();
+  return path;
+}
+
+std::vector<uint8_t> ReadAll(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+void WriteAll(const std::string& p, const std::vector<uint8_t>& b) {
+  std::ofstream f(p, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+std::vector<uint8_t> Bytes(const FeatureMap& m) {
+  const auto* p = reinterpret_cast<const uint8_t*>(m.data.data());
+  return {p, p + m.data.size() * sizeof(float)};
+}
+
+TEST(LearnedCodec, RoundTripKeepsShapeAndEncodeIsDeterministic) {
+  auto codec = LoadLearnedCodec(FreshModel());
+  ASSERT_TRUE(codec.ok()) << codec.status();
+  EXPECT_EQ((*codec)->shape().z_channels, 64);
+  const FeatureMap z = SparseZ(1);
+  auto a = (*codec)->Encode(z);
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(*a, *(*codec)->Encode(z));
+  auto back = (*codec)->Decode(a->data(), a->size());
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->channels, 64);
+  EXPECT_EQ(back->height, 100);
+  EXPECT_EQ(back->width, 40);
+  for (float v : back->data) ASSERT_TRUE(std::isfinite(v) && v >= 0);
+  auto view = ParseContainer(a->data(), a->size());
+  ASSERT_TRUE(view.ok());
+  EXPECT_EQ(view->header.latents[0], (Shape3{32, 50, 20}));
+  EXPECT_EQ(view->header.latents[1], (Shape3{16, 25, 10}));
+}
+
+TEST(LearnedCodec, StreamsStayWithinOnePercentOfTheirIdealLength) {
+  auto codec = LoadLearnedCodec(FreshModel());
+  ASSERT_TRUE(codec.ok());
+  const FeatureMap z = SparseZ(2);
+  const auto bytes = *(*codec)->Encode(z);
+  const double ideal = *(*codec)->IdealBits(z);
+  const double actual = 8.0 * (bytes.size() - kContainerHeaderBytes);
+  EXPECT_LT(actual, ideal * 1.01 + 2 * 64 + 64) << "ideal " << ideal / 8 << " bytes";  // + two 8-byte states, word padding
+  EXPECT_GE(actual, ideal * 0.99);
+}
+
+TEST(LearnedCodec, RejectsWrongShapesAndBadStreamsWithoutCrashing) {
+  auto codec = LoadLearnedCodec(FreshModel());
+  ASSERT_TRUE(codec.ok());
+  EXPECT_FALSE((*codec)->Encode(SparseZ(3, 32, 100, 40)).ok());  // wrong channels
+  EXPECT_FALSE((*codec)->Encode(SparseZ(3, 64, 98, 40)).ok());   // not divisible by 4
+  const auto good = *(*codec)->Encode(SparseZ(4));
+  std::mt19937 rng(5);
+  for (size_t cut = 0; cut < good.size(); cut += 1 + good.size() / 30) EXPECT_FALSE((*codec)->Decode(good.data(), cut).ok());
+  // Resealed corruptions reach the rANS decoders and the hyper-synthesis: an error or a
+  // finite map of the right shape, never a crash.
+  int errors = 0;
+  for (int k = 0; k < 60; ++k) {
+    auto b = good;
+    b[kContainerHeaderBytes + rng() % (b.size() - kContainerHeaderBytes)] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    const uint32_t pay = Crc32c(b.data() + kContainerHeaderBytes, b.size() - kContainerHeaderBytes);
+    for (int i = 0; i < 4; ++i) b[44 + i] = static_cast<uint8_t>(pay >> (8 * i));
+    auto r = (*codec)->Decode(b.data(), b.size());
+    if (!r.ok()) {
+      ++errors;
+      continue;
+    }
+    EXPECT_EQ(r->Elements(), 64 * 100 * 40);
+  }
+  EXPECT_GT(errors, 50);  // the final-state check catches nearly every flip
+  auto other = MakeQuantZstdCodec()->Encode(SparseZ(6));
+  EXPECT_FALSE((*codec)->Decode(other->data(), other->size()).ok());
+}
+
+TEST(LearnedCodec, MissingOrCorruptModelFilesAreErrors) {
+  EXPECT_FALSE(LoadLearnedCodec("/nonexistent/model.pt").ok());
+  const std::string p = (fs::temp_directory_path() / "v2v_bad_codec.pt").string();
+  WriteAll(p, {1, 2, 3, 4});
+  EXPECT_FALSE(LoadLearnedCodec(p).ok());
+  auto b = ReadAll(FreshModel());
+  b.resize(b.size() / 2);
+  WriteAll(p, b);
+  EXPECT_FALSE(LoadLearnedCodec(p).ok());
+}
+
+TEST(HyperSynthesis, MatchesTorchAndGivesTheSameIndexesAtAnyThreadCount) {
+  torch::manual_seed(4);
+  HyperpriorNet net(HyperpriorConfig{});
+  net->eval();
+  torch::NoGradGuard g;
+  const torch::Tensor w_hat = torch::round(torch::randn({1, 16, 25, 10}) * 3);
+  const torch::Tensor ref = net->HyperSynthesisLogScale(w_hat).contiguous();
+  const torch::Tensor wi = w_hat.to(torch::kInt32).contiguous();
+  const std::vector<int32_t> w(wi.data_ptr<int32_t>(), wi.data_ptr<int32_t>() + wi.numel());
+  auto conv = [](const torch::nn::Conv2d& c) {
+    const torch::Tensor k = c->weight.contiguous(), b = c->bias.contiguous();
+    return Conv3x3Weights{static_cast<int>(k.size(1)), static_cast<int>(k.size(0)),
+                          std::vector<float>(k.data_ptr<float>(), k.data_ptr<float>() + k.numel()),
+                          std::vector<float>(b.data_ptr<float>(), b.data_ptr<float>() + b.numel())};
+  };
+  const HyperSynthesisWeights hs{conv(net->hs1), conv(net->hs2)};
+  ASSERT_TRUE(hs.Validate(16, 32).ok());
+  const std::vector<float> mine = HyperSynthesisLogScale(hs, w, 25, 10);
+  ASSERT_EQ(mine.size(), static_cast<size_t>(ref.numel()));
+  double worst = 0;
+  for (size_t i = 0; i < mine.size(); ++i) worst = std::max(worst, std::fabs(double(mine[i]) - ref.data_ptr<float>()[i]));
+  EXPECT_LT(worst, 1e-4);
+  const auto idx1 = ScaleIndexes(hs, w, 16, 25, 10);
+  at::set_num_threads(2);
+  EXPECT_EQ(ScaleIndexes(hs, w, 16, 25, 10), idx1);
+  at::set_num_threads(1);
+  // Index semantics: the smallest table scale not below sigma.
+  const auto table = ScaleTable();
+  for (size_t i = 0; i < mine.size(); i += 97) {
+    const double sigma = std::exp(static_cast<double>(mine[i]));
+    const int k = idx1[i];
+    if (sigma > kScaleMin && sigma < kScaleMax) {
+      EXPECT_GE(table[k] * (1 + 1e-9), sigma);
+      if (k > 0) {
+        EXPECT_LT(table[k - 1], sigma * (1 + 1e-9));
+      }
+    }
+  }
+  EXPECT_EQ(ScaleIndexOf(NAN, kScaleMin, kScaleMax, kScaleLevels), kScaleLevels - 1);
+  EXPECT_EQ(ScaleIndexOf(-100, kScaleMin, kScaleMax, kScaleLevels), 0);
+}
+
+// The child half of the cross-process test: decodes with 2 threads, writes z_hat.
+TEST(LearnedCodecDeterminism, Child) {
+  const char* in = std::getenv("V2V_DETERMINISM_IN");
+  if (!in) GTEST_SKIP() << "runs only as the child of CrossProcessDecodeIsBitIdentical";
+  at::set_num_threads(2);
+  auto codec = LoadLearnedCodec(std::getenv("V2V_DETERMINISM_MODEL"));
+  ASSERT_TRUE(codec.ok());
+  const auto b = ReadAll(in);
+  auto z = (*codec)->Decode(b.data(), b.size());
+  ASSERT_TRUE(z.ok()) << z.status();
+  WriteAll(std::getenv("V2V_DETERMINISM_OUT"), Bytes(*z));
+}
+
+TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) {
+  at::set_num_threads(1);
+  const std::string model = fs::exists(V2V_SOURCE_DIR "/deploy/models/codec/model.pt")
+                                ? std::string(V2V_SOURCE_DIR "/deploy/models/codec/model.pt")
+                                : FreshModel();
+  auto codec = LoadLearnedCodec(model);
+  ASSERT_TRUE(codec.ok()) << codec.status();
+  const auto bytes = *(*codec)->Encode(SparseZ(7));
+  const auto mine = Bytes(*(*codec)->Decode(bytes.data(), bytes.size()));
+  const fs::path dir = fs::temp_directory_path() / ("v2v_det_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  WriteAll((dir / "msg.bin").string(), bytes);
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
+  ASSERT_GT(n, 0);
+  self[n] = 0;
+  const std::string cmd = "V2V_DETERMINISM_IN=" + (dir / "msg.bin").string() + " V2V_DETERMINISM_OUT=" +
+                          (dir / "zhat.bin").string() + " V2V_DETERMINISM_MODEL=" + model + " " + self +
+                          " --gtest_filter=LearnedCodecDeterminism.Child > " + (dir / "child.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "child failed; see " << dir / "child.log";
+  const auto theirs = ReadAll((dir / "zhat.bin").string());
+  ASSERT_EQ(theirs.size(), mine.size());
+  EXPECT_TRUE(theirs == mine) << "z_hat differs between a 1-thread and a 2-thread process";
+  fs::remove_all(dir);
+}
+
+// The shipped model reproduces the bytes its manifest reports on a fixed test frame.
+TEST(ShippedCodec, ReproducesTheManifestBytesOnTheFixedFrame) {
+  const std::string dir = V2V_SOURCE_DIR "/deploy/models/codec";
+  if (!fs::exists(dir + "/manifest.json")) GTEST_SKIP() << "no shipped codec";
+  std::ifstream mf(dir + "/manifest.json");
+  const nlohmann::json m = nlohmann::json::parse(mf);
+  const auto& fixed = m.at("fixed_frame");
+  const sim::SimConfig config;
+  const perception::BevGrid grid;
+  auto frames = perception::ComputeFeatureMaps(config, grid, V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt", sim::Split::kTest,
+                                               1, fixed.at("frame_stride").get<int>(), 1);
+  ASSERT_TRUE(frames.ok()) << frames.status();
+  const int which = fixed.at("index").get<int>();
+  ASSERT_LT(which, static_cast<int>(frames->size()));
+  EXPECT_EQ((*frames)[which].frame, fixed.at("frame").get<int>());
+  auto codec = LoadLearnedCodec(dir + "/model.pt");
+  ASSERT_TRUE(codec.ok()) << codec.status();
+  const auto bytes = *(*codec)->Encode((*frames)[which].z);
+  EXPECT_EQ(static_cast<int64_t>(bytes.size()), fixed.at("bytes").get<int64_t>());
+  EXPECT_EQ(Crc32c(bytes.data(), bytes.size()), fixed.at("crc32c").get<uint32_t>());
+}
+
+}  // namespace
+}  // namespace v2v::compression
