@@ -21,6 +21,7 @@
 #include "compression/learned/learned_codec.h"
 #include "compression/rans_coder.h"
 #include "core/atomic_file.h"
+#include "perception/rate_plot.h"
 #include "perception/train/feature_maps.h"
 
 namespace v2v::cli {
@@ -280,6 +281,39 @@ void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
   std::printf("wrote %s\n", a.out.c_str());
 }
 
+// `v2v plot rate`: inputs are SERIES[:LABEL]=EVAL_JSON; files evaluated without a codec
+// become reference lines.
+void RunPlotRate(const std::vector<std::string>& inputs, const std::string& metric, const std::string& out) {
+  std::vector<perception::RateSeries> series;
+  std::vector<perception::RateReference> refs;
+  for (const std::string& in : inputs) {
+    const size_t eq = in.find('=');
+    if (eq == std::string::npos) throw CommandError("expected SERIES[:LABEL]=FILE, got " + in);
+    std::string name = in.substr(0, eq), label;
+    const size_t colon = name.find(':');
+    if (colon != std::string::npos) label = name.substr(colon + 1), name = name.substr(0, colon);
+    std::ifstream f(in.substr(eq + 1));
+    if (!f) throw CommandError("cannot open " + in.substr(eq + 1));
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(f);
+    } catch (const std::exception& e) {
+      throw CommandError(in.substr(eq + 1) + ": " + e.what());
+    }
+    if (!j.contains(metric)) throw CommandError(in.substr(eq + 1) + " has no " + metric);
+    const double acc = j[metric].get<double>();
+    if (!j.contains("codec")) {
+      refs.push_back({name, acc});
+      continue;
+    }
+    auto it = std::find_if(series.begin(), series.end(), [&](const auto& s) { return s.name == name; });
+    if (it == series.end()) it = series.insert(series.end(), perception::RateSeries{name, {}});
+    it->points.push_back({j["codec"]["bytes_per_message"].get<double>(), acc, label});
+  }
+  Check(perception::WriteRateAccuracyPng(series, refs, metric == "ap70" ? "AP@0.7 (%)" : "AP@0.5 (%)", out));
+  std::printf("wrote %s\n", out.c_str());
+}
+
 }  // namespace
 
 void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g) {
@@ -290,6 +324,18 @@ void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g) {
     cmd->add_option("file", *path, "bitstream file (V2VB container)")->required()->check(CLI::ExistingFile);
     cmd->add_option("--codec-weights", *weights, "learned codec model.pt: also decode and summarise the features");
     cmd->callback([path, weights] { RunInspect(*path, *weights); });
+  }
+  {
+    auto* plot = app.add_subcommand("plot", "pictures from result files");
+    plot->require_subcommand(1);
+    auto* cmd = plot->add_subcommand("rate", "rate-accuracy curve (PNG) from `v2v eval --codec ... --out` JSON files");
+    auto inputs = std::make_shared<std::vector<std::string>>();
+    auto metric = std::make_shared<std::string>("ap70");
+    auto out = std::make_shared<std::string>("rate_accuracy.png");
+    cmd->add_option("inputs", *inputs, "SERIES[:LABEL]=EVAL_JSON ... (files without a codec are reference lines)")->required();
+    cmd->add_option("--metric", *metric, "ap50 or ap70")->capture_default_str()->check(CLI::IsMember({"ap50", "ap70"}));
+    cmd->add_option("--out", *out, "PNG output")->capture_default_str();
+    cmd->callback([inputs, metric, out] { RunPlotRate(*inputs, *metric, *out); });
   }
   {
     auto* cmd = bench->add_subcommand("codec", "feature codecs on real z, rANS throughput and overhead, Draco on real sweeps");

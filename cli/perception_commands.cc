@@ -41,6 +41,9 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--lambda", co->lambda, "codec: distortion weight (rate + lambda * relative MSE)")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--task-weight", co->task_weight, "codec: weight of the frozen output network's loss on z_hat in the distortion (0: reconstruction only)")
         ->capture_default_str()->check(CLI::NonNegativeNumber);
+    cmd->add_option("--object-weight", co->object_weight, "codec: reconstruction weight of cells on/next to objects vs others")
+        ->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda)");
     cmd->add_option("--backbone", co->backbone_weights, "codec: frozen pretrained network (model.pt)")->capture_default_str();
     cmd->callback([&g, o, co, stage, budget_min, out, steps, batch, lr, seed] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);

@@ -39,6 +39,15 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
   compression::HyperpriorNet net(hc);
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr));
   int step = 0;
+  if (!o.init.empty() && !(o.resume && fs::exists(fs::path(o.out_dir) / "checkpoint.pt"))) {
+    try {
+      torch::serialize::InputArchive in;
+      in.load_from(o.init);
+      net->load(in);
+    } catch (const std::exception& e) {
+      return DataLossError("cannot initialise the codec from " + o.init + ": " + std::string(e.what()).substr(0, 300));
+    }
+  }
   const std::string ckpt = (fs::path(o.out_dir) / "checkpoint.pt").string();
   if (o.resume && fs::exists(ckpt)) {
     try {
@@ -88,7 +97,10 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
     const double elements = static_cast<double>(z[0].numel());
     const torch::Tensor bits = (out.bits_y + out.bits_w).mean();
     const torch::Tensor rate = bits / elements;
-    const torch::Tensor mse = torch::mse_loss(out.z_hat, z) / torch::clamp_min(z.pow(2).mean(), 1e-6);
+    torch::Tensor weight = torch::ones_like(b.cls);
+    if (o.object_weight != 1.0)
+      weight = 1.0 + (o.object_weight - 1.0) * torch::max_pool2d(b.cls, 3, 1, 1);
+    const torch::Tensor mse = ((out.z_hat - z).pow(2) * weight).mean() / torch::clamp_min((z.pow(2) * weight).mean(), 1e-6);
     torch::Tensor task = torch::zeros({});
     if (o.task_weight > 0) task = PnpLoss(frozen->head->forward(out.z_hat), b.cls, b.box, b.fcst).total;
     const torch::Tensor loss = rate + o.lambda * (mse + o.task_weight * task);

@@ -28,6 +28,12 @@ struct CodecTrainOptions {
   // > 0 adds the frozen output network's detection + forecast loss on z_hat to the
   // distortion (task-aware codec); 0 is pure reconstruction.
   double task_weight = 0.0;
+  // Reconstruction error weight of z cells on and next to objects (the detection targets,
+  // dilated by one cell) relative to other cells: the output network reads objects there.
+  double object_weight = 1.0;
+  // Non-empty: initialise the codec from this model.pt / checkpoint.pt (fine-tuning a new
+  // lambda from a trained codec); ignored when resuming.
+  std::string init;
   uint64_t seed = 2;
   int checkpoint_every = 100;
   bool resume = false;
