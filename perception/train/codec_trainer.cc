@@ -87,6 +87,9 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
     if (o.max_steps_this_run > 0 && step - start_step >= o.max_steps_this_run) break;
     const double lr = o.lr * (0.05 + 0.95 * 0.5 * (1 + std::cos(3.14159265358979 * step / o.steps)));
     for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    // The quantisation noise of step k depends on (seed, k) only, so a resumed run draws the
+    // same noise an uninterrupted one would.
+    torch::manual_seed(o.seed * 1000003ull + static_cast<uint64_t>(step));
     Batch b = loader.Next();
     torch::Tensor z;
     {

@@ -8,7 +8,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "compression/learned/learned_codec.h"
 #include "perception/pnp_net.h"
+#include "perception/train/codec_trainer.h"
 
 namespace v2v::perception {
 namespace {
@@ -110,6 +112,61 @@ TEST(TrainTest, ShippedWeightsReproduceTheirManifest) {
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_NEAR(100 * r->all.ap50.ap, reg.at("ap50").get<double>(), 1.0);
   EXPECT_NEAR(100 * r->all.ap70.ap, reg.at("ap70").get<double>(), 1.0);
+}
+
+
+// The codec stage: resumable like pretrain, writes a model LoadLearnedCodec accepts, and the
+// rate falls while fitting a few frames.
+TEST(TrainTest, CodecStageResumesExactlyAndExportsALoadableCodec) {
+  const std::string backbone = V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt";
+  CodecTrainOptions o;
+  o.backbone_weights = backbone;
+  o.batch = 1;
+  o.threads = 1;
+  o.checkpoint_every = 1000;
+  o.pool_snippets = 1;
+  o.steps = 4;
+  const sim::SimConfig c;
+  const fs::path straight = TempDir("codec_straight"), split = TempDir("codec_split");
+  o.out_dir = straight.string();
+  ASSERT_TRUE(TrainCodec(c, BevGrid(), o).ok());
+  o.out_dir = split.string();
+  o.max_steps_this_run = 2;
+  auto first = TrainCodec(c, BevGrid(), o);
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_FALSE(first->finished);
+  o.max_steps_this_run = 0;
+  o.resume = true;
+  auto second = TrainCodec(c, BevGrid(), o);
+  ASSERT_TRUE(second.ok()) << second.status();
+  EXPECT_EQ(second->steps_done, 4);
+  auto a = compression::LoadLearnedCodec((straight / "model.pt").string());
+  auto b = compression::LoadLearnedCodec((split / "model.pt").string());
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  compression::FeatureMap z{64, BevGrid().OutRows(), BevGrid().OutCols(), {}};
+  z.data.assign(static_cast<size_t>(z.Elements()), 0.0f);
+  for (size_t i = 0; i < z.data.size(); i += 37) z.data[i] = static_cast<float>(i % 7);
+  // Same data, same noise, same optimiser state: the same weights, so the same bitstream.
+  EXPECT_EQ(*(*a)->Encode(z), *(*b)->Encode(z));
+  fs::remove_all(straight);
+  fs::remove_all(split);
+}
+
+TEST(TrainTest, CodecRateFallsWhenFittingAFewFrames) {
+  CodecTrainOptions o;
+  o.backbone_weights = V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt";
+  o.out_dir = TempDir("codec_fit").string();
+  o.steps = 40;
+  o.batch = 2;
+  o.pool_snippets = 1;
+  o.checkpoint_every = 1000;
+  std::vector<double> bytes;
+  auto r = TrainCodec(sim::SimConfig(), BevGrid(), o, [&](const CodecTrainProgress& p) { bytes.push_back(p.bytes_per_message); });
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(bytes.size(), 40u);
+  EXPECT_LT(bytes.back(), 0.8 * bytes.front());
+  fs::remove_all(o.out_dir);
 }
 
 }  // namespace
