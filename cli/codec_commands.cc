@@ -162,6 +162,7 @@ struct BenchCodecArgs {
   std::string codec_weights = "deploy/models/codec/model.pt";
   double link_mbps = 25;
   std::string out = "docs/bench/codec.json";
+  std::string dump_dir;  // non-empty: write each codec's first message here (for `v2v inspect`)
 };
 
 void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
@@ -205,6 +206,11 @@ void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
       auto back = codec->Decode(bytes->data(), bytes->size());
       const auto t2 = Clock::now();
       Check(back.status());
+      if (!a.dump_dir.empty() && k == 0) {
+        std::filesystem::create_directories(a.dump_dir);
+        std::ofstream(a.dump_dir + "/" + name + ".v2vb", std::ios::binary)
+            .write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
+      }
       s.bytes.push_back(static_cast<double>(bytes->size()));
       s.enc_ms.push_back(Ms(t0, t1));
       s.dec_ms.push_back(Ms(t1, t2));
@@ -346,6 +352,7 @@ void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g) {
     cmd->add_option("--codec-weights", a->codec_weights, "learned codec (model.pt); skipped if missing")->capture_default_str();
     cmd->add_option("--link-mbps", a->link_mbps, "link rate for the air-time column")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--out", a->out, "JSON output")->capture_default_str();
+    cmd->add_option("--dump-dir", a->dump_dir, "also write each codec's first message (NAME.v2vb) here");
     cmd->callback([&g, a] { RunBenchCodec(g, *a); });
   }
 }

@@ -37,6 +37,10 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--checkpoint-every", o->checkpoint_every, "steps between checkpoints")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--time-budget-min", *budget_min, "stop (checkpointed) after this many minutes; --resume continues")->check(CLI::NonNegativeNumber);
     cmd->add_flag("--resume", o->resume, "continue from OUT/checkpoint.pt");
+    auto stop_after = std::make_shared<int>(0);
+    cmd->add_option("--stop-after-steps", *stop_after,
+                    "stop (checkpointed) after this many steps of this run, e.g. to reproduce a run a time budget ended")
+        ->check(CLI::PositiveNumber);
     co->backbone_weights = "deploy/models/pretrain/model.pt";
     cmd->add_option("--lambda", co->lambda, "codec: distortion weight (rate + lambda * relative MSE)")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--task-weight", co->task_weight, "codec: weight of the frozen output network's loss on z_hat in the distortion (0: reconstruction only)")
@@ -45,7 +49,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         ->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda)");
     cmd->add_option("--backbone", co->backbone_weights, "codec: frozen pretrained network (model.pt)")->capture_default_str();
-    cmd->callback([&g, o, co, stage, budget_min, out, steps, batch, lr, seed] {
+    cmd->callback([&g, o, co, stage, budget_min, out, steps, batch, lr, seed, stop_after] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
       const std::string dir = out->empty() ? "deploy/models/" + *stage : *out;
       if (*stage == "codec") {
@@ -58,6 +62,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         co->checkpoint_every = o->checkpoint_every;
         co->resume = o->resume;
         co->time_budget_s = *budget_min * 60.0;
+        co->max_steps_this_run = *stop_after;
         if (!std::filesystem::exists(co->backbone_weights)) throw CommandError("backbone weights not found: " + co->backbone_weights);
         ProgressBar bar("train codec", co->steps);
         auto r = perception::TrainCodec(config, perception::BevGrid(), *co, [&](const perception::CodecTrainProgress& p) {
@@ -81,6 +86,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
       if (*lr > 0) o->lr = *lr;
       if (*seed) o->seed = *seed;
       o->time_budget_s = *budget_min * 60.0;
+      o->max_steps_this_run = *stop_after;
       ProgressBar bar("train", o->steps);
       auto r = perception::TrainPretrain(config, perception::BevGrid(), *o, [&](const perception::TrainProgress& p) {
         if (p.step % 5 == 0 || p.step == p.total) {
