@@ -50,7 +50,7 @@ Status WriteRateAccuracyPng(const std::vector<RateSeries>& series, const std::ve
     else if (b >= 1e3) std::snprintf(t, sizeof(t), "%.0f KB", b / 1e3);
     else std::snprintf(t, sizeof(t), "%.0f B", b);
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-    cairo_move_to(cr, px(b) - 14, py(y_lo) + 16);
+    cairo_move_to(cr, px(b) - (e >= lx1 - 1e-9 ? 44 : 14), py(y_lo) + 16);
     cairo_show_text(cr, t);
   }
   for (double a = y_lo; a <= y_hi + 1e-9; a += 5) {
