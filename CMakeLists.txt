@@ -28,7 +28,8 @@ if(V2V_SANITIZE)
 endif()
 
 if(V2V_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  # vptr checks need RTTI of libtorch's (gcc-built) classes: off.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
   add_subdirectory(core)
   add_subdirectory(compression)
