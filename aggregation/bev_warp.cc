@@ -1,0 +1,51 @@
+#include "aggregation/bev_warp.h"
+
+#include <Eigen/Dense>
+
+namespace v2v::aggregation {
+
+torch::Tensor WarpTheta(const Se2& T_k_i, const perception::BevGrid& g) {
+  const double lx = g.x_max - g.x_min, ly = g.y_max - g.y_min;
+  // grid_sample's coordinates are (u, v) = (column, row) in [-1, 1], cell centres at
+  // (2 (index + 0.5) / size - 1): u is linear in y, v linear in x.
+  Eigen::Matrix3d norm_to_metric;  // (u, v, 1) -> (x, y, 1)
+  norm_to_metric << 0, lx / 2, g.x_min + lx / 2,  //
+      ly / 2, 0, g.y_min + ly / 2,                 //
+      0, 0, 1;
+  const Eigen::Matrix3d metric_to_norm = norm_to_metric.inverse();
+  const Se2 T_i_k = T_k_i.inverse();
+  Eigen::Matrix3d k_to_i = Eigen::Matrix3d::Identity();
+  k_to_i.topLeftCorner<2, 2>() = T_i_k.rotation();
+  k_to_i.topRightCorner<2, 1>() = T_i_k.translation();
+  const Eigen::Matrix3d theta = metric_to_norm * k_to_i * norm_to_metric;
+  torch::Tensor t = torch::empty({2, 3}, torch::kFloat64);
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c) t[r][c] = theta(r, c);
+  return t.to(torch::kFloat32);
+}
+
+Warped WarpToReceiver(const torch::Tensor& sender, const Se2& T_k_i, const perception::BevGrid& g) {
+  const int64_t n = sender.size(0);
+  const torch::Tensor theta = WarpTheta(T_k_i, g).unsqueeze(0).expand({n, 2, 3}).to(sender.dtype());
+  namespace F = torch::nn::functional;
+  const torch::Tensor grid = F::affine_grid(theta, {n, sender.size(1), sender.size(2), sender.size(3)}, false);
+  Warped w;
+  w.features = F::grid_sample(sender, grid, F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(false));
+  const torch::Tensor u = grid.select(3, 0), v = grid.select(3, 1);
+  w.mask = ((u.abs() <= 1) & (v.abs() <= 1)).unsqueeze(1).to(sender.dtype());
+  w.features = w.features * w.mask;
+  return w;
+}
+
+std::pair<torch::Tensor, torch::Tensor> MaskedMean(const std::vector<torch::Tensor>& messages,
+                                                   const std::vector<torch::Tensor>& masks) {
+  TORCH_CHECK(!messages.empty() && messages.size() == masks.size(), "MaskedMean needs one mask per message");
+  torch::Tensor sum = torch::zeros_like(messages[0]), coverage = torch::zeros_like(masks[0]);
+  for (size_t i = 0; i < messages.size(); ++i) {
+    sum = sum + messages[i] * masks[i];
+    coverage = coverage + masks[i];
+  }
+  return {sum / torch::clamp_min(coverage, 1.0), coverage};
+}
+
+}  // namespace v2v::aggregation
