@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-#include "core/atomic_file.h"
+#include "perception/cairo_png.h"
 
 namespace v2v::perception {
 
@@ -63,10 +63,7 @@ Status WritePrCurvePng(const std::vector<std::pair<std::string, const ApResult*>
     cairo_show_text(cr, label);
   }
   cairo_destroy(cr);
-  const Status st = WriteViaTempFile(path, [&](const std::string& tmp) -> Status {
-    const cairo_status_t cs = cairo_surface_write_to_png(surface, tmp.c_str());
-    return cs == CAIRO_STATUS_SUCCESS ? Status::Ok() : IoError("cannot write " + path + ": " + cairo_status_to_string(cs));
-  });
+  const Status st = WriteSurfacePng(surface, path);
   cairo_surface_destroy(surface);
   return st;
 }

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/atomic_file.h"
+#include "perception/cairo_png.h"
 
 namespace v2v::perception {
 
@@ -114,10 +114,7 @@ Status WriteRateAccuracyPng(const std::vector<RateSeries>& series, const std::ve
     cairo_show_text(cr, series[s].name.c_str());
   }
   cairo_destroy(cr);
-  const Status st = WriteViaTempFile(path, [&](const std::string& tmp) -> Status {
-    const cairo_status_t cs = cairo_surface_write_to_png(surface, tmp.c_str());
-    return cs == CAIRO_STATUS_SUCCESS ? Status::Ok() : IoError("cannot write " + path + ": " + cairo_status_to_string(cs));
-  });
+  const Status st = WriteSurfacePng(surface, path);
   cairo_surface_destroy(surface);
   return st;
 }

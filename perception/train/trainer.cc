@@ -15,6 +15,7 @@
 #include "compression/learned/learned_codec.h"
 #include "perception/pnp_net.h"
 #include "perception/train/batch_loader.h"
+#include "perception/train/checkpoint.h"
 #include "perception/train/sample_builder.h"
 #include "sim/random.h"
 #include "sim/scene.h"
@@ -40,31 +41,9 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
   int step = 0;
   const fs::path ckpt = fs::path(o.out_dir) / "checkpoint.pt";
   if (o.resume && fs::exists(ckpt)) {
-    try {
-      torch::serialize::InputArchive in;
-      in.load_from(ckpt.string());
-      net->load(in);
-      torch::serialize::InputArchive opt_in;
-      in.read("optimizer", opt_in);
-      opt.load(opt_in);
-      torch::Tensor s;
-      in.read("step", s);
-      step = static_cast<int>(s.item<int64_t>());
-    } catch (const std::exception& e) {
-      return DataLossError("cannot resume from " + ckpt.string() + ": " + e.what());
-    }
+    V2V_ASSIGN_OR_RETURN(step, LoadCheckpoint(*net, opt, ckpt.string()));
   }
-  auto save_checkpoint = [&]() -> Status {
-    return SaveAtomically([&](const std::string& p) {
-      torch::serialize::OutputArchive out;
-      net->save(out);
-      torch::serialize::OutputArchive opt_out;
-      opt.save(opt_out);
-      out.write("optimizer", opt_out);
-      out.write("step", torch::tensor(static_cast<int64_t>(step)));
-      out.save_to(p);
-    }, ckpt.string());
-  };
+  auto save_checkpoint = [&]() -> Status { return SaveCheckpoint(*net, opt, step, ckpt.string()); };
   std::ofstream log(fs::path(o.out_dir) / "train_log.jsonl", std::ios::app);
   BatchLoader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch, o.pool_snippets);
   net->train();
