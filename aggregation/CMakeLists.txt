@@ -1,6 +1,16 @@
-# aggregation: V2VNet's cross-vehicle fusion (libtorch). So far: the pairwise BEV warp,
-# overlap masks and the mask-aware mean.
-add_library(v2v_aggregation STATIC bev_warp.cc)
-target_link_libraries(v2v_aggregation PUBLIC v2v_metrics ${TORCH_LIBRARIES})
+# aggregation: V2VNet's cross-vehicle fusion (libtorch) and the Output Fusion baseline.
+add_library(v2v_output_fusion STATIC output_fusion.cc)
+target_link_libraries(v2v_output_fusion PUBLIC v2v_metrics)
+v2v_target_warnings(v2v_output_fusion)
+
+add_library(v2v_aggregation STATIC bev_warp.cc v2vnet.cc fused_pnp.cc)
+target_link_libraries(v2v_aggregation PUBLIC v2v_pnp_net ${TORCH_LIBRARIES})
 target_include_directories(v2v_aggregation SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 v2v_target_warnings(v2v_aggregation)
+
+# Glue between sim/ and the fusion methods: multi-vehicle examples, training stages,
+# offline evaluation of every method.
+add_library(v2v_fusion_train STATIC train/fusion_example.cc train/v2vnet_trainer.cc train/fusion_eval.cc)
+target_link_libraries(v2v_fusion_train PUBLIC v2v_aggregation v2v_output_fusion v2v_train v2v_compression v2v_learned_codec
+                      PRIVATE nlohmann_json::nlohmann_json)
+v2v_target_warnings(v2v_fusion_train)

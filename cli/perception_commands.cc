@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/fusion_commands.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "perception/pr_plot.h"
@@ -17,7 +18,7 @@ namespace v2v::cli {
 
 void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
   {
-    auto* cmd = app.add_subcommand("train", "train on V2V-Sim: stage pretrain (single-vehicle P&P network) or codec (learned feature codec, backbone frozen)");
+    auto* cmd = app.add_subcommand("train", "train on V2V-Sim: stage pretrain (single-vehicle P&P network), codec (learned feature codec, backbone frozen), v2vnet (aggregation + output network) or delay (delay compensation only)");
     auto o = std::make_shared<perception::TrainOptions>();
     auto co = std::make_shared<perception::CodecTrainOptions>();
     auto stage = std::make_shared<std::string>("pretrain");
@@ -27,12 +28,12 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     auto batch = std::make_shared<int>(0);
     auto lr = std::make_shared<double>(0.0);
     auto seed = std::make_shared<uint64_t>(0);
-    cmd->add_option("--stage", *stage, "training stage: pretrain | codec")->capture_default_str()->check(CLI::IsMember({"pretrain", "codec"}));
+    cmd->add_option("--stage", *stage, "training stage: pretrain | codec | v2vnet | delay")->capture_default_str()->check(CLI::IsMember({"pretrain", "codec", "v2vnet", "delay"}));
     cmd->add_option("--out", *out, "output directory (model.pt, checkpoint.pt, train_log.jsonl); default deploy/models/STAGE");
-    cmd->add_option("--steps", *steps, "optimiser steps (default: pretrain 3000, codec 3000)")->check(CLI::Range(1, 10000000));
-    cmd->add_option("--batch", *batch, "samples per step (default: pretrain 4, codec 8)")->check(CLI::Range(1, 64));
-    cmd->add_option("--lr", *lr, "initial learning rate, cosine decay (default: pretrain 2e-3, codec 1e-3)")->check(CLI::PositiveNumber);
-    cmd->add_option("--seed", *seed, "data and initialisation seed (default: pretrain 1, codec 2)");
+    cmd->add_option("--steps", *steps, "optimiser steps (default: pretrain 3000, codec 3000, v2vnet 1500, delay 1500)")->check(CLI::Range(1, 10000000));
+    cmd->add_option("--batch", *batch, "samples per step (default: pretrain 4, codec 8, v2vnet/delay 4)")->check(CLI::Range(1, 64));
+    cmd->add_option("--lr", *lr, "initial learning rate, cosine decay (default: pretrain 2e-3, codec 1e-3, v2vnet/delay 1e-3)")->check(CLI::PositiveNumber);
+    cmd->add_option("--seed", *seed, "data and initialisation seed (default: pretrain 1, codec 2, v2vnet/delay 11)");
     cmd->add_option("--threads", o->threads, "torch threads")->capture_default_str()->check(CLI::Range(1, 64));
     cmd->add_option("--checkpoint-every", o->checkpoint_every, "steps between checkpoints")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--time-budget-min", *budget_min, "stop (checkpointed) after this many minutes; --resume continues")->check(CLI::NonNegativeNumber);
@@ -47,11 +48,31 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         ->capture_default_str()->check(CLI::NonNegativeNumber);
     cmd->add_option("--object-weight", co->object_weight, "codec: reconstruction weight of cells on/next to objects vs others")
         ->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda)");
-    cmd->add_option("--backbone", co->backbone_weights, "codec: frozen pretrained network (model.pt)")->capture_default_str();
-    cmd->callback([&g, o, co, stage, budget_min, out, steps, batch, lr, seed, stop_after] {
+    cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda); delay: the v2vnet model.pt");
+    cmd->add_option("--backbone", co->backbone_weights, "codec, v2vnet, delay: frozen pretrained network (model.pt)")->capture_default_str();
+    auto fo = AddFusionTrainOptions(cmd);
+    cmd->callback([&g, o, co, fo, stage, budget_min, out, steps, batch, lr, seed, stop_after] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
       const std::string dir = out->empty() ? "deploy/models/" + *stage : *out;
+      if (*stage == "v2vnet" || *stage == "delay") {
+        aggregation::FusionTrainOptions f = *fo;
+        f.stage = *stage;
+        f.out_dir = dir;
+        f.backbone_weights = co->backbone_weights;
+        f.init = co->init;
+        if (*stage == "delay" && f.init.empty()) f.init = "deploy/models/v2vnet/model.pt";
+        if (*steps) f.steps = *steps;
+        if (*batch) f.batch = *batch;
+        if (*lr > 0) f.lr = *lr;
+        if (*seed) f.seed = *seed;
+        f.threads = o->threads;
+        f.checkpoint_every = std::min(o->checkpoint_every, 50);
+        f.resume = o->resume;
+        f.time_budget_s = *budget_min * 60.0;
+        f.max_steps_this_run = *stop_after;
+        RunFusionTrain(config, f);
+        return;
+      }
       if (*stage == "codec") {
         co->out_dir = dir;
         if (*steps) co->steps = *steps;
@@ -111,8 +132,9 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     auto out = std::make_shared<std::string>();
     auto plot = std::make_shared<std::string>();
     o->weights = "deploy/models/pretrain/model.pt";
-    cmd->add_option("--method", *method, "nofusion (fusion methods arrive with the aggregation issue)")
-        ->capture_default_str()->check(CLI::IsMember({"nofusion"}));
+    cmd->add_option("--method", *method,
+                    "nofusion, output, lidar, v2vnet, v2vnet+codec, a comma-separated list of them, or all (every method on the same frames)")
+        ->capture_default_str();
     cmd->add_option("--split", *split, "train, val or test")->capture_default_str()->check(CLI::IsMember({"train", "val", "test"}));
     cmd->add_option("--weights", o->weights, "model.pt")->capture_default_str();
     cmd->add_option("--snippets", o->snippets, "snippets to evaluate")->capture_default_str()->check(CLI::PositiveNumber);
@@ -124,11 +146,21 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         ->capture_default_str()->check(CLI::IsMember({"none", "raw", "quantzstd", "learned"}));
     o->codec_weights = "deploy/models/codec/model.pt";
     cmd->add_option("--codec-weights", o->codec_weights, "learned codec model.pt")->capture_default_str();
-    cmd->callback([&g, o, split, out, plot] {
+    auto fe = AddFusionEvalOptions(cmd);
+    cmd->callback([&g, o, fe, method, split, out, plot] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
       auto s = sim::ParseSplit(*split);
       Check(s.status());
       o->split = *s;
+      if (*method != "nofusion" || !fe->study.empty()) {
+        fe->options.split = *s;
+        fe->options.snippets = o->snippets;
+        fe->options.frame_stride = o->frame_stride;
+        fe->options.threads = o->threads;
+        fe->options.codec_weights = o->codec_weights;
+        RunFusionEval(config, *fe, *method, *out, *plot);
+        return;
+      }
       if (!std::filesystem::exists(o->weights)) throw CommandError("weights not found: " + o->weights);
       ProgressBar bar("eval", o->snippets * ((config.NumFrames() - config.dataset.first_frame + o->frame_stride - 1) / o->frame_stride));
       auto r = perception::EvaluateNoFusion(config, perception::BevGrid(), *o, [&](int d, int) { bar.Update(d); });

@@ -1,2 +1,2 @@
-v2v_add_gtest(aggregation_test bev_warp_test.cc)
-target_link_libraries(aggregation_test PRIVATE v2v_aggregation)
+v2v_add_gtest(aggregation_test bev_warp_test.cc v2vnet_test.cc baselines_test.cc)
+target_link_libraries(aggregation_test PRIVATE v2v_aggregation v2v_fusion_train)

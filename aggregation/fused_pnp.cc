@@ -1,0 +1,69 @@
+#include "aggregation/fused_pnp.h"
+
+#include <filesystem>
+
+namespace v2v::aggregation {
+
+FusedPnpImpl::FusedPnpImpl(const V2VNetConfig& c, const perception::BevGrid& grid) {
+  v2vnet = register_module("v2vnet", V2VNet(c, grid));
+  head = register_module("head", perception::OutputNetwork(perception::NetConfig{grid.Channels(), c.z_channels}));
+  config_buffer = register_buffer(
+      "config", torch::tensor({c.z_channels, c.state_extra, c.message_channels, c.rounds, c.full_graph ? 1 : 0}, torch::kInt64));
+}
+
+Status SaveFusedPnp(FusedPnp& model, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  try {
+    torch::serialize::OutputArchive out;
+    model->save(out);
+    out.save_to(tmp);
+  } catch (const std::exception& e) {
+    return IoError("cannot write " + path + ": " + e.what());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return IoError("cannot move " + tmp + " to " + path + ": " + ec.message());
+  return Status::Ok();
+}
+
+StatusOr<FusedPnp> LoadFusedPnp(const std::string& path, const perception::BevGrid& grid) {
+  try {
+    torch::serialize::InputArchive in;
+    in.load_from(path);
+    torch::Tensor cfg;
+    in.read("config", cfg, /*is_buffer=*/true);
+    if (cfg.numel() != 5) return DataLossError(path + ": bad V2VNet config record");
+    V2VNetConfig c;
+    c.z_channels = static_cast<int>(cfg[0].item<int64_t>());
+    c.state_extra = static_cast<int>(cfg[1].item<int64_t>());
+    c.message_channels = static_cast<int>(cfg[2].item<int64_t>());
+    c.rounds = static_cast<int>(cfg[3].item<int64_t>());
+    c.full_graph = cfg[4].item<int64_t>() != 0;
+    if (c.z_channels <= 0 || c.z_channels > 1024 || c.state_extra < 0 || c.state_extra > 1024 || c.message_channels <= 0 ||
+        c.message_channels > 1024 || c.rounds < 0 || c.rounds > 16)
+      return DataLossError(path + ": implausible V2VNet config");
+    FusedPnp m(c, grid);
+    m->load(in);
+    m->eval();
+    return m;
+  } catch (const std::exception& e) {
+    return DataLossError("cannot load V2VNet weights " + path + " (missing, corrupt, or another grid): " +
+                         std::string(e.what()).substr(0, 300));
+  }
+}
+
+StatusOr<perception::PnpNet> LoadPnpNet(const std::string& path, const perception::BevGrid& grid, int z_channels) {
+  perception::PnpNet net(perception::NetConfig{grid.Channels(), z_channels});
+  try {
+    torch::serialize::InputArchive in;
+    in.load_from(path);
+    net->load(in);
+  } catch (const std::exception& e) {
+    return DataLossError("cannot load weights " + path + " (missing, corrupt, or trained with another grid/net config): " +
+                         std::string(e.what()).substr(0, 300));
+  }
+  net->eval();
+  return net;
+}
+
+}  // namespace v2v::aggregation

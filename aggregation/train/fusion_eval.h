@@ -1,0 +1,77 @@
+// Offline evaluation of the V2V methods on V2V-Sim (torch-free interface): No Fusion,
+// Output Fusion, LiDAR Fusion (Draco-coded sweeps), V2VNet (raw float32 features) and
+// V2VNet with the learned codec, all fed from the same examples (fusion_example.h), so the
+// methods differ only in what they send and how they fuse.
+//
+// Per frame: the snippet's recording vehicle receives; the SDVs are a share of the
+// candidates within 70 m (at most max_senders of them, the paper's up-to-7 SDVs); each
+// sender's sweep starts U(0, delay_max_s) before the receiver's; the receiver is told each
+// sender's pose with Gaussian position / von Mises heading noise. Scoring as `v2v eval
+// --method nofusion`: every object in the receiver's region, SDVs excluded; AP also by LiDAR
+// points on the object from the receiver's own sweep (0, 1-6, 7-20, > 20).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+#include "perception/bev_grid.h"
+#include "perception/metrics.h"
+#include "sim/dataset.h"
+#include "sim/sim_config.h"
+
+namespace v2v::aggregation {
+
+inline constexpr const char* kFusionMethods[] = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
+
+struct FusionEvalOptions {
+  std::string backbone_weights = "deploy/models/pretrain/model.pt";
+  std::string fusion_weights = "deploy/models/v2vnet/model.pt";
+  std::string codec_weights = "deploy/models/codec/model.pt";
+  std::vector<std::string> methods{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
+  sim::Split split = sim::Split::kTest;
+  int snippets = 50;
+  int frame_stride = 25;
+  int threads = 2;
+  double sdv_share = 1.0;
+  int max_senders = 6;
+  double delay_max_s = 0;
+  double pose_sigma_m = 0;
+  double heading_sigma_deg = 0;
+  int draco_bits = 11;
+  uint64_t seed = 7;
+  int z_channels = 64;
+};
+
+inline constexpr std::array<const char*, 4> kPointBuckets{"0", "1-6", "7-20", ">20"};
+
+struct MethodEval {
+  std::string method;
+  perception::Metrics all;
+  std::array<perception::Metrics, 4> by_points;  // kPointBuckets
+  double bytes_per_message = 0;  // mean over messages sent
+  int64_t messages = 0;
+  double ms_receiver = 0;        // per frame: the receiver's fusion + output network + decoding
+  std::vector<perception::EvalFrame> frames;
+};
+
+struct FusionEvalResult {
+  int frames = 0;
+  double mean_senders = 0;
+  std::array<int, 8> senders_histogram{};  // frames with 0..7 senders
+  int rejected_senders = 0;                // by V2VNet's input checks (all reasons)
+  std::vector<MethodEval> methods;
+};
+
+StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionEvalOptions& o,
+                                          const std::function<void(int, int)>& progress = nullptr);
+
+// {"frames", "options", "methods": [{"method", "ap50", "ap70", "l2", "tcr", "by_points", ...}]}.
+std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions& o);
+// Markdown table: method | AP@0.5 | AP@0.7 | l2 1/2/3 s | TCR | bytes/message.
+std::string FusionEvalTable(const FusionEvalResult& r);
+
+}  // namespace v2v::aggregation

@@ -1,0 +1,233 @@
+#include "aggregation/train/v2vnet_trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "aggregation/fused_pnp.h"
+#include "aggregation/train/fusion_example.h"
+#include "perception/targets.h"
+#include "perception/train/checkpoint.h"
+#include "sim/random.h"
+#include "sim/sdv_selection.h"
+
+namespace v2v::aggregation {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CachedExample {
+  torch::Tensor z;  // (1 + senders) x C x H x W, float16; row 0 is the receiver
+  std::vector<Se2> T_k_i;
+  std::vector<double> dt_s;
+  torch::Tensor cls, box, fcst;  // 1 x ... targets of the receiver
+};
+
+torch::Tensor FromVector(const std::vector<float>& v, std::initializer_list<int64_t> shape) {
+  return torch::from_blob(const_cast<float*>(v.data()), shape).clone();
+}
+
+// Example e of the cache: snippet, frame and receiver from hashing (seed, e).
+StatusOr<std::vector<CachedExample>> BuildCache(const sim::SimConfig& c, const perception::BevGrid& g,
+                                                const FusionTrainOptions& o, perception::PnpNet& net,
+                                                const std::function<void(const FusionTrainProgress&)>& progress) {
+  std::vector<CachedExample> cache;
+  const sim::SplitRange& r = c.dataset.train;
+  std::unique_ptr<sim::Scene> scene;
+  std::unique_ptr<sim::RayCaster> caster;
+  uint64_t scene_seed = 0;
+  const int fps = std::max(1, o.frames_per_snippet);
+  const int frames = std::max(1, (c.NumFrames() - c.dataset.first_frame) / c.dataset.frame_stride);
+  const auto t0 = std::chrono::steady_clock::now();
+  torch::NoGradGuard ng;
+  for (int e = 0; e < o.cache_examples; ++e) {
+    const int slot = e / fps, j = e % fps;
+    const uint64_t h = sim::HashSeed(o.seed, {0x5A, static_cast<uint64_t>(slot)});
+    const uint64_t seed = r.first_seed + h % static_cast<uint64_t>(std::max(1, r.count));
+    if (!scene || scene_seed != seed) {
+      caster.reset();
+      scene = std::make_unique<sim::Scene>(sim::GenerateScene(c, seed));
+      caster = std::make_unique<sim::RayCaster>(*scene);
+      scene_seed = seed;
+    }
+    const int frame = c.dataset.first_frame +
+                      static_cast<int>((static_cast<uint64_t>(j) * 7 + (h >> 8) % static_cast<uint64_t>(frames)) %
+                                       static_cast<uint64_t>(frames)) * c.dataset.frame_stride;
+    const std::vector<int> sdvs = sim::SelectSdvs(*scene, frame, 1.0, o.max_senders);
+    const uint64_t pick = sim::HashSeed(o.seed, {0xAB, static_cast<uint64_t>(e)});
+    const int receiver = sdvs[pick % sdvs.size()];
+    std::vector<int> senders;
+    std::vector<double> delays;
+    for (int s : sdvs) {
+      if (s == receiver) continue;
+      senders.push_back(s);
+      const double u = sim::ToUnit(sim::HashSeed(o.seed, {0xDE, static_cast<uint64_t>(e), static_cast<uint64_t>(s)}));
+      delays.push_back(o.stage == "delay" ? u * o.max_delay_s : 0.0);
+    }
+    const FusionExample ex = BuildFusionExample(g, *scene, *caster, receiver, frame, senders, delays, o.threads);
+    torch::Tensor bev = torch::empty({static_cast<int64_t>(1 + senders.size()), g.Channels(), g.Rows(), g.Cols()});
+    auto put = [&](int64_t k, const VehicleSweeps& v) {
+      const std::vector<float> b = VoxelizeOwn(g, v);
+      std::memcpy(bev[k].data_ptr<float>(), b.data(), b.size() * sizeof(float));
+    };
+    put(0, ex.receiver);
+    CachedExample ce;
+    for (size_t i = 0; i < ex.senders.size(); ++i) {
+      put(static_cast<int64_t>(i) + 1, ex.senders[i]);
+      ce.T_k_i.push_back(RelativePose(ex.receiver.pose, ex.senders[i].pose));
+      ce.dt_s.push_back(ex.delay_s[i]);
+    }
+    ce.z = net->backbone->forward(bev).to(torch::kFloat16).contiguous();
+    const perception::CellTargets t = perception::MakeTargets(g, ex.objects);
+    ce.cls = FromVector(t.cls, {1, 1, g.OutRows(), g.OutCols()});
+    ce.box = FromVector(t.box, {1, perception::kBoxValues, g.OutRows(), g.OutCols()});
+    ce.fcst = FromVector(t.forecast, {1, perception::kForecastValues, g.OutRows(), g.OutCols()});
+    cache.push_back(std::move(ce));
+    if (progress) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      progress({"cache", e + 1, o.cache_examples, 0, (e + 1) / std::max(el, 1e-9), el});
+    }
+  }
+  return cache;
+}
+
+}  // namespace
+
+StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionTrainOptions& o,
+                                        const std::function<void(const FusionTrainProgress&)>& progress) {
+  if (o.stage != "v2vnet" && o.stage != "delay") return InvalidArgumentError("unknown fusion stage " + o.stage);
+  if (o.stage == "delay" && o.init.empty()) return InvalidArgumentError("the delay stage needs --init (the v2vnet model.pt)");
+  if (o.cache_examples < 1 || o.batch < 1 || o.steps < 1) return InvalidArgumentError("cache examples, batch and steps must be >= 1");
+  std::error_code ec;
+  fs::create_directories(o.out_dir, ec);
+  if (ec) return IoError("cannot create " + o.out_dir + ": " + ec.message());
+  at::set_num_threads(o.threads);
+  torch::manual_seed(o.seed);
+  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, LoadPnpNet(o.backbone_weights, g, o.z_channels));
+  for (auto& p : single->parameters()) p.set_requires_grad(false);
+
+  V2VNetConfig vc;
+  vc.z_channels = o.z_channels;
+  vc.rounds = o.rounds;
+  vc.state_extra = o.state_extra;
+  vc.message_channels = o.message_channels;
+  vc.full_graph = o.full_graph;
+  FusedPnp model(vc, g);
+  const fs::path ckpt = fs::path(o.out_dir) / "checkpoint.pt";
+  const bool resuming = o.resume && fs::exists(ckpt);
+  if (o.stage == "v2vnet") {
+    // The output network starts from the single-vehicle one.
+    torch::NoGradGuard ng;
+    auto src = single->head->named_parameters(true);
+    for (auto& p : model->head->named_parameters(true)) p.value().copy_(src[p.key()]);
+    auto srcb = single->head->named_buffers(true);
+    for (auto& b : model->head->named_buffers(true)) b.value().copy_(srcb[b.key()]);
+  } else if (!resuming) {
+    V2V_ASSIGN_OR_RETURN(FusedPnp init, LoadFusedPnp(o.init, g));
+    torch::NoGradGuard ng;
+    auto src = init->named_parameters(true);
+    auto dst = model->named_parameters(true);
+    if (src.size() != dst.size()) return InvalidArgumentError("--init was trained with another V2VNet config");
+    for (auto& p : dst) {
+      if (!src.contains(p.key()) || !src[p.key()].sizes().equals(p.value().sizes()))
+        return InvalidArgumentError("--init was trained with another V2VNet config (" + p.key() + ")");
+      p.value().copy_(src[p.key()]);
+    }
+    auto srcb = init->named_buffers(true);
+    for (auto& b : model->named_buffers(true))
+      if (srcb.contains(b.key())) b.value().copy_(srcb[b.key()]);
+  }
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  if (o.stage == "v2vnet") {
+    groups.emplace_back(model->v2vnet->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr));
+    groups.emplace_back(model->head->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr * o.head_lr_scale));
+  } else {
+    for (auto& p : model->parameters()) p.set_requires_grad(false);
+    for (auto& p : model->v2vnet->delay->parameters()) p.set_requires_grad(true);
+    groups.emplace_back(model->v2vnet->delay->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr));
+  }
+  torch::optim::Adam opt(groups, torch::optim::AdamOptions(o.lr));
+  std::vector<double> base_lr;
+  for (auto& group : opt.param_groups()) base_lr.push_back(static_cast<torch::optim::AdamOptions&>(group.options()).lr());
+  int step = 0;
+  if (resuming) {
+    V2V_ASSIGN_OR_RETURN(step, perception::LoadCheckpoint(*model, opt, ckpt.string()));
+  }
+
+  FusionTrainResult r;
+  const auto tc = std::chrono::steady_clock::now();
+  V2V_ASSIGN_OR_RETURN(std::vector<CachedExample> cache, BuildCache(c, g, o, single, progress));
+  r.cache_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
+  r.cache_examples = static_cast<int>(cache.size());
+  for (const CachedExample& e : cache) r.mean_senders += static_cast<double>(e.T_k_i.size()) / static_cast<double>(cache.size());
+
+  std::ofstream log(fs::path(o.out_dir) / "train_log.jsonl", std::ios::app);
+  model->train();
+  if (o.stage == "delay") {
+    model->head->eval();  // frozen: keep its batch-norm statistics
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const int start_step = step;
+  double ema = 0;
+  while (step < o.steps) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.time_budget_s > 0 && elapsed > o.time_budget_s) break;
+    if (o.max_steps_this_run > 0 && step - start_step >= o.max_steps_this_run) break;
+    const double scale = 0.05 + 0.95 * 0.5 * (1 + std::cos(3.14159265358979 * step / o.steps));
+    for (size_t k = 0; k < opt.param_groups().size(); ++k)
+      static_cast<torch::optim::AdamOptions&>(opt.param_groups()[k].options()).lr(base_lr[k] * scale);
+    std::vector<torch::Tensor> fused, cls, box, fcst;
+    for (int b = 0; b < o.batch; ++b) {
+      const uint64_t h = sim::HashSeed(o.seed, {0xE1, static_cast<uint64_t>(step), static_cast<uint64_t>(b)});
+      const CachedExample& e = cache[h % cache.size()];
+      const int avail = static_cast<int>(e.T_k_i.size());
+      const int n = static_cast<int>((h >> 20) % static_cast<uint64_t>(std::min(avail, 6) + 1));
+      std::vector<int> order(static_cast<size_t>(avail));
+      for (int i = 0; i < avail; ++i) order[static_cast<size_t>(i)] = i;
+      sim::Rng rng(h ^ 0x9E3779B97F4A7C15ull);
+      for (int i = avail - 1; i > 0; --i) std::swap(order[static_cast<size_t>(i)], order[static_cast<size_t>(rng.UniformInt(0, i))]);
+      std::vector<SenderInput> senders;
+      for (int i = 0; i < n; ++i) {
+        const int s = order[static_cast<size_t>(i)];
+        senders.push_back({e.z[s + 1].unsqueeze(0).to(torch::kFloat32), e.dt_s[static_cast<size_t>(s)], e.T_k_i[static_cast<size_t>(s)]});
+      }
+      fused.push_back(model->v2vnet->forward(e.z[0].unsqueeze(0).to(torch::kFloat32), senders));
+      cls.push_back(e.cls);
+      box.push_back(e.box);
+      fcst.push_back(e.fcst);
+    }
+    const perception::HeadOutput out = model->head->forward(torch::cat(fused, 0));
+    const perception::LossTerms l = perception::PnpLoss(out, torch::cat(cls, 0), torch::cat(box, 0), torch::cat(fcst, 0));
+    opt.zero_grad();
+    l.total.backward();
+    torch::nn::utils::clip_grad_norm_(model->parameters(), 10.0);
+    opt.step();
+    ++step;
+    const double loss = l.total.item<double>();
+    ema = step == start_step + 1 ? loss : 0.95 * ema + 0.05 * loss;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (progress) progress({"train", step, o.steps, ema, (step - start_step) * o.batch / std::max(el, 1e-9), el});
+    if (step % 10 == 0 && log) {
+      log << nlohmann::json{{"step", step}, {"loss", loss}, {"loss_ema", ema}, {"cls", l.cls.item<double>()},
+                            {"box", l.box.item<double>()}, {"forecast", l.forecast.item<double>()}, {"lr_scale", scale},
+                            {"elapsed_s", el}}
+                 .dump()
+          << "\n";
+      log.flush();
+    }
+    if (step % o.checkpoint_every == 0) V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string()));
+  }
+  V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string()));
+  V2V_RETURN_IF_ERROR(SaveFusedPnp(model, (fs::path(o.out_dir) / "model.pt").string()));
+  r.steps_done = step;
+  r.finished = step >= o.steps;
+  r.final_loss = ema;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace v2v::aggregation

@@ -1,0 +1,68 @@
+// V2VNet training stages (torch-free interface):
+//   "v2vnet": the aggregation and the output network (initialised from the single-vehicle
+//             one) trained jointly on synchronised inputs (every sender's sweep starts with
+//             the receiver's); the number of connected senders per example is drawn
+//             uniformly from [0, min(c, 6)];
+//   "delay":  only the delay-compensation CNN, senders' sweeps start U(0, 0.1 s) earlier,
+//             everything else frozen (initialised from the "v2vnet" model).
+// The LiDAR backbone is the frozen single-vehicle one in both (a deviation from the paper's
+// joint fine-tune, for the 2-core budget: it lets every vehicle's z be computed once into an
+// in-memory cache of examples, so a step costs only the fusion and the output network).
+// The cache is a pure function of (seed, options); resume rebuilds it and continues from
+// out_dir/checkpoint.pt exactly.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/status.h"
+#include "perception/bev_grid.h"
+#include "sim/sim_config.h"
+
+namespace v2v::aggregation {
+
+struct FusionTrainOptions {
+  std::string out_dir;
+  std::string stage = "v2vnet";   // or "delay"
+  std::string backbone_weights;   // single-vehicle model.pt (backbone, and the head's init)
+  std::string init;               // "delay": the v2vnet model.pt to start from
+  int steps = 1500;
+  int batch = 4;
+  double lr = 1e-3;
+  double head_lr_scale = 0.3;     // output network learns slower than the new aggregation
+  uint64_t seed = 11;
+  int checkpoint_every = 50;
+  bool resume = false;
+  int threads = 2;
+  double time_budget_s = 0;
+  int max_steps_this_run = 0;
+  int cache_examples = 1200;
+  int frames_per_snippet = 6;
+  int max_senders = 6;
+  double max_delay_s = 0.1;       // "delay" stage
+  int z_channels = 64;
+  int rounds = 2;
+  int state_extra = 16;
+  int message_channels = 64;
+  bool full_graph = false;
+};
+
+struct FusionTrainProgress {
+  std::string phase;  // "cache" or "train"
+  int done = 0, total = 0;
+  double loss = 0, samples_per_s = 0, elapsed_s = 0;
+};
+
+struct FusionTrainResult {
+  int steps_done = 0;
+  bool finished = false;
+  double final_loss = 0, seconds = 0, cache_seconds = 0;
+  int cache_examples = 0;
+  double mean_senders = 0;
+};
+
+StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionTrainOptions& o,
+                                        const std::function<void(const FusionTrainProgress&)>& progress = nullptr);
+
+}  // namespace v2v::aggregation

@@ -1,0 +1,175 @@
+#include "aggregation/v2vnet.h"
+
+#include <cmath>
+
+#include "aggregation/bev_warp.h"
+
+namespace v2v::aggregation {
+namespace {
+
+namespace nn = torch::nn;
+
+nn::Conv2d Conv1x1(int in, int out, bool bias = true) { return nn::Conv2d(nn::Conv2dOptions(in, out, 1).bias(bias)); }
+nn::Conv2d Depthwise3x3(int channels) {
+  return nn::Conv2d(nn::Conv2dOptions(channels, channels, 3).padding(1).groups(channels));
+}
+void ZeroInit(nn::Conv2d& c) {
+  torch::NoGradGuard ng;
+  c->weight.zero_();
+  if (c->bias.defined()) c->bias.zero_();
+}
+
+}  // namespace
+
+const char* SenderRejectionName(SenderRejection r) {
+  switch (r) {
+    case SenderRejection::kBadShape: return "bad_shape";
+    case SenderRejection::kNonFinitePose: return "non_finite_pose";
+    case SenderRejection::kBadDelay: return "bad_delay";
+    case SenderRejection::kNoOverlap: return "no_overlap";
+    case SenderRejection::kCount: break;
+  }
+  return "unknown";
+}
+
+DelayCompensationImpl::DelayCompensationImpl(int channels) {
+  // (Module names avoid Python keywords: the archive format is TorchScript.)
+  mix_in = register_module("mix_in", Conv1x1(channels + 1, channels));
+  depthwise = register_module("depthwise", Depthwise3x3(channels));
+  mix_out = register_module("mix_out", Conv1x1(channels, channels));
+  ZeroInit(mix_out);
+}
+
+torch::Tensor DelayCompensationImpl::forward(const torch::Tensor& z, double dt_s) {
+  const torch::Tensor plane = torch::full({z.size(0), 1, z.size(2), z.size(3)}, dt_s / 0.1, z.options());
+  const torch::Tensor x = torch::relu(mix_in->forward(torch::cat({z, plane}, 1)));
+  return z + mix_out->forward(torch::relu(depthwise->forward(x)));
+}
+
+MessageNetImpl::MessageNetImpl(int state, int channels) {
+  from_sender = register_module("from_sender", Conv1x1(state, channels));
+  from_receiver = register_module("from_receiver", Conv1x1(state, channels, false));
+  from_heading = register_module("from_heading", nn::Linear(nn::LinearOptions(2, channels).bias(false)));
+  depthwise = register_module("depthwise", Depthwise3x3(channels));
+  out = register_module("out", Conv1x1(channels, channels));
+}
+
+torch::Tensor MessageNetImpl::forward(const torch::Tensor& warped_h_i, const torch::Tensor& receiver_term,
+                                      double relative_heading) {
+  const torch::Tensor cs = torch::tensor({static_cast<float>(std::cos(relative_heading)), static_cast<float>(std::sin(relative_heading))},
+                                         warped_h_i.options());
+  const torch::Tensor bias = from_heading->forward(cs).view({1, -1, 1, 1});
+  const torch::Tensor a = torch::relu(from_sender->forward(warped_h_i) + receiver_term + bias);
+  return out->forward(torch::relu(depthwise->forward(a)));
+}
+
+ConvGruImpl::ConvGruImpl(int input, int hidden) {
+  gates = register_module("gates", Conv1x1(input + hidden, 2 * hidden));
+  cand_x = register_module("cand_x", Conv1x1(input, hidden));
+  cand_h = register_module("cand_h", Conv1x1(hidden, hidden, false));
+}
+
+torch::Tensor ConvGruImpl::forward(const torch::Tensor& x, const torch::Tensor& h) {
+  const std::vector<torch::Tensor> g = torch::sigmoid(gates->forward(torch::cat({x, h}, 1))).chunk(2, 1);
+  const torch::Tensor& update = g[0];
+  const torch::Tensor& reset = g[1];
+  const torch::Tensor cand = torch::tanh(cand_x->forward(x) + reset * cand_h->forward(h));
+  return (1 - update) * h + update * cand;
+}
+
+V2VNetImpl::V2VNetImpl(const V2VNetConfig& c, const perception::BevGrid& g) : config(c), grid(g) {
+  delay = register_module("delay", DelayCompensation(c.z_channels));
+  message = register_module("message", MessageNet(c.State(), c.message_channels));
+  gru = register_module("gru", ConvGru(c.message_channels, c.State()));
+  auto last = Conv1x1(c.z_channels, c.z_channels);
+  ZeroInit(last);
+  output_mlp = register_module("output_mlp", nn::Sequential(Conv1x1(c.State(), c.z_channels), nn::ReLU(), last));
+}
+
+torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector<SenderInput>& senders,
+                                  AggregationStats* stats) {
+  AggregationStats local;
+  AggregationStats& st = stats ? *stats : local;
+  auto widen = [&](const torch::Tensor& z) {
+    if (config.state_extra == 0) return z;
+    return torch::cat({z, torch::zeros({z.size(0), config.state_extra, z.size(2), z.size(3)}, z.options())}, 1);
+  };
+  struct Node {
+    torch::Tensor h;
+    Se2 T_k_n;
+  };
+  std::vector<Node> nodes{{widen(delay->forward(z_self, 0.0)), Se2()}};
+  std::vector<Warped> to_receiver;  // star: node n's initial state in the receiver frame
+  for (const SenderInput& s : senders) {
+    auto reject = [&](SenderRejection r) { ++st.rejected[static_cast<int>(r)]; };
+    if (!s.z.defined() || s.z.sizes() != z_self.sizes() || s.z.scalar_type() != z_self.scalar_type()) {
+      reject(SenderRejection::kBadShape);
+      continue;
+    }
+    if (!std::isfinite(s.T_k_i.x()) || !std::isfinite(s.T_k_i.y()) || !std::isfinite(s.T_k_i.heading())) {
+      reject(SenderRejection::kNonFinitePose);
+      continue;
+    }
+    if (!std::isfinite(s.dt_s) || std::abs(s.dt_s) > kMaxDelayS) {
+      reject(SenderRejection::kBadDelay);
+      continue;
+    }
+    const torch::Tensor h0 = widen(delay->forward(s.z, s.dt_s));
+    Warped w = WarpToReceiver(h0, s.T_k_i, grid);
+    if (w.mask.sum().item<double>() == 0.0) {
+      reject(SenderRejection::kNoOverlap);
+      continue;
+    }
+    ++st.fused;
+    nodes.push_back({h0, s.T_k_i});
+    to_receiver.push_back(std::move(w));
+  }
+
+  auto aggregate = [&](const torch::Tensor& h_j, const std::vector<torch::Tensor>& warped,
+                       const std::vector<torch::Tensor>& masks, const std::vector<double>& headings) {
+    if (warped.empty()) return gru->forward(torch::zeros({h_j.size(0), config.message_channels, h_j.size(2), h_j.size(3)}, h_j.options()), h_j);
+    const torch::Tensor r = message->ReceiverTerm(h_j);
+    std::vector<torch::Tensor> msgs;
+    msgs.reserve(warped.size());
+    for (size_t i = 0; i < warped.size(); ++i) msgs.push_back(message->forward(warped[i], r, headings[i]) * masks[i]);
+    return gru->forward(MaskedMean(msgs, masks).first, h_j);
+  };
+
+  torch::Tensor h_k;
+  if (!config.full_graph) {
+    std::vector<torch::Tensor> feats, masks;
+    std::vector<double> headings;
+    for (size_t i = 0; i < to_receiver.size(); ++i) {
+      feats.push_back(to_receiver[i].features);
+      masks.push_back(to_receiver[i].mask);
+      headings.push_back(nodes[i + 1].T_k_n.heading());
+    }
+    h_k = nodes[0].h;
+    for (int l = 0; l < config.rounds; ++l) h_k = aggregate(h_k, feats, masks, headings);
+  } else {
+    std::vector<torch::Tensor> h;
+    for (const Node& n : nodes) h.push_back(n.h);
+    for (int l = 0; l < config.rounds; ++l) {
+      std::vector<torch::Tensor> next(h.size());
+      for (size_t j = 0; j < nodes.size(); ++j) {
+        std::vector<torch::Tensor> feats, masks;
+        std::vector<double> headings;
+        const Se2 T_j_k = nodes[j].T_k_n.inverse();
+        for (size_t i = 0; i < nodes.size(); ++i) {
+          if (i == j) continue;
+          const Se2 T_j_i = T_j_k * nodes[i].T_k_n;
+          Warped w = WarpToReceiver(h[i], T_j_i, grid);
+          feats.push_back(w.features);
+          masks.push_back(w.mask);
+          headings.push_back(T_j_i.heading());
+        }
+        next[j] = aggregate(h[j], feats, masks, headings);
+      }
+      h = std::move(next);
+    }
+    h_k = h[0];
+  }
+  return z_self + output_mlp->forward(h_k);
+}
+
+}  // namespace v2v::aggregation

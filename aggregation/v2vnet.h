@@ -1,0 +1,105 @@
+// V2VNet's cross-vehicle aggregation (Wang et al. 2020, Algorithm 1) in libtorch. Include
+// from .cc files only (torch headers are slow to compile).
+//
+// Receiver k fuses its own z_k with the decoded z_i of its senders:
+//   1. h_i(0) = DelayCompensation(z_i, dt_i) || 0  (every node; dt = 0 for the receiver);
+//   2. L rounds: m_{i->j} = MessageNet(T(h_i, T_j_i), h_j) * M_{i->j}, where T warps by the
+//      relative pose (bev_warp.h) and M is the overlap mask;
+//   3. the mask-aware mean over the neighbours that cover each cell, then a ConvGRU update
+//      whose hidden state is the node state and persists across rounds;
+//   4. z_k = z_k(0) + OutputMlp(h_k) (1 x 1 convs), for the output network.
+// Topology "full" updates every node each round (the paper's graph, O(N^2) messages);
+// "star" updates only the receiver, senders keep h_i(0) (O(N), the default: the full graph
+// does not fit the one-core budget). Cells no sender covers get a zero message, so with no
+// senders — or only senders outside the overlap — the result is the receiver's own-only path.
+//
+// Cost choices (one CPU core must fuse 6 messages): the message CNN's first layer on the
+// concatenation [T(h_i), h_j] is split into two 1 x 1 convs (the h_j half is computed once
+// per node and round), spatial context comes from a depthwise 3 x 3, and the GRU gates are
+// 1 x 1 convs.
+// One addition to the paper: the message CNN also sees (cos, sin) of the relative heading,
+// as a learned per-channel bias. A sender's features encode headings and box offsets in its
+// own frame; warping moves them but cannot rotate what they encode, and the frozen backbone
+// cannot make them rotation-invariant.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "core/se2.h"
+#include "perception/bev_grid.h"
+
+namespace v2v::aggregation {
+
+struct V2VNetConfig {
+  int z_channels = 64;
+  int state_extra = 16;       // zero channels appended to widen the node state
+  int message_channels = 64;
+  int rounds = 2;             // L
+  bool full_graph = false;    // false: star topology (only the receiver's node updates)
+  int State() const { return z_channels + state_extra; }
+};
+
+// Delta t enters as a constant plane, in units of 0.1 s. The last conv starts at zero, so an
+// untrained compensation is the identity.
+struct DelayCompensationImpl : torch::nn::Module {
+  explicit DelayCompensationImpl(int channels);
+  torch::Tensor forward(const torch::Tensor& z, double dt_s);
+  torch::nn::Conv2d mix_in{nullptr}, depthwise{nullptr}, mix_out{nullptr};
+};
+TORCH_MODULE(DelayCompensation);
+
+struct MessageNetImpl : torch::nn::Module {
+  MessageNetImpl(int state, int channels);
+  // The receiver half of the first layer, shared by all of a node's incoming messages.
+  torch::Tensor ReceiverTerm(const torch::Tensor& h_j) { return from_receiver->forward(h_j); }
+  // relative_heading: the sender's heading in the receiver's frame (radians).
+  torch::Tensor forward(const torch::Tensor& warped_h_i, const torch::Tensor& receiver_term, double relative_heading);
+  torch::nn::Conv2d from_sender{nullptr}, from_receiver{nullptr}, depthwise{nullptr}, out{nullptr};
+  torch::nn::Linear from_heading{nullptr};
+};
+TORCH_MODULE(MessageNet);
+
+struct ConvGruImpl : torch::nn::Module {
+  ConvGruImpl(int input, int hidden);
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& h);
+  torch::nn::Conv2d gates{nullptr}, cand_x{nullptr}, cand_h{nullptr};
+};
+TORCH_MODULE(ConvGru);
+
+// One received (already decoded) feature map.
+struct SenderInput {
+  torch::Tensor z;   // 1 x C x OutRows x OutCols
+  double dt_s = 0;   // receiver sweep start - sender sweep start
+  Se2 T_k_i;         // sender frame in the receiver's frame
+};
+
+// Why a sender was left out (counted, never fused).
+enum class SenderRejection { kBadShape = 0, kNonFinitePose, kBadDelay, kNoOverlap, kCount };
+const char* SenderRejectionName(SenderRejection r);
+
+struct AggregationStats {
+  int fused = 0;
+  int rejected[static_cast<int>(SenderRejection::kCount)] = {};
+};
+
+// Senders whose |dt| exceeds this are rejected (stale beyond any window the runtime allows).
+constexpr double kMaxDelayS = 1.0;
+
+struct V2VNetImpl : torch::nn::Module {
+  V2VNetImpl(const V2VNetConfig& c, const perception::BevGrid& grid);
+  // z_self: 1 x C x OutRows x OutCols. Returns the updated z_k (same shape).
+  torch::Tensor forward(const torch::Tensor& z_self, const std::vector<SenderInput>& senders,
+                        AggregationStats* stats = nullptr);
+  V2VNetConfig config;
+  perception::BevGrid grid;
+  DelayCompensation delay{nullptr};
+  MessageNet message{nullptr};
+  ConvGru gru{nullptr};
+  torch::nn::Sequential output_mlp{nullptr};
+};
+TORCH_MODULE(V2VNet);
+
+}  // namespace v2v::aggregation

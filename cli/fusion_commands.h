@@ -1,0 +1,30 @@
+// The fusion half of `v2v train` (stages v2vnet, delay) and `v2v eval` (methods output,
+// lidar, v2vnet, v2vnet+codec and the paper's studies): options registered on the existing
+// subcommands, run when their stage / method / study is chosen.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "aggregation/train/fusion_eval.h"
+#include "aggregation/train/v2vnet_trainer.h"
+#include "cli/commands.h"
+
+namespace v2v::cli {
+
+std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App* train);
+void RunFusionTrain(const sim::SimConfig& config, aggregation::FusionTrainOptions o);
+
+struct FusionEvalCli {
+  aggregation::FusionEvalOptions options;
+  std::string methods;  // comma-separated
+  std::string study;    // empty: one evaluation of `methods`
+  std::string out_dir = "docs/studies";
+};
+std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* eval);
+// method: the --method value (a fusion method or "all"); split/snippets/stride/threads from the shared options.
+void RunFusionEval(const sim::SimConfig& config, FusionEvalCli& f, const std::string& method, const std::string& out_json,
+                   const std::string& plot);
+
+}  // namespace v2v::cli

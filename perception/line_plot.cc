@@ -1,0 +1,104 @@
+#include "perception/line_plot.h"
+
+#include <cairo.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "perception/cairo_png.h"
+
+namespace v2v::perception {
+
+Status WriteLinePlotPng(const std::vector<LineSeries>& series, const std::string& title, const std::string& x_label,
+                        const std::string& y_label, const std::string& path) {
+  double x_lo = 1e300, x_hi = -1e300, y_lo = 100, y_hi = 0;
+  for (const auto& s : series) {
+    if (s.x.size() != s.y.size()) return InvalidArgumentError("line plot: x and y differ in length for " + s.name);
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      x_lo = std::min(x_lo, s.x[i]), x_hi = std::max(x_hi, s.x[i]);
+      y_lo = std::min(y_lo, s.y[i]), y_hi = std::max(y_hi, s.y[i]);
+    }
+  }
+  if (x_hi < x_lo) return InvalidArgumentError("line plot: no points");
+  if (x_hi == x_lo) x_hi = x_lo + 1;
+  y_lo = std::max(0.0, std::floor((y_lo - 2) / 5) * 5);
+  y_hi = std::min(100.0, std::ceil((y_hi + 2) / 5) * 5);
+  if (y_hi <= y_lo) y_hi = y_lo + 5;
+  const int w = 720, h = 520, left = 70, right = 20, top = 50, bottom = 60;
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+  cairo_t* cr = cairo_create(surface);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  const double pw = w - left - right, ph = h - top - bottom;
+  auto px = [&](double x) { return left + (x - x_lo) / (x_hi - x_lo) * pw; };
+  auto py = [&](double a) { return top + (1.0 - (a - y_lo) / (y_hi - y_lo)) * ph; };
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 12);
+  cairo_set_line_width(cr, 1);
+  // Ticks at the x values of the first series (the study's levels).
+  if (!series.empty())
+    for (double x : series[0].x) {
+      cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+      cairo_move_to(cr, px(x), py(y_lo));
+      cairo_line_to(cr, px(x), py(y_hi));
+      cairo_stroke(cr);
+      char t[32];
+      std::snprintf(t, sizeof(t), "%g", x);
+      cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+      cairo_move_to(cr, px(x) - 10, py(y_lo) + 16);
+      cairo_show_text(cr, t);
+    }
+  for (double a = y_lo; a <= y_hi + 1e-9; a += 5) {
+    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+    cairo_move_to(cr, left, py(a));
+    cairo_line_to(cr, left + pw, py(a));
+    cairo_stroke(cr);
+    char t[16];
+    std::snprintf(t, sizeof(t), "%.0f", a);
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    cairo_move_to(cr, left - 26, py(a) + 4);
+    cairo_show_text(cr, t);
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_rectangle(cr, left, top, pw, ph);
+  cairo_stroke(cr);
+  cairo_set_font_size(cr, 15);
+  cairo_move_to(cr, left, 28);
+  cairo_show_text(cr, title.c_str());
+  cairo_set_font_size(cr, 14);
+  cairo_move_to(cr, left + pw * 0.4, h - 18);
+  cairo_show_text(cr, x_label.c_str());
+  cairo_save(cr);
+  cairo_move_to(cr, 22, top + ph * 0.6);
+  cairo_rotate(cr, -1.5707963);
+  cairo_show_text(cr, y_label.c_str());
+  cairo_restore(cr);
+  const double colors[][3] = {{0.0, 0.45, 0.7}, {0.84, 0.37, 0.0}, {0.0, 0.62, 0.45}, {0.8, 0.47, 0.65}, {0.35, 0.35, 0.35}};
+  cairo_set_font_size(cr, 12);
+  for (size_t s = 0; s < series.size(); ++s) {
+    const double* col = colors[s % 5];
+    cairo_set_source_rgb(cr, col[0], col[1], col[2]);
+    cairo_set_line_width(cr, 2);
+    for (size_t i = 0; i < series[s].x.size(); ++i) {
+      if (i == 0) cairo_move_to(cr, px(series[s].x[i]), py(series[s].y[i]));
+      else cairo_line_to(cr, px(series[s].x[i]), py(series[s].y[i]));
+    }
+    cairo_stroke(cr);
+    for (size_t i = 0; i < series[s].x.size(); ++i) {
+      cairo_arc(cr, px(series[s].x[i]), py(series[s].y[i]), 4, 0, 6.2832);
+      cairo_fill(cr);
+    }
+    cairo_rectangle(cr, left + pw - 170, top + 12 + 18.0 * s - 8, 12, 8);
+    cairo_fill(cr);
+    cairo_move_to(cr, left + pw - 152, top + 12 + 18.0 * s);
+    cairo_show_text(cr, series[s].name.c_str());
+  }
+  cairo_destroy(cr);
+  const Status st = WriteSurfacePng(surface, path);
+  cairo_surface_destroy(surface);
+  return st;
+}
+
+}  // namespace v2v::perception

@@ -1,0 +1,112 @@
+// The two V2V baselines put a known object where the poses say: Output Fusion's transform,
+// delay model and NMS; LiDAR Fusion's merge of a sender's points into the receiver's BEV.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "aggregation/output_fusion.h"
+#include "aggregation/train/fusion_example.h"
+
+namespace v2v::aggregation {
+namespace {
+
+using perception::ScoredDetection;
+
+ScoredDetection MovingCar(const Eigen::Vector2d& c, double heading, double speed, double score = 0.9) {
+  ScoredDetection d;
+  d.box.center = c;
+  d.box.heading = heading;
+  d.box.length = 4.5;
+  d.box.width = 1.9;
+  d.score = score;
+  const Eigen::Vector2d dir(std::cos(heading), std::sin(heading));
+  for (int w = 0; w < kNumWaypoints; ++w) d.forecast.waypoints[static_cast<size_t>(w)] = c + speed * 0.5 * (w + 1) * dir;
+  return d;
+}
+
+TEST(OutputFusionTest, TransformPutsTheObjectWhereThePosesSay) {
+  // Sender at (10, 5) facing +y; an object 5 m ahead of it, driving forward at 10 m/s.
+  const Se2 T_k_i(10, 5, M_PI / 2);
+  const ScoredDetection t = TransformDetection(MovingCar({5, 0}, 0, 10), T_k_i);
+  EXPECT_NEAR(t.box.center.x(), 10, 1e-9);
+  EXPECT_NEAR(t.box.center.y(), 10, 1e-9);
+  EXPECT_NEAR(t.box.heading, M_PI / 2, 1e-9);
+  EXPECT_NEAR(t.forecast.waypoints[5].y(), 10 + 30, 1e-9);  // 3 s at 10 m/s along +y
+  EXPECT_NEAR(t.forecast.waypoints[5].x(), 10, 1e-9);
+}
+
+TEST(OutputFusionTest, DelayAdvancesAlongTheForecast) {
+  const ScoredDetection a = AdvanceAlongForecast(MovingCar({0, 0}, 0, 10), 0.08);
+  EXPECT_NEAR(a.box.center.x(), 0.8, 1e-9);
+  EXPECT_NEAR(a.forecast.waypoints[0].x(), 5.8, 1e-9);
+  EXPECT_NEAR(a.forecast.waypoints[5].x(), 30.8, 1e-9);  // extrapolated past 3 s
+  // A turning object turns its box with its path.
+  ScoredDetection turn = MovingCar({0, 0}, 0, 0);
+  turn.forecast.waypoints[0] = {0, 4};
+  for (int w = 1; w < kNumWaypoints; ++w) turn.forecast.waypoints[static_cast<size_t>(w)] = {0, 4.0 * (w + 1)};
+  EXPECT_NEAR(AdvanceAlongForecast(turn, 0.25).box.center.y(), 2.0, 1e-9);
+  EXPECT_NEAR(std::abs(AdvanceAlongForecast(turn, 0.25).box.heading), M_PI / 2, 1e-9);
+  // A parked one stays.
+  EXPECT_NEAR(AdvanceAlongForecast(MovingCar({3, 3}, 1.0, 0), 0.1).box.center.x(), 3, 1e-12);
+}
+
+TEST(OutputFusionTest, MergesSuppressesDuplicatesAndSkipsBadSenders) {
+  const std::vector<ScoredDetection> own{MovingCar({20, 0}, 0, 0, 0.8)};
+  // The sender, 10 m ahead of the receiver, sees the same car (at its (10, 0)) more
+  // confidently, a second car the receiver misses, and one outside the receiver's region.
+  SenderDetections s{{MovingCar({10.2, 0}, 0, 0, 0.95), MovingCar({30, 10}, 0, 0, 0.7), MovingCar({120, 0}, 0, 0, 0.9)}, Se2(10, 0, 0), 0.0};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  SenderDetections bad{{MovingCar({0, 0}, 0, 0)}, Se2(nan, 0, 0), 0.0};
+  SenderDetections late{{MovingCar({0, 0}, 0, 0)}, Se2(), 9.0};
+  int skipped = 0;
+  const std::vector<ScoredDetection> f = FuseOutputs(own, {s, bad, late}, OutputFusionOptions(), &skipped);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_NEAR(f[0].box.center.x(), 20.2, 1e-9);  // the higher-scoring duplicate wins
+  EXPECT_NEAR(f[0].score, 0.95, 1e-12);
+  EXPECT_NEAR(f[1].box.center.x(), 40, 1e-9);
+  EXPECT_NEAR(f[1].box.center.y(), 10, 1e-9);
+  EXPECT_EQ(skipped, 2);
+}
+
+TEST(LidarFusionTest, SenderPointsLandInTheReceiversCell) {
+  const perception::BevGrid g;
+  VehicleSweeps receiver, sender;
+  receiver.pose = Se2(100, 50, 0.3);
+  receiver.sweeps.assign(static_cast<size_t>(g.past_sweeps), {});
+  receiver.sweep_poses.assign(static_cast<size_t>(g.past_sweeps), receiver.pose);
+  // The sender 20 m ahead of the receiver and turned left 90 degrees, one point 5 m ahead of it.
+  const Se2 T_k_i(20, 0, M_PI / 2);
+  sender.pose = receiver.pose * T_k_i;
+  sender.sweeps.assign(static_cast<size_t>(g.past_sweeps), {});
+  sender.sweeps[0].push_back({5.0f, 0.0f, 1.0f, 0.5f});
+  // Its previous sweep was taken 1 m further back along its heading (its own odometry).
+  sender.sweep_poses.assign(static_cast<size_t>(g.past_sweeps), sender.pose);
+  sender.sweep_poses[1] = sender.pose * Se2(-1, 0, 0);
+  sender.sweeps[1].push_back({6.0f, 0.0f, 1.0f, 0.5f});
+  const std::vector<float> bev = VoxelizeMerged(g, receiver, {&sender}, {sender.pose});
+  // Expected at receiver (20, 5): both sweeps saw the same world point.
+  const int row = static_cast<int>(std::floor((20.0 - g.x_min) / g.cell_m));
+  const int col = static_cast<int>(std::floor((5.0 - g.y_min) / g.cell_m));
+  const size_t plane = static_cast<size_t>(g.Rows()) * static_cast<size_t>(g.Cols());
+  auto sum_slot = [&](int t) {
+    double s = 0;
+    for (int k = 0; k < g.z_slices; ++k)
+      for (size_t i = 0; i < plane; ++i) s += bev[static_cast<size_t>(t * g.z_slices + k) * plane + i];
+    return s;
+  };
+  double at = 0;
+  for (int t = 0; t < 2; ++t)
+    for (int k = 0; k < g.z_slices; ++k)
+      at += bev[static_cast<size_t>(t * g.z_slices + k) * plane + static_cast<size_t>(row) * static_cast<size_t>(g.Cols()) + static_cast<size_t>(col)];
+  EXPECT_GT(at, 0);
+  EXPECT_DOUBLE_EQ(at, sum_slot(0) + sum_slot(1));  // and nowhere else
+  // With a wrong reported pose (2 m off), the point moves with it.
+  const std::vector<float> off = VoxelizeMerged(g, receiver, {&sender}, {sender.pose * Se2(0, 0, 0) * Se2(2, 0, 0)});
+  double at_off = 0;
+  for (int k = 0; k < g.z_slices; ++k) at_off += off[static_cast<size_t>(k) * plane + static_cast<size_t>(row) * static_cast<size_t>(g.Cols()) + static_cast<size_t>(col)];
+  EXPECT_EQ(at_off, 0);
+}
+
+}  // namespace
+}  // namespace v2v::aggregation

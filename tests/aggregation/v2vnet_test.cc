@@ -1,0 +1,148 @@
+// V2VNet's aggregation: what it must guarantee whatever its weights — cells no sender covers
+// keep the own-only result, the order of senders does not matter, bad senders are counted
+// and ignored, and the trained file round-trips with its config.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "aggregation/bev_warp.h"
+#include "aggregation/fused_pnp.h"
+#include "aggregation/v2vnet.h"
+
+namespace v2v::aggregation {
+namespace {
+
+using perception::BevGrid;
+
+// A V2VNet with random weights everywhere (the zero-initialised output layers too, so the
+// aggregation actually changes z).
+V2VNet RandomNet(const V2VNetConfig& c, uint64_t seed = 3) {
+  torch::manual_seed(static_cast<int64_t>(seed));
+  V2VNet net(c, BevGrid());
+  torch::NoGradGuard ng;
+  for (auto& p : net->parameters()) p.copy_(torch::randn_like(p) * 0.2);
+  net->eval();
+  return net;
+}
+
+torch::Tensor RandomZ(int64_t seed) {
+  torch::manual_seed(seed);
+  const BevGrid g;
+  return torch::rand({1, 64, g.OutRows(), g.OutCols()});
+}
+
+double MaxDiff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
+
+TEST(V2VNetTest, NoSendersAndSendersOutsideTheOverlapGiveTheOwnOnlyPath) {
+  V2VNet net = RandomNet(V2VNetConfig());
+  torch::NoGradGuard ng;
+  const torch::Tensor z = RandomZ(1);
+  const torch::Tensor own = net->forward(z, {});
+  // 500 m away: no cell of the sender's grid lies in the receiver's.
+  AggregationStats st;
+  const torch::Tensor far = net->forward(z, {{RandomZ(2), 0.0, Se2(500, 0, 0.3)}}, &st);
+  EXPECT_EQ(MaxDiff(own, far), 0.0);
+  EXPECT_EQ(st.fused, 0);
+  EXPECT_EQ(st.rejected[static_cast<int>(SenderRejection::kNoOverlap)], 1);
+  // And the own-only path is not the identity: the network really updates z.
+  EXPECT_GT(MaxDiff(own, z), 1e-3);
+}
+
+TEST(V2VNetTest, ASenderChangesExactlyTheCellsItCovers) {
+  const BevGrid g;
+  V2VNet net = RandomNet(V2VNetConfig());
+  torch::NoGradGuard ng;
+  const torch::Tensor z = RandomZ(1);
+  const Se2 pose(60, 10, 0.5);
+  const torch::Tensor own = net->forward(z, {});
+  const torch::Tensor fused = net->forward(z, {{RandomZ(2), 0.05, pose}});
+  const torch::Tensor mask = WarpToReceiver(RandomZ(2), pose, g).mask;  // 1 x 1 x H x W
+  const torch::Tensor changed = ((fused - own).abs().amax(1, true) > 1e-6).to(torch::kFloat32);
+  // Outside the overlap: bit-identical to the own-only result; inside: changed.
+  EXPECT_EQ((changed * (1 - mask)).sum().item<double>(), 0.0);
+  EXPECT_GT((changed * mask).sum().item<double>(), 0.95 * mask.sum().item<double>());
+  EXPECT_GT(mask.sum().item<double>(), 100);
+}
+
+TEST(V2VNetTest, SenderOrderDoesNotMatter) {
+  for (bool full : {false, true}) {
+    V2VNetConfig c;
+    c.full_graph = full;
+    V2VNet net = RandomNet(c);
+    torch::NoGradGuard ng;
+    const torch::Tensor z = RandomZ(1);
+    const std::vector<SenderInput> s{{RandomZ(2), 0.02, Se2(30, 5, 0.2)},
+                                     {RandomZ(3), 0.07, Se2(-40, -8, 2.5)},
+                                     {RandomZ(4), 0.0, Se2(10, 20, -1.2)}};
+    const torch::Tensor a = net->forward(z, s);
+    const torch::Tensor b = net->forward(z, {s[2], s[0], s[1]});
+    EXPECT_LT(MaxDiff(a, b), 1e-5) << (full ? "full graph" : "star");
+    EXPECT_GT(MaxDiff(a, net->forward(z, {s[0]})), 1e-3) << "senders must matter";
+  }
+}
+
+TEST(V2VNetTest, BadSendersAreCountedAndIgnored) {
+  V2VNet net = RandomNet(V2VNetConfig());
+  torch::NoGradGuard ng;
+  const torch::Tensor z = RandomZ(1);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const SenderInput good{RandomZ(2), 0.03, Se2(20, 0, 0.1)};
+  std::vector<SenderInput> s{good,
+                             {torch::rand({1, 32, 10, 10}), 0.0, Se2()},   // wrong shape
+                             {torch::Tensor(), 0.0, Se2()},                // no tensor
+                             {RandomZ(3), 0.0, Se2(nan, 0, 0)},             // NaN pose
+                             {RandomZ(3), nan, Se2(5, 0, 0)},               // NaN delay
+                             {RandomZ(3), 5.0, Se2(5, 0, 0)},               // stale
+                             {RandomZ(3), 0.0, Se2(0, 900, 0)}};            // no overlap
+  AggregationStats st;
+  const torch::Tensor out = net->forward(z, s, &st);
+  EXPECT_EQ(st.fused, 1);
+  EXPECT_EQ(st.rejected[static_cast<int>(SenderRejection::kBadShape)], 2);
+  EXPECT_EQ(st.rejected[static_cast<int>(SenderRejection::kNonFinitePose)], 1);
+  EXPECT_EQ(st.rejected[static_cast<int>(SenderRejection::kBadDelay)], 2);
+  EXPECT_EQ(st.rejected[static_cast<int>(SenderRejection::kNoOverlap)], 1);
+  EXPECT_EQ(MaxDiff(out, net->forward(z, {good})), 0.0);
+  EXPECT_TRUE(torch::isfinite(out).all().item<bool>());
+}
+
+TEST(V2VNetTest, DelayEntersTheCompensation) {
+  V2VNet net = RandomNet(V2VNetConfig());
+  torch::NoGradGuard ng;
+  const torch::Tensor z = RandomZ(1), zs = RandomZ(2);
+  EXPECT_GT(MaxDiff(net->forward(z, {{zs, 0.0, Se2(10, 0, 0)}}), net->forward(z, {{zs, 0.1, Se2(10, 0, 0)}})), 1e-4);
+  // Untrained, the compensation is the identity (its last layer starts at zero).
+  DelayCompensation fresh(64);
+  EXPECT_EQ(MaxDiff(fresh->forward(zs, 0.08), zs), 0.0);
+}
+
+TEST(V2VNetTest, FusedModelRoundTripsWithItsConfig) {
+  V2VNetConfig c;
+  c.rounds = 3;
+  c.state_extra = 8;
+  c.message_channels = 32;
+  FusedPnp m(c, BevGrid());
+  {
+    torch::NoGradGuard ng;
+    for (auto& p : m->parameters()) p.copy_(torch::randn_like(p));
+  }
+  const std::string path = (std::filesystem::path(testing::TempDir()) / ("fused_" + std::to_string(::getpid()) + ".pt")).string();
+  ASSERT_TRUE(SaveFusedPnp(m, path).ok());
+  auto back = LoadFusedPnp(path, BevGrid());
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ((*back)->v2vnet->config.rounds, 3);
+  EXPECT_EQ((*back)->v2vnet->config.message_channels, 32);
+  m->eval();
+  torch::NoGradGuard ng;
+  const torch::Tensor z = RandomZ(1);
+  EXPECT_EQ(MaxDiff(m->v2vnet->forward(z, {{RandomZ(2), 0.0, Se2(5, 5, 1)}}), (*back)->v2vnet->forward(z, {{RandomZ(2), 0.0, Se2(5, 5, 1)}})), 0.0);
+  // A truncated file is a clear error, not a crash.
+  std::filesystem::resize_file(path, 1000);
+  EXPECT_FALSE(LoadFusedPnp(path, BevGrid()).ok());
+  EXPECT_FALSE(LoadFusedPnp(path + ".missing", BevGrid()).ok());
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace v2v::aggregation
