@@ -1,0 +1,145 @@
+// The fusion training stages and study commands, end to end on a few examples: a stopped
+// v2vnet run resumes to the same weights, the delay stage changes only the delay
+// compensation, and every `v2v eval --study` runs and writes its JSON, table and plot.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "aggregation/fused_pnp.h"
+#include "aggregation/train/v2vnet_trainer.h"
+
+namespace v2v::aggregation {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  fs::path d = fs::path(::testing::TempDir()) / ("v2v_fusion_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+FusionTrainOptions Tiny(const fs::path& dir) {
+  FusionTrainOptions o;
+  o.out_dir = dir.string();
+  o.backbone_weights = V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt";
+  o.steps = 4;
+  o.batch = 2;
+  o.threads = 1;
+  o.cache_examples = 3;
+  o.frames_per_snippet = 3;
+  o.checkpoint_every = 1000;
+  return o;
+}
+
+std::map<std::string, torch::Tensor> Params(const std::string& path) {
+  auto m = LoadFusedPnp(path, perception::BevGrid());
+  EXPECT_TRUE(m.ok()) << m.status().message();
+  std::map<std::string, torch::Tensor> out;
+  if (!m.ok()) return out;
+  for (const auto& p : (*m)->named_parameters(true)) out[p.key()] = p.value().clone();
+  return out;
+}
+
+TEST(FusionTrainTest, AStoppedRunResumesToTheSameWeights) {
+  const fs::path straight = TempDir("straight"), split = TempDir("split");
+  const sim::SimConfig c;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), Tiny(straight)).ok());
+  FusionTrainOptions o = Tiny(split);
+  o.max_steps_this_run = 2;
+  auto first = TrainFusion(c, perception::BevGrid(), o);
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_FALSE(first->finished);
+  o.max_steps_this_run = 0;
+  o.resume = true;
+  auto second = TrainFusion(c, perception::BevGrid(), o);
+  ASSERT_TRUE(second.ok()) << second.status();
+  EXPECT_EQ(second->steps_done, 4);
+  const auto a = Params((straight / "model.pt").string()), b = Params((split / "model.pt").string());
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (const auto& [k, v] : a) EXPECT_TRUE(torch::allclose(v, b.at(k), 1e-5, 1e-6)) << k;
+  fs::remove_all(straight);
+  fs::remove_all(split);
+}
+
+TEST(FusionTrainTest, DelayStageTrainsOnlyTheDelayCompensation) {
+  const fs::path base = TempDir("base"), delay = TempDir("delay");
+  const sim::SimConfig c;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), Tiny(base)).ok());
+  FusionTrainOptions o = Tiny(delay);
+  o.stage = "delay";
+  o.init = (base / "model.pt").string();
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  const auto a = Params(o.init), b = Params((delay / "model.pt").string());
+  int changed_delay = 0;
+  for (const auto& [k, v] : a) {
+    const bool same = torch::equal(v, b.at(k));
+    if (k.rfind("v2vnet.delay.", 0) == 0) changed_delay += same ? 0 : 1;
+    else EXPECT_TRUE(same) << k << " changed in the delay stage";
+  }
+  EXPECT_GT(changed_delay, 0);
+  // Without --init it is a clear error.
+  o.init.clear();
+  EXPECT_FALSE(TrainFusion(c, perception::BevGrid(), o).ok());
+  fs::remove_all(base);
+  fs::remove_all(delay);
+}
+
+struct CliRun {
+  int code;
+  std::string output;
+};
+
+CliRun V2v(const std::string& args) {
+  const std::string cmd = std::string(V2V_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
+  const fs::path dir = TempDir("studies");
+  ASSERT_TRUE(TrainFusion(sim::SimConfig(), perception::BevGrid(), Tiny(dir)).ok());
+  const std::string common = "eval --snippets 1 --frame-stride 300 --threads 1 --backbone " V2V_SOURCE_DIR
+                             "/deploy/models/pretrain/model.pt --codec-weights " V2V_SOURCE_DIR
+                             "/deploy/models/codec/model.pt --fusion-weights " + (dir / "model.pt").string() +
+                             " --study-dir " + (dir / "out").string();
+  for (const std::string study : {"table1", "visibility", "delay", "pose-noise", "density", "compression"}) {
+    const CliRun r = V2v(common + " --study " + study);
+    ASSERT_EQ(r.code, 0) << study << ":\n" << r.output;
+    for (const char* ext : {".json", ".md", ".png"}) EXPECT_TRUE(fs::exists(dir / "out" / (study + ext))) << study << ext;
+    std::ifstream in(dir / "out" / (study + ".json"));
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << study;
+  }
+  std::ifstream in(dir / "out" / "table1.json");
+  const nlohmann::json t = nlohmann::json::parse(in);
+  ASSERT_EQ(t["methods"].size(), 5u);
+  for (const auto& m : t["methods"]) {
+    EXPECT_GE(m["ap70"].get<double>(), 0);
+    EXPECT_LE(m["ap50"].get<double>(), 100);
+  }
+  EXPECT_GT(t["methods"][2]["bytes_per_message"].get<double>(), t["methods"][4]["bytes_per_message"].get<double>())
+      << "Draco LiDAR messages are larger than learned-coded features";
+  // Bad input is a clear error: unknown method, missing weights.
+  EXPECT_NE(V2v(common + " --method v2vnet,bogus").code, 0);
+  const CliRun missing = V2v("eval --snippets 1 --frame-stride 300 --method v2vnet --backbone " V2V_SOURCE_DIR
+                                 "/deploy/models/pretrain/model.pt --fusion-weights /nonexistent.pt");
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.output.find("nonexistent"), std::string::npos) << missing.output;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace v2v::aggregation
