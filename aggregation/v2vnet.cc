@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "aggregation/bev_warp.h"
+#include "perception/onednn_conv.h"
 
 namespace v2v::aggregation {
 namespace {
@@ -13,6 +14,22 @@ nn::Conv2d Conv1x1(int in, int out, bool bias = true) { return nn::Conv2d(nn::Co
 nn::Conv2d Depthwise3x3(int channels) {
   return nn::Conv2d(nn::Conv2dOptions(channels, channels, 3).padding(1).groups(channels));
 }
+// The convs hold the parameters (plain Conv2d files); forward runs the 1 x 1 convs through
+// oneDNN (perception/onednn_conv.h: faster here and thread-count independent) and the
+// depthwise 3 x 3 as nine shifted multiply-adds (this libtorch's grouped conv is ~8x
+// slower at 64 x 100 x 40 on one thread).
+torch::Tensor Pointwise(const nn::Conv2dImpl& c, const torch::Tensor& x) { return perception::OneDnnConv(c, x); }
+
+torch::Tensor Depthwise(const nn::Conv2dImpl& c, const torch::Tensor& x) {
+  const int64_t h = x.size(2), w = x.size(3);
+  const torch::Tensor p = torch::constant_pad_nd(x, {1, 1, 1, 1});
+  const torch::Tensor k = c.weight.view({1, -1, 3, 3});
+  torch::Tensor acc = c.bias.defined() ? c.bias.view({1, -1, 1, 1}).expand_as(x).clone() : torch::zeros_like(x);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) acc = acc + p.narrow(2, i, h).narrow(3, j, w) * k.select(2, i).select(2, j).unsqueeze(2).unsqueeze(3);
+  return acc;
+}
+
 void ZeroInit(nn::Conv2d& c) {
   torch::NoGradGuard ng;
   c->weight.zero_();
@@ -42,8 +59,8 @@ DelayCompensationImpl::DelayCompensationImpl(int channels) {
 
 torch::Tensor DelayCompensationImpl::forward(const torch::Tensor& z, double dt_s) {
   const torch::Tensor plane = torch::full({z.size(0), 1, z.size(2), z.size(3)}, dt_s / 0.1, z.options());
-  const torch::Tensor x = torch::relu(mix_in->forward(torch::cat({z, plane}, 1)));
-  return z + mix_out->forward(torch::relu(depthwise->forward(x)));
+  const torch::Tensor x = torch::relu(Pointwise(*mix_in, torch::cat({z, plane}, 1)));
+  return z + Pointwise(*mix_out, torch::relu(Depthwise(*depthwise, x)));
 }
 
 MessageNetImpl::MessageNetImpl(int state, int channels) {
@@ -54,13 +71,15 @@ MessageNetImpl::MessageNetImpl(int state, int channels) {
   out = register_module("out", Conv1x1(channels, channels));
 }
 
+torch::Tensor MessageNetImpl::ReceiverTerm(const torch::Tensor& h_j) { return Pointwise(*from_receiver, h_j); }
+
 torch::Tensor MessageNetImpl::forward(const torch::Tensor& warped_h_i, const torch::Tensor& receiver_term,
                                       double relative_heading) {
   const torch::Tensor cs = torch::tensor({static_cast<float>(std::cos(relative_heading)), static_cast<float>(std::sin(relative_heading))},
                                          warped_h_i.options());
   const torch::Tensor bias = from_heading->forward(cs).view({1, -1, 1, 1});
-  const torch::Tensor a = torch::relu(from_sender->forward(warped_h_i) + receiver_term + bias);
-  return out->forward(torch::relu(depthwise->forward(a)));
+  const torch::Tensor a = torch::relu(Pointwise(*from_sender, warped_h_i) + receiver_term + bias);
+  return Pointwise(*out, torch::relu(Depthwise(*depthwise, a)));
 }
 
 ConvGruImpl::ConvGruImpl(int input, int hidden) {
@@ -70,10 +89,10 @@ ConvGruImpl::ConvGruImpl(int input, int hidden) {
 }
 
 torch::Tensor ConvGruImpl::forward(const torch::Tensor& x, const torch::Tensor& h) {
-  const std::vector<torch::Tensor> g = torch::sigmoid(gates->forward(torch::cat({x, h}, 1))).chunk(2, 1);
+  const std::vector<torch::Tensor> g = torch::sigmoid(Pointwise(*gates, torch::cat({x, h}, 1))).chunk(2, 1);
   const torch::Tensor& update = g[0];
   const torch::Tensor& reset = g[1];
-  const torch::Tensor cand = torch::tanh(cand_x->forward(x) + reset * cand_h->forward(h));
+  const torch::Tensor cand = torch::tanh(Pointwise(*cand_x, x) + reset * Pointwise(*cand_h, h));
   return (1 - update) * h + update * cand;
 }
 
@@ -84,6 +103,7 @@ V2VNetImpl::V2VNetImpl(const V2VNetConfig& c, const perception::BevGrid& g) : co
   auto last = Conv1x1(c.z_channels, c.z_channels);
   ZeroInit(last);
   output_mlp = register_module("output_mlp", nn::Sequential(Conv1x1(c.State(), c.z_channels), nn::ReLU(), last));
+
 }
 
 torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector<SenderInput>& senders,
@@ -169,7 +189,9 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
     }
     h_k = h[0];
   }
-  return z_self + output_mlp->forward(h_k);
+  const nn::Conv2dImpl& mlp_in = *output_mlp->ptr(0)->as<nn::Conv2dImpl>();
+  const nn::Conv2dImpl& mlp_out = *output_mlp->ptr(2)->as<nn::Conv2dImpl>();
+  return z_self + Pointwise(mlp_out, torch::relu(Pointwise(mlp_in, h_k)));
 }
 
 }  // namespace v2v::aggregation

@@ -54,7 +54,7 @@ TORCH_MODULE(DelayCompensation);
 struct MessageNetImpl : torch::nn::Module {
   MessageNetImpl(int state, int channels);
   // The receiver half of the first layer, shared by all of a node's incoming messages.
-  torch::Tensor ReceiverTerm(const torch::Tensor& h_j) { return from_receiver->forward(h_j); }
+  torch::Tensor ReceiverTerm(const torch::Tensor& h_j);
   // relative_heading: the sender's heading in the receiver's frame (radians).
   torch::Tensor forward(const torch::Tensor& warped_h_i, const torch::Tensor& receiver_term, double relative_heading);
   torch::nn::Conv2d from_sender{nullptr}, from_receiver{nullptr}, depthwise{nullptr}, out{nullptr};

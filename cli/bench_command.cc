@@ -92,6 +92,7 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->callback([&g, a] { RunBenchSim(g, *a); });
   AddBenchTransportCommands(bench);
   AddCodecCommands(app, bench, g);
+  AddFusionBench(bench, g);
 }
 
 }  // namespace v2v::cli

@@ -37,5 +37,7 @@ void AddBenchTransportCommands(CLI::App* bench);
 void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g);
 void AddScoreCommand(CLI::App& app);
 void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g);
+// `v2v bench fusion`.
+void AddFusionBench(CLI::App* bench, const GlobalOptions& g);
 
 }  // namespace v2v::cli

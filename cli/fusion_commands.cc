@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "aggregation/train/fusion_bench.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "perception/line_plot.h"
@@ -148,8 +149,8 @@ void RunFusionTrain(const sim::SimConfig& config, aggregation::FusionTrainOption
 std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   auto f = std::make_shared<FusionEvalCli>();
   auto& o = f->options;
-  cmd->add_option("--study", f->study, "run a study of the paper: table1, delay, pose-noise, density, compression, visibility")
-      ->check(CLI::IsMember({"table1", "delay", "pose-noise", "density", "compression", "visibility"}));
+  cmd->add_option("--study", f->study, "run a study of the paper: table1, delay, pose-noise, density, compression, visibility, mixed")
+      ->check(CLI::IsMember({"table1", "delay", "pose-noise", "density", "compression", "visibility", "mixed"}));
   cmd->add_option("--study-dir", f->out_dir, "studies write STUDY.json, STUDY.md and STUDY.png here")->capture_default_str();
   cmd->add_option("--backbone", o.backbone_weights, "fusion methods: the single-vehicle network (model.pt)")->capture_default_str();
   cmd->add_option("--fusion-weights", o.fusion_weights, "V2VNet model.pt")->capture_default_str();
@@ -171,9 +172,10 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
     if (ec) throw CommandError("cannot create " + f.out_dir + ": " + ec.message());
   }
   const std::vector<std::string> core{"output", "lidar", "v2vnet"};
-  if (f.study.empty() || f.study == "table1" || f.study == "visibility") {
+  if (f.study.empty() || f.study == "table1" || f.study == "visibility" || f.study == "mixed") {
     FusionEvalOptions o = f.options;
-    if (!f.study.empty()) o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
+    if (f.study == "mixed") o.methods = {"nofusion", "output", "lidar", "v2vnet+codec", "mixed"};
+    else if (!f.study.empty()) o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
     else if (method == "all") o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
     else o.methods = SplitList(method);
     const FusionEvalResult r = RunOne(c, o, f.study.empty() ? "eval" : f.study);
@@ -188,7 +190,7 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
     if (!f.study.empty()) {
       Check(WriteFileAtomically((dir / (f.study + ".json")).string(), json));
       Check(WriteFileAtomically((dir / (f.study + ".md")).string(),
-                                f.study == "table1" ? aggregation::FusionEvalTable(r) : VisibilityTable(r)));
+                                f.study == "visibility" ? VisibilityTable(r) : aggregation::FusionEvalTable(r)));
       Check(perception::WritePrCurvePng(curves, (dir / (f.study + ".png")).string()));
       std::printf("wrote %s/%s.{json,md,png}\n", f.out_dir.c_str(), f.study.c_str());
     }
@@ -245,6 +247,47 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
     Check(perception::WriteRateAccuracyPng({v2v, lidar, out}, refs, "AP@0.7 (%)", (dir / "compression.png").string()));
     std::printf("%swrote %s/compression.{json,md,png}\n", md.str().c_str(), f.out_dir.c_str());
   }
+}
+
+void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
+  auto* cmd = bench->add_subcommand("fusion", "V2VNet at the receiver on one core: aggregation of 0..6 real feature maps + output network, vs No Fusion");
+  auto o = std::make_shared<aggregation::FusionBenchOptions>();
+  auto out = std::make_shared<std::string>("docs/bench/fusion.json");
+  cmd->add_option("--backbone", o->backbone_weights, "single-vehicle model.pt")->capture_default_str();
+  cmd->add_option("--fusion-weights", o->fusion_weights, "V2VNet model.pt")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "torch threads")->capture_default_str()->check(CLI::Range(1, 64));
+  cmd->add_option("--reps", o->reps, "repetitions per measurement (median reported)")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_flag("--full-graph", o->full_graph, "also time the full graph (every node updated) with the same weights");
+  cmd->add_option("--out", *out, "JSON report")->capture_default_str();
+  cmd->callback([&g, o, out] {
+    const sim::SimConfig c = LoadSimConfigOrThrow(g);
+    for (const std::string& w : {o->backbone_weights, o->fusion_weights})
+      if (!fs::exists(w)) throw CommandError("weights not found: " + w);
+    auto r = aggregation::BenchFusion(c, perception::BevGrid(), *o);
+    Check(r.status());
+    nlohmann::json j;
+    j["threads"] = o->threads;
+    j["reps"] = o->reps;
+    j["rounds"] = r->rounds;
+    j["model_full_graph"] = r->model_full_graph;
+    j["nofusion"] = {{"ms_output_network", r->ms_nofusion_output_network}, {"ms_decode", r->ms_nofusion_decode}};
+    std::printf("No Fusion: output network %.1f ms, decode %.1f ms (%d thread(s), median of %d)\n", r->ms_nofusion_output_network,
+                r->ms_nofusion_decode, o->threads, o->reps);
+    std::printf("| senders | aggregation ms | output network ms | decode ms | total ms | vs No Fusion |%s\n|---|---|---|---|---|---|%s\n",
+                o->full_graph ? " full-graph aggregation ms |" : "", o->full_graph ? "---|" : "");
+    const double base = r->ms_nofusion_output_network + r->ms_nofusion_decode;
+    for (const auto& row : r->rows) {
+      const double total = row.ms_aggregation + row.ms_output_network + row.ms_decode;
+      std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %.2fx |", row.senders, row.ms_aggregation, row.ms_output_network, row.ms_decode,
+                  total, total / std::max(base, 1e-9));
+      if (o->full_graph) std::printf(" %.1f |", row.ms_full_graph_aggregation);
+      std::printf("\n");
+      j["rows"].push_back({{"senders", row.senders}, {"ms_aggregation", row.ms_aggregation}, {"ms_output_network", row.ms_output_network},
+                           {"ms_decode", row.ms_decode}, {"ms_total", total}, {"ratio_vs_nofusion", total / std::max(base, 1e-9)},
+                           {"ms_full_graph_aggregation", row.ms_full_graph_aggregation}});
+    }
+    if (!out->empty()) Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
+  });
 }
 
 }  // namespace v2v::cli

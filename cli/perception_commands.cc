@@ -133,7 +133,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     auto plot = std::make_shared<std::string>();
     o->weights = "deploy/models/pretrain/model.pt";
     cmd->add_option("--method", *method,
-                    "nofusion, output, lidar, v2vnet, v2vnet+codec, a comma-separated list of them, or all (every method on the same frames)")
+                    "nofusion, output, lidar, v2vnet, v2vnet+codec, mixed, a comma-separated list of them, or all (every method on the same frames)")
         ->capture_default_str();
     cmd->add_option("--split", *split, "train, val or test")->capture_default_str()->check(CLI::IsMember({"train", "val", "test"}));
     cmd->add_option("--weights", o->weights, "model.pt")->capture_default_str();

@@ -1,5 +1,7 @@
 #include "perception/pnp_net.h"
 
+#include "perception/onednn_conv.h"
+
 namespace v2v::perception {
 
 namespace nn = torch::nn;
@@ -8,7 +10,7 @@ ConvBnReluImpl::ConvBnReluImpl(int in, int out, int stride, int dilation) {
   conv = register_module("conv", nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(dilation).dilation(dilation).bias(false)));
   bn = register_module("bn", nn::BatchNorm2d(out));
 }
-torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) { return torch::relu(bn->forward(conv->forward(x))); }
+torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) { return torch::relu(bn->forward(OneDnnConv(*conv, x))); }
 
 LidarBackboneImpl::LidarBackboneImpl(const NetConfig& c) {
   c1 = register_module("c1", ConvBnRelu(c.in_channels, 32, 2));
@@ -25,7 +27,7 @@ InceptionBlockImpl::InceptionBlockImpl(int ch) {
   project = register_module("project", nn::Conv2d(nn::Conv2dOptions(3 * b, ch, 1)));
 }
 torch::Tensor InceptionBlockImpl::forward(const torch::Tensor& x) {
-  return torch::relu(x + project->forward(torch::cat({b1->forward(x), b3->forward(x), b5->forward(x)}, 1)));
+  return torch::relu(x + OneDnnConv(*project, torch::cat({b1->forward(x), b3->forward(x), b5->forward(x)}, 1)));
 }
 
 OutputNetworkImpl::OutputNetworkImpl(const NetConfig& c) {
@@ -39,8 +41,8 @@ OutputNetworkImpl::OutputNetworkImpl(const NetConfig& c) {
 }
 HeadOutput OutputNetworkImpl::forward(const torch::Tensor& z) {
   const torch::Tensor f = blocks->forward(z);
-  const torch::Tensor d = det->forward(f);
-  return {d.narrow(1, 0, 1), d.narrow(1, 1, kBoxValues), fcst->forward(f)};
+  const torch::Tensor d = OneDnnConv(*det, f);
+  return {d.narrow(1, 0, 1), d.narrow(1, 1, kBoxValues), OneDnnConv(*fcst, f)};
 }
 
 PnpNetImpl::PnpNetImpl(const NetConfig& c) {

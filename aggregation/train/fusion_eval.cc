@@ -77,7 +77,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
   for (const std::string& m : o.methods)
     if (std::find_if(std::begin(kFusionMethods), std::end(kFusionMethods), [&](const char* k) { return m == k; }) ==
         std::end(kFusionMethods))
-      return InvalidArgumentError("unknown method " + m + " (nofusion, output, lidar, v2vnet, v2vnet+codec)");
+      return InvalidArgumentError("unknown method " + m + " (nofusion, output, lidar, v2vnet, v2vnet+codec, mixed)");
   auto wants = [&](const char* m) { return std::find(o.methods.begin(), o.methods.end(), m) != o.methods.end(); };
   if (o.snippets < 1 || o.frame_stride < 1) return InvalidArgumentError("snippets and frame stride must be >= 1");
   if (!(o.sdv_share >= 0 && o.sdv_share <= 1)) return InvalidArgumentError("SDV share must be in [0, 1]");
@@ -86,12 +86,12 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
   at::set_num_threads(o.threads);
   V2V_ASSIGN_OR_RETURN(perception::PnpNet single, LoadPnpNet(o.backbone_weights, g, o.z_channels));
   FusedPnp fused{nullptr};
-  if (wants("v2vnet") || wants("v2vnet+codec")) {
+  if (wants("v2vnet") || wants("v2vnet+codec") || wants("mixed")) {
     V2V_ASSIGN_OR_RETURN(fused, LoadFusedPnp(o.fusion_weights, g));
     if (fused->v2vnet->config.z_channels != o.z_channels) return InvalidArgumentError("V2VNet model does not match z channels");
   }
   std::unique_ptr<compression::LearnedCodec> codec;
-  if (wants("v2vnet+codec")) {
+  if (wants("v2vnet+codec") || wants("mixed")) {
     V2V_ASSIGN_OR_RETURN(codec, compression::LoadLearnedCodec(o.codec_weights));
     if (codec->shape().z_channels != o.z_channels) return InvalidArgumentError("codec model does not match z channels");
   }
@@ -138,7 +138,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
       const std::vector<float> own_bev = VoxelizeOwn(g, ex.receiver);
       const torch::Tensor z_k = single->backbone->forward(BevTensor(g, own_bev)).contiguous();
       std::vector<torch::Tensor> z_i;
-      if (wants("output") || wants("v2vnet") || wants("v2vnet+codec"))
+      if (wants("output") || wants("v2vnet") || wants("v2vnet+codec") || wants("mixed"))
         for (const VehicleSweeps& s : ex.senders) {
           const std::vector<float> b = VoxelizeOwn(g, s);
           z_i.push_back(single->backbone->forward(BevTensor(g, b)).contiguous());
@@ -215,6 +215,52 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         std::vector<ScoredDetection> d = Detect(g, fused->head, z);
         me.ms_receiver += Ms(t0, Clock::now());
         for (int k : st.rejected) r.rejected_senders += k;
+        results.emplace_back(m, std::move(d));
+      }
+      if (int m = method("mixed"); m >= 0) {
+        // Each sender sends sensor data, features or outputs with 1/3 chance each: LiDAR
+        // senders' sweeps join the receiver's BEV, feature senders go through V2VNet on the
+        // resulting z, output senders' detections are merged with the final ones.
+        MethodEval& me = r.methods[static_cast<size_t>(m)];
+        std::vector<const VehicleSweeps*> lidar_senders;
+        std::vector<Se2> lidar_told;
+        std::vector<SenderInput> feature_senders;
+        std::vector<SenderDetections> output_senders;
+        std::vector<VehicleSweeps> coded;
+        coded.reserve(ex.senders.size());
+        for (size_t i = 0; i < ex.senders.size(); ++i) {
+          const int kind = static_cast<int>(sim::HashSeed(key, {0x313, static_cast<uint64_t>(ex.senders[i].actor)}) % 3);
+          ++me.messages;
+          if (kind == 0) {
+            coded.push_back(ex.senders[i]);
+            std::vector<compression::LidarPoint> pts;
+            for (const auto& p : coded.back().sweeps[0]) pts.push_back({p.x, p.y, p.z, p.intensity});
+            compression::DracoOptions dopt;
+            dopt.position_bits = o.draco_bits;
+            V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, compression::EncodeLidarDraco(pts, dopt));
+            V2V_ASSIGN_OR_RETURN(const std::vector<compression::LidarPoint> back, compression::DecodeLidarDraco(bytes.data(), bytes.size()));
+            coded.back().sweeps[0].clear();
+            for (const auto& p : back) coded.back().sweeps[0].push_back({p.x, p.y, p.z, p.intensity});
+            me.bytes_per_message += static_cast<double>(bytes.size());
+            lidar_senders.push_back(&coded.back());
+            lidar_told.push_back(told[i]);
+          } else if (kind == 1) {
+            V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, codec ? codec->Encode(ToMap(z_i[i])) : raw->Encode(ToMap(z_i[i])));
+            V2V_ASSIGN_OR_RETURN(compression::FeatureMap back, codec ? codec->Decode(bytes.data(), bytes.size()) : raw->Decode(bytes.data(), bytes.size()));
+            me.bytes_per_message += static_cast<double>(bytes.size());
+            feature_senders.push_back({torch::from_blob(back.data.data(), z_i[i].sizes()).clone(), ex.delay_s[i], T[i]});
+          } else {
+            output_senders.push_back({Detect(g, single->head, z_i[i]), T[i], ex.delay_s[i]});
+            me.bytes_per_message += kDetectionHeaderBytes + kDetectionBytes * static_cast<double>(output_senders.back().detections.size());
+          }
+        }
+        const auto t0 = Clock::now();
+        const torch::Tensor z_mix = lidar_senders.empty()
+                                        ? z_k
+                                        : single->backbone->forward(BevTensor(g, VoxelizeMerged(g, ex.receiver, lidar_senders, lidar_told))).contiguous();
+        const torch::Tensor z = fused->v2vnet->forward(z_mix, feature_senders);
+        std::vector<ScoredDetection> d = FuseOutputs(Detect(g, fused->head, z), output_senders);
+        me.ms_receiver += Ms(t0, Clock::now());
         results.emplace_back(m, std::move(d));
       }
       for (auto& [m, dets] : results) {

@@ -1,7 +1,7 @@
 // Offline evaluation of the V2V methods on V2V-Sim (torch-free interface): No Fusion,
 // Output Fusion, LiDAR Fusion (Draco-coded sweeps), V2VNet (raw float32 features) and
 // V2VNet with the learned codec, all fed from the same examples (fusion_example.h), so the
-// methods differ only in what they send and how they fuse.
+// methods differ only in what they send and how they fuse. Also the mixed fleet.
 //
 // Per frame: the snippet's recording vehicle receives; the SDVs are a share of the
 // candidates within 70 m (at most max_senders of them, the paper's up-to-7 SDVs); each
@@ -25,7 +25,9 @@
 
 namespace v2v::aggregation {
 
-inline constexpr const char* kFusionMethods[] = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
+// "mixed": each sender sends sensor data (Draco), learned-coded features or outputs with
+// 1/3 chance each (fixed per sender and frame).
+inline constexpr const char* kFusionMethods[] = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed"};
 
 struct FusionEvalOptions {
   std::string backbone_weights = "deploy/models/pretrain/model.pt";

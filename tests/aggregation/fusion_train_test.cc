@@ -115,7 +115,7 @@ TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
                              "/deploy/models/pretrain/model.pt --codec-weights " V2V_SOURCE_DIR
                              "/deploy/models/codec/model.pt --fusion-weights " + (dir / "model.pt").string() +
                              " --study-dir " + (dir / "out").string();
-  for (const std::string study : {"table1", "visibility", "delay", "pose-noise", "density", "compression"}) {
+  for (const std::string study : {"table1", "visibility", "delay", "pose-noise", "density", "compression", "mixed"}) {
     const CliRun r = V2v(common + " --study " + study);
     ASSERT_EQ(r.code, 0) << study << ":\n" << r.output;
     for (const char* ext : {".json", ".md", ".png"}) EXPECT_TRUE(fs::exists(dir / "out" / (study + ext))) << study << ext;

@@ -1,0 +1,97 @@
+#include "aggregation/train/fusion_bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+
+#include "aggregation/fused_pnp.h"
+#include "aggregation/train/fusion_example.h"
+#include "perception/targets.h"
+#include "sim/dataset.h"
+#include "sim/sdv_selection.h"
+
+namespace v2v::aggregation {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <typename F>
+double MedianMs(int reps, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    const auto a = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+}  // namespace
+
+StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionBenchOptions& o) {
+  if (o.reps < 1 || o.max_senders < 0) return InvalidArgumentError("reps must be >= 1 and senders >= 0");
+  at::set_num_threads(o.threads);
+  if (std::getenv("V2V_FLUSH_DENORMAL")) at::globalContext().setFlushDenormal(true);
+  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, LoadPnpNet(o.backbone_weights, g, 64));
+  V2V_ASSIGN_OR_RETURN(FusedPnp fused, LoadFusedPnp(o.fusion_weights, g));
+  torch::NoGradGuard ng;
+  // Real z of a busy test frame: the first one with max_senders senders (or the most found).
+  const sim::SplitRange& range = sim::SplitSeeds(c.dataset, sim::Split::kTest);
+  std::vector<torch::Tensor> z;
+  std::vector<Se2> T;
+  for (int si = 0; si < std::min(range.count, 10) && static_cast<int>(z.size()) < o.max_senders + 1; ++si) {
+    const sim::Scene scene = sim::GenerateScene(c, range.first_seed + static_cast<uint64_t>(si));
+    const int frame = 105;
+    const std::vector<int> sdvs = sim::SelectSdvs(scene, frame, 1.0, o.max_senders);
+    if (static_cast<int>(sdvs.size()) <= static_cast<int>(z.size())) continue;
+    const sim::RayCaster caster(scene);
+    std::vector<int> senders(sdvs.begin() + 1, sdvs.end());
+    const FusionExample ex = BuildFusionExample(g, scene, caster, sdvs[0], frame, senders, {}, 2);
+    z.clear();
+    T.clear();
+    auto backbone = [&](const VehicleSweeps& v) {
+      const std::vector<float> b = VoxelizeOwn(g, v);
+      return single->backbone->forward(torch::from_blob(const_cast<float*>(b.data()), {1, g.Channels(), g.Rows(), g.Cols()})).clone();
+    };
+    z.push_back(backbone(ex.receiver));
+    for (const VehicleSweeps& s : ex.senders) {
+      z.push_back(backbone(s));
+      T.push_back(RelativePose(ex.receiver.pose, s.pose));
+    }
+  }
+  at::set_num_threads(o.threads);
+  FusionBenchResult r;
+  r.rounds = fused->v2vnet->config.rounds;
+  r.model_full_graph = fused->v2vnet->config.full_graph;
+  auto decode = [&](const perception::HeadOutput& out) {
+    const torch::Tensor s = torch::sigmoid(out.score_logits).contiguous(), b = out.box.contiguous(), f = out.forecast.contiguous();
+    return perception::Decode(g, s.data_ptr<float>(), b.data_ptr<float>(), f.data_ptr<float>());
+  };
+  perception::HeadOutput own;
+  r.ms_nofusion_output_network = MedianMs(o.reps, [&] { own = single->head->forward(z[0]); });
+  r.ms_nofusion_decode = MedianMs(o.reps, [&] { decode(own); });
+  for (int n = 0; n < static_cast<int>(z.size()); ++n) {
+    std::vector<SenderInput> in;
+    for (int i = 0; i < n; ++i) in.push_back({z[static_cast<size_t>(i) + 1], 0.05, T[static_cast<size_t>(i)]});
+    FusionBenchRow row;
+    row.senders = n;
+    torch::Tensor zk;
+    row.ms_aggregation = MedianMs(o.reps, [&] { zk = fused->v2vnet->forward(z[0], in); });
+    perception::HeadOutput out;
+    row.ms_output_network = MedianMs(o.reps, [&] { out = fused->head->forward(zk); });
+    row.ms_decode = MedianMs(o.reps, [&] { decode(out); });
+    if (o.full_graph) {
+      const bool was = fused->v2vnet->config.full_graph;
+      fused->v2vnet->config.full_graph = !was;
+      row.ms_full_graph_aggregation = MedianMs(std::max(1, o.reps / 3), [&] { fused->v2vnet->forward(z[0], in); });
+      fused->v2vnet->config.full_graph = was;
+      if (was) std::swap(row.ms_aggregation, row.ms_full_graph_aggregation);
+    }
+    r.rows.push_back(row);
+  }
+  return r;
+}
+
+}  // namespace v2v::aggregation

@@ -1,0 +1,40 @@
+// `v2v bench fusion`: the receiver's per-sweep cost of V2VNet on one core — aggregation of
+// 0..max_senders real decoded feature maps (a test frame's SDVs), then the output network
+// and decoding — against No Fusion's output network in the same process. Torch-free interface.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/status.h"
+#include "perception/bev_grid.h"
+#include "sim/sim_config.h"
+
+namespace v2v::aggregation {
+
+struct FusionBenchOptions {
+  std::string backbone_weights = "deploy/models/pretrain/model.pt";
+  std::string fusion_weights = "deploy/models/v2vnet/model.pt";
+  int threads = 1;
+  int reps = 10;
+  int max_senders = 6;
+  bool full_graph = false;  // also time the full graph with the same weights
+};
+
+struct FusionBenchRow {
+  int senders = 0;
+  double ms_aggregation = 0, ms_output_network = 0, ms_decode = 0;  // aggregation: the model's topology
+  // With full_graph: ms_aggregation is the star's and this the full graph's (same weights); < 0: not measured.
+  double ms_full_graph_aggregation = -1;
+};
+
+struct FusionBenchResult {
+  double ms_nofusion_output_network = 0, ms_nofusion_decode = 0;
+  std::vector<FusionBenchRow> rows;
+  int rounds = 0;
+  bool model_full_graph = false;
+};
+
+StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionBenchOptions& o);
+
+}  // namespace v2v::aggregation
