@@ -14,7 +14,7 @@ namespace v2v::aggregation {
 
 struct FusionBenchOptions {
   std::string backbone_weights = "deploy/models/pretrain/model.pt";
-  std::string fusion_weights = "deploy/models/v2vnet/model.pt";
+  std::string fusion_weights = "deploy/models/delay/model.pt";  // the final stage (v2vnet, then delay)
   int threads = 1;
   int reps = 10;
   int max_senders = 6;

@@ -70,6 +70,22 @@ compression::FeatureMap ToMap(const torch::Tensor& z) {
 // 6 waypoints as float32 — 72 bytes — plus a 32-byte frame header (DetectionFrame in idl/).
 constexpr double kDetectionBytes = 72, kDetectionHeaderBytes = 32;
 
+// A LiDAR Fusion message: the sender's current sweep through Draco and back (the receiver
+// fuses what it decodes). Its past sweeps were earlier messages and are used as sent
+// uncompressed: Draco's ~4 cm error at 11 bits is far below the 0.5 m voxel. Returns bytes.
+StatusOr<size_t> DracoRoundTrip(VehicleSweeps& v, int bits) {
+  std::vector<compression::LidarPoint> pts;
+  pts.reserve(v.sweeps[0].size());
+  for (const auto& p : v.sweeps[0]) pts.push_back({p.x, p.y, p.z, p.intensity});
+  compression::DracoOptions dopt;
+  dopt.position_bits = bits;
+  V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, compression::EncodeLidarDraco(pts, dopt));
+  V2V_ASSIGN_OR_RETURN(const std::vector<compression::LidarPoint> back, compression::DecodeLidarDraco(bytes.data(), bytes.size()));
+  v.sweeps[0].clear();
+  for (const auto& p : back) v.sweeps[0].push_back({p.x, p.y, p.z, p.intensity});
+  return bytes.size();
+}
+
 }  // namespace
 
 StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionEvalOptions& o,
@@ -168,21 +184,10 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
       }
       if (int m = method("lidar"); m >= 0) {
         MethodEval& me = r.methods[static_cast<size_t>(m)];
-        // Each sender's current sweep goes through Draco (what it sends each sweep); its past
-        // sweeps were earlier messages and are used as sent uncompressed (Draco's ~4 cm error
-        // at 11 bits is far below the 0.5 m voxel).
         std::vector<VehicleSweeps> coded(ex.senders.begin(), ex.senders.end());
         for (VehicleSweeps& s : coded) {
-          std::vector<compression::LidarPoint> pts;
-          pts.reserve(s.sweeps[0].size());
-          for (const auto& p : s.sweeps[0]) pts.push_back({p.x, p.y, p.z, p.intensity});
-          compression::DracoOptions dopt;
-          dopt.position_bits = o.draco_bits;
-          V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, compression::EncodeLidarDraco(pts, dopt));
-          V2V_ASSIGN_OR_RETURN(const std::vector<compression::LidarPoint> back, compression::DecodeLidarDraco(bytes.data(), bytes.size()));
-          s.sweeps[0].clear();
-          for (const auto& p : back) s.sweeps[0].push_back({p.x, p.y, p.z, p.intensity});
-          me.bytes_per_message += static_cast<double>(bytes.size());
+          V2V_ASSIGN_OR_RETURN(const size_t bytes, DracoRoundTrip(s, o.draco_bits));
+          me.bytes_per_message += static_cast<double>(bytes);
           ++me.messages;
         }
         std::vector<const VehicleSweeps*> ptrs;
@@ -233,15 +238,8 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
           ++me.messages;
           if (kind == 0) {
             coded.push_back(ex.senders[i]);
-            std::vector<compression::LidarPoint> pts;
-            for (const auto& p : coded.back().sweeps[0]) pts.push_back({p.x, p.y, p.z, p.intensity});
-            compression::DracoOptions dopt;
-            dopt.position_bits = o.draco_bits;
-            V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, compression::EncodeLidarDraco(pts, dopt));
-            V2V_ASSIGN_OR_RETURN(const std::vector<compression::LidarPoint> back, compression::DecodeLidarDraco(bytes.data(), bytes.size()));
-            coded.back().sweeps[0].clear();
-            for (const auto& p : back) coded.back().sweeps[0].push_back({p.x, p.y, p.z, p.intensity});
-            me.bytes_per_message += static_cast<double>(bytes.size());
+            V2V_ASSIGN_OR_RETURN(const size_t bytes, DracoRoundTrip(coded.back(), o.draco_bits));
+            me.bytes_per_message += static_cast<double>(bytes);
             lidar_senders.push_back(&coded.back());
             lidar_told.push_back(told[i]);
           } else if (kind == 1) {

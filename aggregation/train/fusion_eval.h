@@ -31,7 +31,7 @@ inline constexpr const char* kFusionMethods[] = {"nofusion", "output", "lidar", 
 
 struct FusionEvalOptions {
   std::string backbone_weights = "deploy/models/pretrain/model.pt";
-  std::string fusion_weights = "deploy/models/v2vnet/model.pt";
+  std::string fusion_weights = "deploy/models/delay/model.pt";  // the final stage (v2vnet, then delay)
   std::string codec_weights = "deploy/models/codec/model.pt";
   std::vector<std::string> methods{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
   sim::Split split = sim::Split::kTest;
