@@ -50,16 +50,19 @@ std::string VisibilityTable(const FusionEvalResult& r) {
   std::ostringstream s;
   s << "| method |";
   for (const char* b : aggregation::kPointBuckets) s << " AP@0.5 " << b << " pts |";
+  for (const char* b : aggregation::kSpeedBuckets) s << " AP@0.5 " << b << " |";
   s << "\n|---|";
-  for (size_t i = 0; i < aggregation::kPointBuckets.size(); ++i) s << "---|";
+  for (size_t i = 0; i < aggregation::kPointBuckets.size() + aggregation::kSpeedBuckets.size(); ++i) s << "---|";
   s << "\n";
+  auto cell = [&](const perception::Metrics& m) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " %.1f (%d) |", 100 * m.ap50.ap, m.ap50.num_ground_truth);
+    s << buf;
+  };
   for (const auto& me : r.methods) {
     s << "| " << me.method << " |";
-    for (const auto& m : me.by_points) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, " %.1f (%d) |", 100 * m.ap50.ap, m.ap50.num_ground_truth);
-      s << buf;
-    }
+    for (const auto& m : me.by_points) cell(m);
+    for (const auto& m : me.by_speed) cell(m);
     s << "\n";
   }
   return s.str();
@@ -179,7 +182,7 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
     else if (method == "all") o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
     else o.methods = SplitList(method);
     const FusionEvalResult r = RunOne(c, o, f.study.empty() ? "eval" : f.study);
-    std::printf("%d frames, %.2f senders per receiver on average:\n%s\nAP@0.5 by LiDAR points on the object (receiver's own sweep):\n%s",
+    std::printf("%d frames, %.2f senders per receiver on average:\n%s\nAP@0.5 by LiDAR points on the object (receiver's own sweep) and by speed (objects):\n%s",
                 r.frames, r.mean_senders, aggregation::FusionEvalTable(r).c_str(), VisibilityTable(r).c_str());
     for (const auto& me : r.methods) std::printf("%s: %.1f ms per frame at the receiver (%d threads)\n", me.method.c_str(), me.ms_receiver, o.threads);
     const std::string json = aggregation::FusionEvalToJson(r, o) + "\n";

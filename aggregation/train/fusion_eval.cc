@@ -30,6 +30,7 @@ using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
 int Bucket(int points) { return points == 0 ? 0 : points <= 6 ? 1 : points <= 20 ? 2 : 3; }
+int SpeedBucket(double v) { return v < 1 ? 0 : v <= 10 ? 1 : 2; }
 
 // Ground truth of the frame restricted by `in_set`; detections whose best match is an
 // excluded box (an SDV, or an object outside the set) are dropped rather than counted false.
@@ -117,6 +118,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
   FusionEvalResult r;
   for (const std::string& m : o.methods) r.methods.push_back(MethodEval{m, {}, {}, 0, 0, 0, {}});
   std::vector<std::array<std::vector<EvalFrame>, 4>> bucket_frames(r.methods.size());
+  std::vector<std::array<std::vector<EvalFrame>, 3>> speed_frames(r.methods.size());
   auto method = [&](const char* name) -> int {
     for (size_t i = 0; i < r.methods.size(); ++i)
       if (r.methods[i].method == name) return static_cast<int>(i);
@@ -267,6 +269,9 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         for (int b = 0; b < 4; ++b)
           bucket_frames[static_cast<size_t>(m)][static_cast<size_t>(b)].push_back(
               ScoreFrame(ex, dets, [&](size_t k) { return Bucket(ex.points_ego[k]) == b; }));
+        for (int b = 0; b < 3; ++b)
+          speed_frames[static_cast<size_t>(m)][static_cast<size_t>(b)].push_back(
+              ScoreFrame(ex, dets, [&](size_t k) { return SpeedBucket(ex.speed_mps[k]) == b; }));
       }
       ++r.frames;
       if (progress) progress(++done, n * per);
@@ -277,6 +282,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
     MethodEval& me = r.methods[m];
     me.all = perception::Evaluate(me.frames);
     for (int b = 0; b < 4; ++b) me.by_points[static_cast<size_t>(b)] = perception::Evaluate(bucket_frames[m][static_cast<size_t>(b)]);
+    for (int b = 0; b < 3; ++b) me.by_speed[static_cast<size_t>(b)] = perception::Evaluate(speed_frames[m][static_cast<size_t>(b)]);
     if (me.messages > 0) me.bytes_per_message /= static_cast<double>(me.messages);
     if (r.frames > 0) me.ms_receiver /= r.frames;
   }
@@ -312,6 +318,10 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
       m["by_points"][kPointBuckets[static_cast<size_t>(b)]] = {
           {"ap50", 100 * me.by_points[static_cast<size_t>(b)].ap50.ap}, {"ap70", 100 * me.by_points[static_cast<size_t>(b)].ap70.ap},
           {"objects", me.by_points[static_cast<size_t>(b)].ap50.num_ground_truth}};
+    for (int b = 0; b < 3; ++b)
+      m["by_speed"][kSpeedBuckets[static_cast<size_t>(b)]] = {
+          {"ap50", 100 * me.by_speed[static_cast<size_t>(b)].ap50.ap}, {"ap70", 100 * me.by_speed[static_cast<size_t>(b)].ap70.ap},
+          {"objects", me.by_speed[static_cast<size_t>(b)].ap50.num_ground_truth}};
     j["methods"].push_back(m);
   }
   return j.dump(2);

@@ -8,7 +8,7 @@
 // sender's sweep starts U(0, delay_max_s) before the receiver's; the receiver is told each
 // sender's pose with Gaussian position / von Mises heading noise. Scoring as `v2v eval
 // --method nofusion`: every object in the receiver's region, SDVs excluded; AP also by LiDAR
-// points on the object from the receiver's own sweep (0, 1-6, 7-20, > 20).
+// points on the object from the receiver's own sweep (0, 1-6, 7-20, > 20) and by speed.
 #pragma once
 
 #include <array>
@@ -49,11 +49,13 @@ struct FusionEvalOptions {
 };
 
 inline constexpr std::array<const char*, 4> kPointBuckets{"0", "1-6", "7-20", ">20"};
+inline constexpr std::array<const char*, 3> kSpeedBuckets{"0-1 m/s", "1-10 m/s", ">10 m/s"};
 
 struct MethodEval {
   std::string method;
   perception::Metrics all;
   std::array<perception::Metrics, 4> by_points;  // kPointBuckets
+  std::array<perception::Metrics, 3> by_speed;   // kSpeedBuckets
   double bytes_per_message = 0;  // mean over messages sent
   int64_t messages = 0;
   double ms_receiver = 0;        // per frame: the receiver's fusion + output network + decoding

@@ -58,6 +58,7 @@ FusionExample BuildFusionExample(const perception::BevGrid& grid, const sim::Sce
     e.points_ego.push_back(ego_hits[static_cast<size_t>(o.actor)]);
     e.points_any.push_back(any_hits[static_cast<size_t>(o.actor)]);
     e.is_sdv.push_back(o.is_sdv ? 1 : 0);
+    e.speed_mps.push_back(o.velocity.norm());
   }
   return e;
 }

@@ -37,6 +37,7 @@ struct FusionExample {
   std::vector<perception::GroundTruthObject> objects;
   std::vector<int> actor_ids, points_ego, points_any;
   std::vector<uint8_t> is_sdv;  // 1: an SDV of this example (not scored)
+  std::vector<double> speed_mps;  // ground-truth speed of each object
 };
 
 // Sweeps of `actor` for sweep starts start, start - period, ... (grid.past_sweeps of them).
