@@ -73,13 +73,14 @@ MessageNetImpl::MessageNetImpl(int state, int channels) {
 
 torch::Tensor MessageNetImpl::ReceiverTerm(const torch::Tensor& h_j) { return Pointwise(*from_receiver, h_j); }
 
-torch::Tensor MessageNetImpl::forward(const torch::Tensor& warped_h_i, const torch::Tensor& receiver_term,
-                                      double relative_heading) {
+torch::Tensor MessageNetImpl::SenderTerm(const torch::Tensor& warped_h_i, double relative_heading) {
   const torch::Tensor cs = torch::tensor({static_cast<float>(std::cos(relative_heading)), static_cast<float>(std::sin(relative_heading))},
                                          warped_h_i.options());
-  const torch::Tensor bias = from_heading->forward(cs).view({1, -1, 1, 1});
-  const torch::Tensor a = torch::relu(Pointwise(*from_sender, warped_h_i) + receiver_term + bias);
-  return Pointwise(*out, torch::relu(Depthwise(*depthwise, a)));
+  return Pointwise(*from_sender, warped_h_i) + from_heading->forward(cs).view({1, -1, 1, 1});
+}
+
+torch::Tensor MessageNetImpl::forward(const torch::Tensor& sender_term, const torch::Tensor& receiver_term) {
+  return Pointwise(*out, torch::relu(Depthwise(*depthwise, torch::relu(sender_term + receiver_term))));
 }
 
 ConvGruImpl::ConvGruImpl(int input, int hidden) {
@@ -145,45 +146,41 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
     to_receiver.push_back(std::move(w));
   }
 
-  auto aggregate = [&](const torch::Tensor& h_j, const std::vector<torch::Tensor>& warped,
-                       const std::vector<torch::Tensor>& masks, const std::vector<double>& headings) {
-    if (warped.empty()) return gru->forward(torch::zeros({h_j.size(0), config.message_channels, h_j.size(2), h_j.size(3)}, h_j.options()), h_j);
+  auto aggregate = [&](const torch::Tensor& h_j, const std::vector<torch::Tensor>& sender_terms,
+                       const std::vector<torch::Tensor>& masks) {
+    if (sender_terms.empty()) return gru->forward(torch::zeros({h_j.size(0), config.message_channels, h_j.size(2), h_j.size(3)}, h_j.options()), h_j);
     const torch::Tensor r = message->ReceiverTerm(h_j);
     std::vector<torch::Tensor> msgs;
-    msgs.reserve(warped.size());
-    for (size_t i = 0; i < warped.size(); ++i) msgs.push_back(message->forward(warped[i], r, headings[i]) * masks[i]);
+    msgs.reserve(sender_terms.size());
+    for (size_t i = 0; i < sender_terms.size(); ++i) msgs.push_back(message->forward(sender_terms[i], r) * masks[i]);
     return gru->forward(MaskedMean(msgs, masks).first, h_j);
   };
 
   torch::Tensor h_k;
   if (!config.full_graph) {
-    std::vector<torch::Tensor> feats, masks;
-    std::vector<double> headings;
+    std::vector<torch::Tensor> terms, masks;
     for (size_t i = 0; i < to_receiver.size(); ++i) {
-      feats.push_back(to_receiver[i].features);
+      terms.push_back(message->SenderTerm(to_receiver[i].features, nodes[i + 1].T_k_n.heading()));
       masks.push_back(to_receiver[i].mask);
-      headings.push_back(nodes[i + 1].T_k_n.heading());
     }
     h_k = nodes[0].h;
-    for (int l = 0; l < config.rounds; ++l) h_k = aggregate(h_k, feats, masks, headings);
+    for (int l = 0; l < config.rounds; ++l) h_k = aggregate(h_k, terms, masks);
   } else {
     std::vector<torch::Tensor> h;
     for (const Node& n : nodes) h.push_back(n.h);
     for (int l = 0; l < config.rounds; ++l) {
       std::vector<torch::Tensor> next(h.size());
       for (size_t j = 0; j < nodes.size(); ++j) {
-        std::vector<torch::Tensor> feats, masks;
-        std::vector<double> headings;
+        std::vector<torch::Tensor> terms, masks;
         const Se2 T_j_k = nodes[j].T_k_n.inverse();
         for (size_t i = 0; i < nodes.size(); ++i) {
           if (i == j) continue;
           const Se2 T_j_i = T_j_k * nodes[i].T_k_n;
           Warped w = WarpToReceiver(h[i], T_j_i, grid);
-          feats.push_back(w.features);
+          terms.push_back(message->SenderTerm(w.features, T_j_i.heading()));
           masks.push_back(w.mask);
-          headings.push_back(T_j_i.heading());
         }
-        next[j] = aggregate(h[j], feats, masks, headings);
+        next[j] = aggregate(h[j], terms, masks);
       }
       h = std::move(next);
     }

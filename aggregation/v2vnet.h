@@ -55,8 +55,10 @@ struct MessageNetImpl : torch::nn::Module {
   MessageNetImpl(int state, int channels);
   // The receiver half of the first layer, shared by all of a node's incoming messages.
   torch::Tensor ReceiverTerm(const torch::Tensor& h_j);
-  // relative_heading: the sender's heading in the receiver's frame (radians).
-  torch::Tensor forward(const torch::Tensor& warped_h_i, const torch::Tensor& receiver_term, double relative_heading);
+  // The sender half: its warped state and relative heading (radians, sender in receiver
+  // frame). Constant across rounds in the star topology, so computed once per sender there.
+  torch::Tensor SenderTerm(const torch::Tensor& warped_h_i, double relative_heading);
+  torch::Tensor forward(const torch::Tensor& sender_term, const torch::Tensor& receiver_term);
   torch::nn::Conv2d from_sender{nullptr}, from_receiver{nullptr}, depthwise{nullptr}, out{nullptr};
   torch::nn::Linear from_heading{nullptr};
 };
