@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "perception/targets.h"
+
 namespace v2v::aggregation {
 
 using perception::ScoredDetection;
@@ -56,15 +58,8 @@ std::vector<ScoredDetection> FuseOutputs(const std::vector<ScoredDetection>& own
   }
   std::stable_sort(all.begin(), all.end(), [](const ScoredDetection& a, const ScoredDetection& b) { return a.score > b.score; });
   std::vector<ScoredDetection> kept;
-  for (const ScoredDetection& d : all) {
-    bool suppressed = false;
-    for (const ScoredDetection& k : kept)
-      if ((k.box.center - d.box.center).squaredNorm() < 400.0 && IoU(k.box, d.box) > o.nms_iou) {
-        suppressed = true;
-        break;
-      }
-    if (!suppressed) kept.push_back(d);
-  }
+  for (const ScoredDetection& d : all)
+    if (!perception::SuppressedBy(kept, d, o.nms_iou)) kept.push_back(d);
   return kept;
 }
 

@@ -51,6 +51,12 @@ CellTargets MakeTargets(const BevGrid& g, const std::vector<GroundTruthObject>& 
   return t;
 }
 
+bool SuppressedBy(const std::vector<ScoredDetection>& kept, const ScoredDetection& d, double iou) {
+  for (const ScoredDetection& k : kept)
+    if ((k.box.center - d.box.center).squaredNorm() < 400.0 && IoU(k.box, d.box) > iou) return true;
+  return false;
+}
+
 std::vector<ScoredDetection> Decode(const BevGrid& g, const float* scores, const float* box, const float* forecast,
                                     const DecodeOptions& o) {
   const int rows = g.OutRows(), cols = g.OutCols();
@@ -77,13 +83,7 @@ std::vector<ScoredDetection> Decode(const BevGrid& g, const float* scores, const
           d.box.center + kWaypointScale * Eigen::Vector2d(forecast[plane * static_cast<size_t>(2 * w) + idx],
                                                           forecast[plane * static_cast<size_t>(2 * w + 1) + idx]);
     }
-    bool suppressed = false;
-    for (const ScoredDetection& k : kept)
-      if ((k.box.center - d.box.center).squaredNorm() < 400.0 && IoU(k.box, d.box) > o.nms_iou) {
-        suppressed = true;
-        break;
-      }
-    if (!suppressed) kept.push_back(d);
+    if (!SuppressedBy(kept, d, o.nms_iou)) kept.push_back(d);
   }
   return kept;
 }

@@ -35,6 +35,10 @@ struct DecodeOptions {
   double nms_iou = 0.1;  // vehicles do not overlap: suppress any real overlap
 };
 
+// NMS test shared by every decoder and merger: whether d overlaps (IoU > iou, centres within
+// 20 m) any box already kept.
+bool SuppressedBy(const std::vector<ScoredDetection>& kept, const ScoredDetection& d, double iou);
+
 // Inverts MakeTargets on network outputs (score = sigmoid(logit) already applied), then
 // rotated-box NMS. Planes as in CellTargets.
 std::vector<ScoredDetection> Decode(const BevGrid& grid, const float* scores, const float* box, const float* forecast,

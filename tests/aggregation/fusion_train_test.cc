@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aggregation/fused_pnp.h"
+#include "tests/cli_run.h"
 #include "aggregation/train/v2vnet_trainer.h"
 
 namespace v2v::aggregation {
@@ -92,21 +93,8 @@ TEST(FusionTrainTest, DelayStageTrainsOnlyTheDelayCompensation) {
   fs::remove_all(delay);
 }
 
-struct CliRun {
-  int code;
-  std::string output;
-};
-
-CliRun V2v(const std::string& args) {
-  const std::string cmd = std::string(V2V_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using testing_support::CliRun;
+using testing_support::V2v;
 
 TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
   const fs::path dir = TempDir("studies");

@@ -8,25 +8,14 @@
 #include <fstream>
 #include <string>
 
+#include "tests/cli_run.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string output;  // stdout + stderr
-};
-
-CliRun V2v(const std::string& args) {
-  const std::string cmd = std::string(V2V_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using v2v::testing_support::CliRun;
+using v2v::testing_support::V2v;
 
 fs::path TempDir(const std::string& name) {
   fs::path d = fs::path(testing::TempDir()) / ("v2v_cli_" + name + "_" + std::to_string(::getpid()));
