@@ -44,6 +44,7 @@ add_subdirectory(compression)
 add_subdirectory(aggregation)
 add_subdirectory(idl)
 add_subdirectory(runtime)
+add_subdirectory(vehicle)
 add_subdirectory(cli)
 
 if(V2V_BUILD_TESTS)

@@ -273,4 +273,16 @@ std::string MetricsTable(const Metrics& m) {
   return buf;
 }
 
+EvalFrame MakeEvalFrame(std::string id, std::vector<GroundTruthObject> scored, const std::vector<RotatedBox>& ignored,
+                        const std::vector<ScoredDetection>& detections) {
+  EvalFrame f{std::move(id), std::move(scored), {}};
+  for (const ScoredDetection& d : detections) {
+    double best_ignored = 0, best_gt = 0;
+    for (const RotatedBox& b : ignored) best_ignored = std::max(best_ignored, IoU(d.box, b));
+    for (const GroundTruthObject& o : f.ground_truth) best_gt = std::max(best_gt, IoU(d.box, o.box));
+    if (!(best_ignored > 0.1 && best_ignored >= best_gt)) f.detections.push_back(d);
+  }
+  return f;
+}
+
 }  // namespace v2v::perception

@@ -80,6 +80,12 @@ struct Metrics {
 };
 Metrics Evaluate(const std::vector<EvalFrame>& frames);
 
+// A frame where some boxes are present but not scored (other SDVs, objects outside a
+// bucket): a detection whose best match is an ignored box (IoU > 0.1 and at least its best
+// IoU with a scored one) is dropped rather than counted as a false positive.
+EvalFrame MakeEvalFrame(std::string id, std::vector<GroundTruthObject> scored, const std::vector<RotatedBox>& ignored,
+                        const std::vector<ScoredDetection>& detections);
+
 // JSON I/O of the scoring format (docs/metrics.md): ground truth and detections in two
 // files keyed by frame id. kInvalidArgument / kDataLoss with the offending path on bad input.
 StatusOr<std::vector<EvalFrame>> LoadScoringFiles(const std::string& gt_path, const std::string& det_path);

@@ -35,19 +35,13 @@ int SpeedBucket(double v) { return v < 1 ? 0 : v <= 10 ? 1 : 2; }
 // Ground truth of the frame restricted by `in_set`; detections whose best match is an
 // excluded box (an SDV, or an object outside the set) are dropped rather than counted false.
 EvalFrame ScoreFrame(const FusionExample& e, const std::vector<ScoredDetection>& dets, const std::function<bool(size_t)>& in_set) {
-  EvalFrame f{std::to_string(e.seed) + "/" + std::to_string(e.frame), {}, {}};
+  std::vector<GroundTruthObject> scored;
   std::vector<RotatedBox> ignored;
   for (size_t k = 0; k < e.objects.size(); ++k) {
     if (e.is_sdv[k] || !in_set(k)) ignored.push_back(e.objects[k].box);
-    else f.ground_truth.push_back(e.objects[k]);
+    else scored.push_back(e.objects[k]);
   }
-  for (const ScoredDetection& d : dets) {
-    double best_ignored = 0, best_gt = 0;
-    for (const RotatedBox& b : ignored) best_ignored = std::max(best_ignored, IoU(d.box, b));
-    for (const GroundTruthObject& o : f.ground_truth) best_gt = std::max(best_gt, IoU(d.box, o.box));
-    if (!(best_ignored > 0.1 && best_ignored >= best_gt)) f.detections.push_back(d);
-  }
-  return f;
+  return perception::MakeEvalFrame(std::to_string(e.seed) + "/" + std::to_string(e.frame), std::move(scored), ignored, dets);
 }
 
 torch::Tensor BevTensor(const perception::BevGrid& g, const std::vector<float>& bev) {

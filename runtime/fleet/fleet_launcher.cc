@@ -80,11 +80,12 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
     args.insert(args.end(), {"node", "--seed", std::to_string(o.seed), "--id", std::to_string(id), "--fleet",
                              fleet_list, "--first-frame", std::to_string(o.first_frame), "--frames",
                              std::to_string(o.num_frames), "--epoch-ns", std::to_string(epoch), "--time-scale",
-                             std::to_string(o.time_scale), "--dds", vendor, "--payload-bytes",
+                             std::to_string(o.time_scale), "--dds", vendor, "--method", o.method, "--payload-bytes",
                              std::to_string(o.payload_bytes), "--link", o.link, "--rate-scale",
                              std::to_string(o.rate_scale), "--metrics",
                              (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".jsonl")).string()});
     if (!o.topic_suffix.empty()) args.insert(args.end(), {"--topic-suffix", o.topic_suffix});
+    args.insert(args.end(), o.node_args.begin(), o.node_args.end());
     if (o.rate_mbps > 0) args.insert(args.end(), {"--rate-mbps", std::to_string(o.rate_mbps)});
     NodeResult r;
     r.id = id;
@@ -137,7 +138,8 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   nlohmann::json nodes = nlohmann::json::array();
   std::vector<double> latency, delta_t, cpu_per_sweep;
   uint64_t sent_bytes = 0, fused = 0, sweeps = 0, misses = 0;
-  std::map<std::string, uint64_t> rejected, link_drops;
+  std::map<std::string, uint64_t> rejected, link_drops, fuse_rejected;
+  std::map<std::string, double> stage_ms;  // summed over nodes
   report.all_ok = true;
   std::ostringstream table;
   table << "| node | pid | exit | sweeps | sent KB | fused/sweep | rejected | link drops | deadline misses | CPU ms/sweep |\n"
@@ -162,6 +164,10 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
       uint64_t rej = 0, drops = 0;
       for (auto it = s["rejected"].begin(); it != s["rejected"].end(); ++it) rejected[it.key()] += it->get<uint64_t>(), rej += it->get<uint64_t>();
       for (auto it = s["link_drops"].begin(); it != s["link_drops"].end(); ++it) link_drops[it.key()] += it->get<uint64_t>(), drops += it->get<uint64_t>();
+      if (s.contains("stage_cpu_ms"))
+        for (auto it = s["stage_cpu_ms"].begin(); it != s["stage_cpu_ms"].end(); ++it) stage_ms[it.key()] += it->get<double>();
+      if (s.contains("fuse_rejected"))
+        for (auto it = s["fuse_rejected"].begin(); it != s["fuse_rejected"].end(); ++it) fuse_rejected[it.key()] += it->get<uint64_t>();
       const auto& cpu = s["cpu_ms"];
       const double cpu_total = cpu["publish"].get<double>() + cpu["receive"].get<double>() + cpu["fuse"].get<double>();
       const double n_sweeps = std::max(1.0, s["sweeps"].get<double>());
@@ -188,7 +194,8 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   j["time_scale"] = o.time_scale;
   j["dds"] = o.dds;
   j["link"] = o.link;
-  j["payload_bytes"] = o.payload_bytes;
+  j["method"] = o.method;
+  if (o.method == "synthetic") j["payload_bytes"] = o.payload_bytes;
   j["nodes"] = nodes;
   j["totals"] = {{"sweeps", sweeps},
                  {"fused_per_sweep", sweeps ? static_cast<double>(fused) / static_cast<double>(sweeps) : 0.0},
@@ -197,11 +204,15 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                  {"delta_t_ms", {{"min", Percentile(delta_t, 0.0)}, {"p50", Percentile(delta_t, 0.5)}, {"max", Percentile(delta_t, 1.0)}}},
                  {"rejected", rejected},
                  {"link_drops", link_drops},
+                 {"fuse_rejected", fuse_rejected},
                  {"deadline_misses", misses},
                  {"deadline_miss_rate", sweeps ? static_cast<double>(misses) / (2.0 * static_cast<double>(sweeps)) : 0.0},
                  {"cpu_ms_per_sweep_per_node", {{"mean", cpu_per_sweep.empty() ? 0.0 : std::accumulate(cpu_per_sweep.begin(), cpu_per_sweep.end(), 0.0) / static_cast<double>(cpu_per_sweep.size())},
                                                 {"max", Percentile(cpu_per_sweep, 1.0)}}},
                  {"all_ok", report.all_ok}};
+  nlohmann::json stages = nlohmann::json::object();
+  for (const auto& [name, ms] : stage_ms) stages[name] = sweeps ? ms / static_cast<double>(sweeps) : 0.0;
+  j["totals"]["stage_cpu_ms_per_sweep"] = stages;
   report.json = j.dump(2);
   char tail[512];
   std::snprintf(tail, sizeof(tail),
@@ -211,6 +222,15 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                 Percentile(latency, 0.5), Percentile(latency, 0.99), Percentile(delta_t, 0.5),
                 static_cast<unsigned long long>(misses));
   table << tail;
+  if (!stage_ms.empty()) {
+    table << "CPU ms per sweep per node by stage:";
+    for (const auto& [name, ms] : stage_ms) {
+      char b[64];
+      std::snprintf(b, sizeof(b), " %s %.1f", name.c_str(), sweeps ? ms / static_cast<double>(sweeps) : 0.0);
+      table << b;
+    }
+    table << "\n";
+  }
   report.table = table.str();
   std::ofstream(fs::path(o.out_dir) / "report.json") << report.json << "\n";
   return report;

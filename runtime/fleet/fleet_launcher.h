@@ -26,7 +26,9 @@ struct FleetOptions {
   double time_scale = 1.0;
   double startup_s = 3.0;          // wall time for processes to start and discover
   std::string dds = "cyclone";     // cyclone | fastdds | mixed (alternating per node)
-  size_t payload_bytes = 30'000;
+  std::string method = "v2vnet+codec";  // passed to every node (--method)
+  std::vector<std::string> node_args;   // further node options, passed verbatim
+  size_t payload_bytes = 30'000;        // synthetic method only
   std::string link = "radio";      // ideal | radio
   double rate_scale = 1.0;
   double rate_mbps = 0.0;          // > 0: flat radio rate instead of the distance table

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 
 #include "core/se3.h"
@@ -30,53 +31,87 @@ Pose6 ToPose6(const Se3& s) {
 Pose6 ToPose6(const Se2& p) { return ToPose6(Se3::FromSe2(p)); }
 Se3 FromPose6(const Pose6& p) { return Se3(Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz), Eigen::Vector3d(p.x, p.y, p.z)); }
 
+// The header of whichever message kind it is.
+FrameHeader& HeaderOf(AnyMessage& m) {
+  return std::visit([](auto& x) -> FrameHeader& {
+    if constexpr (std::is_same_v<std::decay_t<decltype(x)>, FleetControl>) {
+      static FrameHeader none;
+      return none;
+    } else {
+      return x.header;
+    }
+  }, m);
+}
+
+// Bytes the radio carries for a message: payload plus the fixed fields around it.
+size_t WireBytes(const AnyMessage& m) {
+  if (const auto* f = std::get_if<FeatureFrame>(&m)) return f->bitstream.size() + kHeaderBytes;
+  if (const auto* l = std::get_if<LidarFrame>(&m)) return l->payload.size() + kHeaderBytes;
+  if (const auto* d = std::get_if<DetectionFrame>(&m)) return d->detections.size() * sizeof(Detection) + kHeaderBytes;
+  return kHeaderBytes;
+}
+
 }  // namespace
 
 struct VehicleNode::Impl {
   NodeOptions o;
   const sim::Scene* scene = nullptr;
-  std::unique_ptr<PayloadSource> source;
-  FuseCallback fuse;
+  std::unique_ptr<SweepProcessor> processor;
   std::unique_ptr<Transport> transport;
-  std::unique_ptr<Writer> feature_writer, detection_writer;
-  std::unique_ptr<Reader> feature_reader;
+  std::unique_ptr<Writer> feature_writer, lidar_writer, shared_writer, detection_writer;
+  std::unique_ptr<Reader> feature_reader, lidar_reader, shared_reader;
   std::unique_ptr<LinkModel> link;
-  FusionWindow<FeatureFrame> window;
-  std::map<std::pair<uint32_t, uint64_t>, FeatureFrame> pending;
+  FusionWindow<AnyMessage> window;
+  std::map<std::pair<uint32_t, uint64_t>, AnyMessage> pending;
   NodeSummary summary;
   std::ofstream metrics;
   SimClock clock{0, 1.0};
+  std::map<int, std::pair<uint32_t, size_t>> sent_log;  // frame -> (CRC-32C, bytes) until its metrics line
 
   Se2 PoseAt(int64_t t_ns) const {
     return scene->actors.at(o.id).track.PoseAt(SimTime::FromNanoseconds(t_ns));
   }
 
-  void Ingest() {
-    const double c0 = ThreadCpuMs();
+  RejectReason Validate(const AnyMessage& m, int64_t now) const {
+    if (const auto* f = std::get_if<FeatureFrame>(&m)) return ValidateFeatureFrame(*f, o.limits, now);
+    if (const auto* l = std::get_if<LidarFrame>(&m)) return ValidateLidarFrame(*l, o.limits, now);
+    if (const auto* d = std::get_if<DetectionFrame>(&m)) return ValidateDetectionFrame(*d, o.limits, now);
+    return RejectReason::kUnknownCodec;
+  }
+
+  void IngestFrom(Reader& reader) {
     std::vector<Received> got;
     while (true) {
       got.clear();
-      auto n = feature_reader->Take(&got, 64);
+      auto n = reader.Take(&got, 64);
       if (!n.ok() || *n == 0) break;
       const int64_t now = clock.NowNs();
       for (Received& r : got) {
-        auto& f = std::get<FeatureFrame>(r.message);
-        if (f.header.sender_id == o.id) continue;  // DDS hands a participant its own samples too
+        AnyMessage& m = r.message;
+        const FrameHeader& h = HeaderOf(m);
+        if (h.sender_id == o.id) continue;  // DDS hands a participant its own samples too
         ++summary.received_samples;
-        summary.received_bytes += f.bitstream.size();
-        const RejectReason why = ValidateFeatureFrame(f, o.limits, now);
+        summary.received_bytes += WireBytes(m) - kHeaderBytes;
+        const RejectReason why = Validate(m, now);
         summary.rejects.Add(why);
         if (why != RejectReason::kNone) continue;
         Transmission t;
-        t.sender = f.header.sender_id;
-        t.seq = f.header.seq;
-        t.ready_ns = f.header.sweep_start_ns + kSweepPeriodNs;
-        t.bytes = f.bitstream.size() + kHeaderBytes;
-        t.sender_position = Eigen::Vector2d(f.header.pose.x, f.header.pose.y);
+        t.sender = h.sender_id;
+        t.seq = h.seq;
+        t.ready_ns = h.sweep_start_ns + kSweepPeriodNs;
+        t.bytes = WireBytes(m);
+        t.sender_position = Eigen::Vector2d(h.pose.x, h.pose.y);
         link->Submit(t);
-        pending[{t.sender, t.seq}] = std::move(f);
+        pending[{t.sender, t.seq}] = std::move(m);
       }
     }
+  }
+
+  void Ingest() {
+    const double c0 = ThreadCpuMs();
+    IngestFrom(*feature_reader);
+    IngestFrom(*lidar_reader);
+    IngestFrom(*shared_reader);
     summary.cpu_ms_receive += ThreadCpuMs() - c0;
   }
 
@@ -92,20 +127,36 @@ struct VehicleNode::Impl {
 
   Status Publish(int frame, int64_t start_ns) {
     const double c0 = ThreadCpuMs();
-    V2V_ASSIGN_OR_RETURN(Payload p, source->Produce(o.id, frame));
-    FeatureFrame f;
-    f.header.sender_id = o.id;
-    f.header.seq = static_cast<uint64_t>(frame);
-    f.header.sweep_start_ns = start_ns;
-    f.header.pose = ToPose6(PoseAt(start_ns));
-    f.codec_id = p.codec_id, f.codec_version = p.codec_version;
-    f.channels = p.channels, f.height = p.height, f.width = p.width;
-    f.crc32c = Crc32c(p.bytes.data(), p.bytes.size());
-    f.bitstream = std::move(p.bytes);
-    const size_t bytes = f.bitstream.size();
-    V2V_RETURN_IF_ERROR(feature_writer->Publish(f));
-    ++summary.sent_frames;
-    summary.sent_bytes += bytes;
+    StatusOr<OutgoingMessage> produced = processor->Produce(frame, start_ns);
+    if (!produced.ok()) return produced.status();
+    OutgoingMessage& out = *produced;
+    FrameHeader h;
+    h.sender_id = o.id;
+    h.seq = static_cast<uint64_t>(frame);
+    h.sweep_start_ns = start_ns;
+    h.pose = ToPose6(PoseAt(start_ns));
+    uint32_t last_crc = 0;
+    size_t last_sent_bytes = 0;
+    if (auto* f = std::get_if<FeatureFrame>(&out)) {
+      f->header = h;
+      f->crc32c = last_crc = Crc32c(f->bitstream.data(), f->bitstream.size());
+      last_sent_bytes = f->bitstream.size();
+      V2V_RETURN_IF_ERROR(feature_writer->Publish(*f));
+    } else if (auto* l = std::get_if<LidarFrame>(&out)) {
+      l->header = h;
+      l->crc32c = last_crc = Crc32c(l->payload.data(), l->payload.size());
+      last_sent_bytes = l->payload.size();
+      V2V_RETURN_IF_ERROR(lidar_writer->Publish(*l));
+    } else if (auto* d = std::get_if<DetectionFrame>(&out)) {
+      d->header = h;
+      last_sent_bytes = d->detections.size() * sizeof(Detection);
+      V2V_RETURN_IF_ERROR(shared_writer->Publish(*d));
+    }
+    sent_log[frame] = {last_crc, last_sent_bytes};
+    if (out.index() != 0) {
+      ++summary.sent_frames;
+      summary.sent_bytes += last_sent_bytes;
+    }
     summary.cpu_ms_publish += ThreadCpuMs() - c0;
     return Status::Ok();
   }
@@ -122,12 +173,12 @@ struct VehicleNode::Impl {
         pending.erase(it);
         continue;
       }
-      summary.arrival_latency_ms.push_back(
-          static_cast<double>(out.arrival_ns - (it->second.header.sweep_start_ns + kSweepPeriodNs)) * 1e-6);
-      WindowEntry<FeatureFrame> e;
+      const FrameHeader& h = HeaderOf(it->second);
+      summary.arrival_latency_ms.push_back(static_cast<double>(out.arrival_ns - (h.sweep_start_ns + kSweepPeriodNs)) * 1e-6);
+      WindowEntry<AnyMessage> e;
       e.sender = out.sender;
       e.seq = out.seq;
-      e.sweep_start_ns = it->second.header.sweep_start_ns;
+      e.sweep_start_ns = h.sweep_start_ns;
       e.arrival_ns = out.arrival_ns;
       e.payload = std::move(it->second);
       pending.erase(it);
@@ -138,14 +189,14 @@ struct VehicleNode::Impl {
     std::vector<FusedFrame> inputs;
     nlohmann::json senders = nlohmann::json::array(), dts = nlohmann::json::array();
     for (const auto& e : set) {
-      inputs.push_back({e.sender, e.delta_t_ns, e.payload.header.pose,
-                        ToPose6(receiver_inv * FromPose6(e.payload.header.pose)), &e.payload});
+      const Pose6& pose = HeaderOf(const_cast<AnyMessage&>(e.payload)).pose;
+      inputs.push_back({e.sender, e.delta_t_ns, pose, ToPose6(receiver_inv * FromPose6(pose)), &e.payload});
       summary.delta_t_ms.push_back(static_cast<double>(e.delta_t_ns) * 1e-6);
       senders.push_back(e.sender);
       dts.push_back(static_cast<double>(e.delta_t_ns) * 1e-6);
     }
     summary.fused_frames += inputs.size();
-    DetectionFrame det = fuse ? fuse(frame, inputs) : DetectionFrame{};
+    V2V_ASSIGN_OR_RETURN(DetectionFrame det, processor->Fuse(frame, start_ns, inputs));
     det.header.sender_id = o.id;
     det.header.seq = static_cast<uint64_t>(frame);
     det.header.sweep_start_ns = start_ns;
@@ -153,8 +204,11 @@ struct VehicleNode::Impl {
     const Status st = detection_writer->Publish(det);
     summary.cpu_ms_fuse += ThreadCpuMs() - c0;
     ++summary.sweeps;
+    const auto sent = sent_log[frame];
+    sent_log.erase(sent_log.begin(), sent_log.upper_bound(frame));
     if (metrics.is_open()) {
       nlohmann::json j{{"type", "sweep"}, {"id", o.id}, {"frame", frame}, {"t_ns", start_ns},
+                       {"sent_bytes", sent.second}, {"crc32c", sent.first},
                        {"fused", inputs.size()}, {"senders", senders}, {"delta_t_ms", dts},
                        {"lateness_ms", static_cast<double>(lateness_ns) * 1e-6}, {"detections", det.detections.size()}};
       metrics << j.dump() << "\n";
@@ -164,7 +218,8 @@ struct VehicleNode::Impl {
 };
 
 StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& options, const sim::Scene& scene,
-                                                           std::unique_ptr<PayloadSource> source, FuseCallback fuse) {
+                                                           std::unique_ptr<SweepProcessor> processor) {
+  if (!processor) return InvalidArgumentError("node: no sweep processor");
   if (options.id >= scene.actors.size()) return InvalidArgumentError("node: vehicle id " + std::to_string(options.id) + " is not in the scene");
   if (scene.actors[options.id].parked) return InvalidArgumentError("node: vehicle " + std::to_string(options.id) + " is parked");
   if (options.num_frames < 1 || options.first_frame < 0 || options.first_frame + options.num_frames > scene.NumFrames())
@@ -178,22 +233,28 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
   impl->o.limits.known_senders = std::set<uint32_t>(options.fleet.begin(), options.fleet.end());
   impl->o.limits.max_age_ns = std::max(impl->o.limits.max_age_ns, options.window.max_age_ns + kSweepPeriodNs);
   impl->scene = &scene;
-  impl->source = std::move(source);
-  impl->fuse = std::move(fuse);
-  impl->window = FusionWindow<FeatureFrame>(options.window);
+  impl->processor = std::move(processor);
+  impl->window = FusionWindow<AnyMessage>(options.window);
   impl->clock = SimClock(options.epoch_unix_ns, options.time_scale);
   impl->summary.id = options.id;
   V2V_ASSIGN_OR_RETURN(impl->link, CreateLinkModel(options.link, options.id));
   V2V_ASSIGN_OR_RETURN(impl->transport, CreateTransport(options.vendor, options.transport));
-  const std::string features = std::string(DefaultTopicName(TopicKind::kFeatureFrame)) + options.topic_suffix;
-  const std::string detections = std::string(DefaultTopicName(TopicKind::kDetectionFrame)) + options.topic_suffix;
-  V2V_ASSIGN_OR_RETURN(impl->feature_writer, impl->transport->CreateWriter(TopicKind::kFeatureFrame, features, SensorStreamQos()));
+  auto topic = [&](const std::string& base) { return base + options.topic_suffix; };
+  const std::string features = topic(DefaultTopicName(TopicKind::kFeatureFrame));
+  const std::string lidar = topic(DefaultTopicName(TopicKind::kLidarFrame));
+  const std::string shared = topic(kSharedOutputsTopic);
+  const std::string detections = topic(DefaultTopicName(TopicKind::kDetectionFrame));
   QosProfile rq = SensorStreamQos();
   rq.history_depth = 64;  // a reader hears every SDV: keep a sweep's worth from all of them
   rq.max_samples = 256;
-  V2V_ASSIGN_OR_RETURN(impl->feature_reader, impl->transport->CreateReader(TopicKind::kFeatureFrame, features, rq));
-  V2V_ASSIGN_OR_RETURN(impl->detection_writer,
-                       impl->transport->CreateWriter(TopicKind::kDetectionFrame, detections, SensorStreamQos()));
+  Transport& tr = *impl->transport;
+  V2V_ASSIGN_OR_RETURN(impl->feature_writer, tr.CreateWriter(TopicKind::kFeatureFrame, features, SensorStreamQos()));
+  V2V_ASSIGN_OR_RETURN(impl->feature_reader, tr.CreateReader(TopicKind::kFeatureFrame, features, rq));
+  V2V_ASSIGN_OR_RETURN(impl->lidar_writer, tr.CreateWriter(TopicKind::kLidarFrame, lidar, SensorStreamQos()));
+  V2V_ASSIGN_OR_RETURN(impl->lidar_reader, tr.CreateReader(TopicKind::kLidarFrame, lidar, rq));
+  V2V_ASSIGN_OR_RETURN(impl->shared_writer, tr.CreateWriter(TopicKind::kDetectionFrame, shared, SensorStreamQos()));
+  V2V_ASSIGN_OR_RETURN(impl->shared_reader, tr.CreateReader(TopicKind::kDetectionFrame, shared, rq));
+  V2V_ASSIGN_OR_RETURN(impl->detection_writer, tr.CreateWriter(TopicKind::kDetectionFrame, detections, SensorStreamQos()));
   if (!options.metrics_path.empty()) {
     impl->metrics.open(options.metrics_path, std::ios::out | std::ios::trunc);
     if (!impl->metrics) return IoError("node: cannot write metrics file " + options.metrics_path);
@@ -231,6 +292,8 @@ StatusOr<NodeSummary> VehicleNode::Run() {
   }
   m.summary.stopped_early = stop_.load();
   m.summary.window = m.window.counters();
+  m.summary.stage_cpu_ms = m.processor->StageCpuMs();
+  m.summary.fuse_rejected = m.processor->Rejections();
   if (m.metrics.is_open()) {
     m.metrics << NodeSummaryToJson(m.summary) << "\n";
     m.metrics.flush();
@@ -263,6 +326,11 @@ std::string NodeSummaryToJson(const NodeSummary& s) {
   j["arrival_latency_ms"] = s.arrival_latency_ms;
   j["delta_t_ms"] = s.delta_t_ms;
   j["cpu_ms"] = {{"publish", s.cpu_ms_publish}, {"receive", s.cpu_ms_receive}, {"fuse", s.cpu_ms_fuse}};
+  nlohmann::json stages = nlohmann::json::object(), dropped = nlohmann::json::object();
+  for (const auto& [name, ms] : s.stage_cpu_ms) stages[name] = ms;
+  for (const auto& [name, n] : s.fuse_rejected) dropped[name] = n;
+  j["stage_cpu_ms"] = stages;
+  j["fuse_rejected"] = dropped;
   return j.dump();
 }
 

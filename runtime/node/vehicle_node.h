@@ -1,8 +1,9 @@
 // VehicleNode: one SDV as one process. Per sweep of its own LiDAR (V2V-Sim trigger time):
-//   at sweep end       : payload source -> FeatureFrame (pose, sweep start, CRC) -> publish;
-//   continuously       : take frames from DDS -> validate (drop with a counted reason) ->
-//                        link model (this receiver's radio);
-//   at the deadline    : link outcomes -> fusion window -> fuse callback -> DetectionFrame.
+//   at sweep end       : processor->Produce -> FeatureFrame / LidarFrame / shared
+//                        DetectionFrame (pose, sweep start, CRC filled here) -> publish;
+//   continuously       : take frames of all three kinds from DDS -> validate (drop with a
+//                        counted reason) -> link model (this receiver's radio);
+//   at the deadline    : link outcomes -> fusion window -> processor->Fuse -> DetectionFrame.
 // Everything is scheduled on the sim clock, so results do not depend on host speed as long
 // as deadlines are met (misses are counted). Writes one JSON line per sweep and a summary
 // line at the end (docs/runtime.md lists the fields). Stop() (e.g. from SIGTERM) ends the
@@ -11,7 +12,6 @@
 
 #include <atomic>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,7 +19,7 @@
 #include "core/status.h"
 #include "runtime/link/link_model.h"
 #include "runtime/messages.h"
-#include "runtime/node/payload_source.h"
+#include "runtime/node/sweep_processor.h"
 #include "runtime/transport/transport.h"
 #include "runtime/validation.h"
 #include "runtime/window/fusion_window.h"
@@ -44,16 +44,6 @@ struct NodeOptions {
   std::string metrics_path;        // JSON lines; empty: none
 };
 
-// What the fuse callback gets: the frames of one window, with dt and relative pose.
-struct FusedFrame {
-  uint32_t sender = 0;
-  int64_t delta_t_ns = 0;       // receiver sweep start - sender sweep start
-  Pose6 sender_pose;            // as the sender reported it (world frame)
-  Pose6 relative_pose;          // sender frame in the receiver's frame: T_receiver^-1 * T_sender
-  const FeatureFrame* frame = nullptr;
-};
-using FuseCallback = std::function<DetectionFrame(int frame, const std::vector<FusedFrame>& inputs)>;
-
 struct NodeSummary {
   uint32_t id = 0;
   int sweeps = 0;
@@ -66,7 +56,9 @@ struct NodeSummary {
   WindowCounters window;
   std::vector<double> arrival_latency_ms;  // modelled arrival - ready
   std::vector<double> delta_t_ms;          // fused frames
-  double cpu_ms_publish = 0, cpu_ms_receive = 0, cpu_ms_fuse = 0;
+  double cpu_ms_publish = 0, cpu_ms_receive = 0, cpu_ms_fuse = 0;  // publish/fuse include the processor
+  std::vector<std::pair<std::string, double>> stage_cpu_ms;       // the processor's stages
+  std::vector<std::pair<std::string, uint64_t>> fuse_rejected;    // inputs the processor dropped
   bool stopped_early = false;
 };
 
@@ -74,7 +66,7 @@ class VehicleNode {
  public:
   // `scene` gives the node its poses and trigger times; it must outlive the node.
   static StatusOr<std::unique_ptr<VehicleNode>> Create(const NodeOptions& options, const sim::Scene& scene,
-                                                       std::unique_ptr<PayloadSource> source, FuseCallback fuse = nullptr);
+                                                       std::unique_ptr<SweepProcessor> processor);
   ~VehicleNode();
 
   // Runs all sweeps (blocking). Returns the summary; kUnavailable on transport failure.

@@ -41,7 +41,7 @@ nlohmann::json ReadJson(const fs::path& p) {
 TEST(FleetTest, FourNodesExchangeAndFuseFramesWithBothVendors) {
   const fs::path d = TempDir("fleet4");
   const std::string suffix = "_t" + std::to_string(::getpid());
-  const int rc = Shell(std::string(V2V_BINARY) + " fleet --sdvs 4 --frames 20 --startup 3 --dds mixed --out " +
+  const int rc = Shell(std::string(V2V_BINARY) + " fleet --method synthetic --sdvs 4 --frames 20 --startup 3 --dds mixed --out " +
                        d.string() + " --topic-suffix " + suffix + " > " + (d / "out.txt").string() + " 2>&1");
   ASSERT_EQ(rc, 0) << std::ifstream(d / "out.txt").rdbuf();
   const nlohmann::json r = ReadJson(d / "report.json");
@@ -64,7 +64,7 @@ TEST(FleetTest, FourNodesExchangeAndFuseFramesWithBothVendors) {
 TEST(FleetTest, KilledNodeIsReportedAndTheOthersKeepRunning) {
   const fs::path d = TempDir("fleetkill");
   const std::string suffix = "_k" + std::to_string(::getpid());
-  const int rc = Shell(std::string(V2V_BINARY) + " fleet --sdvs 3 --frames 30 --startup 3 --kill 1:4.0 --out " +
+  const int rc = Shell(std::string(V2V_BINARY) + " fleet --method synthetic --sdvs 3 --frames 30 --startup 3 --kill 1:4.0 --out " +
                        d.string() + " --topic-suffix " + suffix + " > " + (d / "out.txt").string() + " 2>&1");
   EXPECT_EQ(rc, 1) << "the launcher reports the failure";
   const nlohmann::json r = ReadJson(d / "report.json");
@@ -93,7 +93,7 @@ TEST(FleetTest, NodesDieWithAKilledLauncher) {
     const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
     dup2(fd, 2);
-    execl(V2V_BINARY, V2V_BINARY, "fleet", "--sdvs", "3", "--frames", "200", "--startup", "2", "--out", d.string().c_str(),
+    execl(V2V_BINARY, V2V_BINARY, "fleet", "--method", "synthetic", "--sdvs", "3", "--frames", "200", "--startup", "2", "--out", d.string().c_str(),
           "--topic-suffix", suffix.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -122,7 +122,7 @@ TEST(FleetTest, RogueFramesAreRejectedWithReasonsAndTheNodeKeepsRunning) {
   const std::string suffix = "_r" + std::to_string(::getpid());
   const int64_t epoch = SimClock::WallNowNs() + 3'000'000'000LL;
   // Vehicle ids come from the default scenario; any moving actor works as the node.
-  const std::string node_cmd = std::string(V2V_BINARY) + " node --seed 300000 --id 0 --fleet 0,5 --frames 40 --epoch-ns " +
+  const std::string node_cmd = std::string(V2V_BINARY) + " node --method synthetic --seed 300000 --id 0 --fleet 0,5 --frames 40 --epoch-ns " +
                                std::to_string(epoch) + " --link ideal --topic-suffix " + suffix + " --metrics " +
                                (d / "node.jsonl").string() + " > " + (d / "node.log").string() + " 2>&1";
   const pid_t pid = fork();
