@@ -219,6 +219,7 @@ struct VehiclePipeline::Impl {
     const auto shape = own_z.sizes();
     if (f.channels != shape[1] || f.height != shape[2] || f.width != shape[3]) return Reject("feature_shape"), std::nullopt;
     if (f.codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kRawFloat32)) {
+      if (f.bitstream.size() != static_cast<size_t>(own_z.numel()) * sizeof(float)) return Reject("feature_shape"), std::nullopt;
       torch::Tensor z = torch::empty(shape);
       std::memcpy(z.data_ptr<float>(), f.bitstream.data(), f.bitstream.size());
       if (!torch::isfinite(z).all().item<bool>()) return Reject("feature_not_finite"), std::nullopt;

@@ -1,0 +1,168 @@
+// The vehicle's pipeline in-process (no DDS): what each method sends, and that bad inputs
+// which pass the runtime's format checks (they only fail to decode, or do not fit) are
+// dropped with a counted reason and leave the fused output exactly as without them.
+#include "vehicle/vehicle_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include "core/crc32c.h"
+#include "perception/bev_grid.h"
+#include "sim/scene.h"
+#include "sim/sim_config.h"
+
+namespace v2v::vehicle {
+namespace {
+
+PipelineOptions Options(FleetMethod m) {
+  PipelineOptions o;
+  o.method = m;
+  o.backbone_weights = V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt";
+  o.fusion_weights = V2V_SOURCE_DIR "/deploy/models/delay/model.pt";
+  o.codec_weights = V2V_SOURCE_DIR "/deploy/models/codec/model.pt";
+  return o;
+}
+
+uint64_t Count(const std::vector<std::pair<std::string, uint64_t>>& v, const std::string& key) {
+  for (const auto& [k, n] : v)
+    if (k == key) return n;
+  return 0;
+}
+
+class PipelineTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { scene_ = new sim::Scene(sim::GenerateScene(sim::SimConfig(), 300000)); }
+  static void TearDownTestSuite() { delete scene_; }
+  static sim::Scene* scene_;
+  const int frame_ = 6;
+  int64_t Start() const { return scene_->SweepStart(scene_->recording_actor, frame_).ns(); }
+};
+sim::Scene* PipelineTest::scene_ = nullptr;
+
+TEST(FleetMethodTest, NamesRoundTripAndUnknownIsAnError) {
+  for (const char* name : kFleetMethodNames) {
+    auto m = ParseFleetMethod(name);
+    ASSERT_TRUE(m.ok()) << name;
+    EXPECT_STREQ(FleetMethodName(*m), name);
+  }
+  EXPECT_FALSE(ParseFleetMethod("v2vnet+zip").ok());
+}
+
+TEST(FleetMethodTest, MixedChoiceSplitsSendersIntoThirds) {
+  int n[6] = {};
+  for (int actor = 0; actor < 30; ++actor)
+    for (int frame = 0; frame < 20; ++frame) ++n[static_cast<int>(MixedChoice(300000, actor, frame))];
+  for (FleetMethod m : {FleetMethod::kLidar, FleetMethod::kV2VNetCodec, FleetMethod::kOutput}) {
+    EXPECT_GT(n[static_cast<int>(m)], 150) << FleetMethodName(m);
+    EXPECT_LT(n[static_cast<int>(m)], 250) << FleetMethodName(m);
+  }
+  EXPECT_EQ(MixedChoice(1, 2, 3), MixedChoice(1, 2, 3));
+}
+
+TEST(FleetMethodTest, DetectionsSurviveTheWireFormat) {
+  perception::ScoredDetection d;
+  d.box = RotatedBox{Eigen::Vector2d(12.25, -3.5), 4.5, 1.9, 0.3};
+  d.score = 0.8;
+  for (int i = 0; i < kNumWaypoints; ++i) d.forecast.waypoints[static_cast<size_t>(i)] = Eigen::Vector2d(12.25 + i, -3.5 - 0.5 * i);
+  const perception::ScoredDetection back = FromWire(ToWire(d));
+  EXPECT_NEAR((back.box.center - d.box.center).norm(), 0, 1e-5);
+  EXPECT_NEAR(back.box.heading, 0.3, 1e-6);
+  EXPECT_NEAR(back.score, 0.8, 1e-6);
+  EXPECT_NEAR((back.forecast.waypoints[5] - d.forecast.waypoints[5]).norm(), 0, 1e-5);
+}
+
+TEST_F(PipelineTest, MissingWeightsAreAClearError) {
+  PipelineOptions o = Options(FleetMethod::kV2VNetCodec);
+  o.codec_weights = "/nonexistent/codec.pt";
+  auto p = VehiclePipeline::Create(o, *scene_, perception::BevGrid(), scene_->recording_actor);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.status().message().find("/nonexistent/codec.pt"), std::string::npos) << p.status().message();
+}
+
+TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
+  struct Case {
+    FleetMethod method;
+    size_t kind;  // OutgoingMessage index
+  };
+  for (const Case& c : {Case{FleetMethod::kNoFusion, 0}, Case{FleetMethod::kOutput, 3}, Case{FleetMethod::kLidar, 2},
+                        Case{FleetMethod::kV2VNet, 1}, Case{FleetMethod::kV2VNetCodec, 1}}) {
+    auto p = VehiclePipeline::Create(Options(c.method), *scene_, perception::BevGrid(), scene_->recording_actor);
+    ASSERT_TRUE(p.ok()) << p.status().message();
+    auto out = (*p)->Produce(frame_, Start());
+    ASSERT_TRUE(out.ok()) << out.status().message();
+    EXPECT_EQ(out->index(), c.kind) << FleetMethodName(c.method);
+    if (const auto* f = std::get_if<runtime::FeatureFrame>(&*out)) {
+      const perception::BevGrid g;
+      EXPECT_EQ(f->height, static_cast<uint32_t>(g.OutRows()));
+      EXPECT_EQ(f->width, static_cast<uint32_t>(g.OutCols()));
+      if (c.method == FleetMethod::kV2VNet) EXPECT_EQ(f->bitstream.size(), size_t{f->channels} * f->height * f->width * 4);
+      else EXPECT_LT(f->bitstream.size(), 20'000u) << "learned codec: a few KB";
+    }
+    if (const auto* l = std::get_if<runtime::LidarFrame>(&*out)) EXPECT_GT(l->num_points, 10'000u);
+    auto fused = (*p)->Fuse(frame_, Start(), {});
+    ASSERT_TRUE(fused.ok());
+    EXPECT_GT(fused->detections.size(), 0u) << "the recording vehicle sees cars around it";
+  }
+}
+
+TEST_F(PipelineTest, UndecodableInputsAreCountedAndDoNotChangeTheOutput) {
+  auto p = VehiclePipeline::Create(Options(FleetMethod::kMixed), *scene_, perception::BevGrid(), scene_->recording_actor);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
+  auto clean = (*p)->Fuse(frame_, Start(), {});
+  ASSERT_TRUE(clean.ok());
+
+  const perception::BevGrid g;
+  runtime::FeatureFrame garbage_learned;
+  garbage_learned.codec_id = static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior);
+  garbage_learned.channels = 64, garbage_learned.height = static_cast<uint32_t>(g.OutRows()),
+  garbage_learned.width = static_cast<uint32_t>(g.OutCols());
+  garbage_learned.bitstream.assign(3000, 0xA5);
+  runtime::FeatureFrame wrong_shape = garbage_learned;
+  wrong_shape.channels = 32;
+  runtime::FeatureFrame not_finite;
+  not_finite.codec_id = static_cast<uint16_t>(runtime::FeatureCodecId::kRawFloat32);
+  not_finite.channels = 64, not_finite.height = garbage_learned.height, not_finite.width = garbage_learned.width;
+  not_finite.bitstream.assign(size_t{64} * not_finite.height * not_finite.width * 4, 0xFF);  // NaN
+  runtime::LidarFrame garbage_lidar;
+  garbage_lidar.codec_id = static_cast<uint16_t>(runtime::LidarCodecId::kDraco);
+  garbage_lidar.num_points = 1000;
+  garbage_lidar.payload.assign(5000, 0x3C);
+  std::vector<runtime::AnyMessage> messages = {garbage_learned, wrong_shape, not_finite, garbage_lidar};
+  std::vector<runtime::FusedFrame> inputs;
+  uint32_t sender = 1000;
+  for (runtime::AnyMessage& m : messages) {
+    runtime::FusedFrame f;
+    f.sender = sender++;
+    f.relative_pose.x = 5;
+    f.message = &m;
+    inputs.push_back(f);
+  }
+  auto fused = (*p)->Fuse(frame_, Start(), inputs);
+  ASSERT_TRUE(fused.ok()) << fused.status().message();
+  const auto rej = (*p)->Rejections();
+  EXPECT_EQ(Count(rej, "feature_decode"), 1u);
+  EXPECT_EQ(Count(rej, "feature_shape"), 1u);
+  EXPECT_EQ(Count(rej, "feature_not_finite"), 1u);
+  EXPECT_EQ(Count(rej, "lidar_decode"), 1u);
+  ASSERT_EQ(fused->detections.size(), clean->detections.size());
+  for (size_t i = 0; i < clean->detections.size(); ++i) {
+    EXPECT_EQ(fused->detections[i].x, clean->detections[i].x);
+    EXPECT_EQ(fused->detections[i].score, clean->detections[i].score);
+  }
+}
+
+TEST_F(PipelineTest, NoFusionIgnoresWhatItHears) {
+  auto p = VehiclePipeline::Create(Options(FleetMethod::kNoFusion), *scene_, perception::BevGrid(), scene_->recording_actor);
+  ASSERT_TRUE(p.ok());
+  auto sent = (*p)->Produce(frame_, Start());
+  ASSERT_TRUE(sent.ok());
+  EXPECT_EQ(sent->index(), 0u) << "sends nothing";
+  runtime::AnyMessage m = runtime::DetectionFrame{};
+  runtime::FusedFrame f;
+  f.message = &m;
+  ASSERT_TRUE((*p)->Fuse(frame_, Start(), {f}).ok());
+  EXPECT_EQ(Count((*p)->Rejections(), "no_fusion"), 1u);
+}
+
+}  // namespace
+}  // namespace v2v::vehicle
