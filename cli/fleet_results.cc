@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "sim/bev_render.h"
+#include "sim/lidar.h"
 #include "vehicle/offline_reference.h"
 
 namespace v2v::cli {
@@ -62,6 +64,25 @@ StatusOr<FleetResults> AddFleetResults(const FleetResultsOptions& o, const sim::
                 score.all.ap50.ap * 100, score.all.ap70.ap * 100, score.all.forecast.l2_1s, score.all.forecast.l2_2s,
                 score.all.forecast.l2_3s, score.all.forecast.tcr_percent);
   t << line;
+  // The picture: the first vehicle's last frame, every SDV's sweep, its fused detections.
+  if (!sdvs.empty()) {
+    const int last = first_frame + num_frames - 1;
+    auto it = frames.find({sdvs[0], static_cast<uint64_t>(last)});
+    if (it != frames.end()) {
+      const sim::RayCaster caster(scene);
+      std::vector<sim::LidarSweep> sweeps;
+      for (uint32_t v : sdvs) sweeps.push_back(caster.CastFrame(static_cast<int>(v), last, 2));
+      sim::BevRenderOptions bo;
+      bo.both_panels = false;
+      for (const runtime::Detection& d : it->second.detections)
+        if (d.score >= 0.5) bo.detections.push_back(RotatedBox{Eigen::Vector2d(d.x, d.y), d.length, d.width, d.heading});
+      bo.detections_label = std::string("vehicle ") + std::to_string(sdvs[0]) + "'s " +
+                            vehicle::FleetMethodName(o.pipeline.method) + " detections (score >= 0.5), as published";
+      const std::string png = (std::filesystem::path(o.out_dir) / "bev.png").string();
+      V2V_RETURN_IF_ERROR(sim::RenderBevPng(scene, last, sweeps, png, bo));
+      t << "picture: " << png << "\n";
+    }
+  }
   if (o.verify) {
     V2V_ASSIGN_OR_RETURN(const auto reference,
                          vehicle::OfflineReference(o.pipeline, scene, perception::BevGrid(), sdvs, first_frame, num_frames));

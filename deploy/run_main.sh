@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# README command one: install what is missing, build, and run the main job.
-# For now the main job is V2V-Sim on the default scenario: a BEV picture of one frame
-# (ego only vs all SDVs) and the dataset statistics, written to ./out.
+# README command one: install what is missing, build, and run the main job — a live fleet
+# of 5 V2VNet vehicles (one process each; real perception, learned codec, DDS, link model,
+# V2VNet aggregation) for 20 s of the default scenario, scored online, plus a BEV picture of
+# a V2V-Sim frame and the dataset statistics. Everything is written to ./out.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install.sh
@@ -9,5 +10,6 @@ bash deploy/build.sh
 mkdir -p out
 ./build/v2v sim render --out out/bev.png
 ./build/v2v sim stats --split val --snippets 5 --samples 3 --json out/sim_stats.json
-./build/v2v fleet --sdvs 5 --frames 50 --out out/fleet
-echo "main job done: out/bev.png, out/sim_stats.json, out/fleet/report.json"
+# Slow motion (0.15x): five full pipelines need ~0.65 CPU-s per sim-second each on 2 cores.
+./build/v2v fleet --method v2vnet+codec --sdvs 5 --frames 200 --time-scale 0.15 --out out/fleet
+echo "main job done: out/fleet/report.json, out/fleet/bev.png, out/bev.png, out/sim_stats.json"

@@ -43,7 +43,8 @@ class Panel {
 };
 
 void DrawPanel(cairo_t* cr, Panel& p, const Scene& scene, const FrameLabels& labels, const std::vector<LidarSweep>& sweeps,
-               size_t num_sweeps, const std::vector<int>& sdvs, const char* title, const BevRenderOptions& o) {
+               size_t num_sweeps, const std::vector<int>& sdvs, const char* title, const BevRenderOptions& o,
+               const std::vector<RotatedBox>& detections) {
   cairo_save(cr);
   p.Clip();
   cairo_set_source_rgb(cr, 0.08, 0.08, 0.10);
@@ -95,6 +96,13 @@ void DrawPanel(cairo_t* cr, Panel& p, const Scene& scene, const FrameLabels& lab
     cairo_set_source_rgb(cr, 1, 1, 1);
     cairo_stroke(cr);
   }
+  cairo_set_source_rgb(cr, 0.2, 0.85, 1.0);
+  cairo_set_line_width(cr, 2.0);
+  for (const RotatedBox& b : detections) {
+    p.Polygon(b.Corners());
+    cairo_stroke(cr);
+  }
+  cairo_set_line_width(cr, 1.5);
   // The ego's candidate range and the evaluation region.
   cairo_set_source_rgba(cr, 1, 1, 1, 0.6);
   const double dash[] = {6.0, 4.0};
@@ -143,20 +151,24 @@ Status RenderBevPng(const Scene& scene, int frame, const std::vector<LidarSweep>
   double x = 0;
   if (o.both_panels) {
     Panel ego(cr, 0, 0, o);
-    DrawPanel(cr, ego, scene, labels, sweeps, 1, sdvs, "ego only", o);
+    DrawPanel(cr, ego, scene, labels, sweeps, 1, sdvs, "ego only", o, {});
     x = pw + gap;
   }
   Panel all(cr, x, 0, o);
   char title[64];
   std::snprintf(title, sizeof(title), "all %zu SDVs", sweeps.size());
-  DrawPanel(cr, all, scene, labels, sweeps, sweeps.size(), sdvs, title, o);
-  char footer_text[256];
+  DrawPanel(cr, all, scene, labels, sweeps, sweeps.size(), sdvs, title, o, o.detections);
+  char footer_text[384];
   std::snprintf(footer_text, sizeof(footer_text),
                 "seed %llu  frame %d  t=%.3f s  |  ego frame, x right  |  dashed circle: 70 m candidate range, "
-                "yellow: evaluation region  |  green: hit, red: no LiDAR point",
-                static_cast<unsigned long long>(scene.seed), frame, labels.time.seconds());
+                "yellow: evaluation region  |  green: hit, red: no LiDAR point%s%s",
+                static_cast<unsigned long long>(scene.seed), frame, labels.time.seconds(),
+                o.detections.empty() ? "" : "  |  cyan: ", o.detections.empty() ? "" : o.detections_label.c_str());
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 14);
+  cairo_text_extents_t ext;
+  cairo_text_extents(cr, footer_text, &ext);
+  if (ext.width > width - 20) cairo_set_font_size(cr, 14 * (width - 20) / ext.width);  // fit one line
   cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
   cairo_move_to(cr, 10, ph + 22);
   cairo_show_text(cr, footer_text);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/rotated_box.h"
 #include "core/status.h"
 #include "sim/lidar.h"
 #include "sim/scene.h"
@@ -19,6 +20,9 @@ struct BevRenderOptions {
   double half_y_m = 70.0;
   double pixels_per_m = 4.0;
   bool both_panels = true;  // false: only the "all SDVs" panel
+  // Drawn on the "all SDVs" panel in cyan (ego frame), e.g. a fleet vehicle's fused output.
+  std::vector<RotatedBox> detections;
+  std::string detections_label = "detections";
 };
 
 // Renders frame `frame` with `sweeps` (sweeps[0] must be the ego's) and writes `png_path`
