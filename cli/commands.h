@@ -32,6 +32,8 @@ sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g);
 void AddSimCommand(CLI::App& app, const GlobalOptions& g);
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
 void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g);
+// `v2v stress`: fleets swept over the channel rate (cli/stress_command.cc).
+void AddStressCommand(CLI::App& app, const GlobalOptions& g);
 void AddBenchTransportCommands(CLI::App* bench);
 // `v2v inspect` and `v2v bench codec`.
 void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g);

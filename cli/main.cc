@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   v2v::cli::AddSimCommand(app, global);
   v2v::cli::AddRuntimeCommands(app, global);
+  v2v::cli::AddStressCommand(app, global);
   v2v::cli::AddScoreCommand(app);
   v2v::cli::AddPerceptionCommands(app, global);
   v2v::cli::AddBenchCommand(app, global);

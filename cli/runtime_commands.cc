@@ -10,13 +10,13 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/fleet_run.h"
 #include "runtime/fleet/fleet_launcher.h"
 #include "runtime/node/vehicle_node.h"
 #include "runtime/sim_clock.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
 #include "vehicle/vehicle_pipeline.h"
-#include "cli/fleet_results.h"
 
 namespace v2v::cli {
 namespace {
@@ -52,37 +52,6 @@ std::vector<uint32_t> ParseIds(const std::string& s) {
   return ids;
 }
 
-// What a node runs per sweep (shared by `v2v node` and `v2v fleet`, which passes them on).
-struct PipelineArgs {
-  std::string method = "v2vnet+codec";
-  vehicle::PipelineOptions options;
-  bool sync_triggers = false;
-
-  void Add(CLI::App* cmd) {
-    cmd->add_option("--method", method, "what the vehicles send and fuse: nofusion, output, lidar, v2vnet, v2vnet+codec, mixed, "
-                                        "or synthetic (fixed-size random frames, no perception; transport tests)")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"synthetic", "nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed"}));
-    cmd->add_option("--backbone", options.backbone_weights, "single-vehicle network (backbone + output network)")->capture_default_str();
-    cmd->add_option("--fusion-weights", options.fusion_weights, "V2VNet aggregation + output network")->capture_default_str();
-    cmd->add_option("--codec-weights", options.codec_weights, "learned feature codec")->capture_default_str();
-    cmd->add_option("--draco-bits", options.draco_bits, "LiDAR Fusion: Draco position bits")->capture_default_str()->check(CLI::Range(1, 30));
-    cmd->add_flag("--sync-triggers", sync_triggers, "every SDV sweeps at the frame time (sim.sdv.max_trigger_offset_s = 0), as `v2v eval` assumes");
-  }
-  // The node arguments that reproduce these options.
-  std::vector<std::string> NodeArgs() const {
-    std::vector<std::string> a = {"--backbone", options.backbone_weights, "--fusion-weights", options.fusion_weights,
-                                  "--codec-weights", options.codec_weights, "--draco-bits", std::to_string(options.draco_bits)};
-    if (sync_triggers) a.push_back("--sync-triggers");
-    return a;
-  }
-  sim::SimConfig Config(const GlobalOptions& g) const {
-    sim::SimConfig c = LoadSimConfigOrThrow(g);
-    if (sync_triggers) c.sdv.max_trigger_offset_s = 0;
-    return c;
-  }
-};
-
 struct NodeArgs {
   PipelineArgs pipeline;
   uint64_t seed = 300000;
@@ -94,9 +63,7 @@ struct NodeArgs {
   double time_scale = 1.0;
   std::string dds = "cyclone";
   size_t payload_bytes = 30'000;
-  std::string link = "radio";
-  double rate_scale = 1.0;
-  double rate_mbps = 0.0;
+  LinkArgs link;
   std::string metrics;
   std::string topic_suffix;
   int domain = 0;
@@ -116,11 +83,19 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   Check(vendor.status());
   o.vendor = *vendor;
   o.transport.domain_id = a.domain;
-  auto policy = runtime::ParseLinkPolicy(a.link);
+  auto policy = runtime::ParseLinkPolicy(a.link.link);
   Check(policy.status());
   o.link.policy = *policy;
-  o.link.rate_scale = a.rate_scale;
-  if (a.rate_mbps > 0) o.link.rate_table = {{0.0, a.rate_mbps}};
+  o.link.rate_scale = a.link.rate_scale;
+  if (a.link.rate_mbps > 0) o.link.rate_table = {{0.0, a.link.rate_mbps}};
+  if (a.link.range_m > 0) {
+    o.link.range_m = a.link.range_m;
+    o.link.carrier_sense_range_m = std::max(o.link.carrier_sense_range_m, 2 * a.link.range_m);
+  }
+  if (a.link.fragment_loss >= 0) o.link.per_near = o.link.per_at_range = a.link.fragment_loss;
+  if (a.link.jitter_ms >= 0) o.link.jitter_sigma_s = a.link.jitter_ms * 1e-3;
+  o.window.window_ns = static_cast<int64_t>(a.link.window_ms * 1e6);
+  o.window.max_age_ns = std::max<int64_t>(o.window.max_age_ns, o.window.window_ns + 100'000'000);
   o.link.seed = a.seed;
   o.metrics_path = a.metrics;
   o.topic_suffix = a.topic_suffix;
@@ -148,116 +123,6 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   std::printf("%s\n", runtime::NodeSummaryToJson(*summary).c_str());
 }
 
-struct FleetArgs {
-  PipelineArgs pipeline;
-  bool verify = false;
-  bool score = true;
-  uint64_t seed = 300000;
-  int sdvs = 5;
-  int first_frame = 0;
-  int frames = 50;
-  double time_scale = 1.0;
-  double startup_s = 0.0;
-  std::string dds = "cyclone";
-  size_t payload_bytes = 30'000;
-  std::string link = "radio";
-  double rate_scale = 1.0;
-  double rate_mbps = 0.0;
-  std::string out = "out/fleet";
-  std::vector<std::string> kills;
-  std::string topic_suffix;
-};
-
-void RunFleetCommand(const GlobalOptions& g, const FleetArgs& a) {
-  const sim::SimConfig config = a.pipeline.Config(g);
-  if (a.first_frame + a.frames > config.NumFrames())
-    throw CommandError("--first-frame + --frames must be at most " + std::to_string(config.NumFrames()));
-  const sim::Scene scene = sim::GenerateScene(config, a.seed);
-  // The recording vehicle and its nearest candidates at the first frame.
-  std::vector<int> cands = sim::CandidatesAt(scene, a.first_frame);
-  const Eigen::Vector2d ego =
-      scene.actors[static_cast<size_t>(scene.recording_actor)].track.PoseAt(scene.FrameTime(a.first_frame)).translation();
-  std::sort(cands.begin(), cands.end(), [&](int x, int y) {
-    return (scene.actors[static_cast<size_t>(x)].track.PoseAt(scene.FrameTime(a.first_frame)).translation() - ego).norm() <
-           (scene.actors[static_cast<size_t>(y)].track.PoseAt(scene.FrameTime(a.first_frame)).translation() - ego).norm();
-  });
-  runtime::FleetOptions o;
-  o.sdvs.push_back(static_cast<uint32_t>(scene.recording_actor));
-  for (int c : cands)
-    if (static_cast<int>(o.sdvs.size()) < a.sdvs) o.sdvs.push_back(static_cast<uint32_t>(c));
-  if (static_cast<int>(o.sdvs.size()) < a.sdvs)
-    std::fprintf(stderr, "v2v fleet: only %zu SDV candidates within 70 m at frame %d\n", o.sdvs.size(), a.first_frame);
-  char self[4096];
-  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
-  if (n <= 0) throw CommandError("cannot find the v2v binary (/proc/self/exe)");
-  self[n] = '\0';
-  o.v2v_binary = self;
-  o.config_path = g.config_path;
-  o.seed = a.seed;
-  o.first_frame = a.first_frame;
-  o.num_frames = a.frames;
-  o.time_scale = a.time_scale;
-  // Real pipelines load three networks and a ray caster per process before the epoch.
-  o.startup_s = a.startup_s > 0 ? a.startup_s
-                                 : (a.pipeline.method == "synthetic" ? 3.0 : 5.0 + 1.5 * static_cast<double>(o.sdvs.size()));
-  o.method = a.pipeline.method;
-  if (o.method != "synthetic") o.node_args = a.pipeline.NodeArgs();
-  else if (a.pipeline.sync_triggers) o.node_args = {"--sync-triggers"};
-  o.dds = a.dds;
-  o.payload_bytes = a.payload_bytes;
-  o.link = a.link;
-  o.rate_scale = a.rate_scale;
-  o.rate_mbps = a.rate_mbps;
-  o.out_dir = a.out;
-  o.topic_suffix = a.topic_suffix;
-  for (const std::string& k : a.kills) {
-    const size_t colon = k.find(':');
-    try {
-      if (colon == std::string::npos) throw std::invalid_argument(k);
-      o.kill_after.emplace_back(std::stoul(k.substr(0, colon)), std::stod(k.substr(colon + 1)));
-    } catch (...) {
-      throw CommandError("--kill expects INDEX:SECONDS, got '" + k + "'");
-    }
-  }
-  std::printf("fleet: seed %llu, %zu SDVs, frames %d..%d, method %s, %s, link %s, time scale %.2f, startup %.1f s\n",
-              static_cast<unsigned long long>(a.seed), o.sdvs.size(), a.first_frame, a.first_frame + a.frames - 1,
-              o.method.c_str(), a.dds.c_str(), a.link.c_str(), a.time_scale, o.startup_s);
-  std::fflush(stdout);
-  // The online scorer listens before any node starts publishing.
-  std::unique_ptr<vehicle::FleetScorer> scorer;
-  if (a.score && o.method != "synthetic") {
-    vehicle::ScorerOptions so;
-    so.vendor = a.dds == "fastdds" ? runtime::Vendor::kFastDds : runtime::Vendor::kCyclone;
-    so.topic_suffix = a.topic_suffix;
-    so.fleet = o.sdvs;
-    auto s = vehicle::FleetScorer::Create(so);
-    Check(s.status());
-    scorer = std::move(*s);
-  }
-  InstallHandler(OnFleetSignal);
-  auto report = runtime::RunFleet(o, &g_interrupt);
-  Check(report.status());
-  std::cout << report->table;
-  bool verified = true;
-  if (scorer) {
-    scorer->Stop();
-    FleetResultsOptions ro;
-    ro.out_dir = a.out;
-    ro.verify = a.verify;
-    ro.pipeline = a.pipeline.options;
-    auto m = vehicle::ParseFleetMethod(o.method);
-    Check(m.status());
-    ro.pipeline.method = *m;
-    auto results = AddFleetResults(ro, scene, o.sdvs, a.first_frame, a.frames, *scorer, &report->json);
-    Check(results.status());
-    std::cout << results->table;
-    verified = results->verified;
-  }
-  std::cout << "report: " << a.out << "/report.json\n";
-  if (!report->all_ok) throw CommandError("some vehicles did not finish cleanly (see the table)");
-  if (!verified) throw CommandError("the fleet's output differs from the offline reference (see the report)");
-}
-
 }  // namespace
 
 void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
@@ -274,9 +139,7 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--time-scale", a->time_scale, "sim seconds per wall second")->capture_default_str()->check(CLI::Range(0.01, 100.0));
     cmd->add_option("--dds", a->dds, "cyclone or fastdds")->capture_default_str()->check(CLI::IsMember({"cyclone", "fastdds"}));
     cmd->add_option("--payload-bytes", a->payload_bytes, "frame size of --method synthetic")->capture_default_str()->check(CLI::Range(1, 4 << 20));
-    cmd->add_option("--link", a->link, "ideal, radio or trace")->capture_default_str();
-    cmd->add_option("--rate-scale", a->rate_scale, "multiplies the radio rate table")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--rate-mbps", a->rate_mbps, "flat radio rate instead of the distance table")->check(CLI::PositiveNumber);
+    a->link.Add(cmd);
     cmd->add_option("--metrics", a->metrics, "JSON-lines metrics file");
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates runs)");
     cmd->add_option("--domain", a->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
@@ -297,13 +160,16 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--startup", a->startup_s, "wall seconds for processes to load and discover (default: 3 for synthetic, 5 + 1.5 per SDV otherwise)")->check(CLI::Range(0.5, 120.0));
     cmd->add_option("--dds", a->dds, "cyclone, fastdds or mixed")->capture_default_str()->check(CLI::IsMember({"cyclone", "fastdds", "mixed"}));
     cmd->add_option("--payload-bytes", a->payload_bytes, "frame size of --method synthetic")->capture_default_str()->check(CLI::Range(1, 4 << 20));
-    cmd->add_option("--link", a->link, "ideal or radio")->capture_default_str()->check(CLI::IsMember({"ideal", "radio"}));
-    cmd->add_option("--rate-scale", a->rate_scale, "multiplies the radio rate table")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--rate-mbps", a->rate_mbps, "flat radio rate instead of the distance table")->check(CLI::PositiveNumber);
+    a->link.Add(cmd);
     cmd->add_option("--out", a->out, "output directory (metrics, logs, report.json)")->capture_default_str();
     cmd->add_option("--kill", a->kills, "fault injection: SIGKILL SDV INDEX after SECONDS (INDEX:SECONDS, repeatable)");
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates concurrent fleets)");
-    cmd->callback([&g, a] { RunFleetCommand(g, *a); });
+    cmd->callback([&g, a] {
+      InstallHandler(OnFleetSignal);
+      const FleetOutcome r = RunFleetOnce(g, *a, &g_interrupt);
+      if (!r.all_ok) throw CommandError("some vehicles did not finish cleanly (see the table)");
+      if (!r.verified) throw CommandError("the fleet's output differs from the offline reference (see the report)");
+    });
   }
 }
 

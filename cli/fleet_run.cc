@@ -1,0 +1,169 @@
+#include "cli/fleet_run.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "cli/fleet_results.h"
+#include "runtime/fleet/fleet_launcher.h"
+#include "sim/scene.h"
+#include "sim/sdv_selection.h"
+#include "vehicle/fleet_scorer.h"
+
+namespace v2v::cli {
+namespace {
+
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.9g", v);
+  return b;
+}
+
+}  // namespace
+
+void PipelineArgs::Add(CLI::App* cmd) {
+    cmd->add_option("--method", method, "what the vehicles send and fuse: nofusion, output, lidar, v2vnet, v2vnet+codec, mixed, "
+                                        "or synthetic (fixed-size random frames, no perception; transport tests)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"synthetic", "nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed"}));
+    cmd->add_option("--backbone", options.backbone_weights, "single-vehicle network (backbone + output network)")->capture_default_str();
+    cmd->add_option("--fusion-weights", options.fusion_weights, "V2VNet aggregation + output network")->capture_default_str();
+    cmd->add_option("--codec-weights", options.codec_weights, "learned feature codec")->capture_default_str();
+    cmd->add_option("--draco-bits", options.draco_bits, "LiDAR Fusion: Draco position bits")->capture_default_str()->check(CLI::Range(1, 30));
+    cmd->add_flag("--sync-triggers", sync_triggers, "every SDV sweeps at the frame time (sim.sdv.max_trigger_offset_s = 0), as `v2v eval` assumes");
+  }
+
+std::vector<std::string> PipelineArgs::NodeArgs() const {
+    std::vector<std::string> a = {"--backbone", options.backbone_weights, "--fusion-weights", options.fusion_weights,
+                                  "--codec-weights", options.codec_weights, "--draco-bits", std::to_string(options.draco_bits)};
+    if (sync_triggers) a.push_back("--sync-triggers");
+    return a;
+  }
+
+sim::SimConfig PipelineArgs::Config(const GlobalOptions& g) const {
+    sim::SimConfig c = LoadSimConfigOrThrow(g);
+    if (sync_triggers) c.sdv.max_trigger_offset_s = 0;
+    return c;
+}
+
+void LinkArgs::Add(CLI::App* cmd) {
+  cmd->add_option("--link", link, "ideal, radio or trace")->capture_default_str();
+  cmd->add_option("--rate-scale", rate_scale, "multiplies the radio rate table")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--rate-mbps", rate_mbps, "flat radio rate instead of the distance table")->check(CLI::PositiveNumber);
+  cmd->add_option("--range", range_m, "broadcast range, m (default 70)")->check(CLI::Range(1.0, 2000.0));
+  cmd->add_option("--fragment-loss", fragment_loss, "flat loss rate per 1400-byte fragment, 0..1 (default: by distance)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--jitter-ms", jitter_ms, "access-latency jitter sigma, ms (default 0.5)")->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--window-ms", window_ms, "fusion deadline after the receiver's sweep start, ms")
+      ->capture_default_str()
+      ->check(CLI::Range(100.0, 1000.0));
+}
+
+std::vector<std::string> LinkArgs::NodeArgs() const {
+  std::vector<std::string> a = {"--window-ms", Num(window_ms)};
+  if (range_m > 0) a.insert(a.end(), {"--range", Num(range_m)});
+  if (fragment_loss >= 0) a.insert(a.end(), {"--fragment-loss", Num(fragment_loss)});
+  if (jitter_ms >= 0) a.insert(a.end(), {"--jitter-ms", Num(jitter_ms)});
+  return a;
+}
+
+FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std::atomic<bool>* interrupt) {
+  const sim::SimConfig config = a.pipeline.Config(g);
+  if (a.first_frame + a.frames > config.NumFrames())
+    throw CommandError("--first-frame + --frames must be at most " + std::to_string(config.NumFrames()));
+  const sim::Scene scene = sim::GenerateScene(config, a.seed);
+  // The recording vehicle and its nearest candidates at the first frame.
+  std::vector<int> cands = sim::CandidatesAt(scene, a.first_frame);
+  const Eigen::Vector2d ego =
+      scene.actors[static_cast<size_t>(scene.recording_actor)].track.PoseAt(scene.FrameTime(a.first_frame)).translation();
+  std::sort(cands.begin(), cands.end(), [&](int x, int y) {
+    return (scene.actors[static_cast<size_t>(x)].track.PoseAt(scene.FrameTime(a.first_frame)).translation() - ego).norm() <
+           (scene.actors[static_cast<size_t>(y)].track.PoseAt(scene.FrameTime(a.first_frame)).translation() - ego).norm();
+  });
+  runtime::FleetOptions o;
+  o.sdvs.push_back(static_cast<uint32_t>(scene.recording_actor));
+  for (int c : cands)
+    if (static_cast<int>(o.sdvs.size()) < a.sdvs) o.sdvs.push_back(static_cast<uint32_t>(c));
+  if (static_cast<int>(o.sdvs.size()) < a.sdvs)
+    std::fprintf(stderr, "v2v fleet: only %zu SDV candidates within 70 m at frame %d\n", o.sdvs.size(), a.first_frame);
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
+  if (n <= 0) throw CommandError("cannot find the v2v binary (/proc/self/exe)");
+  self[n] = '\0';
+  o.v2v_binary = self;
+  o.config_path = g.config_path;
+  o.seed = a.seed;
+  o.first_frame = a.first_frame;
+  o.num_frames = a.frames;
+  o.time_scale = a.time_scale;
+  // Real pipelines load three networks and a ray caster per process before the epoch.
+  o.startup_s = a.startup_s > 0 ? a.startup_s
+                                 : (a.pipeline.method == "synthetic" ? 3.0 : 5.0 + 1.5 * static_cast<double>(o.sdvs.size()));
+  o.method = a.pipeline.method;
+  if (o.method != "synthetic") o.node_args = a.pipeline.NodeArgs();
+  else if (a.pipeline.sync_triggers) o.node_args = {"--sync-triggers"};
+  o.dds = a.dds;
+  o.payload_bytes = a.payload_bytes;
+  o.link = a.link.link;
+  o.rate_scale = a.link.rate_scale;
+  o.rate_mbps = a.link.rate_mbps;
+  {
+    const std::vector<std::string> l = a.link.NodeArgs();
+    o.node_args.insert(o.node_args.end(), l.begin(), l.end());
+  }
+  o.out_dir = a.out;
+  o.topic_suffix = a.topic_suffix;
+  for (const std::string& k : a.kills) {
+    const size_t colon = k.find(':');
+    try {
+      if (colon == std::string::npos) throw std::invalid_argument(k);
+      o.kill_after.emplace_back(std::stoul(k.substr(0, colon)), std::stod(k.substr(colon + 1)));
+    } catch (...) {
+      throw CommandError("--kill expects INDEX:SECONDS, got '" + k + "'");
+    }
+  }
+  std::printf("fleet: seed %llu, %zu SDVs, frames %d..%d, method %s, %s, link %s, time scale %.2f, startup %.1f s\n",
+              static_cast<unsigned long long>(a.seed), o.sdvs.size(), a.first_frame, a.first_frame + a.frames - 1,
+              o.method.c_str(), a.dds.c_str(), a.link.link.c_str(), a.time_scale, o.startup_s);
+  std::fflush(stdout);
+  // The online scorer listens before any node starts publishing.
+  std::unique_ptr<vehicle::FleetScorer> scorer;
+  if (a.score && o.method != "synthetic") {
+    vehicle::ScorerOptions so;
+    so.vendor = a.dds == "fastdds" ? runtime::Vendor::kFastDds : runtime::Vendor::kCyclone;
+    so.topic_suffix = a.topic_suffix;
+    so.fleet = o.sdvs;
+    auto s = vehicle::FleetScorer::Create(so);
+    Check(s.status());
+    scorer = std::move(*s);
+  }
+  auto report = runtime::RunFleet(o, interrupt);
+  Check(report.status());
+  std::cout << report->table;
+  FleetOutcome outcome;
+  outcome.all_ok = report->all_ok;
+  if (scorer) {
+    scorer->Stop();
+    FleetResultsOptions ro;
+    ro.out_dir = a.out;
+    ro.verify = a.verify;
+    ro.pipeline = a.pipeline.options;
+    auto m = vehicle::ParseFleetMethod(o.method);
+    Check(m.status());
+    ro.pipeline.method = *m;
+    auto results = AddFleetResults(ro, scene, o.sdvs, a.first_frame, a.frames, *scorer, &report->json);
+    Check(results.status());
+    std::cout << results->table;
+    outcome.verified = results->verified;
+  }
+  std::cout << "report: " << a.out << "/report.json\n";
+  std::cout.flush();
+  outcome.report = nlohmann::json::parse(report->json, nullptr, false);
+  return outcome;
+}
+
+
+}  // namespace v2v::cli

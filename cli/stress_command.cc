@@ -1,0 +1,159 @@
+// `v2v stress`: fleets swept over the link rate for several methods — the paper's claim that
+// compressed features fit a ~25 Mbps channel with 7 SDVs while raw features and LiDAR do
+// not. Each point is one real fleet run (`v2v fleet`); the sweep writes stress.json, a
+// markdown table and two plots (on-time delivery and AP@0.7 against the rate).
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/fleet_run.h"
+#include "core/atomic_file.h"
+#include "perception/line_plot.h"
+
+namespace v2v::cli {
+namespace {
+
+struct StressArgs {
+  FleetArgs fleet;
+  std::vector<std::string> methods{"v2vnet", "v2vnet+codec", "lidar"};
+  std::vector<double> rates{3, 6, 12, 25};
+};
+
+// Delivery of what the link had to carry: frames heard from senders in range, minus those
+// the channel dropped (queue overflow, loss) or delivered after the fusion deadline.
+struct Delivery {
+  double on_time_share = 0;
+  uint64_t in_range = 0, queue_overflow = 0, lost = 0, late = 0;
+};
+
+Delivery DeliveryOf(const nlohmann::json& report) {
+  Delivery d;
+  uint64_t heard = 0, out_of_range = 0;
+  for (const auto& n : report["nodes"]) {
+    if (!n.contains("summary")) continue;
+    const auto& s = n["summary"];
+    uint64_t rejected = 0;
+    for (const auto& [k, v] : s["rejected"].items()) rejected += v.get<uint64_t>();
+    heard += s["received_samples"].get<uint64_t>() - rejected;
+    out_of_range += s["link_drops"].value("out_of_range", uint64_t{0});
+    d.queue_overflow += s["link_drops"].value("queue_overflow", uint64_t{0});
+    d.lost += s["link_drops"].value("lost", uint64_t{0});
+    d.late += s["window"].value("late", uint64_t{0});
+  }
+  d.in_range = heard > out_of_range ? heard - out_of_range : 0;
+  const uint64_t bad = d.queue_overflow + d.lost + d.late;
+  d.on_time_share = d.in_range ? static_cast<double>(d.in_range > bad ? d.in_range - bad : 0) / static_cast<double>(d.in_range) : 0;
+  return d;
+}
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnStressSignal(int) { g_stop.store(true); }
+
+void RunStress(const GlobalOptions& g, const StressArgs& a) {
+  namespace fs = std::filesystem;
+  const std::string root = a.fleet.out;
+  fs::create_directories(root);
+  struct sigaction sa {};
+  sa.sa_handler = OnStressSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  nlohmann::json points = nlohmann::json::array();
+  std::vector<perception::LineSeries> delivered, ap;
+  std::ostringstream md;
+  md << "| method | rate Mbps | bytes/frame | on air Mbit/s | on-time delivered | queue drops | late | arrival p50 / p99 ms | "
+        "fused/sweep | AP@0.5 | AP@0.7 | deadline misses |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  int k = 0;
+  const int total = static_cast<int>(a.methods.size() * a.rates.size());
+  for (const std::string& method : a.methods) {
+    perception::LineSeries ds{method, {}, {}}, as{method, {}, {}};
+    for (double rate : a.rates) {
+      if (g_stop.load()) throw CommandError("interrupted");
+      FleetArgs f = a.fleet;
+      f.pipeline.method = method;
+      f.link.link = "radio";
+      f.link.rate_mbps = rate;
+      char name[64];
+      std::snprintf(name, sizeof(name), "%s_%gMbps", method.c_str(), rate);
+      f.out = (fs::path(root) / name).string();
+      f.topic_suffix = a.fleet.topic_suffix + "_s" + std::to_string(::getpid()) + "_" + std::to_string(k);
+      std::printf("\n[stress %d/%d] %s at %g Mbps\n", ++k, total, method.c_str(), rate);
+      std::fflush(stdout);
+      const FleetOutcome r = RunFleetOnce(g, f, &g_stop);
+      const nlohmann::json& rep = r.report;
+      const Delivery d = DeliveryOf(rep);
+      const auto& t = rep["totals"];
+      uint64_t sent_bytes = 0, sent_frames = 0;
+      for (const auto& n : rep["nodes"])
+        if (n.contains("summary")) sent_bytes += n["summary"]["sent_bytes"].get<uint64_t>(), sent_frames += n["summary"]["sent_frames"].get<uint64_t>();
+      const double bytes_per_frame = sent_frames ? static_cast<double>(sent_bytes) / static_cast<double>(sent_frames) : 0;
+      const double ap50 = rep.contains("accuracy") ? rep["accuracy"]["ap50"].get<double>() : 0;
+      const double ap70 = rep.contains("accuracy") ? rep["accuracy"]["ap70"].get<double>() : 0;
+      nlohmann::json p{{"method", method}, {"rate_mbps", rate}, {"sdvs", rep["sdvs"].size()}, {"bytes_per_frame", bytes_per_frame},
+                       {"on_air_mbps", t["bytes_on_air_per_s"].get<double>() * 8e-6}, {"on_time_delivered", d.on_time_share},
+                       {"in_range_frames", d.in_range}, {"queue_overflow", d.queue_overflow}, {"lost", d.lost}, {"late", d.late},
+                       {"arrival_latency_ms", t["arrival_latency_ms"]}, {"fused_per_sweep", t["fused_per_sweep"]},
+                       {"ap50", ap50}, {"ap70", ap70}, {"deadline_miss_rate", t["deadline_miss_rate"]}, {"all_ok", r.all_ok},
+                       {"report", (fs::path(name) / "report.json").string()}};
+      points.push_back(p);
+      char line[512];
+      std::snprintf(line, sizeof(line), "| %s | %g | %.0f | %.1f | %.1f %% | %llu | %llu | %.1f / %.1f | %.2f | %.1f | %.1f | %.2f %% |\n",
+                    method.c_str(), rate, bytes_per_frame, p["on_air_mbps"].get<double>(), 100 * d.on_time_share,
+                    static_cast<unsigned long long>(d.queue_overflow), static_cast<unsigned long long>(d.late),
+                    t["arrival_latency_ms"]["p50"].get<double>(), t["arrival_latency_ms"]["p99"].get<double>(),
+                    t["fused_per_sweep"].get<double>(), ap50, ap70, 100 * t["deadline_miss_rate"].get<double>());
+      md << line;
+      ds.x.push_back(rate), ds.y.push_back(100 * d.on_time_share);
+      as.x.push_back(rate), as.y.push_back(ap70);
+    }
+    delivered.push_back(ds);
+    ap.push_back(as);
+  }
+  nlohmann::json j{{"sdvs", a.fleet.sdvs}, {"frames", a.fleet.frames}, {"time_scale", a.fleet.time_scale},
+                   {"seed", a.fleet.seed}, {"dds", a.fleet.dds}, {"points", points}};
+  Check(WriteFileAtomically((fs::path(root) / "stress.json").string(), j.dump(2) + "\n"));
+  Check(WriteFileAtomically((fs::path(root) / "stress.md").string(), md.str()));
+  const std::string n = std::to_string(a.fleet.sdvs);
+  Check(perception::WriteLinePlotPng(delivered, n + " SDVs: frames delivered before the fusion deadline", "channel rate (Mbps)",
+                                     "on-time delivered (%)", (fs::path(root) / "stress_delivered.png").string()));
+  Check(perception::WriteLinePlotPng(ap, n + " SDVs: accuracy against channel rate", "channel rate (Mbps)", "AP@0.7 (%)",
+                                     (fs::path(root) / "stress_ap.png").string()));
+  std::cout << "\n" << md.str() << "written: " << root << "/stress.{json,md}, stress_delivered.png, stress_ap.png\n";
+}
+
+}  // namespace
+
+void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
+  auto* cmd = app.add_subcommand("stress", "sweep real fleets over the channel rate for several methods (JSON, table, plots)");
+  auto a = std::make_shared<StressArgs>();
+  a->fleet.sdvs = 7;
+  a->fleet.frames = 30;
+  a->fleet.time_scale = 0.08;
+  a->fleet.out = "out/stress";
+  cmd->add_option("--methods", a->methods, "methods to sweep")->capture_default_str()->delimiter(',')
+      ->check(CLI::IsMember({"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed"}));
+  cmd->add_option("--rates", a->rates, "flat channel rates, Mbps")->capture_default_str()->delimiter(',')->check(CLI::Range(0.1, 1000.0));
+  cmd->add_option("--sdvs", a->fleet.sdvs, "SDVs per fleet")->capture_default_str()->check(CLI::Range(2, 64));
+  cmd->add_option("--frames", a->fleet.frames, "sweeps per fleet")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--time-scale", a->fleet.time_scale, "sim seconds per wall second")->capture_default_str()->check(CLI::Range(0.01, 100.0));
+  cmd->add_option("--seed", a->fleet.seed, "scenario")->capture_default_str();
+  cmd->add_option("--dds", a->fleet.dds, "cyclone, fastdds or mixed")->capture_default_str()->check(CLI::IsMember({"cyclone", "fastdds", "mixed"}));
+  cmd->add_option("--out", a->fleet.out, "output directory")->capture_default_str();
+  cmd->add_option("--window-ms", a->fleet.link.window_ms, "fusion deadline after the sweep start, ms")->capture_default_str()->check(CLI::Range(100.0, 1000.0));
+  cmd->add_option("--fragment-loss", a->fleet.link.fragment_loss, "flat loss per 1400-byte fragment")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--range", a->fleet.link.range_m, "broadcast range, m")->check(CLI::Range(1.0, 2000.0));
+  cmd->add_option("--backbone", a->fleet.pipeline.options.backbone_weights, "single-vehicle network")->capture_default_str();
+  cmd->add_option("--fusion-weights", a->fleet.pipeline.options.fusion_weights, "V2VNet weights")->capture_default_str();
+  cmd->add_option("--codec-weights", a->fleet.pipeline.options.codec_weights, "codec weights")->capture_default_str();
+  cmd->callback([&g, a] { RunStress(g, *a); });
+}
+
+}  // namespace v2v::cli
