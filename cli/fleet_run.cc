@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -124,6 +125,21 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
     } catch (...) {
       throw CommandError("--kill expects INDEX:SECONDS, got '" + k + "'");
     }
+  }
+  for (const std::string& k : a.stalls) {
+    runtime::FleetOptions::Stall st;
+    char extra = 0;
+    if (std::sscanf(k.c_str(), "%zu:%lf:%lf%c", &st.index, &st.at_s, &st.for_s, &extra) != 3 || st.at_s < 0 || st.for_s <= 0)
+      throw CommandError("--stall expects INDEX:AT_SECONDS:FOR_SECONDS, got '" + k + "'");
+    o.stalls.push_back(st);
+  }
+  for (const std::string& k : a.skews) {
+    size_t index = 0;
+    double ms = 0;
+    char extra = 0;
+    if (std::sscanf(k.c_str(), "%zu:%lf%c", &index, &ms, &extra) != 2 || std::abs(ms) > 10'000)
+      throw CommandError("--skew expects INDEX:MILLISECONDS (|ms| <= 10000), got '" + k + "'");
+    o.clock_skew_ms.emplace_back(index, ms);
   }
   std::printf("fleet: seed %llu, %zu SDVs, frames %d..%d, method %s, %s, link %s, time scale %.2f, startup %.1f s\n",
               static_cast<unsigned long long>(a.seed), o.sdvs.size(), a.first_frame, a.first_frame + a.frames - 1,

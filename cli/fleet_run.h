@@ -53,6 +53,8 @@ struct FleetArgs {
   size_t payload_bytes = 30'000;
   std::string out = "out/fleet";
   std::vector<std::string> kills;
+  std::vector<std::string> stalls;  // INDEX:AT:SECONDS
+  std::vector<std::string> skews;   // INDEX:MS
   std::string topic_suffix;
 };
 

@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -25,18 +26,21 @@ struct StressArgs {
   FleetArgs fleet;
   std::vector<std::string> methods{"v2vnet", "v2vnet+codec", "lidar"};
   std::vector<double> rates{3, 6, 12, 25};
+  bool from_reports = false;  // rebuild the table and plots from an earlier sweep's reports
 };
 
-// Delivery of what the link had to carry: frames heard from senders in range, minus those
-// the channel dropped (queue overflow, loss) or delivered after the fusion deadline.
+// Delivery of what the link had to carry: the share of frames from senders in range that
+// made it into a fusion (a frame is fused at most once per receiver sweep; the newest wins).
+// The rest were dropped by the channel (queue overflow, loss), arrived after the deadline
+// (late, stale), or were still on the air when the run ended.
 struct Delivery {
   double on_time_share = 0;
-  uint64_t in_range = 0, queue_overflow = 0, lost = 0, late = 0;
+  uint64_t in_range = 0, queue_overflow = 0, lost = 0, late = 0;  // late: after a deadline (window late + stale)
 };
 
 Delivery DeliveryOf(const nlohmann::json& report) {
   Delivery d;
-  uint64_t heard = 0, out_of_range = 0;
+  uint64_t heard = 0, out_of_range = 0, fused = 0;
   for (const auto& n : report["nodes"]) {
     if (!n.contains("summary")) continue;
     const auto& s = n["summary"];
@@ -46,11 +50,11 @@ Delivery DeliveryOf(const nlohmann::json& report) {
     out_of_range += s["link_drops"].value("out_of_range", uint64_t{0});
     d.queue_overflow += s["link_drops"].value("queue_overflow", uint64_t{0});
     d.lost += s["link_drops"].value("lost", uint64_t{0});
-    d.late += s["window"].value("late", uint64_t{0});
+    fused += s["fused_frames"].get<uint64_t>();
+    d.late += s["window"].value("late", uint64_t{0}) + s["window"].value("stale", uint64_t{0});
   }
   d.in_range = heard > out_of_range ? heard - out_of_range : 0;
-  const uint64_t bad = d.queue_overflow + d.lost + d.late;
-  d.on_time_share = d.in_range ? static_cast<double>(d.in_range > bad ? d.in_range - bad : 0) / static_cast<double>(d.in_range) : 0;
+  d.on_time_share = d.in_range ? std::min(1.0, static_cast<double>(fused) / static_cast<double>(d.in_range)) : 0;
   return d;
 }
 
@@ -69,7 +73,7 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
   nlohmann::json points = nlohmann::json::array();
   std::vector<perception::LineSeries> delivered, ap;
   std::ostringstream md;
-  md << "| method | rate Mbps | bytes/frame | on air Mbit/s | on-time delivered | queue drops | late | arrival p50 / p99 ms | "
+  md << "| method | rate Mbps | bytes/frame | on air Mbit/s | in-range frames fused | queue drops | late | arrival p50 / p99 ms | "
         "fused/sweep | AP@0.5 | AP@0.7 | deadline misses |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   int k = 0;
   const int total = static_cast<int>(a.methods.size() * a.rates.size());
@@ -86,8 +90,18 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
       f.out = (fs::path(root) / name).string();
       f.topic_suffix = a.fleet.topic_suffix + "_s" + std::to_string(::getpid()) + "_" + std::to_string(k);
       std::printf("\n[stress %d/%d] %s at %g Mbps\n", ++k, total, method.c_str(), rate);
+      if (a.from_reports) std::printf("(from %s/report.json)\n", f.out.c_str());
       std::fflush(stdout);
-      const FleetOutcome r = RunFleetOnce(g, f, &g_stop);
+      FleetOutcome r;
+      if (a.from_reports) {
+        std::ifstream in(fs::path(f.out) / "report.json");
+        r.report = nlohmann::json::parse(in, nullptr, false);
+        if (r.report.is_discarded() || !r.report.contains("totals"))
+          throw CommandError("--from-reports: no readable " + f.out + "/report.json");
+        r.all_ok = r.report["totals"].value("all_ok", false);
+      } else {
+        r = RunFleetOnce(g, f, &g_stop);
+      }
       const nlohmann::json& rep = r.report;
       const Delivery d = DeliveryOf(rep);
       const auto& t = rep["totals"];
@@ -123,7 +137,7 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
   Check(WriteFileAtomically((fs::path(root) / "stress.md").string(), md.str()));
   const std::string n = std::to_string(a.fleet.sdvs);
   Check(perception::WriteLinePlotPng(delivered, n + " SDVs: frames delivered before the fusion deadline", "channel rate (Mbps)",
-                                     "on-time delivered (%)", (fs::path(root) / "stress_delivered.png").string()));
+                                     "in-range frames fused (%)", (fs::path(root) / "stress_delivered.png").string()));
   Check(perception::WriteLinePlotPng(ap, n + " SDVs: accuracy against channel rate", "channel rate (Mbps)", "AP@0.7 (%)",
                                      (fs::path(root) / "stress_ap.png").string()));
   std::cout << "\n" << md.str() << "written: " << root << "/stress.{json,md}, stress_delivered.png, stress_ap.png\n";
@@ -150,6 +164,7 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--window-ms", a->fleet.link.window_ms, "fusion deadline after the sweep start, ms")->capture_default_str()->check(CLI::Range(100.0, 1000.0));
   cmd->add_option("--fragment-loss", a->fleet.link.fragment_loss, "flat loss per 1400-byte fragment")->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--range", a->fleet.link.range_m, "broadcast range, m")->check(CLI::Range(1.0, 2000.0));
+  cmd->add_flag("--from-reports", a->from_reports, "do not run: rebuild stress.json, the table and plots from the reports in --out");
   cmd->add_option("--backbone", a->fleet.pipeline.options.backbone_weights, "single-vehicle network")->capture_default_str();
   cmd->add_option("--fusion-weights", a->fleet.pipeline.options.fusion_weights, "V2VNet weights")->capture_default_str();
   cmd->add_option("--codec-weights", a->fleet.pipeline.options.codec_weights, "codec weights")->capture_default_str();

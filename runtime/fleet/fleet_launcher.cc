@@ -55,6 +55,14 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path) {
   _exit(127);
 }
 
+// A clock running ahead by d sees sim time t at wall time epoch + t - d: its epoch is earlier.
+int64_t SkewNs(const FleetOptions& o, size_t index) {
+  double ms = 0;
+  for (const auto& [i, d] : o.clock_skew_ms)
+    if (i == index) ms += d;
+  return static_cast<int64_t>(ms * 1e6 / o.time_scale);
+}
+
 }  // namespace
 
 StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* interrupt) {
@@ -79,7 +87,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
     if (!o.config_path.empty()) args.insert(args.end(), {"--config", o.config_path});
     args.insert(args.end(), {"node", "--seed", std::to_string(o.seed), "--id", std::to_string(id), "--fleet",
                              fleet_list, "--first-frame", std::to_string(o.first_frame), "--frames",
-                             std::to_string(o.num_frames), "--epoch-ns", std::to_string(epoch), "--time-scale",
+                             std::to_string(o.num_frames), "--epoch-ns", std::to_string(epoch - SkewNs(o, i)), "--time-scale",
                              std::to_string(o.time_scale), "--dds", vendor, "--method", o.method, "--payload-bytes",
                              std::to_string(o.payload_bytes), "--link", o.link, "--rate-scale",
                              std::to_string(o.rate_scale), "--metrics",
@@ -96,8 +104,11 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
 
   const auto t0 = std::chrono::steady_clock::now();
   const double run_s = o.startup_s + (o.num_frames * 0.1 + 0.5) / o.time_scale;
-  const double timeout_s = run_s + 20.0;
+  double stalled_s = 0;
+  for (const auto& st : o.stalls) stalled_s += st.for_s;
+  const double timeout_s = run_s + 20.0 + stalled_s;
   std::vector<bool> done(report.nodes.size(), false), kill_done(o.kill_after.size(), false);
+  std::vector<int> stall_state(o.stalls.size(), 0);  // 0 pending, 1 stopped, 2 resumed
   bool terminating = false;
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   while (std::count(done.begin(), done.end(), false) > 0) {
@@ -109,6 +120,18 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
           ::kill(report.nodes[idx].pid, SIGKILL);
           report.nodes[idx].killed_by_launcher = true;
         }
+      }
+    }
+    for (size_t k = 0; k < o.stalls.size(); ++k) {
+      const auto& st = o.stalls[k];
+      if (st.index >= report.nodes.size() || done[st.index]) continue;
+      if (stall_state[k] == 0 && elapsed() >= st.at_s) {
+        ::kill(report.nodes[st.index].pid, SIGSTOP);
+        report.nodes[st.index].stalled_by_launcher = true;
+        stall_state[k] = 1;
+      } else if (stall_state[k] == 1 && (elapsed() >= st.at_s + st.for_s || terminating)) {
+        ::kill(report.nodes[st.index].pid, SIGCONT);
+        stall_state[k] = 2;
       }
     }
     if (!terminating && ((interrupt && interrupt->load()) || elapsed() > timeout_s)) {
@@ -136,7 +159,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
 
   // Aggregate.
   nlohmann::json nodes = nlohmann::json::array();
-  std::vector<double> latency, delta_t, cpu_per_sweep;
+  std::vector<double> latency, delta_t, cpu_per_sweep, e2e;
   uint64_t sent_bytes = 0, fused = 0, sweeps = 0, misses = 0;
   std::map<std::string, uint64_t> rejected, link_drops, fuse_rejected;
   std::map<std::string, double> stage_ms;  // summed over nodes
@@ -151,12 +174,15 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
     const bool ok = r.exit_code == 0 && has_summary;
     report.all_ok = report.all_ok && ok;
     nlohmann::json n{{"id", r.id}, {"pid", r.pid}, {"exit_code", r.exit_code}, {"signal", r.term_signal},
-                     {"killed_by_launcher", r.killed_by_launcher}, {"ok", ok}};
+                     {"killed_by_launcher", r.killed_by_launcher}, {"stalled_by_launcher", r.stalled_by_launcher}, {"ok", ok}};
     std::string status = r.term_signal ? std::string("signal ") + strsignal(r.term_signal) : std::to_string(r.exit_code);
+    if (r.stalled_by_launcher) status += " (stalled)";
     if (has_summary) {
       n["summary"] = s;
       for (double v : s["arrival_latency_ms"]) latency.push_back(v);
       for (double v : s["delta_t_ms"]) delta_t.push_back(v);
+      if (s.contains("e2e_latency_ms"))
+        for (double v : s["e2e_latency_ms"]) e2e.push_back(v);
       sent_bytes += s["sent_bytes"].get<uint64_t>();
       fused += s["fused_frames"].get<uint64_t>();
       sweeps += s["sweeps"].get<uint64_t>();
@@ -202,6 +228,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                  {"bytes_on_air_per_s", sim_seconds > 0 ? static_cast<double>(sent_bytes) / sim_seconds : 0.0},
                  {"arrival_latency_ms", {{"p50", Percentile(latency, 0.5)}, {"p99", Percentile(latency, 0.99)}}},
                  {"delta_t_ms", {{"min", Percentile(delta_t, 0.0)}, {"p50", Percentile(delta_t, 0.5)}, {"max", Percentile(delta_t, 1.0)}}},
+                 {"sweep_end_to_detections_ms", {{"p50", Percentile(e2e, 0.5)}, {"p99", Percentile(e2e, 0.99)}}},
                  {"rejected", rejected},
                  {"link_drops", link_drops},
                  {"fuse_rejected", fuse_rejected},
@@ -217,10 +244,10 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   char tail[512];
   std::snprintf(tail, sizeof(tail),
                 "fused frames per sweep %.2f | bytes on air %.2f Mbit/s | arrival latency p50 %.1f ms p99 %.1f ms | "
-                "dt p50 %.1f ms | deadline misses %llu\n",
+                "dt p50 %.1f ms | sweep end to detections p50 %.1f ms p99 %.1f ms | deadline misses %llu\n",
                 j["totals"]["fused_per_sweep"].get<double>(), j["totals"]["bytes_on_air_per_s"].get<double>() * 8e-6,
-                Percentile(latency, 0.5), Percentile(latency, 0.99), Percentile(delta_t, 0.5),
-                static_cast<unsigned long long>(misses));
+                Percentile(latency, 0.5), Percentile(latency, 0.99), Percentile(delta_t, 0.5), Percentile(e2e, 0.5),
+                Percentile(e2e, 0.99), static_cast<unsigned long long>(misses));
   table << tail;
   if (!stage_ms.empty()) {
     table << "CPU ms per sweep per node by stage:";

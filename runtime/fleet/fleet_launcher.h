@@ -35,6 +35,12 @@ struct FleetOptions {
   std::string topic_suffix;        // isolates concurrent fleets
   std::string out_dir;             // node_<id>.jsonl, node_<id>.log, report.json
   std::vector<std::pair<size_t, double>> kill_after;  // (sdv index, wall seconds after start): SIGKILL
+  struct Stall {
+    size_t index = 0;
+    double at_s = 0, for_s = 0;  // SIGSTOP at at_s wall seconds after start, SIGCONT for_s later
+  };
+  std::vector<Stall> stalls;
+  std::vector<std::pair<size_t, double>> clock_skew_ms;  // (sdv index, ms): that node's clock runs ahead (> 0) or behind
 };
 
 struct NodeResult {
@@ -43,6 +49,7 @@ struct NodeResult {
   int exit_code = -1;     // when it exited normally
   int term_signal = 0;    // when a signal ended it
   bool killed_by_launcher = false;
+  bool stalled_by_launcher = false;
   std::string summary_json;  // the node's summary line ("" if it wrote none)
 };
 

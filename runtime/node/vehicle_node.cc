@@ -3,8 +3,10 @@
 #include <time.h>
 
 #include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <map>
+#include <thread>
 #include <type_traits>
 #include <nlohmann/json.hpp>
 
@@ -202,6 +204,7 @@ struct VehicleNode::Impl {
     det.header.sweep_start_ns = start_ns;
     det.header.pose = ToPose6(PoseAt(start_ns));
     const Status st = detection_writer->Publish(det);
+    summary.e2e_latency_ms.push_back(static_cast<double>(clock.NowNs() - (start_ns + kSweepPeriodNs)) * 1e-6);
     summary.cpu_ms_fuse += ThreadCpuMs() - c0;
     ++summary.sweeps;
     const auto sent = sent_log[frame];
@@ -291,6 +294,9 @@ StatusOr<NodeSummary> VehicleNode::Run() {
     if (!s.ok()) return s;
   }
   m.summary.stopped_early = stop_.load();
+  // Best-effort samples still in flight die with the writer: give the last sweep's
+  // DetectionFrame time to reach subscribers (the scorer) before the entities go.
+  if (!m.summary.stopped_early) std::this_thread::sleep_for(std::chrono::milliseconds(300));
   m.summary.window = m.window.counters();
   m.summary.stage_cpu_ms = m.processor->StageCpuMs();
   m.summary.fuse_rejected = m.processor->Rejections();
@@ -325,6 +331,7 @@ std::string NodeSummaryToJson(const NodeSummary& s) {
                  {"late", s.window.late}, {"replaced", s.window.replaced}};
   j["arrival_latency_ms"] = s.arrival_latency_ms;
   j["delta_t_ms"] = s.delta_t_ms;
+  j["e2e_latency_ms"] = s.e2e_latency_ms;
   j["cpu_ms"] = {{"publish", s.cpu_ms_publish}, {"receive", s.cpu_ms_receive}, {"fuse", s.cpu_ms_fuse}};
   nlohmann::json stages = nlohmann::json::object(), dropped = nlohmann::json::object();
   for (const auto& [name, ms] : s.stage_cpu_ms) stages[name] = ms;

@@ -56,6 +56,7 @@ struct NodeSummary {
   WindowCounters window;
   std::vector<double> arrival_latency_ms;  // modelled arrival - ready
   std::vector<double> delta_t_ms;          // fused frames
+  std::vector<double> e2e_latency_ms;      // sim time from sweep end to its DetectionFrame published
   double cpu_ms_publish = 0, cpu_ms_receive = 0, cpu_ms_fuse = 0;  // publish/fuse include the processor
   std::vector<std::pair<std::string, double>> stage_cpu_ms;       // the processor's stages
   std::vector<std::pair<std::string, uint64_t>> fuse_rejected;    // inputs the processor dropped

@@ -83,6 +83,58 @@ TEST(FleetTest, KilledNodeIsReportedAndTheOthersKeepRunning) {
   fs::remove_all(d);
 }
 
+// A vehicle stopped (SIGSTOP) for 1.5 s and resumed: it runs behind and counts its deadline
+// misses; what it sends late is aged out by the others (too old at validation, or stale in
+// the window), never fused; every vehicle still finishes every sweep.
+TEST(FleetTest, StalledNodeIsAgedOutNotFused) {
+  const fs::path d = TempDir("fleetstall");
+  const std::string suffix = "_s" + std::to_string(::getpid());
+  const int rc = Shell(std::string(V2V_BINARY) + " fleet --method synthetic --sdvs 3 --frames 60 --startup 3 --link ideal "
+                       "--stall 1:4.5:1.5 --out " + d.string() + " --topic-suffix " + suffix + " > " + (d / "out.txt").string() + " 2>&1");
+  ASSERT_EQ(rc, 0) << std::ifstream(d / "out.txt").rdbuf();
+  const nlohmann::json r = ReadJson(d / "report.json");
+  ASSERT_TRUE(r.is_object());
+  const auto& nodes = r["nodes"];
+  ASSERT_EQ(nodes.size(), 3u);
+  EXPECT_TRUE(nodes[1]["stalled_by_launcher"].get<bool>());
+  EXPECT_GT(nodes[1]["summary"]["deadline_misses"].get<int>(), 5) << "1.5 s behind at 10 Hz";
+  int aged_out = 0;
+  for (size_t i : {0u, 2u}) {
+    const auto& s = nodes[i]["summary"];
+    EXPECT_EQ(s["sweeps"].get<int>(), 60);
+    aged_out += s["window"]["stale"].get<int>() + s["rejected"].value("too_old", 0) + s["window"]["late"].get<int>();
+    for (double dt : s["delta_t_ms"]) EXPECT_LE(dt, 300.0) << "nothing older than the window's max age is fused";
+  }
+  EXPECT_GT(aged_out, 0) << r["totals"].dump();
+  EXPECT_EQ(nodes[1]["summary"]["sweeps"].get<int>(), 60);
+  fs::remove_all(d);
+}
+
+// Clock skew: one vehicle's clock runs 400 ms ahead, so its frames claim sweep starts in the
+// others' future: rejected as from_future (beyond the 100 ms allowance), never fused with a
+// negative delay; one 400 ms behind sends every frame after the others' deadlines: counted
+// late or stale by the window, and whatever is fused has 0 <= dt <= max age.
+TEST(FleetTest, ClockSkewIsHandledByValidationAndTheWindow) {
+  const fs::path d = TempDir("fleetskew");
+  const std::string suffix = "_w" + std::to_string(::getpid());
+  const int rc = Shell(std::string(V2V_BINARY) + " fleet --method synthetic --sdvs 3 --frames 40 --startup 3 --link ideal "
+                       "--skew 1:400 --skew 2:-400 --out " + d.string() + " --topic-suffix " + suffix + " > " + (d / "out.txt").string() + " 2>&1");
+  ASSERT_EQ(rc, 0) << std::ifstream(d / "out.txt").rdbuf();
+  const nlohmann::json r = ReadJson(d / "report.json");
+  ASSERT_TRUE(r.is_object());
+  EXPECT_GT(r["totals"]["rejected"].value("from_future", 0), 10) << r["totals"].dump();
+  const auto& w = r["nodes"][0]["summary"]["window"];
+  EXPECT_GT(w["late"].get<int>() + w["stale"].get<int>(), 10) << w.dump();
+  for (const auto& n : r["nodes"]) {
+    EXPECT_EQ(n["summary"]["sweeps"].get<int>(), 40);
+    for (double dt : n["summary"]["delta_t_ms"]) {
+      EXPECT_GE(dt, 0.0);
+      EXPECT_LE(dt, 300.0);
+    }
+  }
+  fs::remove_all(d);
+}
+
 // The launcher dies without cleaning up (SIGKILL): its node processes must not outlive it.
 TEST(FleetTest, NodesDieWithAKilledLauncher) {
   const fs::path d = TempDir("orphans");

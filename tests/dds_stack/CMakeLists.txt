@@ -1,0 +1,29 @@
+# Plain DDS programs built from the IDL alone (each vendor's code generator, no v2v
+# library), and a test in which they read DetectionFrames from a running fleet.
+set(V2V_IDL ${PROJECT_SOURCE_DIR}/idl/v2v_messages.idl)
+
+idlc_generate(TARGET idl_only_cyclone_types FILES ${V2V_IDL})
+add_executable(idl_listener_cyclone idl_listener_cyclone.c)
+target_link_libraries(idl_listener_cyclone PRIVATE idl_only_cyclone_types CycloneDDS::ddsc)
+
+set(IDL_ONLY_FASTDDS_DIR ${CMAKE_CURRENT_BINARY_DIR}/fastdds)
+set(IDL_ONLY_FASTDDS_SOURCES ${IDL_ONLY_FASTDDS_DIR}/v2v_messages.cxx ${IDL_ONLY_FASTDDS_DIR}/v2v_messagesPubSubTypes.cxx)
+add_custom_command(
+  OUTPUT ${IDL_ONLY_FASTDDS_SOURCES}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${IDL_ONLY_FASTDDS_DIR}
+  COMMAND ${FASTDDSGEN} -replace -d ${IDL_ONLY_FASTDDS_DIR} ${V2V_IDL} > ${IDL_ONLY_FASTDDS_DIR}/fastddsgen.log
+  DEPENDS ${V2V_IDL}
+  COMMENT "fastddsgen v2v_messages.idl (IDL-only listener)"
+  VERBATIM)
+add_executable(idl_listener_fastdds idl_listener_fastdds.cpp ${IDL_ONLY_FASTDDS_SOURCES})
+target_include_directories(idl_listener_fastdds SYSTEM PRIVATE ${IDL_ONLY_FASTDDS_DIR})
+target_link_libraries(idl_listener_fastdds PRIVATE fastrtps fastcdr)
+
+add_executable(dds_stack_test dds_stack_test.cc)
+target_link_libraries(dds_stack_test PRIVATE GTest::gtest_main)
+target_include_directories(dds_stack_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(dds_stack_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}" V2V_BINARY="$<TARGET_FILE:v2v>"
+  CYCLONE_LISTENER="$<TARGET_FILE:idl_listener_cyclone>" FASTDDS_LISTENER="$<TARGET_FILE:idl_listener_fastdds>")
+add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds)
+v2v_target_warnings(dds_stack_test)
+gtest_discover_tests(dds_stack_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)
