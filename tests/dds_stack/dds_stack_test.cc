@@ -40,7 +40,7 @@ TEST(DdsStackTest, IdlOnlyProgramsOfBothVendorsReadAFleetsDetections) {
   const std::string suffix = "_idl" + std::to_string(::getpid());
   const std::string topic = "v2v_detections" + suffix;
   const std::string dds = std::string(V2V_SOURCE_DIR) + "/deploy/dds/";
-  const std::string seconds = "40";
+  const std::string seconds = "30";
   Heard cyclone, fastdds;
   std::thread c([&] { cyclone = Listen("CYCLONEDDS_URI=file://" + dds + "cyclonedds.xml " CYCLONE_LISTENER " " + topic + " " + seconds); });
   std::thread f([&] { fastdds = Listen(std::string(FASTDDS_LISTENER) + " " + topic + " " + seconds + " " + dds + "fastdds.xml"); });
