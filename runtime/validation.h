@@ -29,8 +29,9 @@ enum class RejectReason : uint8_t {
   kTooOld = 10,
   kUnknownSender = 11,
   kOwnMessage = 12,
+  kRateLimited = 13,  // valid, but its sender exceeded its frame rate (runtime/node/rate_limiter.h)
 };
-constexpr int kNumRejectReasons = 13;
+constexpr int kNumRejectReasons = 14;
 const char* RejectReasonName(RejectReason r);
 
 struct ValidationLimits {

@@ -12,6 +12,7 @@
 
 #include "core/se3.h"
 #include "core/crc32c.h"
+#include "runtime/node/rate_limiter.h"
 #include "runtime/sim_clock.h"
 
 namespace v2v::runtime {
@@ -64,6 +65,7 @@ struct VehicleNode::Impl {
   std::unique_ptr<Reader> feature_reader, lidar_reader, shared_reader;
   std::unique_ptr<LinkModel> link;
   FusionWindow<AnyMessage> window;
+  SenderRateLimiter limiter;
   std::map<std::pair<uint32_t, uint64_t>, AnyMessage> pending;
   NodeSummary summary;
   std::ofstream metrics;
@@ -81,9 +83,12 @@ struct VehicleNode::Impl {
     return RejectReason::kUnknownCodec;
   }
 
+  // At most kMaxBatches takes per call, so that a flood cannot keep the node from its
+  // next event: WaitUntil checks the clock between calls.
+  static constexpr int kMaxBatches = 4;
   void IngestFrom(Reader& reader) {
     std::vector<Received> got;
-    while (true) {
+    for (int batch = 0; batch < kMaxBatches; ++batch) {
       got.clear();
       auto n = reader.Take(&got, 64);
       if (!n.ok() || *n == 0) break;
@@ -94,7 +99,8 @@ struct VehicleNode::Impl {
         if (h.sender_id == o.id) continue;  // DDS hands a participant its own samples too
         ++summary.received_samples;
         summary.received_bytes += WireBytes(m) - kHeaderBytes;
-        const RejectReason why = Validate(m, now);
+        RejectReason why = Validate(m, now);
+        if (why == RejectReason::kNone && !limiter.Allow(h.sender_id, now)) why = RejectReason::kRateLimited;
         summary.rejects.Add(why);
         if (why != RejectReason::kNone) continue;
         Transmission t;
@@ -238,6 +244,7 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
   impl->scene = &scene;
   impl->processor = std::move(processor);
   impl->window = FusionWindow<AnyMessage>(options.window);
+  impl->limiter = SenderRateLimiter(options.max_sender_rate_hz, options.max_sender_burst);
   impl->clock = SimClock(options.epoch_unix_ns, options.time_scale);
   impl->summary.id = options.id;
   V2V_ASSIGN_OR_RETURN(impl->link, CreateLinkModel(options.link, options.id));

@@ -40,6 +40,8 @@ struct NodeOptions {
   LinkOptions link;             // receiver id and seed are set by the node
   WindowOptions window{200'000'000, 300'000'000};
   ValidationLimits limits;
+  double max_sender_rate_hz = 20.0;   // per sender, sim time: twice the sweep rate
+  double max_sender_burst = 5.0;
   int64_t miss_tolerance_ns = 20'000'000;  // lateness (sim) beyond which an event is a deadline miss
   std::string metrics_path;        // JSON lines; empty: none
 };

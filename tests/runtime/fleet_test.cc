@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -133,6 +134,66 @@ TEST(FleetTest, ClockSkewIsHandledByValidationAndTheWindow) {
     }
   }
   fs::remove_all(d);
+}
+
+// A flooding publisher replays every frame it hears 100 times (new sequence numbers, 1 KB
+// payloads with a valid CRC, valid in every other respect): the receivers rate-limit the
+// flooded sender and count it, and their deadline misses stay within 1 point of a clean run.
+// (With the full 30 KB payloads the flood is 270 MB/s of loopback traffic, which saturates
+// a 2-core host by itself: docs/fleet.md.)
+TEST(FleetTest, FloodIsRateLimitedAndOthersKeepTheirDeadlines) {
+  auto run = [&](bool flood, const std::string& tag) {
+    const fs::path d = TempDir("flood" + tag);
+    const std::string suffix = "_f" + tag + std::to_string(::getpid());
+    std::atomic<bool> stop{false};
+    std::atomic<int> sent{0};
+    std::thread flooder;
+    auto transport = CreateTransport(Vendor::kCyclone);
+    EXPECT_TRUE(transport.ok());
+    QosProfile rq = SensorStreamQos();
+    rq.history_depth = 64;
+    auto reader = (*transport)->CreateReader(TopicKind::kFeatureFrame, "v2v_features" + suffix, rq);
+    auto writer = (*transport)->CreateWriter(TopicKind::kFeatureFrame, "v2v_features" + suffix, SensorStreamQos());
+    EXPECT_TRUE(reader.ok() && writer.ok());
+    if (flood) {
+      flooder = std::thread([&] {
+        std::vector<Received> got;
+        while (!stop.load()) {
+          (*reader)->WaitForData(20'000'000);
+          got.clear();
+          if (!(*reader)->Take(&got, 64).ok()) continue;
+          for (const Received& r : got) {
+            const auto* f = std::get_if<FeatureFrame>(&r.message);
+            if (!f || f->header.seq >= 1'000'000) continue;  // not our own copies
+            for (uint64_t i = 0; i < 100; ++i) {
+              FeatureFrame copy = *f;
+              copy.header.seq = 1'000'000 + f->header.seq * 100 + i;
+              copy.bitstream.resize(1000);
+              copy.crc32c = Crc32c(copy.bitstream.data(), copy.bitstream.size());
+              (void)(*writer)->Publish(copy);
+              ++sent;
+            }
+          }
+        }
+      });
+    }
+    const int rc = Shell(std::string(V2V_BINARY) + " fleet --method synthetic --sdvs 3 --frames 40 --startup 3 --link ideal --out " +
+                         d.string() + " --topic-suffix " + suffix + " > " + (d / "out.txt").string() + " 2>&1");
+    stop.store(true);
+    if (flooder.joinable()) flooder.join();
+    EXPECT_EQ(rc, 0) << std::ifstream(d / "out.txt").rdbuf();
+    nlohmann::json r = ReadJson(d / "report.json");
+    if (flood) EXPECT_GT(sent.load(), 1000);
+    fs::remove_all(d);
+    return r;
+  };
+  const nlohmann::json clean = run(false, "c");
+  const nlohmann::json flooded = run(true, "x");
+  ASSERT_TRUE(clean.is_object() && flooded.is_object());
+  EXPECT_EQ(clean["totals"]["rejected"].value("rate_limited", 0), 0);
+  EXPECT_GT(flooded["totals"]["rejected"].value("rate_limited", 0), 1000) << flooded["totals"].dump();
+  EXPECT_LE(flooded["totals"]["deadline_miss_rate"].get<double>(), clean["totals"]["deadline_miss_rate"].get<double>() + 0.01);
+  for (const auto& n : flooded["nodes"]) EXPECT_EQ(n["summary"]["sweeps"].get<int>(), 40);
 }
 
 // The launcher dies without cleaning up (SIGKILL): its node processes must not outlive it.
