@@ -117,6 +117,8 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
   }
   o.out_dir = a.out;
   o.topic_suffix = a.topic_suffix;
+  o.netns_prefix = a.netns_prefix;
+  if (!a.dds_config.empty()) o.node_args.insert(o.node_args.end(), {"--dds-config", a.dds_config});
   for (const std::string& k : a.kills) {
     const size_t colon = k.find(':');
     try {

@@ -66,6 +66,7 @@ struct NodeArgs {
   LinkArgs link;
   std::string metrics;
   std::string topic_suffix;
+  std::string dds_config;
   int domain = 0;
 };
 
@@ -83,6 +84,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   Check(vendor.status());
   o.vendor = *vendor;
   o.transport.domain_id = a.domain;
+  o.transport.config_file = a.dds_config;
   auto policy = runtime::ParseLinkPolicy(a.link.link);
   Check(policy.status());
   o.link.policy = *policy;
@@ -142,6 +144,7 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     a->link.Add(cmd);
     cmd->add_option("--metrics", a->metrics, "JSON-lines metrics file");
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates runs)");
+    cmd->add_option("--dds-config", a->dds_config, "vendor XML (default: the built-in loopback config, deploy/dds/)")->check(CLI::ExistingFile);
     cmd->add_option("--domain", a->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
     cmd->callback([&g, a] { RunNode(g, *a); });
   }
@@ -166,6 +169,8 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--skew", a->skews, "fault injection: SDV INDEX's clock runs MS sim milliseconds ahead (> 0) or behind (INDEX:MS, repeatable)");
     cmd->add_option("--kill", a->kills, "fault injection: SIGKILL SDV INDEX after SECONDS (INDEX:SECONDS, repeatable)");
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates concurrent fleets)");
+    cmd->add_option("--netns-prefix", a->netns_prefix, "run node i in network namespace PREFIXi (see deploy/netns/fleet_netns.sh)");
+    cmd->add_option("--dds-config", a->dds_config, "vendor XML for every node (with --netns-prefix: the generated one)")->check(CLI::ExistingFile);
     cmd->callback([&g, a] {
       InstallHandler(OnFleetSignal);
       const FleetOutcome r = RunFleetOnce(g, *a, &g_interrupt);

@@ -1,7 +1,8 @@
-// `v2v stress`: fleets swept over the link rate for several methods — the paper's claim that
-// compressed features fit a ~25 Mbps channel with 7 SDVs while raw features and LiDAR do
-// not. Each point is one real fleet run (`v2v fleet`); the sweep writes stress.json, a
-// markdown table and two plots (on-time delivery and AP@0.7 against the rate).
+// `v2v stress`: fleets swept along one axis (channel rate, range, fragment loss, number of
+// SDVs, fusion window) for several methods — e.g. the paper's claim that compressed features
+// fit a ~25 Mbps channel with 7 SDVs while raw features and LiDAR do not. Each point is one
+// real fleet run (`v2v fleet`); the sweep writes stress.json, a markdown table and two plots
+// (share of in-range frames fused, and AP@0.7, against the axis).
 #include <signal.h>
 #include <unistd.h>
 
@@ -25,7 +26,8 @@ namespace {
 struct StressArgs {
   FleetArgs fleet;
   std::vector<std::string> methods{"v2vnet", "v2vnet+codec", "lidar"};
-  std::vector<double> rates{3, 6, 12, 25};
+  std::string axis = "rate";
+  std::vector<double> values{3, 6, 12, 25};
   bool from_reports = false;  // rebuild the table and plots from an earlier sweep's reports
 };
 
@@ -73,23 +75,40 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
   nlohmann::json points = nlohmann::json::array();
   std::vector<perception::LineSeries> delivered, ap;
   std::ostringstream md;
-  md << "| method | rate Mbps | bytes/frame | on air Mbit/s | in-range frames fused | queue drops | late | arrival p50 / p99 ms | "
+  struct Axis {
+    const char* name;
+    const char* unit;
+    const char* label;
+  };
+  static const Axis kAxes[] = {{"rate", "Mbps", "channel rate (Mbps)"}, {"range", "m", "broadcast range (m)"},
+                               {"fragment-loss", "", "loss per 1400-byte fragment"}, {"sdvs", "SDVs", "SDVs in the fleet"},
+                               {"window", "ms", "fusion window (ms)"}};
+  const Axis* ax = nullptr;
+  for (const Axis& x : kAxes)
+    if (a.axis == x.name) ax = &x;
+  if (!ax) throw CommandError("unknown --axis " + a.axis);
+  md << "| method | " << ax->name << (ax->unit[0] ? std::string(" ") + ax->unit : "") << " | bytes/frame | on air Mbit/s | in-range frames fused | queue drops | late | arrival p50 / p99 ms | "
         "fused/sweep | AP@0.5 | AP@0.7 | deadline misses |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   int k = 0;
-  const int total = static_cast<int>(a.methods.size() * a.rates.size());
+  const int total = static_cast<int>(a.methods.size() * a.values.size());
   for (const std::string& method : a.methods) {
     perception::LineSeries ds{method, {}, {}}, as{method, {}, {}};
-    for (double rate : a.rates) {
+    for (double value : a.values) {
       if (g_stop.load()) throw CommandError("interrupted");
       FleetArgs f = a.fleet;
       f.pipeline.method = method;
       f.link.link = "radio";
-      f.link.rate_mbps = rate;
-      char name[64];
-      std::snprintf(name, sizeof(name), "%s_%gMbps", method.c_str(), rate);
+      if (a.axis == "rate") f.link.rate_mbps = value;
+      if (a.axis == "range") f.link.range_m = value;
+      if (a.axis == "fragment-loss") f.link.fragment_loss = value;
+      if (a.axis == "sdvs") f.sdvs = static_cast<int>(value);
+      if (a.axis == "window") f.link.window_ms = value;
+      char name[96];
+      if (a.axis == "rate") std::snprintf(name, sizeof(name), "%s_%gMbps", method.c_str(), value);
+      else std::snprintf(name, sizeof(name), "%s_%s%g", method.c_str(), a.axis.c_str(), value);
       f.out = (fs::path(root) / name).string();
       f.topic_suffix = a.fleet.topic_suffix + "_s" + std::to_string(::getpid()) + "_" + std::to_string(k);
-      std::printf("\n[stress %d/%d] %s at %g Mbps\n", ++k, total, method.c_str(), rate);
+      std::printf("\n[stress %d/%d] %s at %s %g %s\n", ++k, total, method.c_str(), ax->name, value, ax->unit);
       if (a.from_reports) std::printf("(from %s/report.json)\n", f.out.c_str());
       std::fflush(stdout);
       FleetOutcome r;
@@ -111,7 +130,7 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
       const double bytes_per_frame = sent_frames ? static_cast<double>(sent_bytes) / static_cast<double>(sent_frames) : 0;
       const double ap50 = rep.contains("accuracy") ? rep["accuracy"]["ap50"].get<double>() : 0;
       const double ap70 = rep.contains("accuracy") ? rep["accuracy"]["ap70"].get<double>() : 0;
-      nlohmann::json p{{"method", method}, {"rate_mbps", rate}, {"sdvs", rep["sdvs"].size()}, {"bytes_per_frame", bytes_per_frame},
+      nlohmann::json p{{"method", method}, {"axis", a.axis}, {"value", value}, {"sdvs", rep["sdvs"].size()}, {"bytes_per_frame", bytes_per_frame},
                        {"on_air_mbps", t["bytes_on_air_per_s"].get<double>() * 8e-6}, {"on_time_delivered", d.on_time_share},
                        {"in_range_frames", d.in_range}, {"queue_overflow", d.queue_overflow}, {"lost", d.lost}, {"late", d.late},
                        {"arrival_latency_ms", t["arrival_latency_ms"]}, {"fused_per_sweep", t["fused_per_sweep"]},
@@ -120,25 +139,25 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
       points.push_back(p);
       char line[512];
       std::snprintf(line, sizeof(line), "| %s | %g | %.0f | %.1f | %.1f %% | %llu | %llu | %.1f / %.1f | %.2f | %.1f | %.1f | %.2f %% |\n",
-                    method.c_str(), rate, bytes_per_frame, p["on_air_mbps"].get<double>(), 100 * d.on_time_share,
+                    method.c_str(), value, bytes_per_frame, p["on_air_mbps"].get<double>(), 100 * d.on_time_share,
                     static_cast<unsigned long long>(d.queue_overflow), static_cast<unsigned long long>(d.late),
                     t["arrival_latency_ms"]["p50"].get<double>(), t["arrival_latency_ms"]["p99"].get<double>(),
                     t["fused_per_sweep"].get<double>(), ap50, ap70, 100 * t["deadline_miss_rate"].get<double>());
       md << line;
-      ds.x.push_back(rate), ds.y.push_back(100 * d.on_time_share);
-      as.x.push_back(rate), as.y.push_back(ap70);
+      ds.x.push_back(value), ds.y.push_back(100 * d.on_time_share);
+      as.x.push_back(value), as.y.push_back(ap70);
     }
     delivered.push_back(ds);
     ap.push_back(as);
   }
-  nlohmann::json j{{"sdvs", a.fleet.sdvs}, {"frames", a.fleet.frames}, {"time_scale", a.fleet.time_scale},
+  nlohmann::json j{{"axis", a.axis}, {"sdvs", a.fleet.sdvs}, {"frames", a.fleet.frames}, {"time_scale", a.fleet.time_scale},
                    {"seed", a.fleet.seed}, {"dds", a.fleet.dds}, {"points", points}};
   Check(WriteFileAtomically((fs::path(root) / "stress.json").string(), j.dump(2) + "\n"));
   Check(WriteFileAtomically((fs::path(root) / "stress.md").string(), md.str()));
-  const std::string n = std::to_string(a.fleet.sdvs);
-  Check(perception::WriteLinePlotPng(delivered, n + " SDVs: frames delivered before the fusion deadline", "channel rate (Mbps)",
+  const std::string n = a.axis == "sdvs" ? std::string("") : std::to_string(a.fleet.sdvs) + " SDVs: ";
+  Check(perception::WriteLinePlotPng(delivered, n + "frames from senders in range that were fused", ax->label,
                                      "in-range frames fused (%)", (fs::path(root) / "stress_delivered.png").string()));
-  Check(perception::WriteLinePlotPng(ap, n + " SDVs: accuracy against channel rate", "channel rate (Mbps)", "AP@0.7 (%)",
+  Check(perception::WriteLinePlotPng(ap, n + "accuracy", ax->label, "AP@0.7 (%)",
                                      (fs::path(root) / "stress_ap.png").string()));
   std::cout << "\n" << md.str() << "written: " << root << "/stress.{json,md}, stress_delivered.png, stress_ap.png\n";
 }
@@ -146,7 +165,7 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
 }  // namespace
 
 void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
-  auto* cmd = app.add_subcommand("stress", "sweep real fleets over the channel rate for several methods (JSON, table, plots)");
+  auto* cmd = app.add_subcommand("stress", "sweep real fleets along one axis (rate, range, loss, SDVs, window) for several methods (JSON, table, plots)");
   auto a = std::make_shared<StressArgs>();
   a->fleet.sdvs = 7;
   a->fleet.frames = 30;
@@ -154,7 +173,12 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
   a->fleet.out = "out/stress";
   cmd->add_option("--methods", a->methods, "methods to sweep")->capture_default_str()->delimiter(',')
       ->check(CLI::IsMember({"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed"}));
-  cmd->add_option("--rates", a->rates, "flat channel rates, Mbps")->capture_default_str()->delimiter(',')->check(CLI::Range(0.1, 1000.0));
+  cmd->add_option("--axis", a->axis, "what to sweep: rate (flat Mbps), range (m), fragment-loss, sdvs, window (ms)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"rate", "range", "fragment-loss", "sdvs", "window"}));
+  cmd->add_option("--values", a->values, "the axis values")->capture_default_str()->delimiter(',')->check(CLI::Range(0.0, 2000.0));
+  cmd->add_option("--rate-mbps", a->fleet.link.rate_mbps, "flat channel rate for the other axes (default: the distance table)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--sdvs", a->fleet.sdvs, "SDVs per fleet")->capture_default_str()->check(CLI::Range(2, 64));
   cmd->add_option("--frames", a->fleet.frames, "sweeps per fleet")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--time-scale", a->fleet.time_scale, "sim seconds per wall second")->capture_default_str()->check(CLI::Range(0.01, 100.0));

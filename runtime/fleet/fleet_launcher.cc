@@ -50,7 +50,7 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path) {
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  execv(argv[0], argv.data());
+  execvp(argv[0], argv.data());
   std::fprintf(stderr, "exec %s failed: %s\n", argv[0], std::strerror(errno));
   _exit(127);
 }
@@ -83,7 +83,9 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   for (size_t i = 0; i < o.sdvs.size(); ++i) {
     const uint32_t id = o.sdvs[i];
     const std::string vendor = o.dds == "mixed" ? (i % 2 ? "fastdds" : "cyclone") : o.dds;
-    std::vector<std::string> args = {o.v2v_binary};
+    std::vector<std::string> args;
+    if (!o.netns_prefix.empty()) args = {"ip", "netns", "exec", o.netns_prefix + std::to_string(i)};
+    args.push_back(o.v2v_binary);
     if (!o.config_path.empty()) args.insert(args.end(), {"--config", o.config_path});
     args.insert(args.end(), {"node", "--seed", std::to_string(o.seed), "--id", std::to_string(id), "--fleet",
                              fleet_list, "--first-frame", std::to_string(o.first_frame), "--frames",
@@ -237,6 +239,10 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                  {"cpu_ms_per_sweep_per_node", {{"mean", cpu_per_sweep.empty() ? 0.0 : std::accumulate(cpu_per_sweep.begin(), cpu_per_sweep.end(), 0.0) / static_cast<double>(cpu_per_sweep.size())},
                                                 {"max", Percentile(cpu_per_sweep, 1.0)}}},
                  {"all_ok", report.all_ok}};
+  // Whether the run kept up with its clock: fewer than 1 % of the events late.
+  const double miss_rate = j["totals"]["deadline_miss_rate"].get<double>();
+  j["totals"]["time_scale_held"] = miss_rate < 0.01;
+  j["totals"]["real_time_held"] = o.time_scale >= 1.0 && miss_rate < 0.01;
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [name, ms] : stage_ms) stages[name] = sweeps ? ms / static_cast<double>(sweeps) : 0.0;
   j["totals"]["stage_cpu_ms_per_sweep"] = stages;
@@ -249,6 +255,13 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                 Percentile(latency, 0.5), Percentile(latency, 0.99), Percentile(delta_t, 0.5), Percentile(e2e, 0.5),
                 Percentile(e2e, 0.99), static_cast<unsigned long long>(misses));
   table << tail;
+  {
+    char held[160];
+    std::snprintf(held, sizeof(held), "time scale %.2f %s (%.2f %% of events late)%s\n", o.time_scale,
+                  miss_rate < 0.01 ? "held" : "NOT held", 100 * miss_rate,
+                  o.time_scale >= 1.0 ? "" : " — slow motion; real time not attempted");
+    table << held;
+  }
   if (!stage_ms.empty()) {
     table << "CPU ms per sweep per node by stage:";
     for (const auto& [name, ms] : stage_ms) {

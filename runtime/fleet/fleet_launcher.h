@@ -33,6 +33,7 @@ struct FleetOptions {
   double rate_scale = 1.0;
   double rate_mbps = 0.0;          // > 0: flat radio rate instead of the distance table
   std::string topic_suffix;        // isolates concurrent fleets
+  std::string netns_prefix;        // non-empty: node i runs in network namespace <prefix><i> (ip netns exec)
   std::string out_dir;             // node_<id>.jsonl, node_<id>.log, report.json
   std::vector<std::pair<size_t, double>> kill_after;  // (sdv index, wall seconds after start): SIGKILL
   struct Stall {

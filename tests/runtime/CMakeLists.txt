@@ -11,3 +11,11 @@ target_compile_definitions(fleet_test PRIVATE V2V_BINARY="$<TARGET_FILE:v2v>")
 add_dependencies(fleet_test v2v)
 v2v_target_warnings(fleet_test)
 gtest_discover_tests(fleet_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+
+# The fleet across network namespaces (skipped without root / netns support).
+add_executable(netns_fleet_test netns_fleet_test.cc)
+target_link_libraries(netns_fleet_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(netns_fleet_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}" V2V_BINARY="$<TARGET_FILE:v2v>")
+add_dependencies(netns_fleet_test v2v)
+v2v_target_warnings(netns_fleet_test)
+gtest_discover_tests(netns_fleet_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
