@@ -30,8 +30,10 @@ enum class RejectReason : uint8_t {
   kUnknownSender = 11,
   kOwnMessage = 12,
   kRateLimited = 13,  // valid, but its sender exceeded its frame rate (runtime/node/rate_limiter.h)
+  kNonMonotonic = 14,      // newer seq, sweep start not later (runtime/node/plausibility.h)
+  kImplausibleMotion = 15, // the sender moved faster than a vehicle can (runtime/node/plausibility.h)
 };
-constexpr int kNumRejectReasons = 14;
+constexpr int kNumRejectReasons = 16;
 const char* RejectReasonName(RejectReason r);
 
 struct ValidationLimits {

@@ -12,6 +12,7 @@
 
 #include "core/se3.h"
 #include "core/crc32c.h"
+#include "runtime/node/plausibility.h"
 #include "runtime/node/rate_limiter.h"
 #include "runtime/sim_clock.h"
 
@@ -66,6 +67,7 @@ struct VehicleNode::Impl {
   std::unique_ptr<LinkModel> link;
   FusionWindow<AnyMessage> window;
   SenderRateLimiter limiter;
+  SenderPlausibility plausibility;
   std::map<std::pair<uint32_t, uint64_t>, AnyMessage> pending;
   NodeSummary summary;
   std::ofstream metrics;
@@ -100,6 +102,11 @@ struct VehicleNode::Impl {
         ++summary.received_samples;
         summary.received_bytes += WireBytes(m) - kHeaderBytes;
         RejectReason why = Validate(m, now);
+        if (why == RejectReason::kNone) {
+          const Plausibility p = plausibility.Check(h);
+          if (p == Plausibility::kNonMonotonic) why = RejectReason::kNonMonotonic;
+          if (p == Plausibility::kImplausibleMotion) why = RejectReason::kImplausibleMotion;
+        }
         if (why == RejectReason::kNone && !limiter.Allow(h.sender_id, now)) why = RejectReason::kRateLimited;
         summary.rejects.Add(why);
         if (why != RejectReason::kNone) continue;

@@ -168,6 +168,7 @@ TEST(FleetTest, FloodIsRateLimitedAndOthersKeepTheirDeadlines) {
             for (uint64_t i = 0; i < 100; ++i) {
               FeatureFrame copy = *f;
               copy.header.seq = 1'000'000 + f->header.seq * 100 + i;
+              copy.header.sweep_start_ns += static_cast<int64_t>(i) + 1;  // time moves with seq: plausible
               copy.bitstream.resize(1000);
               copy.crc32c = Crc32c(copy.bitstream.data(), copy.bitstream.size());
               (void)(*writer)->Publish(copy);

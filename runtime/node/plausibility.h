@@ -1,0 +1,49 @@
+// SenderPlausibility: per-sender consistency of what frames claim, beyond format validation
+// (defence in depth: a sender with valid credentials can still send nonsense). A frame is
+//   non_monotonic      if it has a higher sequence number than the sender's last accepted
+//                      frame but a sweep start that is not later (time must move with seq);
+//   implausible_motion if the sender's position moved faster than max_speed_mps (+ slack for
+//                      pose noise) since its last accepted frame.
+// Lower sequence numbers are the fusion window's business (out of order), not judged here.
+// Only accepted frames update the state, so a forged frame cannot move the reference.
+// Header-only: a few comparisons on the per-sweep path.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <map>
+
+#include "runtime/messages.h"
+
+namespace v2v::runtime {
+
+enum class Plausibility : uint8_t { kOk = 0, kNonMonotonic, kImplausibleMotion };
+
+class SenderPlausibility {
+ public:
+  explicit SenderPlausibility(double max_speed_mps = 70.0, double slack_m = 5.0) : max_speed_(max_speed_mps), slack_(slack_m) {}
+
+  // Judges a frame's header; on kOk it becomes the sender's reference.
+  Plausibility Check(const FrameHeader& h) {
+    auto it = last_.find(h.sender_id);
+    if (it != last_.end() && h.seq > it->second.seq) {
+      const Last& l = it->second;
+      if (h.sweep_start_ns <= l.sweep_start_ns) return Plausibility::kNonMonotonic;
+      const double dt = static_cast<double>(h.sweep_start_ns - l.sweep_start_ns) * 1e-9;
+      if (std::hypot(h.pose.x - l.x, h.pose.y - l.y) > max_speed_ * dt + slack_) return Plausibility::kImplausibleMotion;
+    }
+    if (it == last_.end() || h.seq > it->second.seq) last_[h.sender_id] = {h.seq, h.sweep_start_ns, h.pose.x, h.pose.y};
+    return Plausibility::kOk;
+  }
+
+ private:
+  struct Last {
+    uint64_t seq = 0;
+    int64_t sweep_start_ns = 0;
+    double x = 0, y = 0;
+  };
+  double max_speed_, slack_;
+  std::map<uint32_t, Last> last_;
+};
+
+}  // namespace v2v::runtime
