@@ -58,6 +58,10 @@ struct OutputNetworkImpl : torch::nn::Module {
 };
 TORCH_MODULE(OutputNetwork);
 
+// The output network on z (1 x C x h x w), sigmoid on the scores, then Decode(): the
+// detections every evaluator and vehicle publishes.
+std::vector<ScoredDetection> DetectOnZ(const BevGrid& grid, OutputNetwork& head, const torch::Tensor& z);
+
 struct PnpNetImpl : torch::nn::Module {
   explicit PnpNetImpl(const NetConfig& c);
   HeadOutput forward(const torch::Tensor& bev) { return head->forward(backbone->forward(bev)); }

@@ -17,10 +17,7 @@ namespace {
 
 std::vector<perception::ScoredDetection> Detect(const perception::BevGrid& g, perception::OutputNetwork& head,
                                                 const torch::Tensor& z) {
-  const perception::HeadOutput out = head->forward(z);
-  const torch::Tensor score = torch::sigmoid(out.score_logits).contiguous();
-  const torch::Tensor box = out.box.contiguous(), fc = out.forecast.contiguous();
-  return perception::Decode(g, score.data_ptr<float>(), box.data_ptr<float>(), fc.data_ptr<float>());
+  return perception::DetectOnZ(g, head, z);
 }
 
 }  // namespace

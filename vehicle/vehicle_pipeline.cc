@@ -112,10 +112,7 @@ struct VehiclePipeline::Impl {
 
   std::vector<ScoredDetection> Detect(perception::OutputNetwork& head, const torch::Tensor& z) {
     auto t = Time(kHead);
-    const perception::HeadOutput out = head->forward(z);
-    const torch::Tensor score = torch::sigmoid(out.score_logits).contiguous();
-    const torch::Tensor box = out.box.contiguous(), fc = out.forecast.contiguous();
-    return perception::Decode(grid, score.data_ptr<float>(), box.data_ptr<float>(), fc.data_ptr<float>());
+    return perception::DetectOnZ(grid, head, z);
   }
 
   torch::Tensor Backbone(const std::vector<float>& bev) {
