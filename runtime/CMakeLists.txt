@@ -6,7 +6,7 @@ configure_file(transport/builtin_configs.h.in ${CMAKE_CURRENT_BINARY_DIR}/genera
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml)
 
-add_library(v2v_runtime STATIC qos.cc validation.cc link/link_model.cc transport/transport.cc)
+add_library(v2v_runtime STATIC qos.cc validation.cc link/link_model.cc transport/transport.cc transport/security.cc)
 target_link_libraries(v2v_runtime PUBLIC v2v_core PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
 v2v_target_warnings(v2v_runtime)
 
@@ -20,6 +20,15 @@ add_library(v2v_transport_cyclone STATIC transport/cyclone_transport.cc transpor
 target_link_libraries(v2v_transport_cyclone PRIVATE v2v_core v2v_idl_cyclone)
 target_include_directories(v2v_transport_cyclone PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 v2v_target_warnings(v2v_transport_cyclone)
+# Debian ships Cyclone's DDS Security plugins outside the loader's search path.
+find_library(V2V_CYCLONE_SECURITY_AUTH dds_security_auth PATH_SUFFIXES libddsc0debian)
+if(V2V_CYCLONE_SECURITY_AUTH)
+  get_filename_component(V2V_CYCLONE_SECURITY_DIR ${V2V_CYCLONE_SECURITY_AUTH} DIRECTORY)
+else()
+  message(WARNING "Cyclone DDS Security plugins not found: --secure will fail on Cyclone")
+  set(V2V_CYCLONE_SECURITY_DIR "")
+endif()
+target_compile_definitions(v2v_transport_cyclone PRIVATE V2V_CYCLONE_SECURITY_DIR="${V2V_CYCLONE_SECURITY_DIR}")
 
 add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc transport/fastdds_raw_path.cc)
 target_link_libraries(v2v_transport_fastdds PRIVATE v2v_core v2v_idl_fastdds)

@@ -22,6 +22,9 @@ struct QosProfile {
   int64_t latency_budget_ns = 0;   // 0: none
   int max_samples = 64;            // resource limits
   int64_t max_blocking_ns = 100'000'000;  // reliable writer blocking when the history is full
+  // One partition for the endpoint ("": the default partition). Readers may use a wildcard
+  // ("sdv_*"). Fast DDS sets it on a publisher/subscriber per partition, Cyclone on the endpoint.
+  std::string partition;
 };
 
 // The profiles the runtime uses:

@@ -5,6 +5,7 @@
 
 #include <cstring>
 #include <string>
+#include <unordered_map>
 
 #include "core/atomic_file.h"
 #include "runtime/transport/builtin_configs.h"
@@ -43,6 +44,36 @@ dds_qos_t* MakeQos(const QosProfile& q) {
   if (q.durability == Durability::kTransientLocal)
     dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, q.history_depth, q.max_samples, DDS_LENGTH_UNLIMITED,
                                 DDS_LENGTH_UNLIMITED);
+  if (!q.partition.empty()) dds_qset_partition1(qos, q.partition.c_str());
+  return qos;
+}
+
+// The security plugins configured per participant through QoS properties (the same
+// "dds.sec.*" names the XML <Security> section maps to), so that one process may hold
+// participants of different identities (the launcher, the tests).
+dds_qos_t* MakeParticipantQos(const SecurityFiles& sec) {
+  if (!sec.enabled()) return nullptr;
+  dds_qos_t* qos = dds_create_qos();
+  const std::string dir = V2V_CYCLONE_SECURITY_DIR;
+  auto uri = [](const std::string& path) { return "file:" + path; };
+  const std::pair<const char*, std::string> props[] = {
+      {"dds.sec.auth.library.path", dir + "/libdds_security_auth.so"},
+      {"dds.sec.auth.library.init", "init_authentication"},
+      {"dds.sec.auth.library.finalize", "finalize_authentication"},
+      {"dds.sec.auth.identity_ca", uri(sec.identity_ca)},
+      {"dds.sec.auth.identity_certificate", uri(sec.identity_certificate)},
+      {"dds.sec.auth.private_key", uri(sec.private_key)},
+      {"dds.sec.access.library.path", dir + "/libdds_security_ac.so"},
+      {"dds.sec.access.library.init", "init_access_control"},
+      {"dds.sec.access.library.finalize", "finalize_access_control"},
+      {"dds.sec.access.permissions_ca", uri(sec.permissions_ca)},
+      {"dds.sec.access.governance", uri(sec.governance)},
+      {"dds.sec.access.permissions", uri(sec.permissions)},
+      {"dds.sec.crypto.library.path", dir + "/libdds_security_crypto.so"},
+      {"dds.sec.crypto.library.init", "init_crypto"},
+      {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+  };
+  for (const auto& [name, value] : props) dds_qset_prop(qos, name, value.c_str());
   return qos;
 }
 
@@ -168,6 +199,7 @@ class CycloneReader final : public Reader {
         Received r;
         r.info.source_timestamp_ns = infos[i].source_timestamp;
         r.info.writer_id = infos[i].publication_handle;
+        r.info.writer_partition = WriterPartition(infos[i].publication_handle);
         r.message = Convert(samples[i]);
         out->push_back(std::move(r));
         ++taken;
@@ -176,6 +208,27 @@ class CycloneReader final : public Reader {
       if (n < want) break;
     }
     return taken;
+  }
+
+  // From the matched publication's discovery data, cached per writer.
+  const std::string& WriterPartition(dds_instance_handle_t handle) {
+    auto it = partitions_.find(handle);
+    if (it != partitions_.end()) return it->second;
+    std::string partition;
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader_, handle)) {
+      uint32_t n = 0;
+      char** names = nullptr;
+      if (ep->qos != nullptr && dds_qget_partition(ep->qos, &n, &names)) {
+        if (n > 0 && names[0] != nullptr) partition = names[0];
+        for (uint32_t k = 0; k < n; ++k) dds_free(names[k]);
+        dds_free(names);
+      }
+      dds_builtintopic_free_endpoint(ep);
+    } else {
+      return empty_;  // not matched (any more): do not cache
+    }
+    if (partitions_.size() > 4096) partitions_.clear();  // bounded under writer churn
+    return partitions_.emplace(handle, std::move(partition)).first->second;
   }
 
   bool WaitForData(int64_t timeout_ns) override {
@@ -237,6 +290,8 @@ class CycloneReader final : public Reader {
   }
 
   dds_entity_t reader_;
+  std::unordered_map<dds_instance_handle_t, std::string> partitions_;
+  const std::string empty_;
   dds_entity_t waitset_ = 0;
   dds_entity_t condition_ = 0;
   TopicKind kind_;
@@ -285,8 +340,13 @@ StatusOr<std::unique_ptr<Transport>> CreateCycloneTransport(const TransportOptio
   const dds_entity_t d = dds_create_domain(domain, xml.c_str());
   // A domain already created in this process (a second participant) is fine.
   if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) return DdsError("create_domain (check the XML config)", d);
-  const dds_entity_t p = dds_create_participant(domain, nullptr, nullptr);
-  if (p < 0) return DdsError("create_participant", p);
+  dds_qos_t* pqos = MakeParticipantQos(options.security);
+  const dds_entity_t p = dds_create_participant(domain, pqos, nullptr);
+  if (pqos != nullptr) dds_delete_qos(pqos);
+  if (p < 0)
+    return DdsError(options.security.enabled() ? "create_participant (security material rejected: see the Cyclone log)"
+                                               : "create_participant",
+                    p);
   return std::unique_ptr<Transport>(new CycloneTransport(p));
 }
 

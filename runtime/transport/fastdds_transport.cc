@@ -3,6 +3,7 @@
 // rely on is then set explicitly on each endpoint.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -12,6 +13,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
+#include <map>
 #include <mutex>
 #include <unistd.h>
 
@@ -89,6 +91,37 @@ FrameHeader FromF(const ::v2v::FrameHeader& f) {
   return h;
 }
 
+std::string GuidKey(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  std::string key(reinterpret_cast<const char*>(guid.guidPrefix.value), sizeof(guid.guidPrefix.value));
+  key.append(reinterpret_cast<const char*>(guid.entityId.value), sizeof(guid.entityId.value));
+  return key;
+}
+
+// Writer GUID -> first partition, from discovery (Fast DDS 2.9 has no
+// get_matched_publication_data); read by the readers of the same participant.
+class PartitionDirectory final : public dds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(dds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    const std::string key = GuidKey(info.info.guid());
+    std::lock_guard<std::mutex> lock(mu_);
+    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
+      partitions_.erase(key);
+      return;
+    }
+    const std::vector<std::string> names = info.info.m_qos.m_partition.names();
+    partitions_[key] = names.empty() ? std::string() : names.front();
+  }
+  std::string Lookup(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = partitions_.find(key);
+    return it == partitions_.end() ? std::string() : it->second;
+  }
+
+ private:
+  std::mutex mu_;
+  std::map<std::string, std::string> partitions_;
+};
+
 class FastWriter final : public Writer {
  public:
   FastWriter(dds::Publisher* pub, dds::DataWriter* w, TopicKind kind) : pub_(pub), writer_(w), kind_(kind) {}
@@ -158,7 +191,8 @@ class FastWriter final : public Writer {
 
 class FastReader final : public Reader {
  public:
-  FastReader(dds::Subscriber* sub, dds::DataReader* r, TopicKind kind) : sub_(sub), reader_(r), kind_(kind) {}
+  FastReader(dds::Subscriber* sub, dds::DataReader* r, TopicKind kind, PartitionDirectory* partitions)
+      : sub_(sub), reader_(r), kind_(kind), partitions_(partitions) {}
   ~FastReader() override { sub_->delete_datareader(reader_); }
 
   StatusOr<size_t> Take(std::vector<Received>* out, size_t max) override {
@@ -218,10 +252,9 @@ class FastReader final : public Reader {
       if (rc != ReturnCode_t::RETCODE_OK) return FastError("take_next_sample failed");
       if (!info.valid_data) continue;
       r.info.source_timestamp_ns = info.source_timestamp.to_ns();
-      const auto& guid = info.sample_identity.writer_guid();
-      std::string key(reinterpret_cast<const char*>(guid.guidPrefix.value), sizeof(guid.guidPrefix.value));
-      key.append(reinterpret_cast<const char*>(guid.entityId.value), sizeof(guid.entityId.value));
+      const std::string key = GuidKey(info.sample_identity.writer_guid());
       r.info.writer_id = std::hash<std::string>()(key);
+      r.info.writer_partition = partitions_->Lookup(key);
       out->push_back(std::move(r));
       ++taken;
     }
@@ -252,14 +285,13 @@ class FastReader final : public Reader {
   dds::Subscriber* sub_;
   dds::DataReader* reader_;
   TopicKind kind_;
+  PartitionDirectory* partitions_;
 };
 
 class FastTransport final : public Transport {
  public:
-  explicit FastTransport(dds::DomainParticipant* p) : participant_(p) {
-    publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-  }
+  FastTransport(dds::DomainParticipant* p, std::unique_ptr<PartitionDirectory> partitions)
+      : participant_(p), partitions_(std::move(partitions)) {}
   ~FastTransport() override {
     participant_->delete_contained_entities();
     dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -269,24 +301,26 @@ class FastTransport final : public Transport {
   StatusOr<std::unique_ptr<Writer>> CreateWriter(TopicKind kind, const std::string& topic,
                                                  const QosProfile& q) override {
     V2V_ASSIGN_OR_RETURN(dds::Topic * t, Topic(kind, topic));
-    dds::DataWriterQos qos = publisher_->get_default_datawriter_qos();
+    V2V_ASSIGN_OR_RETURN(dds::Publisher * publisher, PublisherFor(q.partition));
+    dds::DataWriterQos qos = publisher->get_default_datawriter_qos();
     ApplyCommon(q, &qos);
     // Large frames are fragmented; asynchronous publication keeps write() from blocking
     // the sweep loop on socket pressure.
     qos.publish_mode().kind = dds::ASYNCHRONOUS_PUBLISH_MODE;
-    dds::DataWriter* w = publisher_->create_datawriter(t, qos);
-    if (w == nullptr) return FastError("create_datawriter failed for " + topic);
-    return std::unique_ptr<Writer>(new FastWriter(publisher_, w, kind));
+    dds::DataWriter* w = publisher->create_datawriter(t, qos);
+    if (w == nullptr) return FastError("create_datawriter failed for " + topic + Denied(q.partition));
+    return std::unique_ptr<Writer>(new FastWriter(publisher, w, kind));
   }
 
   StatusOr<std::unique_ptr<Reader>> CreateReader(TopicKind kind, const std::string& topic,
                                                  const QosProfile& q) override {
     V2V_ASSIGN_OR_RETURN(dds::Topic * t, Topic(kind, topic));
-    dds::DataReaderQos qos = subscriber_->get_default_datareader_qos();
+    V2V_ASSIGN_OR_RETURN(dds::Subscriber * subscriber, SubscriberFor(q.partition));
+    dds::DataReaderQos qos = subscriber->get_default_datareader_qos();
     ApplyCommon(q, &qos);
-    dds::DataReader* r = subscriber_->create_datareader(t, qos);
-    if (r == nullptr) return FastError("create_datareader failed for " + topic);
-    return std::unique_ptr<Reader>(new FastReader(subscriber_, r, kind));
+    dds::DataReader* r = subscriber->create_datareader(t, qos);
+    if (r == nullptr) return FastError("create_datareader failed for " + topic + Denied(q.partition));
+    return std::unique_ptr<Reader>(new FastReader(subscriber, r, kind, partitions_.get()));
   }
 
  private:
@@ -301,9 +335,33 @@ class FastTransport final : public Transport {
     return t;
   }
 
+  static std::string Denied(const std::string& partition) {
+    return " (partition '" + partition + "'; under DDS Security: not allowed by the permissions?)";
+  }
+  // Partition is a publisher/subscriber policy in Fast DDS: one of each per partition.
+  StatusOr<dds::Publisher*> PublisherFor(const std::string& partition) {
+    auto it = publishers_.find(partition);
+    if (it != publishers_.end()) return it->second;
+    dds::PublisherQos qos = dds::PUBLISHER_QOS_DEFAULT;
+    if (!partition.empty()) qos.partition().push_back(partition.c_str());
+    dds::Publisher* p = participant_->create_publisher(qos);
+    if (p == nullptr) return FastError("create_publisher failed" + Denied(partition));
+    return publishers_[partition] = p;
+  }
+  StatusOr<dds::Subscriber*> SubscriberFor(const std::string& partition) {
+    auto it = subscribers_.find(partition);
+    if (it != subscribers_.end()) return it->second;
+    dds::SubscriberQos qos = dds::SUBSCRIBER_QOS_DEFAULT;
+    if (!partition.empty()) qos.partition().push_back(partition.c_str());
+    dds::Subscriber* s = participant_->create_subscriber(qos);
+    if (s == nullptr) return FastError("create_subscriber failed" + Denied(partition));
+    return subscribers_[partition] = s;
+  }
+
   dds::DomainParticipant* participant_;
-  dds::Publisher* publisher_ = nullptr;
-  dds::Subscriber* subscriber_ = nullptr;
+  std::unique_ptr<PartitionDirectory> partitions_;  // outlives the participant's callbacks
+  std::map<std::string, dds::Publisher*> publishers_;
+  std::map<std::string, dds::Subscriber*> subscribers_;
   std::map<std::string, dds::Topic*> topics_;
 };
 
@@ -327,10 +385,34 @@ StatusOr<std::unique_ptr<Transport>> CreateFastDdsTransport(const TransportOptio
   auto* factory = dds::DomainParticipantFactory::get_instance();
   V2V_ASSIGN_OR_RETURN(std::string xml, VendorConfigXml(options, kBuiltinFastDdsXml));
   V2V_RETURN_IF_ERROR(EnsureFastDdsProfiles(xml, options.config_file.empty() ? "the built-in config" : options.config_file));
-  dds::DomainParticipant* p = factory->create_participant_with_profile(static_cast<dds::DomainId_t>(options.domain_id),
-                                                                       kParticipantProfile);
-  if (p == nullptr) return FastError("create_participant_with_profile(" + std::string(kParticipantProfile) + ") failed");
-  return std::unique_ptr<Transport>(new FastTransport(p));
+  dds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(kParticipantProfile, qos) != ReturnCode_t::RETCODE_OK)
+    return FastError("no participant profile '" + std::string(kParticipantProfile) + "' in the XML config");
+  const SecurityFiles& sec = options.security;
+  if (sec.enabled()) {
+    // Fast DDS takes "file://" + path (so "file:///abs/path"); Cyclone takes "file:" + path.
+    auto uri = [](const std::string& path) { return "file://" + path; };
+    const std::pair<const char*, std::string> props[] = {
+        {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+        {"dds.sec.auth.builtin.PKI-DH.identity_ca", uri(sec.identity_ca)},
+        {"dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(sec.identity_certificate)},
+        {"dds.sec.auth.builtin.PKI-DH.private_key", uri(sec.private_key)},
+        {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+        {"dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(sec.permissions_ca)},
+        {"dds.sec.access.builtin.Access-Permissions.governance", uri(sec.governance)},
+        {"dds.sec.access.builtin.Access-Permissions.permissions", uri(sec.permissions)},
+        {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+    };
+    for (const auto& [name, value] : props) qos.properties().properties().emplace_back(name, value);
+  }
+  auto partitions = std::make_unique<PartitionDirectory>();
+  // Discovery callbacks are not status-masked; no other callback is wanted.
+  dds::DomainParticipant* p = factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos,
+                                                          partitions.get(), dds::StatusMask::none());
+  if (p == nullptr)
+    return FastError(sec.enabled() ? "create_participant failed (security material rejected: see the Fast DDS log)"
+                                   : "create_participant failed");
+  return std::unique_ptr<Transport>(new FastTransport(p, std::move(partitions)));
 }
 
 }  // namespace v2v::runtime::internal

@@ -16,6 +16,7 @@
 #include "core/status.h"
 #include "runtime/messages.h"
 #include "runtime/qos.h"
+#include "runtime/transport/security.h"
 
 namespace v2v::runtime {
 
@@ -26,6 +27,9 @@ StatusOr<Vendor> ParseVendor(const std::string& name);  // "cyclone" | "fastdds"
 struct SampleInfo {
   int64_t source_timestamp_ns = 0;  // writer's clock (unix ns), from DDS
   uint64_t writer_id = 0;           // stable per remote writer within this reader
+  // The matched writer's first partition, from discovery ("" when it has none). Under DDS
+  // Security the writer's permissions were checked against it (see security.h).
+  std::string writer_partition;
 };
 
 struct Received {
@@ -64,6 +68,9 @@ struct TransportOptions {
   // Vendor XML (deploy/dds/cyclonedds.xml or fastdds.xml). Empty: the built-in copy of
   // that file (loopback, unicast discovery for >= 16 processes, large buffers).
   std::string config_file;
+  // DDS Security: set to authenticate, access-control and encrypt (both vendors read the same
+  // files). Not enabled: plain DDS.
+  SecurityFiles security;
 };
 
 class Transport {
@@ -77,7 +84,9 @@ class Transport {
 };
 
 // The factory: one DomainParticipant of the chosen vendor. kUnavailable if the vendor
-// cannot start (bad XML, no network interface).
+// cannot start (bad XML, no network interface, security material rejected). Under security,
+// CreateWriter/CreateReader fail with kUnavailable where the permissions forbid the topic or
+// partition.
 StatusOr<std::unique_ptr<Transport>> CreateTransport(Vendor vendor, const TransportOptions& options = {});
 
 }  // namespace v2v::runtime

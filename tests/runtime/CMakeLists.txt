@@ -19,3 +19,10 @@ target_compile_definitions(netns_fleet_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SO
 add_dependencies(netns_fleet_test v2v)
 v2v_target_warnings(netns_fleet_test)
 gtest_discover_tests(netns_fleet_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+
+# DDS Security, both vendors and both cross-vendor directions (makes its own fleet PKI).
+add_executable(secure_transport_test secure_transport_test.cc)
+target_link_libraries(secure_transport_test PRIVATE GTest::gtest_main v2v_runtime)
+target_compile_definitions(secure_transport_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+v2v_target_warnings(secure_transport_test)
+gtest_discover_tests(secure_transport_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)
