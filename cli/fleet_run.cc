@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <climits>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -10,6 +12,7 @@
 
 #include "cli/fleet_results.h"
 #include "runtime/fleet/fleet_launcher.h"
+#include "runtime/transport/security.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
 #include "vehicle/fleet_scorer.h"
@@ -21,6 +24,32 @@ std::string Num(double v) {
   char b[32];
   std::snprintf(b, sizeof(b), "%.9g", v);
   return b;
+}
+
+// The fleet PKI in `dir` with an identity for every SDV, made (or extended: the script keeps
+// an existing CA) with deploy/security/make_fleet_pki.sh where one is missing. Returns the
+// absolute directory, since nodes may run elsewhere (network namespaces).
+std::string EnsureFleetPki(const std::string& dir, const std::vector<uint32_t>& sdvs) {
+  auto complete = [&] {
+    if (!runtime::FleetPkiIdentity(dir, "observer").ok()) return false;
+    for (uint32_t id : sdvs)
+      if (!runtime::FleetPkiIdentity(dir, "vehicle_" + std::to_string(id)).ok()) return false;
+    return true;
+  };
+  if (!complete()) {
+    const std::string script = std::string(V2V_SOURCE_DIR) + "/deploy/security/make_fleet_pki.sh";
+    if (::access(script.c_str(), X_OK) != 0)
+      throw CommandError("--secure: " + dir + " lacks identities and " + script + " is not available to make them");
+    std::string ids;
+    for (uint32_t id : sdvs) ids += (ids.empty() ? "" : ",") + std::to_string(id);
+    std::printf("fleet: making the fleet PKI in %s (vehicles %s, observer)\n", dir.c_str(), ids.c_str());
+    std::fflush(stdout);
+    const std::string cmd = "bash '" + script + "' '" + dir + "' " + ids + " >/dev/null";
+    if (std::system(cmd.c_str()) != 0 || !complete()) throw CommandError("--secure: could not make the fleet PKI (" + cmd + ")");
+  }
+  char resolved[PATH_MAX];
+  if (::realpath(dir.c_str(), resolved) == nullptr) throw CommandError("--secure: cannot resolve " + dir);
+  return resolved;
 }
 
 }  // namespace
@@ -119,6 +148,17 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
   o.topic_suffix = a.topic_suffix;
   o.netns_prefix = a.netns_prefix;
   if (!a.dds_config.empty()) o.node_args.insert(o.node_args.end(), {"--dds-config", a.dds_config});
+  runtime::SecurityFiles observer;
+  if (!a.secure_pki.empty()) {
+    if (a.dds == "mixed")
+      throw CommandError("--secure needs one vendor: Cyclone DDS 0.10 and Fast DDS 2.9 do not complete each other's "
+                         "secure handshake (docs/security.md)");
+    const std::string pki = EnsureFleetPki(a.secure_pki, o.sdvs);
+    o.node_args.insert(o.node_args.end(), {"--secure", pki});
+    auto files = runtime::FleetPkiIdentity(pki, "observer");
+    Check(files.status());
+    observer = *files;
+  }
   for (const std::string& k : a.kills) {
     const size_t colon = k.find(':');
     try {
@@ -143,9 +183,10 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
       throw CommandError("--skew expects INDEX:MILLISECONDS (|ms| <= 10000), got '" + k + "'");
     o.clock_skew_ms.emplace_back(index, ms);
   }
-  std::printf("fleet: seed %llu, %zu SDVs, frames %d..%d, method %s, %s, link %s, time scale %.2f, startup %.1f s\n",
+  std::printf("fleet: seed %llu, %zu SDVs, frames %d..%d, method %s, %s%s, link %s, time scale %.2f, startup %.1f s\n",
               static_cast<unsigned long long>(a.seed), o.sdvs.size(), a.first_frame, a.first_frame + a.frames - 1,
-              o.method.c_str(), a.dds.c_str(), a.link.link.c_str(), a.time_scale, o.startup_s);
+              o.method.c_str(), a.dds.c_str(), a.secure_pki.empty() ? "" : " (DDS Security)", a.link.link.c_str(),
+              a.time_scale, o.startup_s);
   std::fflush(stdout);
   // The online scorer listens before any node starts publishing.
   std::unique_ptr<vehicle::FleetScorer> scorer;
@@ -154,6 +195,7 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
     so.vendor = a.dds == "fastdds" ? runtime::Vendor::kFastDds : runtime::Vendor::kCyclone;
     so.topic_suffix = a.topic_suffix;
     so.fleet = o.sdvs;
+    so.transport.security = observer;
     auto s = vehicle::FleetScorer::Create(so);
     Check(s.status());
     scorer = std::move(*s);

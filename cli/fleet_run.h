@@ -58,6 +58,7 @@ struct FleetArgs {
   std::string topic_suffix;
   std::string netns_prefix;  // node i in network namespace <prefix><i> (deploy/netns/fleet_netns.sh)
   std::string dds_config;    // vendor XML for every node (default: the built-in loopback config)
+  std::string secure_pki;    // DDS Security with this fleet PKI directory ("" = plain DDS)
 };
 
 struct FleetOutcome {

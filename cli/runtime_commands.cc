@@ -67,6 +67,7 @@ struct NodeArgs {
   std::string metrics;
   std::string topic_suffix;
   std::string dds_config;
+  std::string secure;  // fleet PKI directory (deploy/security/make_fleet_pki.sh)
   int domain = 0;
 };
 
@@ -85,6 +86,11 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   o.vendor = *vendor;
   o.transport.domain_id = a.domain;
   o.transport.config_file = a.dds_config;
+  if (!a.secure.empty()) {
+    auto files = runtime::FleetPkiIdentity(a.secure, "vehicle_" + std::to_string(a.id));
+    Check(files.status());
+    o.transport.security = *files;
+  }
   auto policy = runtime::ParseLinkPolicy(a.link.link);
   Check(policy.status());
   o.link.policy = *policy;
@@ -146,6 +152,8 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates runs)");
     cmd->add_option("--dds-config", a->dds_config, "vendor XML (default: the built-in loopback config, deploy/dds/)")->check(CLI::ExistingFile);
     cmd->add_option("--domain", a->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+    cmd->add_option("--secure", a->secure, "DDS Security with identity vehicle_<id> from this fleet PKI directory "
+                                           "(deploy/security/make_fleet_pki.sh); docs/security.md")->check(CLI::ExistingDirectory);
     cmd->callback([&g, a] { RunNode(g, *a); });
   }
   {
@@ -171,6 +179,8 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates concurrent fleets)");
     cmd->add_option("--netns-prefix", a->netns_prefix, "run node i in network namespace PREFIXi (see deploy/netns/fleet_netns.sh)");
     cmd->add_option("--dds-config", a->dds_config, "vendor XML for every node (with --netns-prefix: the generated one)")->check(CLI::ExistingFile);
+    cmd->add_option("--secure", a->secure_pki, "DDS Security (authenticated, access-controlled, encrypted) with the fleet PKI "
+                                               "in this directory; made with deploy/security/make_fleet_pki.sh if missing; docs/security.md");
     cmd->callback([&g, a] {
       InstallHandler(OnFleetSignal);
       const FleetOutcome r = RunFleetOnce(g, *a, &g_interrupt);

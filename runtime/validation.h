@@ -32,8 +32,9 @@ enum class RejectReason : uint8_t {
   kRateLimited = 13,  // valid, but its sender exceeded its frame rate (runtime/node/rate_limiter.h)
   kNonMonotonic = 14,      // newer seq, sweep start not later (runtime/node/plausibility.h)
   kImplausibleMotion = 15, // the sender moved faster than a vehicle can (runtime/node/plausibility.h)
+  kIdentityMismatch = 16,  // the writer's DDS identity (partition sdv_<k>) is not the header's sender
 };
-constexpr int kNumRejectReasons = 16;
+constexpr int kNumRejectReasons = 17;
 const char* RejectReasonName(RejectReason r);
 
 struct ValidationLimits {

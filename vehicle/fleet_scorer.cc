@@ -14,6 +14,7 @@ StatusOr<std::unique_ptr<FleetScorer>> FleetScorer::Create(const ScorerOptions& 
   runtime::QosProfile q = runtime::SensorStreamQos();
   q.history_depth = 256;  // every vehicle's frame of a sweep, with room to spare
   q.max_samples = 1024;
+  if (o.transport.security.enabled()) q.partition = runtime::kAnyVehiclePartition;
   const std::string topic = std::string(runtime::DefaultTopicName(runtime::TopicKind::kDetectionFrame)) + o.topic_suffix;
   V2V_ASSIGN_OR_RETURN(s->reader_, s->transport_->CreateReader(runtime::TopicKind::kDetectionFrame, topic, q));
   s->thread_ = std::thread([p = s.get()] { p->Loop(); });
@@ -46,7 +47,10 @@ void FleetScorer::Loop() {
       for (runtime::Received& r : got) {
         auto* d = std::get_if<runtime::DetectionFrame>(&r.message);
         if (!d) continue;
-        const runtime::RejectReason why = runtime::ValidateDetectionFrame(*d, limits, d->header.sweep_start_ns);
+        runtime::RejectReason why = runtime::ValidateDetectionFrame(*d, limits, d->header.sweep_start_ns);
+        const auto writer = runtime::VehicleOfPartition(r.info.writer_partition);
+        if (writer ? *writer != d->header.sender_id : o_.transport.security.enabled())
+          why = runtime::RejectReason::kIdentityMismatch;
         rejected_.Add(why);
         if (why != runtime::RejectReason::kNone) continue;
         frames_.emplace(FrameKey{d->header.sender_id, d->header.seq}, std::move(*d));

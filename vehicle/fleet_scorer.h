@@ -27,7 +27,7 @@ namespace v2v::vehicle {
 
 struct ScorerOptions {
   runtime::Vendor vendor = runtime::Vendor::kCyclone;
-  runtime::TransportOptions transport;
+  runtime::TransportOptions transport;  // with security: the observer identity
   std::string topic_suffix;
   std::vector<uint32_t> fleet;  // known senders
 };

@@ -2,8 +2,10 @@
 # Makes the DDS Security material of a v2v fleet with openssl (OMG DDS Security 1.1,
 # builtin PKI-DH / Access-Permissions / AES-GCM-GMAC, read by both Cyclone DDS and Fast DDS).
 #
-#   deploy/security/make_fleet_pki.sh OUT_DIR [NUM_VEHICLES] [--test-identities]
+#   deploy/security/make_fleet_pki.sh OUT_DIR [NUM_VEHICLES | ID,ID,...] [--test-identities]
 #
+# Vehicles are named by actor id: NUM_VEHICLES makes vehicle_0..vehicle_<N-1>, a list makes
+# exactly those (v2v fleet --secure passes its SDVs' ids).
 # OUT_DIR/
 #   ca.pem ca.key            the fleet CA (identity CA and permissions CA are the same)
 #   governance.xml/.p7s      domain rules, signed by the CA
@@ -22,13 +24,19 @@
 # Idempotent: an existing CA is reused, so certificates already handed out stay valid.
 set -euo pipefail
 
-usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n "2,27p" "$0" | sed 's/^# \{0,1\}//'; }
 [[ $# -ge 1 && "$1" != "-h" && "$1" != "--help" ]] || { usage; exit 2; }
 OUT=$1
 N=${2:-16}
 TEST_IDS=0
 for a in "${@:3}"; do [[ "$a" == "--test-identities" ]] && TEST_IDS=1; done
-[[ "$N" =~ ^[0-9]+$ ]] && (( N >= 1 && N <= 256 )) || { echo "NUM_VEHICLES must be 1..256" >&2; exit 2; }
+if [[ "$N" =~ ^[0-9]+$ ]] && (( N >= 1 && N <= 256 )); then
+  IDS=$(seq 0 $((N - 1)))
+elif [[ "$N" =~ ^[0-9]+(,[0-9]+)*$ ]]; then
+  IDS=${N//,/ }
+else
+  echo "second argument: NUM_VEHICLES (1..256) or a comma-separated id list, got '$N'" >&2; exit 2
+fi
 command -v openssl >/dev/null || { echo "openssl not found (apt-get install openssl)" >&2; exit 1; }
 
 mkdir -p "$OUT"
@@ -160,7 +168,7 @@ EOF
 
 make_ca "$OUT" "v2v fleet CA"
 make_governance "$OUT"
-for ((i = 0; i < N; i++)); do
+for i in $IDS; do
   make_identity "$OUT" "vehicle_$i"
   make_permissions "$OUT" "vehicle_$i" "<publish><topics>$TOPICS_OUT</topics><partitions><partition>sdv_$i</partition></partitions></publish>"
 done
@@ -179,4 +187,4 @@ if (( TEST_IDS )); then
   make_permissions "$OUT" vehicle_expired "<publish><topics>$TOPICS_OUT</topics><partitions><partition>sdv_0</partition></partitions></publish>"
 fi
 chmod 600 "$OUT"/ca.key "$OUT"/*/key.pem; ((TEST_IDS)) && chmod 600 "$OUT"/rogue/ca.key "$OUT"/rogue/*/key.pem
-echo "fleet PKI in $OUT: CA, governance, $N vehicles, fleet_manager, observer$( ((TEST_IDS)) && echo ', test identities')"
+echo "fleet PKI in $OUT: CA, governance, vehicles $(echo $IDS | tr ' ' ','), fleet_manager, observer$( ((TEST_IDS)) && echo ', test identities')"

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <thread>
 #include <type_traits>
 #include <nlohmann/json.hpp>
@@ -67,6 +68,7 @@ struct VehicleNode::Impl {
   std::unique_ptr<LinkModel> link;
   FusionWindow<AnyMessage> window;
   SenderRateLimiter limiter;
+  bool secure = false;  // DDS Security: every frame must come from its sender's own partition
   SenderPlausibility plausibility;
   std::map<std::pair<uint32_t, uint64_t>, AnyMessage> pending;
   NodeSummary summary;
@@ -98,10 +100,16 @@ struct VehicleNode::Impl {
       for (Received& r : got) {
         AnyMessage& m = r.message;
         const FrameHeader& h = HeaderOf(m);
-        if (h.sender_id == o.id) continue;  // DDS hands a participant its own samples too
+        // Under DDS Security the writer's partition is its authenticated identity (see
+        // runtime/transport/security.h); in plain DDS it is empty and only the header counts.
+        const std::optional<uint32_t> writer = VehicleOfPartition(r.info.writer_partition);
+        if (writer ? *writer == o.id : h.sender_id == o.id) continue;  // DDS hands a participant its own samples too
         ++summary.received_samples;
         summary.received_bytes += WireBytes(m) - kHeaderBytes;
         RejectReason why = Validate(m, now);
+        // A vehicle cannot speak for another: checked first, so a spoofer cannot spend the
+        // victim's rate budget or plausibility history.
+        if (writer ? *writer != h.sender_id : secure) why = RejectReason::kIdentityMismatch;
         if (why == RejectReason::kNone) {
           const Plausibility p = plausibility.Check(h);
           if (p == Plausibility::kNonMonotonic) why = RejectReason::kNonMonotonic;
@@ -261,17 +269,23 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
   const std::string lidar = topic(DefaultTopicName(TopicKind::kLidarFrame));
   const std::string shared = topic(kSharedOutputsTopic);
   const std::string detections = topic(DefaultTopicName(TopicKind::kDetectionFrame));
+  impl->secure = options.transport.security.enabled();
+  QosProfile wq = SensorStreamQos();
   QosProfile rq = SensorStreamQos();
   rq.history_depth = 64;  // a reader hears every SDV: keep a sweep's worth from all of them
   rq.max_samples = 256;
+  if (impl->secure) {  // the permissions let vehicle_<id> write only in its own partition
+    wq.partition = VehiclePartition(options.id);
+    rq.partition = kAnyVehiclePartition;
+  }
   Transport& tr = *impl->transport;
-  V2V_ASSIGN_OR_RETURN(impl->feature_writer, tr.CreateWriter(TopicKind::kFeatureFrame, features, SensorStreamQos()));
+  V2V_ASSIGN_OR_RETURN(impl->feature_writer, tr.CreateWriter(TopicKind::kFeatureFrame, features, wq));
   V2V_ASSIGN_OR_RETURN(impl->feature_reader, tr.CreateReader(TopicKind::kFeatureFrame, features, rq));
-  V2V_ASSIGN_OR_RETURN(impl->lidar_writer, tr.CreateWriter(TopicKind::kLidarFrame, lidar, SensorStreamQos()));
+  V2V_ASSIGN_OR_RETURN(impl->lidar_writer, tr.CreateWriter(TopicKind::kLidarFrame, lidar, wq));
   V2V_ASSIGN_OR_RETURN(impl->lidar_reader, tr.CreateReader(TopicKind::kLidarFrame, lidar, rq));
-  V2V_ASSIGN_OR_RETURN(impl->shared_writer, tr.CreateWriter(TopicKind::kDetectionFrame, shared, SensorStreamQos()));
+  V2V_ASSIGN_OR_RETURN(impl->shared_writer, tr.CreateWriter(TopicKind::kDetectionFrame, shared, wq));
   V2V_ASSIGN_OR_RETURN(impl->shared_reader, tr.CreateReader(TopicKind::kDetectionFrame, shared, rq));
-  V2V_ASSIGN_OR_RETURN(impl->detection_writer, tr.CreateWriter(TopicKind::kDetectionFrame, detections, SensorStreamQos()));
+  V2V_ASSIGN_OR_RETURN(impl->detection_writer, tr.CreateWriter(TopicKind::kDetectionFrame, detections, wq));
   if (!options.metrics_path.empty()) {
     impl->metrics.open(options.metrics_path, std::ios::out | std::ios::trunc);
     if (!impl->metrics) return IoError("node: cannot write metrics file " + options.metrics_path);

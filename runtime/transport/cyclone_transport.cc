@@ -4,6 +4,9 @@
 #include <dds/dds.h>
 
 #include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <unordered_map>
 
@@ -297,9 +300,36 @@ class CycloneReader final : public Reader {
   TopicKind kind_;
 };
 
+// The explicitly created domain lives until its last participant of this process is gone:
+// left alive, its threads outlive main() and (with DDS Security) use OpenSSL after its
+// atexit cleanup — a crash at exit.
+class DomainRef {
+ public:
+  static StatusOr<std::shared_ptr<DomainRef>> Acquire(dds_domainid_t id, const std::string& xml) {
+    static std::mutex mu;
+    static std::map<dds_domainid_t, std::weak_ptr<DomainRef>> live;
+    std::lock_guard<std::mutex> lock(mu);
+    if (auto existing = live[id].lock()) return existing;
+    const dds_entity_t d = dds_create_domain(id, xml.c_str());
+    // Created elsewhere in this process (outside the runtime): use it, do not own it.
+    if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) return DdsError("create_domain (check the XML config)", d);
+    auto ref = std::shared_ptr<DomainRef>(new DomainRef(d > 0 ? d : 0));
+    live[id] = ref;
+    return ref;
+  }
+  ~DomainRef() {
+    if (handle_ > 0) dds_delete(handle_);
+  }
+
+ private:
+  explicit DomainRef(dds_entity_t h) : handle_(h) {}
+  dds_entity_t handle_;
+};
+
 class CycloneTransport final : public Transport {
  public:
-  explicit CycloneTransport(dds_entity_t participant) : participant_(participant) {}
+  CycloneTransport(dds_entity_t participant, std::shared_ptr<DomainRef> domain)
+      : participant_(participant), domain_(std::move(domain)) {}
   ~CycloneTransport() override { dds_delete(participant_); }
   Vendor vendor() const override { return Vendor::kCyclone; }
 
@@ -330,6 +360,7 @@ class CycloneTransport final : public Transport {
     return t;
   }
   dds_entity_t participant_;
+  std::shared_ptr<DomainRef> domain_;  // released after the participant
 };
 
 }  // namespace
@@ -337,9 +368,7 @@ class CycloneTransport final : public Transport {
 StatusOr<std::unique_ptr<Transport>> CreateCycloneTransport(const TransportOptions& options) {
   V2V_ASSIGN_OR_RETURN(std::string xml, VendorConfigXml(options, kBuiltinCycloneXml));
   const dds_domainid_t domain = static_cast<dds_domainid_t>(options.domain_id);
-  const dds_entity_t d = dds_create_domain(domain, xml.c_str());
-  // A domain already created in this process (a second participant) is fine.
-  if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) return DdsError("create_domain (check the XML config)", d);
+  V2V_ASSIGN_OR_RETURN(std::shared_ptr<DomainRef> ref, DomainRef::Acquire(domain, xml));
   dds_qos_t* pqos = MakeParticipantQos(options.security);
   const dds_entity_t p = dds_create_participant(domain, pqos, nullptr);
   if (pqos != nullptr) dds_delete_qos(pqos);
@@ -347,7 +376,7 @@ StatusOr<std::unique_ptr<Transport>> CreateCycloneTransport(const TransportOptio
     return DdsError(options.security.enabled() ? "create_participant (security material rejected: see the Cyclone log)"
                                                : "create_participant",
                     p);
-  return std::unique_ptr<Transport>(new CycloneTransport(p));
+  return std::unique_ptr<Transport>(new CycloneTransport(p, std::move(ref)));
 }
 
 StatusOr<std::string> VendorConfigXml(const TransportOptions& options, const char* builtin) {
