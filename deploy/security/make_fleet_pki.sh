@@ -43,7 +43,8 @@ mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
 ORG="v2v fleet"
 DOMAINS='<domains><id_range><min>0</min><max>230</max></id_range></domains>'
-TOPICS_OUT='<topic>v2v_features</topic><topic>v2v_lidar</topic><topic>v2v_detections</topic><topic>v2v_shared_outputs</topic>'
+# Patterns, so that runs isolated by a topic suffix (v2v fleet --topic-suffix) stay covered.
+TOPICS_OUT='<topic>v2v_features*</topic><topic>v2v_lidar*</topic><topic>v2v_detections*</topic><topic>v2v_shared_outputs*</topic>'
 ALL_TOPICS='<topic>v2v_*</topic>'
 
 make_ca() {  # dir cn
@@ -173,7 +174,7 @@ for i in $IDS; do
   make_permissions "$OUT" "vehicle_$i" "<publish><topics>$TOPICS_OUT</topics><partitions><partition>sdv_$i</partition></partitions></publish>"
 done
 make_identity "$OUT" fleet_manager
-make_permissions "$OUT" fleet_manager "<publish><topics><topic>v2v_fleet_control</topic></topics><partitions><partition>fleet_control</partition></partitions></publish>"
+make_permissions "$OUT" fleet_manager "<publish><topics><topic>v2v_fleet_control*</topic></topics><partitions><partition>fleet_control</partition></partitions></publish>"
 make_identity "$OUT" observer
 make_permissions "$OUT" observer ""
 cyclone_xml "$OUT" observer

@@ -26,3 +26,10 @@ target_link_libraries(secure_transport_test PRIVATE GTest::gtest_main v2v_runtim
 target_compile_definitions(secure_transport_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 v2v_target_warnings(secure_transport_test)
 gtest_discover_tests(secure_transport_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)
+
+add_executable(secure_fleet_test secure_fleet_test.cc)
+target_link_libraries(secure_fleet_test PRIVATE GTest::gtest_main v2v_runtime nlohmann_json::nlohmann_json)
+target_compile_definitions(secure_fleet_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}" V2V_BINARY="$<TARGET_FILE:v2v>")
+add_dependencies(secure_fleet_test v2v)
+v2v_target_warnings(secure_fleet_test)
+gtest_discover_tests(secure_fleet_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
