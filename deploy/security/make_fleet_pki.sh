@@ -138,13 +138,14 @@ EOF
   sign_doc "$1" "$1/governance.xml" "$1/governance.p7s"
 }
 
-cyclone_xml() {  # ca_dir name -> a Cyclone config with the Security section for that identity
+# deploy/dds/cyclonedds.xml (the fleet's own config) with the Security section for <identity>
+# added to its Domain: what a Cyclone program outside v2v needs to join a secure fleet.
+cyclone_xml() {  # ca_dir name
   local ca=$1 name=$2 lib=/usr/lib/x86_64-linux-gnu/libddsc0debian
-  cat > "$ca/cyclonedds_$name.xml" <<EOF
-<?xml version="1.0" encoding="UTF-8" ?>
-<CycloneDDS xmlns="https://cdds.io/config">
-  <Domain Id="any">
-    <General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces></General>
+  local base; base="$(cd "$(dirname "$0")/.." && pwd)/dds/cyclonedds.xml"
+  [[ -f "$base" ]] || { echo "missing $base" >&2; exit 1; }
+  local section
+  section=$(cat <<EOF
     <Security>
       <Authentication>
         <Library path="$lib/libdds_security_auth.so" initFunction="init_authentication" finalizeFunction="finalize_authentication"/>
@@ -162,9 +163,9 @@ cyclone_xml() {  # ca_dir name -> a Cyclone config with the Security section for
         <Library path="$lib/libdds_security_crypto.so" initFunction="init_crypto" finalizeFunction="finalize_crypto"/>
       </Cryptographic>
     </Security>
-  </Domain>
-</CycloneDDS>
 EOF
+)
+  awk -v sec="$section" '/<\/Domain>/ { print sec } { print }' "$base" > "$ca/cyclonedds_$name.xml"
 }
 
 make_ca "$OUT" "v2v fleet CA"

@@ -59,4 +59,27 @@ TEST(DdsStackTest, IdlOnlyProgramsOfBothVendorsReadAFleetsDetections) {
   }
 }
 
+// A secure fleet: the same IDL-only Cyclone program joins with nothing but the XML config the
+// PKI script writes for the observer (Cyclone's <Security> section); without it, it hears nothing.
+TEST(DdsStackTest, SecureFleetIsReadableWithTheObserversXmlSecuritySectionOnly) {
+  const std::string suffix = "_sidl" + std::to_string(::getpid());
+  const std::string topic = "v2v_detections" + suffix;
+  const std::string pki = "/tmp/v2v_sidl_pki" + suffix;
+  // CA, governance and observer now; `v2v fleet --secure` adds its vehicles to the same CA.
+  ASSERT_EQ(std::system((std::string(V2V_SOURCE_DIR) + "/deploy/security/make_fleet_pki.sh " + pki + " 0 >/dev/null").c_str()), 0);
+  const std::string plain_xml = std::string(V2V_SOURCE_DIR) + "/deploy/dds/cyclonedds.xml";
+  Heard secure, plain;
+  std::thread s([&] { secure = Listen("CYCLONEDDS_URI=file://" + pki + "/cyclonedds_observer.xml " CYCLONE_LISTENER " " + topic + " 20 'sdv_*'"); });
+  std::thread p([&] { plain = Listen("CYCLONEDDS_URI=file://" + plain_xml + " " CYCLONE_LISTENER " " + topic + " 20 'sdv_*'"); });
+  const auto run = v2v::testing_support::V2v("fleet --method synthetic --sdvs 3 --frames 30 --startup 5 --secure " + pki +
+                                             " --out /tmp/v2v_sidl_fleet" + suffix + " --topic-suffix " + suffix);
+  s.join();
+  p.join();
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_EQ(secure.vehicles, 3) << secure.output;
+  EXPECT_GE(secure.frames, 60) << "3 vehicles x 30 sweeps: " << secure.output;
+  EXPECT_EQ(plain.frames, 0) << "a participant without credentials read a secure fleet: " << plain.output;
+  std::system(("rm -rf " + pki + " /tmp/v2v_sidl_fleet" + suffix).c_str());
+}
+
 }  // namespace
