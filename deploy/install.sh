@@ -12,6 +12,8 @@ PACKAGES=(
   libtorch-dev libdraco-dev libzstd-dev
   # runtime: both DDS vendors and their IDL compilers
   cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev fastddsgen
+  # DDS Security: the fleet PKI script (deploy/security/make_fleet_pki.sh)
+  openssl
   # CLI, config, tests, benchmarks
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   # CRC-32C (boost::crc_optimal)

@@ -213,6 +213,24 @@ class CycloneReader final : public Reader {
     return taken;
   }
 
+  bool WaitForData(int64_t timeout_ns) override {
+    return dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout_ns)) > 0;
+  }
+
+  EndpointStatus GetStatus() override {
+    EndpointStatus s;
+    dds_subscription_matched_status_t sm;
+    if (dds_get_subscription_matched_status(reader_, &sm) == DDS_RETCODE_OK) s.matched = static_cast<int>(sm.current_count);
+    dds_requested_deadline_missed_status_t dm;
+    if (dds_get_requested_deadline_missed_status(reader_, &dm) == DDS_RETCODE_OK) s.deadline_missed = dm.total_count;
+    dds_sample_lost_status_t sl;
+    if (dds_get_sample_lost_status(reader_, &sl) == DDS_RETCODE_OK) s.samples_lost = sl.total_count;
+    dds_sample_rejected_status_t sr;
+    if (dds_get_sample_rejected_status(reader_, &sr) == DDS_RETCODE_OK) s.samples_rejected = sr.total_count;
+    return s;
+  }
+
+ private:
   // From the matched publication's discovery data, cached per writer.
   const std::string& WriterPartition(dds_instance_handle_t handle) {
     auto it = partitions_.find(handle);
@@ -234,24 +252,6 @@ class CycloneReader final : public Reader {
     return partitions_.emplace(handle, std::move(partition)).first->second;
   }
 
-  bool WaitForData(int64_t timeout_ns) override {
-    return dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout_ns)) > 0;
-  }
-
-  EndpointStatus GetStatus() override {
-    EndpointStatus s;
-    dds_subscription_matched_status_t sm;
-    if (dds_get_subscription_matched_status(reader_, &sm) == DDS_RETCODE_OK) s.matched = static_cast<int>(sm.current_count);
-    dds_requested_deadline_missed_status_t dm;
-    if (dds_get_requested_deadline_missed_status(reader_, &dm) == DDS_RETCODE_OK) s.deadline_missed = dm.total_count;
-    dds_sample_lost_status_t sl;
-    if (dds_get_sample_lost_status(reader_, &sl) == DDS_RETCODE_OK) s.samples_lost = sl.total_count;
-    dds_sample_rejected_status_t sr;
-    if (dds_get_sample_rejected_status(reader_, &sr) == DDS_RETCODE_OK) s.samples_rejected = sr.total_count;
-    return s;
-  }
-
- private:
   AnyMessage Convert(const void* sample) const {
     switch (kind_) {
       case TopicKind::kFeatureFrame: {

@@ -70,6 +70,9 @@ TEST(ValidationTest, EveryReasonIsDetected) {
   }
   EXPECT_EQ(counters.Rejected(), 15u);
   EXPECT_STREQ(RejectReasonName(RejectReason::kBadCrc), "bad_crc");
+  // Names are part of the metrics format: frozen, one per reason.
+  EXPECT_STREQ(RejectReasonName(RejectReason::kIdentityMismatch), "identity_mismatch");
+  EXPECT_STREQ(RejectReasonName(static_cast<RejectReason>(kNumRejectReasons)), "unknown");
 }
 
 TEST(ValidationTest, LidarAndDetectionFrames) {
