@@ -55,10 +55,11 @@ std::string EnsureFleetPki(const std::string& dir, const std::vector<uint32_t>& 
 }  // namespace
 
 void PipelineArgs::Add(CLI::App* cmd) {
-    cmd->add_option("--method", method, "what the vehicles send and fuse: nofusion, output, lidar, v2vnet, v2vnet+codec, mixed, "
+    cmd->add_option("--method", method, "what the vehicles send and fuse: nofusion, output, lidar, v2vnet (raw z), v2vnet+codec (learned codec), "
+                                        "v2vnet+quant8 (8-bit + zstd), mixed, "
                                         "or synthetic (fixed-size random frames, no perception; transport tests)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"synthetic", "nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed"}));
+        ->check(CLI::IsMember({"synthetic", "nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "v2vnet+quant8", "mixed"}));
     cmd->add_option("--backbone", options.backbone_weights, "single-vehicle network (backbone + output network)")->capture_default_str();
     cmd->add_option("--fusion-weights", options.fusion_weights, "V2VNet aggregation + output network")->capture_default_str();
     cmd->add_option("--codec-weights", options.codec_weights, "learned feature codec")->capture_default_str();

@@ -29,7 +29,25 @@ struct StressArgs {
   std::string axis = "rate";
   std::vector<double> values{3, 6, 12, 25};
   bool from_reports = false;  // rebuild the table and plots from an earlier sweep's reports
+  std::string lambda_models = "deploy/models/codec_sweep";  // --axis codec-lambda
 };
+
+// The codec model trained with rate-distortion weight `lambda`: `dir/manifest.json` maps
+// each λ (as "%g") to a model file relative to `dir`.
+std::string LambdaModel(const std::string& dir, double lambda) {
+  std::ifstream in(dir + "/manifest.json");
+  const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
+  if (m.is_discarded() || !m.contains("models") || !m["models"].is_object())
+    throw CommandError("--axis codec-lambda: no readable " + dir + "/manifest.json with a \"models\" map");
+  char key[32];
+  std::snprintf(key, sizeof(key), "%g", lambda);
+  if (!m["models"].contains(key) || !m["models"][key].is_string()) {
+    std::string have;
+    for (const auto& [k, v] : m["models"].items()) have += (have.empty() ? "" : ", ") + k;
+    throw CommandError("--axis codec-lambda: no model for lambda " + std::string(key) + " in " + dir + " (have " + have + ")");
+  }
+  return dir + "/" + m["models"][key].get<std::string>();
+}
 
 // Delivery of what the link had to carry: the share of frames from senders in range that
 // made it into a fusion (a frame is fused at most once per receiver sweep; the newest wins).
@@ -82,7 +100,8 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
   };
   static const Axis kAxes[] = {{"rate", "Mbps", "channel rate (Mbps)"}, {"range", "m", "broadcast range (m)"},
                                {"fragment-loss", "", "loss per 1400-byte fragment"}, {"sdvs", "SDVs", "SDVs in the fleet"},
-                               {"window", "ms", "fusion window (ms)"}};
+                               {"window", "ms", "fusion window (ms)"}, {"jitter", "ms", "channel access jitter sigma (ms)"},
+                               {"codec-lambda", "", "codec lambda (rate-distortion weight)"}};
   const Axis* ax = nullptr;
   for (const Axis& x : kAxes)
     if (a.axis == x.name) ax = &x;
@@ -103,6 +122,8 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
       if (a.axis == "fragment-loss") f.link.fragment_loss = value;
       if (a.axis == "sdvs") f.sdvs = static_cast<int>(value);
       if (a.axis == "window") f.link.window_ms = value;
+      if (a.axis == "jitter") f.link.jitter_ms = value;
+      if (a.axis == "codec-lambda") f.pipeline.options.codec_weights = LambdaModel(a.lambda_models, value);
       char name[96];
       if (a.axis == "rate") std::snprintf(name, sizeof(name), "%s_%gMbps", method.c_str(), value);
       else std::snprintf(name, sizeof(name), "%s_%s%g", method.c_str(), a.axis.c_str(), value);
@@ -165,17 +186,20 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
 }  // namespace
 
 void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
-  auto* cmd = app.add_subcommand("stress", "sweep real fleets along one axis (rate, range, loss, SDVs, window) for several methods (JSON, table, plots)");
+  auto* cmd = app.add_subcommand("stress", "sweep real fleets along one axis (rate, range, loss, SDVs, window, jitter, codec lambda) for several methods (JSON, table, plots)");
   auto a = std::make_shared<StressArgs>();
   a->fleet.sdvs = 7;
   a->fleet.frames = 30;
   a->fleet.time_scale = 0.08;
   a->fleet.out = "out/stress";
   cmd->add_option("--methods", a->methods, "methods to sweep")->capture_default_str()->delimiter(',')
-      ->check(CLI::IsMember({"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed"}));
-  cmd->add_option("--axis", a->axis, "what to sweep: rate (flat Mbps), range (m), fragment-loss, sdvs, window (ms)")
+      ->check(CLI::IsMember({"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "v2vnet+quant8", "mixed"}));
+  cmd->add_option("--axis", a->axis, "what to sweep: rate (flat Mbps), range (m), fragment-loss, sdvs, window (ms), "
+                                     "jitter (ms), codec-lambda (learned codec models of --lambda-models)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"rate", "range", "fragment-loss", "sdvs", "window"}));
+      ->check(CLI::IsMember({"rate", "range", "fragment-loss", "sdvs", "window", "jitter", "codec-lambda"}));
+  cmd->add_option("--lambda-models", a->lambda_models, "directory whose manifest.json maps lambda to codec models")
+      ->capture_default_str();
   cmd->add_option("--values", a->values, "the axis values")->capture_default_str()->delimiter(',')->check(CLI::Range(0.0, 2000.0));
   cmd->add_option("--rate-mbps", a->fleet.link.rate_mbps, "flat channel rate for the other axes (default: the distance table)")
       ->check(CLI::PositiveNumber);

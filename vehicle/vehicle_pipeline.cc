@@ -34,7 +34,12 @@ Se2 ToSe2(const runtime::Pose6& p) {
   return Se3(Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz), Eigen::Vector3d(p.x, p.y, p.z)).ToSe2();
 }
 
-bool Uses(FleetMethod m, FleetMethod part) { return m == part || (m == FleetMethod::kMixed && part != FleetMethod::kV2VNet); }
+// Whether a vehicle of method m sends or must decode `part` (a mixed fleet's vehicles send
+// LiDAR, learned-codec features or outputs).
+bool Uses(FleetMethod m, FleetMethod part) {
+  return m == part || (m == FleetMethod::kMixed && (part == FleetMethod::kLidar || part == FleetMethod::kV2VNetCodec ||
+                                                    part == FleetMethod::kOutput));
+}
 
 enum Stage { kSense, kVoxelize, kBackbone, kEncode, kDecode, kAggregate, kHead, kNumStages };
 constexpr const char* kStageNames[kNumStages] = {"sense", "voxelize", "backbone", "encode", "decode", "aggregate", "head"};
@@ -44,7 +49,7 @@ constexpr const char* kStageNames[kNumStages] = {"sense", "voxelize", "backbone"
 StatusOr<FleetMethod> ParseFleetMethod(const std::string& name) {
   for (size_t i = 0; i < std::size(kFleetMethodNames); ++i)
     if (name == kFleetMethodNames[i]) return static_cast<FleetMethod>(i);
-  return InvalidArgumentError("unknown method '" + name + "' (nofusion, output, lidar, v2vnet, v2vnet+codec, mixed)");
+  return InvalidArgumentError("unknown method '" + name + "' (nofusion, output, lidar, v2vnet, v2vnet+codec, v2vnet+quant8, mixed)");
 }
 
 const char* FleetMethodName(FleetMethod m) { return kFleetMethodNames[static_cast<size_t>(m)]; }
@@ -90,6 +95,8 @@ struct VehiclePipeline::Impl {
   aggregation::FusedPnp fused{nullptr};
   std::unique_ptr<compression::LearnedCodec> codec;
   std::unique_ptr<compression::FeatureCodec> raw = compression::MakeRawCodec();
+  // Torch-free and model-free: every feature receiver can decode it.
+  std::unique_ptr<compression::FeatureCodec> quant8 = compression::MakeQuantZstdCodec();
 
   // Own sweeps by start time (the past ones are reused, not recast).
   std::map<int64_t, std::pair<std::vector<perception::BevPoint>, Se2>> own_sweeps;
@@ -184,6 +191,7 @@ struct VehiclePipeline::Impl {
         return runtime::OutgoingMessage(std::move(l));
       }
       case FleetMethod::kV2VNet:
+      case FleetMethod::kV2VNetQuant8:
       case FleetMethod::kV2VNetCodec: {
         auto t = Time(kEncode);
         runtime::FeatureFrame f;
@@ -196,10 +204,16 @@ struct VehiclePipeline::Impl {
           f.bitstream.resize(static_cast<size_t>(own_z.numel()) * sizeof(float));
           std::memcpy(f.bitstream.data(), own_z.data_ptr<float>(), f.bitstream.size());
         } else {
-          f.codec_id = static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior);
+          const bool learned = send == FleetMethod::kV2VNetCodec;
+          f.codec_id = static_cast<uint16_t>(learned ? runtime::FeatureCodecId::kLearnedHyperprior
+                                                     : runtime::FeatureCodecId::kQuantZstd);
           compression::FeatureMap map{static_cast<int>(f.channels), static_cast<int>(f.height), static_cast<int>(f.width),
                                       std::vector<float>(own_z.data_ptr<float>(), own_z.data_ptr<float>() + own_z.numel())};
-          V2V_ASSIGN_OR_RETURN(f.bitstream, codec->Encode(map));
+          if (learned) {
+            V2V_ASSIGN_OR_RETURN(f.bitstream, codec->Encode(map));
+          } else {
+            V2V_ASSIGN_OR_RETURN(f.bitstream, quant8->Encode(map));
+          }
         }
         return runtime::OutgoingMessage(std::move(f));
       }
@@ -222,9 +236,11 @@ struct VehiclePipeline::Impl {
       if (!torch::isfinite(z).all().item<bool>()) return Reject("feature_not_finite"), std::nullopt;
       return z;
     }
-    if (f.codec_id != static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior) || !codec)
+    const bool is_quant8 = f.codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd);
+    if (!is_quant8 && (f.codec_id != static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior) || !codec))
       return Reject("feature_codec_unavailable"), std::nullopt;
-    StatusOr<compression::FeatureMap> map = codec->Decode(f.bitstream.data(), f.bitstream.size());
+    StatusOr<compression::FeatureMap> map = is_quant8 ? quant8->Decode(f.bitstream.data(), f.bitstream.size())
+                                                      : codec->Decode(f.bitstream.data(), f.bitstream.size());
     if (!map.ok()) return Reject("feature_decode"), std::nullopt;
     if (map->channels != shape[1] || map->height != shape[2] || map->width != shape[3])
       return Reject("feature_shape"), std::nullopt;
@@ -342,7 +358,8 @@ StatusOr<std::unique_ptr<VehiclePipeline>> VehiclePipeline::Create(const Pipelin
   at::set_num_threads(o.threads);
   m->caster = std::make_unique<sim::RayCaster>(scene);
   V2V_ASSIGN_OR_RETURN(m->single, aggregation::LoadPnpNet(o.backbone_weights, grid, o.z_channels));
-  if (Uses(o.method, FleetMethod::kV2VNet) || Uses(o.method, FleetMethod::kV2VNetCodec)) {
+  if (Uses(o.method, FleetMethod::kV2VNet) || Uses(o.method, FleetMethod::kV2VNetCodec) ||
+      Uses(o.method, FleetMethod::kV2VNetQuant8)) {
     V2V_ASSIGN_OR_RETURN(m->fused, aggregation::LoadFusedPnp(o.fusion_weights, grid));
     if (m->fused->v2vnet->config.z_channels != o.z_channels)
       return InvalidArgumentError("pipeline: V2VNet model " + o.fusion_weights + " does not match z channels");

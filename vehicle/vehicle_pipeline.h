@@ -10,6 +10,8 @@
 //   v2vnet        FeatureFrame: z as raw float32
 //   v2vnet+codec  FeatureFrame: z through the learned hyperprior codec (rANS bitstream)
 //   mixed         one of lidar / v2vnet+codec / output, fixed per vehicle and frame (MixedChoice)
+//   v2vnet+quant8 FeatureFrame: z quantised to 8 bits + zstd (the baseline codec; ~33x larger
+//                 than the learned one: the message-size point between it and raw)
 // Fuse (deadline): decode each window frame, then exactly what `v2v eval` does offline
 // (aggregation/train/fusion_eval.cc): LiDAR senders' sweeps merged into the BEV (the
 // sender's past sweeps are its earlier LidarFrames), feature senders through V2VNet with
@@ -32,8 +34,9 @@
 
 namespace v2v::vehicle {
 
-enum class FleetMethod : uint8_t { kNoFusion = 0, kOutput, kLidar, kV2VNet, kV2VNetCodec, kMixed };
-inline constexpr const char* kFleetMethodNames[] = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed"};
+enum class FleetMethod : uint8_t { kNoFusion = 0, kOutput, kLidar, kV2VNet, kV2VNetCodec, kMixed, kV2VNetQuant8 };
+inline constexpr const char* kFleetMethodNames[] = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed",
+                                                    "v2vnet+quant8"};
 
 StatusOr<FleetMethod> ParseFleetMethod(const std::string& name);
 const char* FleetMethodName(FleetMethod m);

@@ -8,6 +8,7 @@
 #include "core/crc32c.h"
 #include "perception/bev_grid.h"
 #include "sim/scene.h"
+#include "sim/sdv_selection.h"
 #include "sim/sim_config.h"
 
 namespace v2v::vehicle {
@@ -84,7 +85,8 @@ TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
     size_t kind;  // OutgoingMessage index
   };
   for (const Case& c : {Case{FleetMethod::kNoFusion, 0}, Case{FleetMethod::kOutput, 3}, Case{FleetMethod::kLidar, 2},
-                        Case{FleetMethod::kV2VNet, 1}, Case{FleetMethod::kV2VNetCodec, 1}}) {
+                        Case{FleetMethod::kV2VNet, 1}, Case{FleetMethod::kV2VNetCodec, 1},
+                        Case{FleetMethod::kV2VNetQuant8, 1}}) {
     auto p = VehiclePipeline::Create(Options(c.method), *scene_, perception::BevGrid(), scene_->recording_actor);
     ASSERT_TRUE(p.ok()) << p.status().message();
     auto out = (*p)->Produce(frame_, Start());
@@ -94,10 +96,22 @@ TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
       const perception::BevGrid g;
       EXPECT_EQ(f->height, static_cast<uint32_t>(g.OutRows()));
       EXPECT_EQ(f->width, static_cast<uint32_t>(g.OutCols()));
-      if (c.method == FleetMethod::kV2VNet) EXPECT_EQ(f->bitstream.size(), size_t{f->channels} * f->height * f->width * 4);
-      else EXPECT_LT(f->bitstream.size(), 20'000u) << "learned codec: a few KB";
+      const size_t raw_bytes = size_t{f->channels} * f->height * f->width * 4;
+      if (c.method == FleetMethod::kV2VNet) {
+        EXPECT_EQ(f->bitstream.size(), raw_bytes);
+      }
+      if (c.method == FleetMethod::kV2VNetCodec) {
+        EXPECT_LT(f->bitstream.size(), 20'000u) << "learned codec: a few KB";
+      }
+      if (c.method == FleetMethod::kV2VNetQuant8) {
+        EXPECT_GT(f->bitstream.size(), 20'000u) << "8 bits + zstd: tens of KB";
+        EXPECT_LT(f->bitstream.size(), raw_bytes / 4) << "at least the 4x of 8-bit quantisation";
+        EXPECT_EQ(f->codec_id, static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd));
+      }
     }
-    if (const auto* l = std::get_if<runtime::LidarFrame>(&*out)) EXPECT_GT(l->num_points, 10'000u);
+    if (const auto* l = std::get_if<runtime::LidarFrame>(&*out)) {
+      EXPECT_GT(l->num_points, 10'000u);
+    }
     auto fused = (*p)->Fuse(frame_, Start(), {});
     ASSERT_TRUE(fused.ok());
     EXPECT_GT(fused->detections.size(), 0u) << "the recording vehicle sees cars around it";
@@ -148,6 +162,40 @@ TEST_F(PipelineTest, UndecodableInputsAreCountedAndDoNotChangeTheOutput) {
   for (size_t i = 0; i < clean->detections.size(); ++i) {
     EXPECT_EQ(fused->detections[i].x, clean->detections[i].x);
     EXPECT_EQ(fused->detections[i].score, clean->detections[i].score);
+  }
+}
+
+// Another vehicle's 8-bit + zstd features are fused (by a v2vnet+codec receiver too: the
+// baseline codec needs no model), and change the output.
+TEST_F(PipelineTest, Quant8FeaturesOfAnotherVehicleAreFused) {
+  const sim::Scene& scene = *scene_;
+  const std::vector<int> near = sim::CandidatesAt(scene, frame_);  // moving, within 70 m of the ego
+  ASSERT_FALSE(near.empty());
+  const int other = near.front();
+  auto sender = VehiclePipeline::Create(Options(FleetMethod::kV2VNetQuant8), scene, perception::BevGrid(), other);
+  ASSERT_TRUE(sender.ok()) << sender.status().message();
+  const int64_t their_start = scene.SweepStart(other, frame_).ns();
+  auto sent = (*sender)->Produce(frame_, their_start);
+  ASSERT_TRUE(sent.ok()) << sent.status().message();
+  ASSERT_EQ(sent->index(), 1u);
+  runtime::AnyMessage m = std::get<runtime::FeatureFrame>(*sent);
+  for (FleetMethod receiver : {FleetMethod::kV2VNetQuant8, FleetMethod::kV2VNetCodec}) {
+    auto p = VehiclePipeline::Create(Options(receiver), scene, perception::BevGrid(), scene.recording_actor);
+    ASSERT_TRUE(p.ok());
+    ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
+    auto alone = (*p)->Fuse(frame_, Start(), {});
+    ASSERT_TRUE(alone.ok());
+    runtime::FusedFrame f;
+    f.sender = static_cast<uint32_t>(other);
+    f.message = &m;
+    f.relative_pose.x = 8;
+    auto fused = (*p)->Fuse(frame_, Start(), {f});
+    ASSERT_TRUE(fused.ok()) << fused.status().message();
+    EXPECT_TRUE((*p)->Rejections().empty()) << FleetMethodName(receiver);
+    bool changed = fused->detections.size() != alone->detections.size();
+    for (size_t i = 0; !changed && i < alone->detections.size(); ++i)
+      changed = fused->detections[i].score != alone->detections[i].score;
+    EXPECT_TRUE(changed) << "a fused neighbour's features must change the output";
   }
 }
 
