@@ -63,6 +63,25 @@ TEST(CliTest, UnwritableOutputFailsAndLeavesNothing) {
   EXPECT_NE(r.output.find("cannot write /nonexistent-dir/bev.png"), std::string::npos) << r.output;
 }
 
+// Bad fleet/stress options fail before any process starts, naming what is wrong.
+TEST(CliTest, FleetAndStressOptionErrorsAreClear) {
+  const fs::path d = TempDir("lambda");
+  std::ofstream(d / "manifest.json") << R"({"models": {"1": "lambda_1/model.pt"}})";
+  const CliRun lambda = V2v("stress --axis codec-lambda --values 7 --methods v2vnet+codec --lambda-models " + d.string() +
+                            " --out " + (d / "out").string());
+  EXPECT_EQ(lambda.code, 1);
+  EXPECT_NE(lambda.output.find("no model for lambda 7"), std::string::npos) << lambda.output;
+  EXPECT_NE(lambda.output.find("have 1"), std::string::npos) << lambda.output;
+  const CliRun no_manifest = V2v("stress --axis codec-lambda --values 1 --lambda-models /nonexistent --out " + (d / "o2").string());
+  EXPECT_EQ(no_manifest.code, 1);
+  EXPECT_NE(no_manifest.output.find("manifest.json"), std::string::npos) << no_manifest.output;
+  const CliRun mixed = V2v("fleet --method synthetic --dds mixed --secure " + (d / "pki").string() + " --out " + (d / "o3").string());
+  EXPECT_EQ(mixed.code, 1);
+  EXPECT_NE(mixed.output.find("--secure needs one vendor"), std::string::npos) << mixed.output;
+  EXPECT_FALSE(fs::exists(d / "pki")) << "refused before making a PKI";
+  fs::remove_all(d);
+}
+
 TEST(CliTest, RenderWritesAPng) {
   const fs::path d = TempDir("render");
   const CliRun r = V2v("sim render --sdvs 2 --frame 20 --out " + (d / "bev.png").string());
