@@ -13,16 +13,6 @@
 
 namespace v2v::perception {
 
-// The conv's geometry with explicit weight and bias (e.g. a BatchNorm folded in). Needs
-// numeric padding (every conv of this project); throws otherwise.
-inline torch::Tensor OneDnnConvWith(const torch::nn::Conv2dImpl& c, const torch::Tensor& x, const torch::Tensor& weight,
-                                    const c10::optional<torch::Tensor>& bias) {
-  const auto& o = c.options;
-  const auto& pad = c10::get<torch::ExpandingArray<2>>(o.padding());
-  if (x.scalar_type() != torch::kFloat32) return torch::conv2d(x, weight, bias, *o.stride(), *pad, *o.dilation(), o.groups());
-  return at::mkldnn_convolution(x.contiguous(), weight, bias, *pad, *o.stride(), *o.dilation(), o.groups());
-}
-
 inline torch::Tensor OneDnnConv(const torch::nn::Conv2dImpl& c, const torch::Tensor& x) {
   const auto& o = c.options;
   const auto* pad = c10::get_if<torch::ExpandingArray<2>>(&o.padding());

@@ -10,17 +10,7 @@ ConvBnReluImpl::ConvBnReluImpl(int in, int out, int stride, int dilation) {
   conv = register_module("conv", nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(dilation).dilation(dilation).bias(false)));
   bn = register_module("bn", nn::BatchNorm2d(out));
 }
-torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) {
-  if (is_training()) return torch::relu(bn->forward(OneDnnConv(*conv, x)));
-  // Inference: the BatchNorm folded into the conv's weights and bias (recomputed per call,
-  // a few thousand multiplies, so loaded weights never go stale): one pass less over the
-  // map, and the ReLU in place.
-  const torch::Tensor scale = bn->weight / torch::sqrt(bn->running_var + bn->options.eps());
-  const torch::Tensor weight = conv->weight * scale.view({-1, 1, 1, 1});
-  const torch::Tensor bias = bn->bias - bn->running_mean * scale;
-  torch::Tensor y = OneDnnConvWith(*conv, x, weight, bias);
-  return y.relu_();
-}
+torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) { return torch::relu(bn->forward(OneDnnConv(*conv, x))); }
 
 LidarBackboneImpl::LidarBackboneImpl(const NetConfig& c) {
   c1 = register_module("c1", ConvBnRelu(c.in_channels, 32, 2));
