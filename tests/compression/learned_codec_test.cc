@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -239,6 +240,36 @@ TEST(ShippedCodec, ReproducesTheManifestBytesOnTheFixedFrame) {
   const auto bytes = *(*codec)->Encode((*frames)[which].z);
   EXPECT_EQ(static_cast<int64_t>(bytes.size()), fixed.at("bytes").get<int64_t>());
   EXPECT_EQ(Crc32c(bytes.data(), bytes.size()), fixed.at("crc32c").get<uint32_t>());
+}
+
+// The codec-λ sweep's models (deploy/models/codec_sweep, used by `v2v stress --axis
+// codec-lambda`): every λ in the manifest loads, and a smaller λ codes the fixed frame smaller.
+TEST(ShippedCodec, LambdaSweepModelsLoadAndOrderByRate) {
+  const std::string dir = V2V_SOURCE_DIR "/deploy/models/codec_sweep";
+  if (!fs::exists(dir + "/manifest.json")) GTEST_SKIP() << "no codec sweep";
+  std::ifstream mf(dir + "/manifest.json");
+  const nlohmann::json m = nlohmann::json::parse(mf);
+  const nlohmann::json fixed = nlohmann::json::parse(std::ifstream(V2V_SOURCE_DIR "/deploy/models/codec/manifest.json")).at("fixed_frame");
+  auto frames = perception::ComputeFeatureMaps(sim::SimConfig(), perception::BevGrid(), V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt",
+                                               sim::Split::kTest, 1, fixed.at("frame_stride").get<int>(), 1);
+  ASSERT_TRUE(frames.ok()) << frames.status();
+  const FeatureMap& z = (*frames)[fixed.at("index").get<int>()].z;
+  std::map<double, size_t> bytes;
+  for (const auto& [lambda, file] : m.at("models").items()) {
+    auto codec = LoadLearnedCodec(dir + "/" + file.get<std::string>());
+    ASSERT_TRUE(codec.ok()) << lambda << ": " << codec.status();
+    auto coded = (*codec)->Encode(z);
+    ASSERT_TRUE(coded.ok());
+    auto back = (*codec)->Decode(coded->data(), coded->size());
+    ASSERT_TRUE(back.ok());
+    bytes[std::stod(lambda)] = coded->size();
+  }
+  ASSERT_GE(bytes.size(), 3u);
+  size_t previous = 0;
+  for (const auto& [lambda, n] : bytes) {
+    EXPECT_GT(n, previous) << "lambda " << lambda << " should cost more bits than the smaller lambdas";
+    previous = n;
+  }
 }
 
 }  // namespace

@@ -16,28 +16,17 @@
 #include "core/crc32c.h"
 #include "runtime/sim_clock.h"
 #include "runtime/transport/transport.h"
+#include "tests/runtime/process_test_util.h"
 
 namespace v2v::runtime {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path TempDir(const std::string& name) {
-  fs::path d = fs::path(::testing::TempDir()) / ("v2v_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-int Shell(const std::string& cmd) {
-  const int s = std::system(cmd.c_str());
-  return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-}
-
-nlohmann::json ReadJson(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in, nullptr, false);
-}
+using test_util::LastJsonLine;
+using test_util::ReadJson;
+using test_util::Shell;
+using test_util::TempDir;
 
 TEST(FleetTest, FourNodesExchangeAndFuseFramesWithBothVendors) {
   const fs::path d = TempDir("fleet4");
@@ -184,7 +173,9 @@ TEST(FleetTest, FloodIsRateLimitedAndOthersKeepTheirDeadlines) {
     if (flooder.joinable()) flooder.join();
     EXPECT_EQ(rc, 0) << std::ifstream(d / "out.txt").rdbuf();
     nlohmann::json r = ReadJson(d / "report.json");
-    if (flood) EXPECT_GT(sent.load(), 1000);
+    if (flood) {
+      EXPECT_GT(sent.load(), 1000);
+    }
     fs::remove_all(d);
     return r;
   };
@@ -288,11 +279,8 @@ TEST(FleetTest, RogueFramesAreRejectedWithReasonsAndTheNodeKeepsRunning) {
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0) << std::ifstream(d / "node.log").rdbuf();
-  std::ifstream in(d / "node.jsonl");
-  std::string line, last;
-  while (std::getline(in, line)) last = line;
-  const nlohmann::json s = nlohmann::json::parse(last, nullptr, false);
-  ASSERT_TRUE(s.is_object()) << last;
+  const nlohmann::json s = LastJsonLine(d / "node.jsonl");
+  ASSERT_TRUE(s.is_object()) << std::ifstream(d / "node.log").rdbuf();
   EXPECT_EQ(s["sweeps"].get<int>(), 40);
   for (auto& [name, mutate] : rogues) EXPECT_GE(s["rejected"].value(name, 0), 1) << name;
   fs::remove_all(d);

@@ -14,28 +14,17 @@
 #include "runtime/sim_clock.h"
 #include "runtime/transport/security.h"
 #include "runtime/transport/transport.h"
+#include "tests/runtime/process_test_util.h"
 
 namespace v2v::runtime {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path TempDir(const std::string& name) {
-  fs::path d = fs::path(::testing::TempDir()) / ("v2v_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-int Shell(const std::string& cmd) {
-  const int s = std::system(cmd.c_str());
-  return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-}
-
-nlohmann::json ReadJson(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in, nullptr, false);
-}
+using test_util::LastJsonLine;
+using test_util::ReadJson;
+using test_util::Shell;
+using test_util::TempDir;
 
 class SecureFleetTest : public ::testing::TestWithParam<std::string> {};
 
@@ -150,11 +139,8 @@ TEST(SecureNodeTest, AValidVehicleCannotSpeakForAnotherAndIsThrottled) {
   EXPECT_TRUE(WIFEXITED(ostatus) && WEXITSTATUS(ostatus) == 0) << "the outsider could not even publish in plain DDS";
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0) << std::ifstream(d / "node.log").rdbuf();
-  std::ifstream in(d / "node.jsonl");
-  std::string line, last;
-  while (std::getline(in, line)) last = line;
-  const nlohmann::json s = nlohmann::json::parse(last, nullptr, false);
-  ASSERT_TRUE(s.is_object()) << last;
+  const nlohmann::json s = LastJsonLine(d / "node.jsonl");
+  ASSERT_TRUE(s.is_object()) << std::ifstream(d / "node.log").rdbuf();
   std::printf("sent genuine %d, spoofed %d, flood %d; node: received %d, fused %d, rejected %s, misses %d\n", genuine,
               spoofed, flood, s["received_samples"].get<int>(), s["fused_frames"].get<int>(), s["rejected"].dump().c_str(),
               s["deadline_misses"].get<int>());
