@@ -20,10 +20,10 @@ struct SampleSpec {
 };
 
 // Sample i: four snippets in flight (slots), 25 samples from each, then four new ones.
-SampleSpec SpecFor(const sim::SimConfig& c, uint64_t seed, int64_t i, int pool) {
+SampleSpec SpecFor(const sim::SimConfig& c, uint64_t seed, int64_t i, const SamplePool& pool) {
   sim::SplitRange r = c.dataset.train;
-  if (pool > 0) r.count = std::min(r.count, pool);
-  const int64_t per = 25;
+  if (pool.snippets > 0) r.count = std::min(r.count, pool.snippets);
+  const int64_t per = pool.frames > 0 ? std::min(25, pool.frames) : 25;
   const int64_t block = i / (per * kSnippetsPerBatch);
   const int slot = static_cast<int>(i % kSnippetsPerBatch);
   const int64_t j = (i / kSnippetsPerBatch) % per;
@@ -36,7 +36,8 @@ SampleSpec SpecFor(const sim::SimConfig& c, uint64_t seed, int64_t i, int pool) 
 
 }  // namespace
 
-BatchLoader::BatchLoader(const sim::SimConfig& c, const BevGrid& g, uint64_t seed, int batch, int64_t first_sample, int pool)
+BatchLoader::BatchLoader(const sim::SimConfig& c, const BevGrid& g, uint64_t seed, int batch, int64_t first_sample,
+                         const SamplePool& pool)
     : c_(c), g_(g), seed_(seed), batch_(batch), pool_(pool), next_(first_sample) {
   worker_ = std::thread([this] { Run(); });
 }
@@ -87,7 +88,7 @@ void BatchLoader::Run() {
       // The viewpoint: the recording vehicle or one of its candidates.
       std::vector<int> sdvs = sim::SelectSdvs(scene, s.frame, 1.0);
       const uint64_t pick = sim::HashSeed(seed_, {0xAB, static_cast<uint64_t>(i)});
-      const int sdv = sdvs[pick % sdvs.size()];
+      const int sdv = pool_.recording_vehicle_only ? scene.recording_actor : sdvs[pick % sdvs.size()];
       const BevSample sample = BuildSample(g_, scene, *casters[s.slot], sdv, s.frame, 1);
       std::memcpy(b.bev[k].data_ptr<float>(), sample.bev.data(), sample.bev.size() * sizeof(float));
       const CellTargets t = MakeTargets(g_, sample.objects);

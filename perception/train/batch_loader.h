@@ -28,10 +28,18 @@ struct Batch {
   torch::Tensor bev, cls, box, fcst;
 };
 
+// Restricts the stream (tests): 0 = no limit.
+struct SamplePool {
+  int snippets = 0;                     // only the first this many train snippets
+  int frames = 0;                       // only the first this many of frames 5, 15, ..., 245
+  bool recording_vehicle_only = false;  // the snippet's recording vehicle as the viewpoint
+};
+
 class BatchLoader {
  public:
-  // Starts producing batches from sample index first_sample; pool > 0 limits the snippets.
-  BatchLoader(const sim::SimConfig& c, const BevGrid& g, uint64_t seed, int batch, int64_t first_sample, int pool);
+  // Starts producing batches from sample index first_sample.
+  BatchLoader(const sim::SimConfig& c, const BevGrid& g, uint64_t seed, int batch, int64_t first_sample,
+              const SamplePool& pool = {});
   ~BatchLoader();
   Batch Next();
 
@@ -41,7 +49,7 @@ class BatchLoader {
   const BevGrid& g_;
   uint64_t seed_;
   int batch_;
-  int pool_;
+  SamplePool pool_;
   int64_t next_;
   std::mutex mu_;
   std::condition_variable cv_;

@@ -55,7 +55,7 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
   }
   auto save_checkpoint = [&]() -> Status { return SaveCheckpoint(*net, opt, step, ckpt); };
   std::ofstream log(fs::path(o.out_dir) / "train_log.jsonl", std::ios::app);
-  BatchLoader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch, o.pool_snippets);
+  BatchLoader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch, SamplePool{o.pool_snippets});
   net->train();
   const auto t0 = std::chrono::steady_clock::now();
   const int start_step = step;

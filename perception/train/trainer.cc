@@ -45,7 +45,8 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
   }
   auto save_checkpoint = [&]() -> Status { return SaveCheckpoint(*net, opt, step, ckpt.string()); };
   std::ofstream log(fs::path(o.out_dir) / "train_log.jsonl", std::ios::app);
-  BatchLoader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch, o.pool_snippets);
+  BatchLoader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch,
+                     SamplePool{o.pool_snippets, o.pool_frames, o.pool_recording_vehicle_only});
   net->train();
   const auto t0 = std::chrono::steady_clock::now();
   TrainResult r;
@@ -123,11 +124,14 @@ StatusOr<EvalResult> EvaluateNoFusion(const sim::SimConfig& c, const BevGrid& g,
   const sim::SplitRange& range = sim::SplitSeeds(c.dataset, o.split);
   const int n = std::min(o.snippets, range.count);
   int done = 0;
-  const int per = (c.NumFrames() - c.dataset.first_frame + o.frame_stride - 1) / o.frame_stride;
+  int per = (c.NumFrames() - c.dataset.first_frame + o.frame_stride - 1) / o.frame_stride;
+  if (o.max_frames_per_snippet > 0) per = std::min(per, o.max_frames_per_snippet);
   for (int i = 0; i < n; ++i) {
     const sim::Scene scene = sim::GenerateScene(c, range.first_seed + static_cast<uint64_t>(i));
     const sim::RayCaster caster(scene);
-    for (int frame = c.dataset.first_frame; frame < scene.NumFrames(); frame += o.frame_stride) {
+    for (int frame = c.dataset.first_frame, taken = 0;
+         frame < scene.NumFrames() && (o.max_frames_per_snippet <= 0 || taken < o.max_frames_per_snippet);
+         frame += o.frame_stride, ++taken) {
       const int ego = scene.recording_actor;
       const std::vector<int> sdvs = sim::SelectSdvs(scene, frame, 1.0);
       auto t0 = std::chrono::steady_clock::now();

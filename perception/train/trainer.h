@@ -32,6 +32,8 @@ struct TrainOptions {
   double time_budget_s = 0.0;  // > 0: stop (with a checkpoint) when exceeded
   int z_channels = 64;
   int pool_snippets = 0;       // > 0: draw samples from only this many train snippets (tests)
+  int pool_frames = 0;         // > 0: only the first this many of each snippet's frames 5, 15, ... (tests)
+  bool pool_recording_vehicle_only = false;  // tests: the recording vehicle as every sample's viewpoint
   int max_steps_this_run = 0;  // > 0: stop (with a checkpoint) after this many steps; --resume continues
 };
 
@@ -55,6 +57,7 @@ struct EvalOptions {
   sim::Split split = sim::Split::kTest;
   int snippets = 10;
   int frame_stride = 25;
+  int max_frames_per_snippet = 0;  // > 0: only the first this many frames of each snippet
   int threads = 2;
   int z_channels = 64;
   // Sends z through a feature codec first (encode, decode, then the output network):

@@ -67,18 +67,37 @@ TEST(TrainTest, ResumedRunEqualsUninterruptedRunAndCheckpointsRoundTrip) {
   fs::remove_all(split);
 }
 
-TEST(TrainTest, LossFallsWhenFittingAFewFrames) {
+// A tiny network (16 z channels) overfits two frames of one snippet seen from its recording
+// vehicle: the loss falls, and AP on exactly those frames reaches 90.
+TEST(TrainTest, TinyModelOverfitsTwoFrames) {
   TrainOptions o;
   o.out_dir = TempDir("fit").string();
-  o.steps = 60;
+  o.steps = 400;  // measured: AP@0.5 61.6 after 150 steps, 100 after 300 and 500
   o.batch = 2;
   o.pool_snippets = 1;
-  o.checkpoint_every = 1000;
+  o.pool_frames = 2;  // frames 5 and 15
+  o.pool_recording_vehicle_only = true;
+  o.z_channels = 16;
+  o.checkpoint_every = 100000;
+  const sim::SimConfig c;  // dataset.first_frame 5: the evaluation below walks 5, 15
   std::vector<double> losses;
-  auto r = TrainPretrain(sim::SimConfig(), BevGrid(), o, [&](const TrainProgress& p) { losses.push_back(p.loss); });
+  auto r = TrainPretrain(c, BevGrid(), o, [&](const TrainProgress& p) { losses.push_back(p.loss); });
   ASSERT_TRUE(r.ok()) << r.status();
-  ASSERT_EQ(losses.size(), 60u);
-  EXPECT_LT(losses.back(), 0.6 * losses[4]);
+  ASSERT_EQ(losses.size(), static_cast<size_t>(o.steps));
+  EXPECT_LT(losses.back(), 0.3 * losses[4]);
+  EvalOptions e;
+  e.weights = o.out_dir + "/model.pt";
+  e.split = sim::Split::kTrain;
+  e.snippets = 1;
+  e.frame_stride = 10;
+  e.max_frames_per_snippet = 2;
+  e.z_channels = 16;
+  auto ev = EvaluateNoFusion(c, BevGrid(), e);
+  ASSERT_TRUE(ev.ok()) << ev.status();
+  EXPECT_EQ(ev->frames, 2);
+  std::printf("overfit: loss %.3f -> %.3f, AP@0.5 %.1f AP@0.7 %.1f on the 2 frames (>20 pts: %.1f)\n", losses[4], losses.back(),
+              100 * ev->all.ap50.ap, 100 * ev->all.ap70.ap, 100 * ev->seen_20.ap50.ap);
+  EXPECT_GE(100 * ev->all.ap50.ap, 90.0);
   fs::remove_all(o.out_dir);
 }
 
