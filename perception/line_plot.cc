@@ -90,9 +90,17 @@ Status WriteLinePlotPng(const std::vector<LineSeries>& series, const std::string
       cairo_arc(cr, px(series[s].x[i]), py(series[s].y[i]), 4, 0, 6.2832);
       cairo_fill(cr);
     }
-    cairo_rectangle(cr, left + pw - 170, top + 12 + 18.0 * s - 8, 12, 8);
+  }
+  // The legend last, on a white box, so lines near the top do not run through it.
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
+  cairo_rectangle(cr, left + pw - 178, top + 2, 170, 18.0 * static_cast<double>(series.size()) + 4);
+  cairo_fill(cr);
+  for (size_t s = 0; s < series.size(); ++s) {
+    const double* col = colors[s % 5];
+    cairo_set_source_rgb(cr, col[0], col[1], col[2]);
+    cairo_rectangle(cr, left + pw - 170, top + 12 + 18.0 * static_cast<double>(s) - 8, 12, 8);
     cairo_fill(cr);
-    cairo_move_to(cr, left + pw - 152, top + 12 + 18.0 * s);
+    cairo_move_to(cr, left + pw - 152, top + 12 + 18.0 * static_cast<double>(s));
     cairo_show_text(cr, series[s].name.c_str());
   }
   cairo_destroy(cr);
