@@ -48,8 +48,7 @@ void FleetScorer::Loop() {
         auto* d = std::get_if<runtime::DetectionFrame>(&r.message);
         if (!d) continue;
         runtime::RejectReason why = runtime::ValidateDetectionFrame(*d, limits, d->header.sweep_start_ns);
-        const auto writer = runtime::VehicleOfPartition(r.info.writer_partition);
-        if (writer ? *writer != d->header.sender_id : o_.transport.security.enabled())
+        if (!runtime::WriterMayClaim(r.info.writer_partition, d->header.sender_id, o_.transport.security.enabled()))
           why = runtime::RejectReason::kIdentityMismatch;
         rejected_.Add(why);
         if (why != runtime::RejectReason::kNone) continue;

@@ -109,7 +109,7 @@ struct VehicleNode::Impl {
         RejectReason why = Validate(m, now);
         // A vehicle cannot speak for another: checked first, so a spoofer cannot spend the
         // victim's rate budget or plausibility history.
-        if (writer ? *writer != h.sender_id : secure) why = RejectReason::kIdentityMismatch;
+        if (!WriterMayClaim(r.info.writer_partition, h.sender_id, secure)) why = RejectReason::kIdentityMismatch;
         if (why == RejectReason::kNone) {
           const Plausibility p = plausibility.Check(h);
           if (p == Plausibility::kNonMonotonic) why = RejectReason::kNonMonotonic;

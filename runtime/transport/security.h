@@ -42,5 +42,12 @@ inline constexpr const char* kAnyVehiclePartition = "sdv_*";  // readers
 inline constexpr const char* kFleetControlPartition = "fleet_control";
 // The sender id a partition name stands for; nullopt for anything but "sdv_<digits>".
 std::optional<uint32_t> VehicleOfPartition(const std::string& partition);
+// Whether a sample from a writer in `writer_partition` may claim `sender_id`: a vehicle
+// partition must name that sender; without one, only plain DDS (secure == false) trusts the
+// header. The one rule the node and the scorer apply (identity_mismatch otherwise).
+inline bool WriterMayClaim(const std::string& writer_partition, uint32_t sender_id, bool secure) {
+  const std::optional<uint32_t> writer = VehicleOfPartition(writer_partition);
+  return writer ? *writer == sender_id : !secure;
+}
 
 }  // namespace v2v::runtime
