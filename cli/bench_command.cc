@@ -2,6 +2,7 @@
 // in tests). Writes JSON and prints a table.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include "cli/commands.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
+#include "perception/train/perception_bench.h"
 #include "sim/dataset.h"
 #include "sim/lidar.h"
 #include "sim/scene.h"
@@ -79,6 +81,44 @@ void RunBenchSim(const GlobalOptions& g, const BenchSimArgs& a) {
               static_cast<long long>(r1["points_per_sweep"].get<int64_t>()), a.out.c_str());
 }
 
+void AddPerceptionBench(CLI::App* bench, const GlobalOptions& g) {
+  auto* cmd = bench->add_subcommand("perception",
+                                    "single-vehicle inference per stage on one core; the backbone's sparse first layer vs dense (same run)");
+  auto o = std::make_shared<perception::PerceptionBenchOptions>();
+  auto out = std::make_shared<std::string>("docs/bench/perception.json");
+  cmd->add_option("--weights", o->weights, "single-vehicle model.pt")->capture_default_str();
+  cmd->add_option("--frames", o->frames, "real test-split frames (one per snippet)")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--reps", o->reps, "timed repetitions per frame and variant (median reported)")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--threads", o->threads, "torch threads")->capture_default_str()->check(CLI::Range(1, 64));
+  cmd->add_option("--out", *out, "JSON report")->capture_default_str();
+  cmd->callback([&g, o, out] {
+    const sim::SimConfig c = LoadSimConfigOrThrow(g);
+    if (!std::filesystem::exists(o->weights)) throw CommandError("weights not found: " + o->weights);
+    auto r = perception::BenchPerception(c, perception::BevGrid(), *o);
+    Check(r.status());
+    const double total = r->ms_voxelize + r->ms_backbone_sparse + r->ms_head + r->ms_decode;
+    std::printf("%d frames x %d reps, %d thread(s), BEV input %.2f %% non-zero; medians in ms\n", r->frames, r->reps, r->threads,
+                100 * r->input_density);
+    std::printf("| stage | ms |\n|---|---|\n| voxelise | %.2f |\n| backbone (sparse first layer) | %.2f |\n"
+                "| output network | %.2f |\n| decode + NMS | %.2f |\n| **inference** | **%.2f** |\n",
+                r->ms_voxelize, r->ms_backbone_sparse, r->ms_head, r->ms_decode, total);
+    std::printf("backbone dense %.2f ms vs sparse first layer %.2f ms (ratio %.2f); first layer alone %.2f vs %.2f ms; "
+                "max |z difference| %.2g\n",
+                r->ms_backbone_dense, r->ms_backbone_sparse, r->ms_backbone_sparse / std::max(1e-9, r->ms_backbone_dense),
+                r->ms_first_layer_dense, r->ms_first_layer_sparse, r->max_abs_z_difference);
+    nlohmann::json j{{"frames", r->frames}, {"reps", r->reps}, {"threads", r->threads}, {"weights", o->weights},
+                     {"input_density", r->input_density},
+                     {"ms", {{"voxelize", r->ms_voxelize}, {"backbone", r->ms_backbone_sparse}, {"output_network", r->ms_head},
+                             {"decode", r->ms_decode}, {"inference", total}}},
+                     {"backbone_dense_vs_sparse",
+                      {{"ms_dense", r->ms_backbone_dense}, {"ms_sparse", r->ms_backbone_sparse},
+                       {"ratio_sparse_over_dense", r->ms_backbone_sparse / std::max(1e-9, r->ms_backbone_dense)},
+                       {"ms_first_layer_dense", r->ms_first_layer_dense}, {"ms_first_layer_sparse", r->ms_first_layer_sparse},
+                       {"max_abs_z_difference", r->max_abs_z_difference}}}};
+    if (!out->empty()) Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
+  });
+}
+
 }  // namespace
 
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
@@ -93,6 +133,7 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
   AddBenchTransportCommands(bench);
   AddCodecCommands(app, bench, g);
   AddFusionBench(bench, g);
+  AddPerceptionBench(bench, g);
 }
 
 }  // namespace v2v::cli

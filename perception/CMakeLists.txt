@@ -8,12 +8,12 @@ target_link_libraries(v2v_metrics_plot PUBLIC v2v_metrics PRIVATE PkgConfig::CAI
 v2v_target_warnings(v2v_metrics_plot)
 
 # The network (libtorch). Only this library and its users compile torch headers.
-add_library(v2v_pnp_net STATIC pnp_net.cc)
+add_library(v2v_pnp_net STATIC pnp_net.cc sparse_conv.cc)
 target_link_libraries(v2v_pnp_net PUBLIC v2v_metrics ${TORCH_LIBRARIES})
 target_include_directories(v2v_pnp_net SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 v2v_target_warnings(v2v_pnp_net)
 
 # Training and No-Fusion evaluation on V2V-Sim (glue between sim/ and perception/).
-add_library(v2v_train STATIC train/sample_builder.cc train/batch_loader.cc train/checkpoint.cc train/trainer.cc train/codec_trainer.cc train/feature_maps.cc)
+add_library(v2v_train STATIC train/sample_builder.cc train/batch_loader.cc train/checkpoint.cc train/trainer.cc train/codec_trainer.cc train/feature_maps.cc train/perception_bench.cc)
 target_link_libraries(v2v_train PUBLIC v2v_pnp_net v2v_sim v2v_learned_codec PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 v2v_target_warnings(v2v_train)

@@ -1,6 +1,7 @@
 #include "perception/pnp_net.h"
 
 #include "perception/onednn_conv.h"
+#include "perception/sparse_conv.h"
 
 namespace v2v::perception {
 
@@ -17,7 +18,43 @@ LidarBackboneImpl::LidarBackboneImpl(const NetConfig& c) {
   c2 = register_module("c2", ConvBnRelu(32, c.z_channels, 1));
   c3 = register_module("c3", ConvBnRelu(c.z_channels, c.z_channels, 2));
 }
-torch::Tensor LidarBackboneImpl::forward(const torch::Tensor& x) { return c3->forward(c2->forward(c1->forward(x))); }
+namespace {
+
+// c1's convolution from x's non-zeros; same result as the dense conv up to float summation order.
+torch::Tensor SparseFirstConv(const nn::Conv2dImpl& conv, const torch::Tensor& x) {
+  const torch::Tensor in = x.contiguous();
+  const torch::Tensor w = conv.weight.contiguous();
+  SparseConvShape s;
+  s.in_channels = static_cast<int>(in.size(1));
+  s.height = static_cast<int>(in.size(2));
+  s.width = static_cast<int>(in.size(3));
+  s.out_channels = static_cast<int>(w.size(0));
+  s.stride = static_cast<int>((*conv.options.stride())[0]);
+  s.padding = 1;
+  torch::Tensor out = torch::empty({in.size(0), s.out_channels, s.OutHeight(), s.OutWidth()});
+  std::vector<float> scratch(static_cast<size_t>(s.OutHeight()) * s.OutWidth() * s.out_channels);
+  const int64_t in_size = in[0].numel(), out_size = out[0].numel();
+  for (int64_t n = 0; n < in.size(0); ++n)
+    SparseConv3x3(s, in.data_ptr<float>() + n * in_size, w.data_ptr<float>(), out.data_ptr<float>() + n * out_size, scratch.data());
+  return out;
+}
+
+bool SparseApplies(const nn::Conv2dImpl& conv, const torch::Tensor& x) {
+  const auto& o = conv.options;
+  const auto* pad = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
+  return !torch::GradMode::is_enabled() && x.dim() == 4 && x.scalar_type() == torch::kFloat32 && x.device().is_cpu() &&
+         (*o.kernel_size())[0] == 3 && (*o.kernel_size())[1] == 3 && pad != nullptr && (**pad)[0] == 1 && (**pad)[1] == 1 &&
+         (*o.stride())[0] == (*o.stride())[1] && (*o.dilation())[0] == 1 && (*o.dilation())[1] == 1 && o.groups() == 1 &&
+         !o.bias();
+}
+
+}  // namespace
+
+torch::Tensor LidarBackboneImpl::first_layer(const torch::Tensor& x) {
+  return sparse_first_layer && SparseApplies(*c1->conv, x) ? torch::relu(c1->bn->forward(SparseFirstConv(*c1->conv, x)))
+                                                           : c1->forward(x);
+}
+torch::Tensor LidarBackboneImpl::forward(const torch::Tensor& x) { return c3->forward(c2->forward(first_layer(x))); }
 
 InceptionBlockImpl::InceptionBlockImpl(int ch) {
   const int b = ch / 2;

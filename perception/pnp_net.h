@@ -30,8 +30,12 @@ TORCH_MODULE(ConvBnRelu);
 
 struct LidarBackboneImpl : torch::nn::Module {
   explicit LidarBackboneImpl(const NetConfig& c);
+  // Without autograd (inference) the first convolution runs on the occupied voxels only
+  // (perception/sparse_conv.h), unless sparse_first_layer is off (benchmarks compare both).
   torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor first_layer(const torch::Tensor& x);  // c1 only (benchmarks)
   ConvBnRelu c1{nullptr}, c2{nullptr}, c3{nullptr};
+  bool sparse_first_layer = true;
 };
 TORCH_MODULE(LidarBackbone);
 

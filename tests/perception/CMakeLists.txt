@@ -6,3 +6,6 @@ target_link_libraries(train_test PRIVATE GTest::gtest_main v2v_train nlohmann_js
 target_compile_definitions(train_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 v2v_target_warnings(train_test)
 gtest_discover_tests(train_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS integration TIMEOUT 600)
+
+v2v_add_gtest(sparse_conv_test sparse_conv_test.cc)
+target_link_libraries(sparse_conv_test PRIVATE v2v_pnp_net)

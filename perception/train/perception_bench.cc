@@ -1,0 +1,110 @@
+#include "perception/train/perception_bench.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "perception/pnp_net.h"
+#include "perception/train/sample_builder.h"
+#include "sim/dataset.h"
+#include "sim/lidar.h"
+#include "sim/scene.h"
+
+namespace v2v::perception {
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <typename F>
+double TimeMs(F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+StatusOr<PerceptionBenchResult> BenchPerception(const sim::SimConfig& c, const BevGrid& g, const PerceptionBenchOptions& o) {
+  at::set_num_threads(o.threads);
+  PnpNet net(NetConfig{g.Channels(), 64});
+  try {
+    torch::serialize::InputArchive in;
+    in.load_from(o.weights);
+    net->load(in);
+  } catch (const std::exception& e) {
+    return DataLossError("cannot load weights " + o.weights + ": " + std::string(e.what()).substr(0, 300));
+  }
+  net->eval();
+  torch::NoGradGuard no_grad;
+  PerceptionBenchResult r;
+  r.reps = o.reps;
+  r.threads = o.threads;
+  std::vector<double> vox, dense, sparse, l1_dense, l1_sparse, head, decode;
+  double nonzero = 0, cells = 0;
+  const sim::SplitRange& range = sim::SplitSeeds(c.dataset, sim::Split::kTest);
+  for (int i = 0; i < std::min(o.frames, range.count); ++i) {
+    const sim::Scene scene = sim::GenerateScene(c, range.first_seed + static_cast<uint64_t>(i));
+    const sim::RayCaster caster(scene);
+    const int frame = std::min(scene.NumFrames() - 1, c.dataset.first_frame + 50);
+    const BevSample s = BuildSample(g, scene, caster, scene.recording_actor, frame, o.threads);
+    const torch::Tensor x = torch::from_blob(const_cast<float*>(s.bev.data()), {1, g.Channels(), g.Rows(), g.Cols()});
+    nonzero += static_cast<double>((x != 0).sum().item<int64_t>());
+    cells += static_cast<double>(x.numel());
+    // The voxeliser on this frame's 5 sweeps (ray casting is the simulator's cost, not timed).
+    std::vector<std::vector<BevPoint>> pts(static_cast<size_t>(g.past_sweeps));
+    std::vector<SweepView> views;
+    for (int t = 0; t < g.past_sweeps; ++t) {
+      const sim::LidarSweep sw = caster.CastFrame(scene.recording_actor, frame - t, o.threads);
+      for (const auto& p : sw.points) pts[static_cast<size_t>(t)].push_back({p.x, p.y, p.z, p.intensity});
+      views.push_back({pts[static_cast<size_t>(t)].data(), pts[static_cast<size_t>(t)].size(), Se2()});
+    }
+    std::vector<float> buf(s.bev.size());
+    torch::Tensor z_dense, z_sparse;
+    auto run_backbone = [&](bool use_sparse) {
+      net->backbone->sparse_first_layer = use_sparse;
+      torch::Tensor z;
+      const double ms = TimeMs([&] { z = net->backbone->forward(x).contiguous(); });
+      (use_sparse ? sparse : dense).push_back(ms);
+      (use_sparse ? z_sparse : z_dense) = z;
+      net->backbone->sparse_first_layer = true;
+    };
+    auto run_first_layer = [&](bool use_sparse) {
+      net->backbone->sparse_first_layer = use_sparse;
+      (use_sparse ? l1_sparse : l1_dense).push_back(TimeMs([&] { net->backbone->first_layer(x); }));
+      net->backbone->sparse_first_layer = true;
+    };
+    run_backbone(false);  // warm-up both paths
+    run_backbone(true);
+    dense.pop_back();
+    sparse.pop_back();
+    for (int k = 0; k < o.reps; ++k) {
+      vox.push_back(TimeMs([&] { Voxelize(g, views, buf.data()); }));
+      const bool sparse_first = (i * o.reps + k) % 2 == 0;  // alternate the order: no first-in-pair bias
+      run_backbone(sparse_first);
+      run_backbone(!sparse_first);
+      run_first_layer(sparse_first);
+      run_first_layer(!sparse_first);
+      HeadOutput out;
+      head.push_back(TimeMs([&] { out = net->head->forward(z_sparse); }));
+      const torch::Tensor score = torch::sigmoid(out.score_logits).contiguous();
+      const torch::Tensor box = out.box.contiguous(), fc = out.forecast.contiguous();
+      decode.push_back(TimeMs([&] { Decode(g, score.data_ptr<float>(), box.data_ptr<float>(), fc.data_ptr<float>()); }));
+    }
+    r.max_abs_z_difference = std::max(r.max_abs_z_difference, (z_sparse - z_dense).abs().max().item<double>());
+    ++r.frames;
+  }
+  r.input_density = cells > 0 ? nonzero / cells : 0.0;
+  r.ms_voxelize = Median(vox);
+  r.ms_backbone_dense = Median(dense);
+  r.ms_backbone_sparse = Median(sparse);
+  r.ms_first_layer_dense = Median(l1_dense);
+  r.ms_first_layer_sparse = Median(l1_sparse);
+  r.ms_head = Median(head);
+  r.ms_decode = Median(decode);
+  return r;
+}
+
+}  // namespace v2v::perception
