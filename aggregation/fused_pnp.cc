@@ -4,7 +4,7 @@
 
 namespace v2v::aggregation {
 
-FusedPnpImpl::FusedPnpImpl(const V2VNetConfig& c, const perception::BevGrid& grid) {
+FusedPnpImpl::FusedPnpImpl(const V2VNetConfig& c, const perception::BevGrid& g) : grid(g) {
   v2vnet = register_module("v2vnet", V2VNet(c, grid));
   head = register_module("head", perception::OutputNetwork(perception::NetConfig{grid.Channels(), c.z_channels}));
   config_buffer = register_buffer(
@@ -16,6 +16,7 @@ Status SaveFusedPnp(FusedPnp& model, const std::string& path) {
   try {
     torch::serialize::OutputArchive out;
     model->save(out);
+    perception::WriteGridRecord(out, model->grid);
     out.save_to(tmp);
   } catch (const std::exception& e) {
     return IoError("cannot write " + path + ": " + e.what());
@@ -30,6 +31,7 @@ StatusOr<FusedPnp> LoadFusedPnp(const std::string& path, const perception::BevGr
   try {
     torch::serialize::InputArchive in;
     in.load_from(path);
+    V2V_RETURN_IF_ERROR(perception::CheckGridRecord(in, grid, path));
     torch::Tensor cfg;
     in.read("config", cfg, /*is_buffer=*/true);
     if (cfg.numel() != 5) return DataLossError(path + ": bad V2VNet config record");
@@ -50,20 +52,6 @@ StatusOr<FusedPnp> LoadFusedPnp(const std::string& path, const perception::BevGr
     return DataLossError("cannot load V2VNet weights " + path + " (missing, corrupt, or another grid): " +
                          std::string(e.what()).substr(0, 300));
   }
-}
-
-StatusOr<perception::PnpNet> LoadPnpNet(const std::string& path, const perception::BevGrid& grid, int z_channels) {
-  perception::PnpNet net(perception::NetConfig{grid.Channels(), z_channels});
-  try {
-    torch::serialize::InputArchive in;
-    in.load_from(path);
-    net->load(in);
-  } catch (const std::exception& e) {
-    return DataLossError("cannot load weights " + path + " (missing, corrupt, or trained with another grid/net config): " +
-                         std::string(e.what()).substr(0, 300));
-  }
-  net->eval();
-  return net;
 }
 
 }  // namespace v2v::aggregation

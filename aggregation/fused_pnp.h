@@ -19,12 +19,11 @@ struct FusedPnpImpl : torch::nn::Module {
   V2VNet v2vnet{nullptr};
   perception::OutputNetwork head{nullptr};
   torch::Tensor config_buffer;  // {z_channels, state_extra, message_channels, rounds, full_graph}
+  perception::BevGrid grid;     // recorded in the file (perception::WriteGridRecord)
 };
 TORCH_MODULE(FusedPnp);
 
 Status SaveFusedPnp(FusedPnp& model, const std::string& path);
 StatusOr<FusedPnp> LoadFusedPnp(const std::string& path, const perception::BevGrid& grid);
-// The single-vehicle network (backbone + output network) from a pretrain model.pt.
-StatusOr<perception::PnpNet> LoadPnpNet(const std::string& path, const perception::BevGrid& grid, int z_channels);
 
 }  // namespace v2v::aggregation

@@ -94,7 +94,7 @@ void AddPerceptionBench(CLI::App* bench, const GlobalOptions& g) {
   cmd->callback([&g, o, out] {
     const sim::SimConfig c = LoadSimConfigOrThrow(g);
     if (!std::filesystem::exists(o->weights)) throw CommandError("weights not found: " + o->weights);
-    auto r = perception::BenchPerception(c, perception::BevGrid(), *o);
+    auto r = perception::BenchPerception(c, LoadGridOrThrow(g), *o);
     Check(r.status());
     const double total = r->ms_voxelize + r->ms_backbone_sparse + r->ms_head + r->ms_decode;
     std::printf("%d frames x %d reps, %d thread(s), BEV input %.2f %% non-zero; medians in ms\n", r->frames, r->reps, r->threads,

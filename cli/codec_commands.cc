@@ -168,7 +168,7 @@ struct BenchCodecArgs {
 void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
   const sim::SimConfig config = LoadSimConfigOrThrow(g);
   if (!std::filesystem::exists(a.weights)) throw CommandError("weights not found: " + a.weights);
-  const perception::BevGrid grid;
+  const perception::BevGrid grid = LoadGridOrThrow(g);
   const int per = (config.NumFrames() - config.dataset.first_frame + a.frame_stride - 1) / a.frame_stride;
   ProgressBar fbar("features (test split)", a.snippets * per);
   auto frames = perception::ComputeFeatureMaps(config, grid, a.weights, sim::Split::kTest, a.snippets, a.frame_stride, 2,

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/status.h"
+#include "perception/bev_grid.h"
 #include "sim/sim_config.h"
 
 namespace v2v::cli {
@@ -28,6 +29,9 @@ struct GlobalOptions {
 
 // The sim section of the config named by --config (or the defaults).
 sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g);
+// The BEV grid its "perception" section selects (perception/grid_config.h; default grid
+// without a config or section).
+perception::BevGrid LoadGridOrThrow(const GlobalOptions& g);
 
 void AddSimCommand(CLI::App& app, const GlobalOptions& g);
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g);

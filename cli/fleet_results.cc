@@ -85,7 +85,7 @@ StatusOr<FleetResults> AddFleetResults(const FleetResultsOptions& o, const sim::
   }
   if (o.verify) {
     V2V_ASSIGN_OR_RETURN(const auto reference,
-                         vehicle::OfflineReference(o.pipeline, scene, perception::BevGrid(), sdvs, first_frame, num_frames));
+                         vehicle::OfflineReference(o.pipeline, scene, o.grid, sdvs, first_frame, num_frames));
     const vehicle::ConsistencyReport c = vehicle::CompareWithReference(reference, frames, SentFrames(o.out_dir, sdvs));
     report["consistency"] = {{"ok", c.ok()}, {"frames_compared", c.frames_compared}, {"frames_missing", c.frames_missing},
                              {"bitstream_mismatches", c.bitstream_mismatches}, {"count_mismatches", c.count_mismatches},

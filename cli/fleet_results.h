@@ -17,6 +17,7 @@ struct FleetResultsOptions {
   std::string out_dir;  // holds node_<id>.jsonl and report.json
   bool verify = false;
   vehicle::PipelineOptions pipeline;
+  perception::BevGrid grid;  // the nodes' grid (for --verify's offline reference)
 };
 
 struct FleetResults {

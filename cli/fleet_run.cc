@@ -212,6 +212,7 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
     ro.out_dir = a.out;
     ro.verify = a.verify;
     ro.pipeline = a.pipeline.options;
+    ro.grid = LoadGridOrThrow(g);
     auto m = vehicle::ParseFleetMethod(o.method);
     Check(m.status());
     ro.pipeline.method = *m;

@@ -30,11 +30,11 @@ std::vector<std::string> SplitList(const std::string& s) {
 
 int FramesPerSnippet(const sim::SimConfig& c, int stride) { return (c.NumFrames() - c.dataset.first_frame + stride - 1) / stride; }
 
-FusionEvalResult RunOne(const sim::SimConfig& c, const FusionEvalOptions& o, const std::string& label) {
+FusionEvalResult RunOne(const sim::SimConfig& c, const perception::BevGrid& grid, const FusionEvalOptions& o, const std::string& label) {
   for (const std::string& w : {o.backbone_weights})
     if (!fs::exists(w)) throw CommandError("weights not found: " + w);
   ProgressBar bar(label, std::min(o.snippets, sim::SplitSeeds(c.dataset, o.split).count) * FramesPerSnippet(c, o.frame_stride));
-  auto r = aggregation::EvaluateFusion(c, perception::BevGrid(), o, [&](int d, int) { bar.Update(d); });
+  auto r = aggregation::EvaluateFusion(c, grid, o, [&](int d, int) { bar.Update(d); });
   bar.Finish();
   Check(r.status());
   return *std::move(r);
@@ -92,7 +92,7 @@ void RunSweep(const sim::SimConfig& c, const FusionEvalCli& f, const std::string
     lv.apply(o);
     char label[64];
     std::snprintf(label, sizeof label, "%s %g", study.c_str(), lv.x);
-    const FusionEvalResult r = RunOne(c, o, label);
+    const FusionEvalResult r = RunOne(c, f.grid, o, label);
     j["levels"].push_back({{"x", lv.x}, {"result", nlohmann::json::parse(aggregation::FusionEvalToJson(r, o))}});
     md << "| " << lv.x << " |";
     for (size_t k = 0; k < methods.size(); ++k) {
@@ -127,11 +127,11 @@ std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App*
   return o;
 }
 
-void RunFusionTrain(const sim::SimConfig& config, aggregation::FusionTrainOptions o) {
+void RunFusionTrain(const sim::SimConfig& config, const perception::BevGrid& grid, aggregation::FusionTrainOptions o) {
   if (!fs::exists(o.backbone_weights)) throw CommandError("backbone weights not found: " + o.backbone_weights);
   if (o.stage == "delay" && !fs::exists(o.init)) throw CommandError("--init model not found: " + o.init);
   std::unique_ptr<ProgressBar> cache_bar, train_bar;
-  auto r = aggregation::TrainFusion(config, perception::BevGrid(), o, [&](const aggregation::FusionTrainProgress& p) {
+  auto r = aggregation::TrainFusion(config, grid, o, [&](const aggregation::FusionTrainProgress& p) {
     if (p.phase == "cache") {
       if (!cache_bar) cache_bar = std::make_unique<ProgressBar>("cache examples", p.total);
       cache_bar->Update(p.done);
@@ -181,7 +181,7 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
     else if (!f.study.empty()) o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
     else if (method == "all") o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
     else o.methods = SplitList(method);
-    const FusionEvalResult r = RunOne(c, o, f.study.empty() ? "eval" : f.study);
+    const FusionEvalResult r = RunOne(c, f.grid, o, f.study.empty() ? "eval" : f.study);
     std::printf("%d frames, %.2f senders per receiver on average:\n%s\nAP@0.5 by LiDAR points on the object (receiver's own sweep) and by speed (objects):\n%s",
                 r.frames, r.mean_senders, aggregation::FusionEvalTable(r).c_str(), VisibilityTable(r).c_str());
     for (const auto& me : r.methods) std::printf("%s: %.1f ms per frame at the receiver (%d threads)\n", me.method.c_str(), me.ms_receiver, o.threads);
@@ -229,7 +229,7 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
       o.methods = {"lidar"};
       if (bits == 11) o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
       o.draco_bits = bits;
-      const FusionEvalResult r = RunOne(c, o, "compression draco " + std::to_string(bits));
+      const FusionEvalResult r = RunOne(c, f.grid, o, "compression draco " + std::to_string(bits));
       j["runs"].push_back(nlohmann::json::parse(aggregation::FusionEvalToJson(r, o)));
       for (const auto& me : r.methods) {
         char buf[160];
@@ -266,7 +266,7 @@ void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
     const sim::SimConfig c = LoadSimConfigOrThrow(g);
     for (const std::string& w : {o->backbone_weights, o->fusion_weights})
       if (!fs::exists(w)) throw CommandError("weights not found: " + w);
-    auto r = aggregation::BenchFusion(c, perception::BevGrid(), *o);
+    auto r = aggregation::BenchFusion(c, LoadGridOrThrow(g), *o);
     Check(r.status());
     nlohmann::json j;
     j["threads"] = o->threads;

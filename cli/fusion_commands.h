@@ -14,13 +14,14 @@
 namespace v2v::cli {
 
 std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App* train);
-void RunFusionTrain(const sim::SimConfig& config, aggregation::FusionTrainOptions o);
+void RunFusionTrain(const sim::SimConfig& config, const perception::BevGrid& grid, aggregation::FusionTrainOptions o);
 
 struct FusionEvalCli {
   aggregation::FusionEvalOptions options;
   std::string methods;  // comma-separated
   std::string study;    // empty: one evaluation of `methods`
   std::string out_dir = "docs/studies";
+  perception::BevGrid grid;  // from the config (LoadGridOrThrow)
 };
 std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* eval);
 // method: the --method value (a fusion method or "all"); split/snippets/stride/threads from the shared options.

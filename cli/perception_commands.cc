@@ -70,7 +70,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         f.resume = o->resume;
         f.time_budget_s = *budget_min * 60.0;
         f.max_steps_this_run = *stop_after;
-        RunFusionTrain(config, f);
+        RunFusionTrain(config, LoadGridOrThrow(g), f);
         return;
       }
       if (*stage == "codec") {
@@ -86,7 +86,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         co->max_steps_this_run = *stop_after;
         if (!std::filesystem::exists(co->backbone_weights)) throw CommandError("backbone weights not found: " + co->backbone_weights);
         ProgressBar bar("train codec", co->steps);
-        auto r = perception::TrainCodec(config, perception::BevGrid(), *co, [&](const perception::CodecTrainProgress& p) {
+        auto r = perception::TrainCodec(config, LoadGridOrThrow(g), *co, [&](const perception::CodecTrainProgress& p) {
           if (p.step % 5 == 0 || p.step == p.total) {
             bar.Update(p.step);
             if (p.step % 100 == 0)
@@ -109,7 +109,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
       o->time_budget_s = *budget_min * 60.0;
       o->max_steps_this_run = *stop_after;
       ProgressBar bar("train", o->steps);
-      auto r = perception::TrainPretrain(config, perception::BevGrid(), *o, [&](const perception::TrainProgress& p) {
+      auto r = perception::TrainPretrain(config, LoadGridOrThrow(g), *o, [&](const perception::TrainProgress& p) {
         if (p.step % 5 == 0 || p.step == p.total) {
           bar.Update(p.step);
           if (p.step % 100 == 0)
@@ -158,12 +158,13 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         fe->options.frame_stride = o->frame_stride;
         fe->options.threads = o->threads;
         fe->options.codec_weights = o->codec_weights;
+        fe->grid = LoadGridOrThrow(g);
         RunFusionEval(config, *fe, *method, *out, *plot);
         return;
       }
       if (!std::filesystem::exists(o->weights)) throw CommandError("weights not found: " + o->weights);
       ProgressBar bar("eval", o->snippets * ((config.NumFrames() - config.dataset.first_frame + o->frame_stride - 1) / o->frame_stride));
-      auto r = perception::EvaluateNoFusion(config, perception::BevGrid(), *o, [&](int d, int) { bar.Update(d); });
+      auto r = perception::EvaluateNoFusion(config, LoadGridOrThrow(g), *o, [&](int d, int) { bar.Update(d); });
       bar.Finish();
       Check(r.status());
       std::printf("No Fusion on %s (%d frames), all objects in the region:\n%s", split->c_str(), r->frames,

@@ -117,7 +117,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
     auto method = vehicle::ParseFleetMethod(a.pipeline.method);
     Check(method.status());
     po.method = *method;
-    auto pipeline = vehicle::VehiclePipeline::Create(po, scene, perception::BevGrid(), static_cast<int>(a.id));
+    auto pipeline = vehicle::VehiclePipeline::Create(po, scene, LoadGridOrThrow(g), static_cast<int>(a.id));
     Check(pipeline.status());
     processor = std::move(*pipeline);
   }

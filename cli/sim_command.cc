@@ -5,10 +5,12 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
+#include "perception/grid_config.h"
 #include "sim/bev_render.h"
 #include "sim/dataset.h"
 #include "sim/dataset_stats.h"
@@ -20,11 +22,34 @@
 
 namespace v2v::cli {
 
+namespace {
+
+// The grid of the config file, checked against its sim section.
+perception::BevGrid GridOfConfigFile(const std::string& path, const sim::SimConfig& c) {
+  auto text = ReadFile(path);
+  Check(text.status());
+  auto grid = perception::BevGridFromConfigText(*text);
+  if (!grid.ok()) throw CommandError(path + ": " + grid.status().message());
+  // A sample stacks the past sweeps of its frame: the first dataset frame must have them.
+  if (grid->past_sweeps - 1 > c.dataset.first_frame)
+    throw CommandError(path + ": perception.grid.past_sweeps needs sim.dataset.first_frame >= past_sweeps - 1");
+  return *grid;
+}
+
+}  // namespace
+
+// Both sections are validated here, so any command refuses a bad config before it starts work.
 sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g) {
   if (g.config_path.empty()) return sim::SimConfig();
   auto c = sim::LoadSimConfig(g.config_path);
   Check(c.status());
+  GridOfConfigFile(g.config_path, *c);
   return *c;
+}
+
+perception::BevGrid LoadGridOrThrow(const GlobalOptions& g) {
+  if (g.config_path.empty()) return perception::BevGrid();
+  return GridOfConfigFile(g.config_path, LoadSimConfigOrThrow(g));
 }
 
 namespace {
@@ -185,8 +210,12 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     cmd->callback([&g, a, out] { RunExport(g, *a, *out); });
   }
   {
-    auto* cmd = simcmd->add_subcommand("config", "print the resolved sim config (defaults merged with --config)");
-    cmd->callback([&g] { std::cout << sim::SimConfigToJsonText(LoadSimConfigOrThrow(g)) << "\n"; });
+    auto* cmd = simcmd->add_subcommand("config", "print the resolved config, sim and perception sections (defaults merged with --config)");
+    cmd->callback([&g] {
+      nlohmann::ordered_json j = nlohmann::ordered_json::parse(sim::SimConfigToJsonText(LoadSimConfigOrThrow(g)));
+      j["perception"] = nlohmann::ordered_json::parse(perception::BevGridToConfigJson(LoadGridOrThrow(g)));
+      std::cout << j.dump(2) << "\n";
+    });
   }
 }
 

@@ -1,5 +1,8 @@
 #include "perception/pnp_net.h"
 
+#include <filesystem>
+
+#include "perception/grid_config.h"
 #include "perception/onednn_conv.h"
 #include "perception/sparse_conv.h"
 
@@ -85,6 +88,56 @@ HeadOutput OutputNetworkImpl::forward(const torch::Tensor& z) {
 PnpNetImpl::PnpNetImpl(const NetConfig& c) {
   backbone = register_module("backbone", LidarBackbone(c));
   head = register_module("head", OutputNetwork(c));
+}
+
+void WriteGridRecord(torch::serialize::OutputArchive& out, const BevGrid& grid) {
+  out.write("bev_grid", torch::tensor(GridRecord(grid), torch::kFloat64), /*is_buffer=*/true);
+}
+
+Status CheckGridRecord(torch::serialize::InputArchive& in, const BevGrid& grid, const std::string& path) {
+  torch::Tensor t;
+  BevGrid file_grid;  // no record: the default grid
+  if (in.try_read("bev_grid", t, /*is_buffer=*/true)) {
+    if (t.scalar_type() != torch::kFloat64 || t.dim() != 1) return DataLossError(path + ": malformed grid record");
+    const torch::Tensor c = t.contiguous();
+    V2V_ASSIGN_OR_RETURN(file_grid, GridFromRecord(std::vector<double>(c.data_ptr<double>(), c.data_ptr<double>() + c.numel())));
+  }
+  if (!SameGrid(file_grid, grid))
+    return InvalidArgumentError(path + " was trained on another BEV grid (" + DescribeGrid(file_grid) + ") than the config's (" +
+                                DescribeGrid(grid) + "): use the config it was trained with, or retrain");
+  return Status::Ok();
+}
+
+Status SavePnpNet(PnpNet& net, const BevGrid& grid, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  try {
+    torch::serialize::OutputArchive out;
+    net->save(out);
+    WriteGridRecord(out, grid);
+    out.save_to(tmp);
+  } catch (const std::exception& e) {
+    return IoError("cannot write " + path + ": " + e.what());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return IoError("cannot move " + tmp + " to " + path + ": " + ec.message());
+  return Status::Ok();
+}
+
+StatusOr<PnpNet> LoadPnpNet(const std::string& path, const BevGrid& grid, int z_channels) {
+  PnpNet net(NetConfig{grid.Channels(), z_channels});
+  try {
+    torch::serialize::InputArchive in;
+    in.load_from(path);
+    V2V_RETURN_IF_ERROR(CheckGridRecord(in, grid, path));
+    net->load(in);
+  } catch (const std::exception& e) {
+    return DataLossError("cannot load weights " + path + " (missing, corrupt, or other channel counts than " +
+                         std::to_string(grid.Channels()) + " in / " + std::to_string(z_channels) + " z): " +
+                         std::string(e.what()).substr(0, 300));
+  }
+  net->eval();
+  return net;
 }
 
 LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::Tensor& box, const torch::Tensor& fcst) {

@@ -11,6 +11,9 @@
 
 #include <torch/torch.h>
 
+#include <string>
+
+#include "core/status.h"
 #include "perception/targets.h"
 
 namespace v2v::perception {
@@ -73,6 +76,16 @@ struct PnpNetImpl : torch::nn::Module {
   OutputNetwork head{nullptr};
 };
 TORCH_MODULE(PnpNet);
+
+// Weights files. Each carries the grid it was trained on ("bev_grid", grid_config.h);
+// loading with another grid is kInvalidArgument naming both. A file without the record
+// predates it and was trained on the default grid (the only one then).
+void WriteGridRecord(torch::serialize::OutputArchive& out, const BevGrid& grid);
+Status CheckGridRecord(torch::serialize::InputArchive& in, const BevGrid& grid, const std::string& path);
+// model.pt of the single-vehicle network, written atomically (never half-written).
+Status SavePnpNet(PnpNet& net, const BevGrid& grid, const std::string& path);
+// In eval mode. Missing / corrupt file, another grid or other channel counts: clear errors.
+StatusOr<PnpNet> LoadPnpNet(const std::string& path, const BevGrid& grid, int z_channels = 64);
 
 struct LossTerms {
   torch::Tensor total, cls, box, forecast;

@@ -196,6 +196,9 @@ StatusOr<SimConfig> SimConfigFromJsonText(const std::string& text) {
   json root = json::parse(text, nullptr, /*allow_exceptions=*/false, /*ignore_comments=*/true);
   if (root.is_discarded()) return InvalidArgumentError("config is not valid JSON");
   if (!root.is_object()) return InvalidArgumentError("config must be a JSON object");
+  // "perception" is perception/grid_config.h's section; every other top-level key is a typo.
+  for (auto k = root.begin(); k != root.end(); ++k)
+    if (k.key() != "sim" && k.key() != "perception") return InvalidArgumentError("unknown config key " + k.key());
   SimConfig c;
   auto it = root.find("sim");
   if (it != root.end()) {

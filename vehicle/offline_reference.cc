@@ -38,7 +38,7 @@ StatusOr<std::map<FrameKey, ReferenceFrame>> OfflineReference(const PipelineOpti
                                        " has a trigger offset; run with sim.max_trigger_offset_s = 0");
   at::set_num_threads(o.threads);
   torch::NoGradGuard no_grad;
-  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, aggregation::LoadPnpNet(o.backbone_weights, g, o.z_channels));
+  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, perception::LoadPnpNet(o.backbone_weights, g, o.z_channels));
   aggregation::FusedPnp fused{nullptr};
   std::unique_ptr<compression::LearnedCodec> codec;
   if (o.method != FleetMethod::kNoFusion) {

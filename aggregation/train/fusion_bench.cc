@@ -34,7 +34,7 @@ StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perceptio
   if (o.reps < 1 || o.max_senders < 0) return InvalidArgumentError("reps must be >= 1 and senders >= 0");
   at::set_num_threads(o.threads);
   if (std::getenv("V2V_FLUSH_DENORMAL")) at::globalContext().setFlushDenormal(true);
-  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, LoadPnpNet(o.backbone_weights, g, 64));
+  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, perception::LoadPnpNet(o.backbone_weights, g, 64));
   V2V_ASSIGN_OR_RETURN(FusedPnp fused, LoadFusedPnp(o.fusion_weights, g));
   torch::NoGradGuard ng;
   // Real z of a busy test frame: the first one with max_senders senders (or the most found).

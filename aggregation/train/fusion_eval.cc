@@ -92,7 +92,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
   if (!(o.delay_max_s >= 0 && o.delay_max_s <= 0.5)) return InvalidArgumentError("delay must be in [0, 0.5] s");
   if (!(o.pose_sigma_m >= 0) || !(o.heading_sigma_deg >= 0)) return InvalidArgumentError("noise levels must be >= 0");
   at::set_num_threads(o.threads);
-  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, LoadPnpNet(o.backbone_weights, g, o.z_channels));
+  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, perception::LoadPnpNet(o.backbone_weights, g, o.z_channels));
   FusedPnp fused{nullptr};
   if (wants("v2vnet") || wants("v2vnet+codec") || wants("mixed")) {
     V2V_ASSIGN_OR_RETURN(fused, LoadFusedPnp(o.fusion_weights, g));

@@ -107,7 +107,7 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   if (ec) return IoError("cannot create " + o.out_dir + ": " + ec.message());
   at::set_num_threads(o.threads);
   torch::manual_seed(o.seed);
-  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, LoadPnpNet(o.backbone_weights, g, o.z_channels));
+  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, perception::LoadPnpNet(o.backbone_weights, g, o.z_channels));
   for (auto& p : single->parameters()) p.set_requires_grad(false);
 
   V2VNetConfig vc;

@@ -23,15 +23,7 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
   if (ec) return IoError("cannot create " + o.out_dir + ": " + ec.message());
   at::set_num_threads(o.threads);
   torch::manual_seed(o.seed);
-  PnpNet frozen(NetConfig{g.Channels(), o.z_channels});
-  try {
-    torch::serialize::InputArchive in;
-    in.load_from(o.backbone_weights);
-    frozen->load(in);
-  } catch (const std::exception& e) {
-    return DataLossError("cannot load backbone weights " + o.backbone_weights + ": " + std::string(e.what()).substr(0, 300));
-  }
-  frozen->eval();
+  V2V_ASSIGN_OR_RETURN(PnpNet frozen, LoadPnpNet(o.backbone_weights, g, o.z_channels));
   for (auto& p : frozen->parameters()) p.set_requires_grad(false);
   compression::HyperpriorConfig hc;
   hc.z_channels = o.z_channels;

@@ -11,15 +11,7 @@ StatusOr<std::vector<FrameFeatures>> ComputeFeatureMaps(const sim::SimConfig& c,
                                                         sim::Split split, int snippets, int stride, int threads,
                                                         const std::function<void(int, int)>& progress) {
   at::set_num_threads(threads);
-  PnpNet net(NetConfig{g.Channels(), 64});
-  try {
-    torch::serialize::InputArchive in;
-    in.load_from(weights);
-    net->load(in);
-  } catch (const std::exception& e) {
-    return DataLossError("cannot load weights " + weights + ": " + std::string(e.what()).substr(0, 300));
-  }
-  net->eval();
+  V2V_ASSIGN_OR_RETURN(PnpNet net, LoadPnpNet(weights, g, 64));
   torch::NoGradGuard no_grad;
   const sim::SplitRange& range = sim::SplitSeeds(c.dataset, split);
   const int n = std::min(snippets, range.count);

@@ -29,15 +29,7 @@ double TimeMs(F&& f) {
 
 StatusOr<PerceptionBenchResult> BenchPerception(const sim::SimConfig& c, const BevGrid& g, const PerceptionBenchOptions& o) {
   at::set_num_threads(o.threads);
-  PnpNet net(NetConfig{g.Channels(), 64});
-  try {
-    torch::serialize::InputArchive in;
-    in.load_from(o.weights);
-    net->load(in);
-  } catch (const std::exception& e) {
-    return DataLossError("cannot load weights " + o.weights + ": " + std::string(e.what()).substr(0, 300));
-  }
-  net->eval();
+  V2V_ASSIGN_OR_RETURN(PnpNet net, LoadPnpNet(o.weights, g, 64));
   torch::NoGradGuard no_grad;
   PerceptionBenchResult r;
   r.reps = o.reps;

@@ -83,11 +83,7 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
     if (step % o.checkpoint_every == 0) V2V_RETURN_IF_ERROR(save_checkpoint());
   }
   V2V_RETURN_IF_ERROR(save_checkpoint());
-  V2V_RETURN_IF_ERROR(SaveAtomically([&](const std::string& p) {
-    torch::serialize::OutputArchive out;
-    net->save(out);
-    out.save_to(p);
-  }, (fs::path(o.out_dir) / "model.pt").string()));
+  V2V_RETURN_IF_ERROR(SavePnpNet(net, g, (fs::path(o.out_dir) / "model.pt").string()));
   r.steps_done = step;
   r.finished = step >= o.steps;
   r.final_loss = ema;
@@ -98,16 +94,7 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
 StatusOr<EvalResult> EvaluateNoFusion(const sim::SimConfig& c, const BevGrid& g, const EvalOptions& o,
                                       const std::function<void(int, int)>& progress) {
   at::set_num_threads(o.threads);
-  PnpNet net(NetFor(g, o.z_channels));
-  try {
-    torch::serialize::InputArchive in;
-    in.load_from(o.weights);
-    net->load(in);
-  } catch (const std::exception& e) {
-    return DataLossError("cannot load weights " + o.weights + " (missing, corrupt, or trained with another grid/net config): " +
-                         std::string(e.what()).substr(0, 300));
-  }
-  net->eval();
+  V2V_ASSIGN_OR_RETURN(PnpNet net, LoadPnpNet(o.weights, g, o.z_channels));
   std::unique_ptr<compression::FeatureCodec> codec;
   if (o.codec == "raw") codec = compression::MakeRawCodec();
   else if (o.codec == "quantzstd") codec = compression::MakeQuantZstdCodec();

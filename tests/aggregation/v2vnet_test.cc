@@ -137,6 +137,12 @@ TEST(V2VNetTest, FusedModelRoundTripsWithItsConfig) {
   torch::NoGradGuard ng;
   const torch::Tensor z = RandomZ(1);
   EXPECT_EQ(MaxDiff(m->v2vnet->forward(z, {{RandomZ(2), 0.0, Se2(5, 5, 1)}}), (*back)->v2vnet->forward(z, {{RandomZ(2), 0.0, Se2(5, 5, 1)}})), 0.0);
+  // The file records its grid: the same tensors on another cell size are refused.
+  BevGrid other;
+  other.cell_m = 0.4;
+  const auto wrong = LoadFusedPnp(path, other);
+  EXPECT_EQ(wrong.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(wrong.status().message().find("another BEV grid"), std::string::npos) << wrong.status().message();
   // A truncated file is a clear error, not a crash.
   std::filesystem::resize_file(path, 1000);
   EXPECT_FALSE(LoadFusedPnp(path, BevGrid()).ok());

@@ -57,6 +57,27 @@ TEST(CliTest, BadConfigValueNamesTheKey) {
   fs::remove_all(d);
 }
 
+// The config's perception section picks the grid; weights trained on another one are refused.
+TEST(CliTest, GridConfigIsValidatedAndCheckedAgainstTheWeights) {
+  const fs::path d = TempDir("grid");
+  std::ofstream(d / "typo.json") << R"({"preception": {}})";
+  CliRun r = V2v("--config " + (d / "typo.json").string() + " sim config");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("unknown config key preception"), std::string::npos) << r.output;
+  std::ofstream(d / "bad.json") << R"({"perception": {"grid": {"cell_m": 0.3}}})";
+  r = V2v("--config " + (d / "bad.json").string() + " eval --snippets 1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("perception.grid.cell_m must divide the region"), std::string::npos) << r.output;
+  std::ofstream(d / "fine.json") << R"({"perception": {"grid": {"cell_m": 0.4}}})";
+  r = V2v("--config " + (d / "fine.json").string() + " sim config");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"cell_m\": 0.4"), std::string::npos) << r.output;
+  r = V2v("--config " + (d / "fine.json").string() + " eval --snippets 1 --weights " V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("was trained on another BEV grid (0.5 m cells"), std::string::npos) << r.output;
+  fs::remove_all(d);
+}
+
 TEST(CliTest, UnwritableOutputFailsAndLeavesNothing) {
   const CliRun r = V2v("sim render --sdvs 1 --out /nonexistent-dir/bev.png");
   EXPECT_EQ(r.code, 1);

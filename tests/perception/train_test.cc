@@ -116,6 +116,32 @@ TEST(TrainTest, CorruptOrMissingWeightsAreClearErrors) {
   fs::remove_all(d);
 }
 
+// Weights record their grid: another cell size keeps every tensor shape, so without the
+// record it would load and silently give wrong boxes.
+TEST(TrainTest, WeightsUsedWithAnotherGridAreAClearError) {
+  const std::string shipped = V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt";
+  BevGrid other;
+  other.cell_m = 0.4;
+  ASSERT_EQ(other.Channels(), BevGrid().Channels());
+  EvalOptions o;
+  o.weights = shipped;
+  o.snippets = 1;
+  const auto r = EvaluateNoFusion(sim::SimConfig(), other, o);
+  ASSERT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status();
+  EXPECT_NE(r.status().message().find("another BEV grid (0.5 m cells"), std::string::npos) << r.status();
+  EXPECT_NE(r.status().message().find("(0.4 m cells"), std::string::npos) << r.status();
+  // A file written on a grid records it: it loads there and nowhere else.
+  auto net = LoadPnpNet(shipped, BevGrid());
+  ASSERT_TRUE(net.ok()) << net.status();
+  const fs::path d = TempDir("grid_record");
+  fs::create_directories(d);
+  const std::string saved = (d / "model.pt").string();
+  ASSERT_TRUE(SavePnpNet(*net, other, saved).ok());
+  EXPECT_TRUE(LoadPnpNet(saved, other).ok());
+  EXPECT_EQ(LoadPnpNet(saved, BevGrid()).status().code(), StatusCode::kInvalidArgument);
+  fs::remove_all(d);
+}
+
 // The shipped weights reproduce the manifest's regression numbers on a fixed test subset.
 TEST(TrainTest, ShippedWeightsReproduceTheirManifest) {
   const fs::path dir = fs::path(V2V_SOURCE_DIR) / "deploy/models/pretrain";
