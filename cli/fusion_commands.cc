@@ -166,6 +166,17 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   return f;
 }
 
+// Every method's detections and the shared ground truth, for `v2v score` or outside scorers.
+void DumpScoringFiles(const std::string& dir, const FusionEvalResult& r) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw CommandError("cannot create " + dir + ": " + ec.message());
+  for (size_t i = 0; i < r.methods.size(); ++i)
+    Check(perception::WriteScoringFiles(r.methods[i].frames, i == 0 ? (fs::path(dir) / "gt.json").string() : "",
+                                        (fs::path(dir) / (r.methods[i].method + "_det.json")).string()));
+  std::printf("wrote %s/gt.json and %zu detection files (score with v2v score --gt --det)\n", dir.c_str(), r.methods.size());
+}
+
 void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string& method, const std::string& out_json,
                    const std::string& plot) {
   const fs::path dir(f.out_dir);
@@ -190,6 +201,7 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
     std::vector<std::pair<std::string, const perception::ApResult*>> curves;
     for (const auto& me : r.methods) curves.push_back({me.method + " IoU 0.7", &me.all.ap70});
     if (!plot.empty()) Check(perception::WritePrCurvePng(curves, plot));
+    if (!f.dump_dir.empty()) DumpScoringFiles(f.dump_dir, r);
     if (!f.study.empty()) {
       Check(WriteFileAtomically((dir / (f.study + ".json")).string(), json));
       Check(WriteFileAtomically((dir / (f.study + ".md")).string(),

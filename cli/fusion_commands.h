@@ -22,6 +22,7 @@ struct FusionEvalCli {
   std::string study;    // empty: one evaluation of `methods`
   std::string out_dir = "docs/studies";
   perception::BevGrid grid;  // from the config (LoadGridOrThrow)
+  std::string dump_dir;      // non-empty: gt.json + METHOD_det.json in the scoring format
 };
 std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* eval);
 // method: the --method value (a fusion method or "all"); split/snippets/stride/threads from the shared options.

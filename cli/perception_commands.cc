@@ -147,6 +147,8 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     o->codec_weights = "deploy/models/codec/model.pt";
     cmd->add_option("--codec-weights", o->codec_weights, "learned codec model.pt")->capture_default_str();
     auto fe = AddFusionEvalOptions(cmd);
+    cmd->add_option("--dump-scoring", fe->dump_dir,
+                    "write the scored frames here: gt.json and METHOD_det.json in v2v score's format (docs/metrics.md)");
     cmd->callback([&g, o, fe, method, split, out, plot] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
       auto s = sim::ParseSplit(*split);
@@ -193,6 +195,14 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
       }
       if (!plot->empty())
         Check(perception::WritePrCurvePng({{"IoU 0.5", &r->all.ap50}, {"IoU 0.7", &r->all.ap70}}, *plot));
+      if (!fe->dump_dir.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(fe->dump_dir, ec);
+        if (ec) throw CommandError("cannot create " + fe->dump_dir + ": " + ec.message());
+        const std::filesystem::path d(fe->dump_dir);
+        Check(perception::WriteScoringFiles(r->frames_all, (d / "gt.json").string(), (d / "nofusion_det.json").string()));
+        std::printf("wrote %s/gt.json and nofusion_det.json (score with v2v score --gt --det)\n", fe->dump_dir.c_str());
+      }
     });
   }
 }

@@ -243,6 +243,38 @@ StatusOr<std::vector<EvalFrame>> LoadScoringFiles(const std::string& gt_path, co
   return frames;
 }
 
+Status WriteScoringFiles(const std::vector<EvalFrame>& frames, const std::string& gt_path, const std::string& det_path) {
+  auto box = [](const RotatedBox& b, const Trajectory& f) {
+    json j{{"x", b.center.x()}, {"y", b.center.y()}, {"length", b.length}, {"width", b.width}, {"heading", b.heading}};
+    json fut = json::array();
+    for (const Eigen::Vector2d& w : f.waypoints) fut.push_back({w.x(), w.y()});
+    j["future"] = fut;
+    return j;
+  };
+  json gt{{"frames", json::array()}}, det{{"frames", json::array()}};
+  for (const EvalFrame& f : frames) {
+    json objects = json::array(), dets = json::array();
+    for (const GroundTruthObject& o : f.ground_truth) objects.push_back(box(o.box, o.forecast));
+    for (const ScoredDetection& d : f.detections) {
+      json j = box(d.box, d.forecast);
+      j["score"] = d.score;
+      dets.push_back(j);
+    }
+    gt["frames"].push_back({{"id", f.id}, {"objects", objects}});
+    det["frames"].push_back({{"id", f.id}, {"detections", dets}});
+  }
+  if (!gt_path.empty()) V2V_RETURN_IF_ERROR(WriteFileAtomically(gt_path, gt.dump() + "\n"));
+  return WriteFileAtomically(det_path, det.dump() + "\n");
+}
+
+std::vector<EvalFrame> DropBelowScore(std::vector<EvalFrame> frames, double min_score) {
+  for (EvalFrame& f : frames)
+    f.detections.erase(std::remove_if(f.detections.begin(), f.detections.end(),
+                                      [&](const ScoredDetection& d) { return d.score < min_score; }),
+                       f.detections.end());
+  return frames;
+}
+
 std::string MetricsToJson(const Metrics& m) {
   json j;
   j["ap50"] = m.ap50.ap * 100;

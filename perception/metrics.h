@@ -89,6 +89,11 @@ EvalFrame MakeEvalFrame(std::string id, std::vector<GroundTruthObject> scored, c
 // JSON I/O of the scoring format (docs/metrics.md): ground truth and detections in two
 // files keyed by frame id. kInvalidArgument / kDataLoss with the offending path on bad input.
 StatusOr<std::vector<EvalFrame>> LoadScoringFiles(const std::string& gt_path, const std::string& det_path);
+// Writes `frames` in that format (atomically; LoadScoringFiles reads back the same metrics).
+// An empty gt_path writes only the detections.
+Status WriteScoringFiles(const std::vector<EvalFrame>& frames, const std::string& gt_path, const std::string& det_path);
+// The frames without the detections scoring below min_score (scoring at a fixed threshold).
+std::vector<EvalFrame> DropBelowScore(std::vector<EvalFrame> frames, double min_score);
 std::string MetricsToJson(const Metrics& m);
 std::string MetricsTable(const Metrics& m);
 

@@ -78,6 +78,37 @@ TEST(CliTest, GridConfigIsValidatedAndCheckedAgainstTheWeights) {
   fs::remove_all(d);
 }
 
+// eval's dump in the scoring format gives v2v score exactly eval's numbers.
+TEST(CliTest, EvalDumpScoresToTheSameMetrics) {
+  const fs::path d = TempDir("dump");
+  CliRun r = V2v("eval --method nofusion --snippets 1 --frame-stride 100 --threads 1 --weights " V2V_SOURCE_DIR
+                 "/deploy/models/pretrain/model.pt --out " + (d / "eval.json").string() + " --dump-scoring " + (d / "scoring").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(d / "scoring" / "gt.json"));
+  r = V2v("score --gt " + (d / "scoring" / "gt.json").string() + " --det " + (d / "scoring" / "nofusion_det.json").string() +
+          " --json " + (d / "score.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto read = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  auto number = [](const std::string& text, const std::string& key) {
+    const size_t at = text.find("\"" + key + "\":");
+    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + key.size() + 3));
+  };
+  const std::string e = read(d / "eval.json"), s = read(d / "score.json");
+  for (const char* key : {"ap50", "ap70", "tcr_percent", "num_detections", "num_ground_truth"}) {
+    EXPECT_GE(number(e, key), 0) << key;
+    EXPECT_EQ(number(e, key), number(s, key)) << key;
+  }
+  // A fixed threshold keeps fewer detections.
+  r = V2v("score --min-score 0.5 --gt " + (d / "scoring" / "gt.json").string() + " --det " +
+          (d / "scoring" / "nofusion_det.json").string() + " --json " + (d / "score05.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_LT(number(read(d / "score05.json"), "num_detections"), number(s, "num_detections"));
+  fs::remove_all(d);
+}
+
 TEST(CliTest, UnwritableOutputFailsAndLeavesNothing) {
   const CliRun r = V2v("sim render --sdvs 1 --out /nonexistent-dir/bev.png");
   EXPECT_EQ(r.code, 1);
