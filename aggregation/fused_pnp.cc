@@ -1,7 +1,5 @@
 #include "aggregation/fused_pnp.h"
 
-#include <filesystem>
-
 namespace v2v::aggregation {
 
 FusedPnpImpl::FusedPnpImpl(const V2VNetConfig& c, const perception::BevGrid& g) : grid(g) {
@@ -11,21 +9,7 @@ FusedPnpImpl::FusedPnpImpl(const V2VNetConfig& c, const perception::BevGrid& g) 
       "config", torch::tensor({c.z_channels, c.state_extra, c.message_channels, c.rounds, c.full_graph ? 1 : 0}, torch::kInt64));
 }
 
-Status SaveFusedPnp(FusedPnp& model, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  try {
-    torch::serialize::OutputArchive out;
-    model->save(out);
-    perception::WriteGridRecord(out, model->grid);
-    out.save_to(tmp);
-  } catch (const std::exception& e) {
-    return IoError("cannot write " + path + ": " + e.what());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return IoError("cannot move " + tmp + " to " + path + ": " + ec.message());
-  return Status::Ok();
-}
+Status SaveFusedPnp(FusedPnp& model, const std::string& path) { return perception::SaveWeights(*model, model->grid, path); }
 
 StatusOr<FusedPnp> LoadFusedPnp(const std::string& path, const perception::BevGrid& grid) {
   try {

@@ -108,11 +108,11 @@ Status CheckGridRecord(torch::serialize::InputArchive& in, const BevGrid& grid, 
   return Status::Ok();
 }
 
-Status SavePnpNet(PnpNet& net, const BevGrid& grid, const std::string& path) {
+Status SaveWeights(torch::nn::Module& module, const BevGrid& grid, const std::string& path) {
   const std::string tmp = path + ".tmp";
   try {
     torch::serialize::OutputArchive out;
-    net->save(out);
+    module.save(out);
     WriteGridRecord(out, grid);
     out.save_to(tmp);
   } catch (const std::exception& e) {

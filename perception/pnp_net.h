@@ -82,8 +82,10 @@ TORCH_MODULE(PnpNet);
 // predates it and was trained on the default grid (the only one then).
 void WriteGridRecord(torch::serialize::OutputArchive& out, const BevGrid& grid);
 Status CheckGridRecord(torch::serialize::InputArchive& in, const BevGrid& grid, const std::string& path);
-// model.pt of the single-vehicle network, written atomically (never half-written).
-Status SavePnpNet(PnpNet& net, const BevGrid& grid, const std::string& path);
+// A module's parameters and buffers plus the grid record, written atomically (never
+// half-written). SavePnpNet: model.pt of the single-vehicle network.
+Status SaveWeights(torch::nn::Module& module, const BevGrid& grid, const std::string& path);
+inline Status SavePnpNet(PnpNet& net, const BevGrid& grid, const std::string& path) { return SaveWeights(*net, grid, path); }
 // In eval mode. Missing / corrupt file, another grid or other channel counts: clear errors.
 StatusOr<PnpNet> LoadPnpNet(const std::string& path, const BevGrid& grid, int z_channels = 64);
 
