@@ -1,5 +1,6 @@
 #include "aggregation/v2vnet.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "aggregation/bev_warp.h"
@@ -28,6 +29,23 @@ torch::Tensor Depthwise(const nn::Conv2dImpl& c, const torch::Tensor& x) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) acc = acc + p.narrow(2, i, h).narrow(3, j, w) * k.select(2, i).select(2, j).unsqueeze(2).unsqueeze(3);
   return acc;
+}
+
+// Rows [r0, r0 + rows) x columns [c0, c0 + cols) of a map.
+struct Box {
+  int64_t r0 = 0, rows = 0, c0 = 0, cols = 0;
+  torch::Tensor Of(const torch::Tensor& x) const { return x.narrow(2, r0, rows).narrow(3, c0, cols); }
+};
+
+// The mask's bounding box grown by `halo` cells, clipped to the map (the whole map if !crop).
+Box OverlapBox(const torch::Tensor& mask, int64_t halo, bool crop) {
+  const int64_t h = mask.size(2), w = mask.size(3);
+  if (!crop) return {0, h, 0, w};
+  const torch::Tensor rows = (mask.amax({0, 1, 3}) > 0).nonzero(), cols = (mask.amax({0, 1, 2}) > 0).nonzero();
+  if (rows.numel() == 0) return {0, h, 0, w};
+  const int64_t r0 = std::max<int64_t>(0, rows.min().item<int64_t>() - halo), r1 = std::min(h, rows.max().item<int64_t>() + 1 + halo);
+  const int64_t c0 = std::max<int64_t>(0, cols.min().item<int64_t>() - halo), c1 = std::min(w, cols.max().item<int64_t>() + 1 + halo);
+  return {r0, r1 - r0, c0, c1 - c0};
 }
 
 void ZeroInit(nn::Conv2d& c) {
@@ -146,41 +164,60 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
     to_receiver.push_back(std::move(w));
   }
 
-  auto aggregate = [&](const torch::Tensor& h_j, const std::vector<torch::Tensor>& sender_terms,
-                       const std::vector<torch::Tensor>& masks) {
-    if (sender_terms.empty()) return gru->forward(torch::zeros({h_j.size(0), config.message_channels, h_j.size(2), h_j.size(3)}, h_j.options()), h_j);
+  // The senders' messages to one node: sender terms, masks and boxes cropped alike
+  // (OverlapBox), the mask-aware mean over the senders covering each cell (as MaskedMean:
+  // the same sums in the same order), then the GRU update.
+  struct Incoming {
+    std::vector<torch::Tensor> terms, masks;  // cropped to boxes[i]
+    std::vector<Box> boxes;
+    torch::Tensor coverage;                   // full map: senders covering each cell
+  };
+  auto incoming = [&](const std::vector<Warped>& warped, const std::vector<double>& headings) {
+    Incoming in;
+    for (size_t i = 0; i < warped.size(); ++i) {
+      const Box b = OverlapBox(warped[i].mask, 1, crop_to_overlap);
+      in.terms.push_back(message->SenderTerm(b.Of(warped[i].features), headings[i]));
+      in.masks.push_back(b.Of(warped[i].mask));
+      in.boxes.push_back(b);
+      in.coverage = i == 0 ? warped[i].mask : in.coverage + warped[i].mask;
+    }
+    return in;
+  };
+  auto aggregate = [&](const torch::Tensor& h_j, const Incoming& in) {
+    if (in.terms.empty()) return gru->forward(torch::zeros({h_j.size(0), config.message_channels, h_j.size(2), h_j.size(3)}, h_j.options()), h_j);
     const torch::Tensor r = message->ReceiverTerm(h_j);
-    std::vector<torch::Tensor> msgs;
-    msgs.reserve(sender_terms.size());
-    for (size_t i = 0; i < sender_terms.size(); ++i) msgs.push_back(message->forward(sender_terms[i], r) * masks[i]);
-    return gru->forward(MaskedMean(msgs, masks).first, h_j);
+    torch::Tensor sum = torch::zeros({h_j.size(0), config.message_channels, h_j.size(2), h_j.size(3)}, h_j.options());
+    for (size_t i = 0; i < in.terms.size(); ++i) {
+      const Box& b = in.boxes[i];
+      const torch::Tensor m = message->forward(in.terms[i], b.Of(r)) * in.masks[i];
+      b.Of(sum).add_(m);  // in place on the box's view (autograd records it)
+    }
+    return gru->forward(sum / torch::clamp_min(in.coverage, 1.0), h_j);
   };
 
   torch::Tensor h_k;
   if (!config.full_graph) {
-    std::vector<torch::Tensor> terms, masks;
-    for (size_t i = 0; i < to_receiver.size(); ++i) {
-      terms.push_back(message->SenderTerm(to_receiver[i].features, nodes[i + 1].T_k_n.heading()));
-      masks.push_back(to_receiver[i].mask);
-    }
+    std::vector<double> headings;
+    for (size_t i = 0; i < to_receiver.size(); ++i) headings.push_back(nodes[i + 1].T_k_n.heading());
+    const Incoming in = incoming(to_receiver, headings);
     h_k = nodes[0].h;
-    for (int l = 0; l < config.rounds; ++l) h_k = aggregate(h_k, terms, masks);
+    for (int l = 0; l < config.rounds; ++l) h_k = aggregate(h_k, in);
   } else {
     std::vector<torch::Tensor> h;
     for (const Node& n : nodes) h.push_back(n.h);
     for (int l = 0; l < config.rounds; ++l) {
       std::vector<torch::Tensor> next(h.size());
       for (size_t j = 0; j < nodes.size(); ++j) {
-        std::vector<torch::Tensor> terms, masks;
+        std::vector<Warped> warped;
+        std::vector<double> headings;
         const Se2 T_j_k = nodes[j].T_k_n.inverse();
         for (size_t i = 0; i < nodes.size(); ++i) {
           if (i == j) continue;
           const Se2 T_j_i = T_j_k * nodes[i].T_k_n;
-          Warped w = WarpToReceiver(h[i], T_j_i, grid);
-          terms.push_back(message->SenderTerm(w.features, T_j_i.heading()));
-          masks.push_back(w.mask);
+          warped.push_back(WarpToReceiver(h[i], T_j_i, grid));
+          headings.push_back(T_j_i.heading());
         }
-        next[j] = aggregate(h[j], terms, masks);
+        next[j] = aggregate(h[j], incoming(warped, headings));
       }
       h = std::move(next);
     }

@@ -101,6 +101,11 @@ struct V2VNetImpl : torch::nn::Module {
   MessageNet message{nullptr};
   ConvGru gru{nullptr};
   torch::nn::Sequential output_mlp{nullptr};
+  // Messages are computed only on the bounding box of each sender's overlap (plus the
+  // depthwise conv's 1-cell halo) instead of the whole map; the result is the same, since
+  // every op but the depthwise is per cell and cells outside the overlap are masked to 0.
+  // Off: the whole map (tests and benchmarks compare both).
+  bool crop_to_overlap = true;
 };
 TORCH_MODULE(V2VNet);
 

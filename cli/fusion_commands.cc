@@ -288,17 +288,17 @@ void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
     j["nofusion"] = {{"ms_output_network", r->ms_nofusion_output_network}, {"ms_decode", r->ms_nofusion_decode}};
     std::printf("No Fusion: output network %.1f ms, decode %.1f ms (%d thread(s), median of %d)\n", r->ms_nofusion_output_network,
                 r->ms_nofusion_decode, o->threads, o->reps);
-    std::printf("| senders | aggregation ms | output network ms | decode ms | total ms | vs No Fusion |%s\n|---|---|---|---|---|---|%s\n",
+    std::printf("| senders | aggregation ms | output network ms | decode ms | total ms | vs No Fusion | aggregation, messages on the whole map ms |%s\n|---|---|---|---|---|---|---|%s\n",
                 o->full_graph ? " full-graph aggregation ms |" : "", o->full_graph ? "---|" : "");
     const double base = r->ms_nofusion_output_network + r->ms_nofusion_decode;
     for (const auto& row : r->rows) {
       const double total = row.ms_aggregation + row.ms_output_network + row.ms_decode;
-      std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %.2fx |", row.senders, row.ms_aggregation, row.ms_output_network, row.ms_decode,
-                  total, total / std::max(base, 1e-9));
+      std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %.2fx | %.1f |", row.senders, row.ms_aggregation, row.ms_output_network, row.ms_decode,
+                  total, total / std::max(base, 1e-9), row.ms_aggregation_whole_map);
       if (o->full_graph) std::printf(" %.1f |", row.ms_full_graph_aggregation);
       std::printf("\n");
       j["rows"].push_back({{"senders", row.senders}, {"ms_aggregation", row.ms_aggregation}, {"ms_output_network", row.ms_output_network},
-                           {"ms_decode", row.ms_decode}, {"ms_total", total}, {"ratio_vs_nofusion", total / std::max(base, 1e-9)},
+                           {"ms_decode", row.ms_decode}, {"ms_total", total}, {"ms_aggregation_whole_map", row.ms_aggregation_whole_map}, {"ratio_vs_nofusion", total / std::max(base, 1e-9)},
                            {"ms_full_graph_aggregation", row.ms_full_graph_aggregation}});
     }
     if (!out->empty()) Check(WriteFileAtomically(*out, j.dump(1) + "\n"));

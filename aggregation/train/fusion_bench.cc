@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <tuple>
 
 #include "aggregation/fused_pnp.h"
 #include "aggregation/train/fusion_example.h"
@@ -26,6 +27,21 @@ double MedianMs(int reps, F&& f) {
   }
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
+}
+
+// Medians of f(true) and f(false), alternating which runs first (no first-in-pair bias).
+template <typename F>
+std::pair<double, double> PairedMedianMs(int reps, F&& f) {
+  std::vector<double> a, b;
+  for (int i = 0; i < reps; ++i)
+    for (bool first : {i % 2 == 0, i % 2 != 0}) {
+      const auto t0 = Clock::now();
+      f(first);
+      (first ? a : b).push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  return {a[a.size() / 2], b[b.size() / 2]};
 }
 
 }  // namespace
@@ -78,7 +94,12 @@ StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perceptio
     FusionBenchRow row;
     row.senders = n;
     torch::Tensor zk;
-    row.ms_aggregation = MedianMs(o.reps, [&] { zk = fused->v2vnet->forward(z[0], in); });
+    // Messages on each overlap's box (the default) vs on the whole map, same weights.
+    std::tie(row.ms_aggregation, row.ms_aggregation_whole_map) = PairedMedianMs(o.reps, [&](bool crop) {
+      fused->v2vnet->crop_to_overlap = crop;
+      zk = fused->v2vnet->forward(z[0], in);
+    });
+    fused->v2vnet->crop_to_overlap = true;
     perception::HeadOutput out;
     row.ms_output_network = MedianMs(o.reps, [&] { out = fused->head->forward(zk); });
     row.ms_decode = MedianMs(o.reps, [&] { decode(out); });

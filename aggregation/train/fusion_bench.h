@@ -24,6 +24,7 @@ struct FusionBenchOptions {
 struct FusionBenchRow {
   int senders = 0;
   double ms_aggregation = 0, ms_output_network = 0, ms_decode = 0;  // aggregation: the model's topology
+  double ms_aggregation_whole_map = 0;  // the same with messages on the whole map (V2VNetImpl::crop_to_overlap off)
   // With full_graph: ms_aggregation is the star's and this the full graph's (same weights); < 0: not measured.
   double ms_full_graph_aggregation = -1;
 };

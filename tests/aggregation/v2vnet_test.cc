@@ -83,6 +83,36 @@ TEST(V2VNetTest, SenderOrderDoesNotMatter) {
   }
 }
 
+// Messages computed on each overlap's bounding box only give what the whole map gives, for
+// both topologies, poses that cover part of the map (rotated, off to a side, at a corner)
+// and all of it; gradients flow through the cropped path.
+TEST(V2VNetTest, CroppingMessagesToTheOverlapChangesNothing) {
+  for (bool full_graph : {false, true}) {
+    V2VNetConfig c;
+    c.full_graph = full_graph;
+    V2VNet net = RandomNet(c, 5);
+    const torch::Tensor z = RandomZ(1);
+    const std::vector<SenderInput> senders = {{RandomZ(2), 0.02, Se2(60, 10, 0.5)},
+                                              {RandomZ(3), 0.0, Se2(-30, -25, 1.57)},
+                                              {RandomZ(4), 0.05, Se2(170, 60, -2.0)},
+                                              {RandomZ(5), 0.0, Se2(0.5, 0.2, 0.01)}};
+    torch::Tensor whole, cropped;
+    {
+      torch::NoGradGuard ng;
+      net->crop_to_overlap = false;
+      whole = net->forward(z, senders);
+      net->crop_to_overlap = true;
+      cropped = net->forward(z, senders);
+    }
+    EXPECT_LT(MaxDiff(whole, cropped), 1e-5) << (full_graph ? "full graph" : "star");
+    EXPECT_GT(MaxDiff(whole, net->forward(z, {})), 1e-3);  // the senders matter at all
+    net->train();
+    net->forward(z, senders).sum().backward();
+    ASSERT_TRUE(net->message->from_sender->weight.grad().defined());
+    EXPECT_GT(net->message->from_sender->weight.grad().abs().sum().item<double>(), 0.0);
+  }
+}
+
 TEST(V2VNetTest, BadSendersAreCountedAndIgnored) {
   V2VNet net = RandomNet(V2VNetConfig());
   torch::NoGradGuard ng;
