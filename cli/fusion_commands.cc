@@ -167,14 +167,18 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
 }
 
 // Every method's detections and the shared ground truth, for `v2v score` or outside scorers.
-void DumpScoringFiles(const std::string& dir, const FusionEvalResult& r) {
+void DumpScoringFiles(const std::string& dir, const std::vector<std::pair<std::string, const std::vector<perception::EvalFrame>*>>& methods) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw CommandError("cannot create " + dir + ": " + ec.message());
-  for (size_t i = 0; i < r.methods.size(); ++i)
-    Check(perception::WriteScoringFiles(r.methods[i].frames, i == 0 ? (fs::path(dir) / "gt.json").string() : "",
-                                        (fs::path(dir) / (r.methods[i].method + "_det.json")).string()));
-  std::printf("wrote %s/gt.json and %zu detection files (score with v2v score --gt --det)\n", dir.c_str(), r.methods.size());
+  std::string names;
+  for (size_t i = 0; i < methods.size(); ++i) {
+    const std::string det = methods[i].first + "_det.json";
+    Check(perception::WriteScoringFiles(*methods[i].second, i == 0 ? (fs::path(dir) / "gt.json").string() : "",
+                                        (fs::path(dir) / det).string()));
+    names += (i ? ", " : "") + det;
+  }
+  std::printf("wrote %s/gt.json and %s (score with v2v score --gt --det)\n", dir.c_str(), names.c_str());
 }
 
 void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string& method, const std::string& out_json,
@@ -201,7 +205,11 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
     std::vector<std::pair<std::string, const perception::ApResult*>> curves;
     for (const auto& me : r.methods) curves.push_back({me.method + " IoU 0.7", &me.all.ap70});
     if (!plot.empty()) Check(perception::WritePrCurvePng(curves, plot));
-    if (!f.dump_dir.empty()) DumpScoringFiles(f.dump_dir, r);
+    if (!f.dump_dir.empty()) {
+      std::vector<std::pair<std::string, const std::vector<perception::EvalFrame>*>> dumped;
+      for (const auto& me : r.methods) dumped.push_back({me.method, &me.frames});
+      DumpScoringFiles(f.dump_dir, dumped);
+    }
     if (!f.study.empty()) {
       Check(WriteFileAtomically((dir / (f.study + ".json")).string(), json));
       Check(WriteFileAtomically((dir / (f.study + ".md")).string(),

@@ -6,6 +6,8 @@
 #include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "aggregation/train/fusion_eval.h"
 #include "aggregation/train/v2vnet_trainer.h"
@@ -25,6 +27,10 @@ struct FusionEvalCli {
   std::string dump_dir;      // non-empty: gt.json + METHOD_det.json in the scoring format
 };
 std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* eval);
+// --dump-scoring: DIR/gt.json (from the first method's frames; every method scores the same
+// ground truth) and DIR/METHOD_det.json per method, in v2v score's format.
+void DumpScoringFiles(const std::string& dir,
+                      const std::vector<std::pair<std::string, const std::vector<perception::EvalFrame>*>>& methods);
 // method: the --method value (a fusion method or "all"); split/snippets/stride/threads from the shared options.
 void RunFusionEval(const sim::SimConfig& config, FusionEvalCli& f, const std::string& method, const std::string& out_json,
                    const std::string& plot);

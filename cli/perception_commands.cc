@@ -195,14 +195,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
       }
       if (!plot->empty())
         Check(perception::WritePrCurvePng({{"IoU 0.5", &r->all.ap50}, {"IoU 0.7", &r->all.ap70}}, *plot));
-      if (!fe->dump_dir.empty()) {
-        std::error_code ec;
-        std::filesystem::create_directories(fe->dump_dir, ec);
-        if (ec) throw CommandError("cannot create " + fe->dump_dir + ": " + ec.message());
-        const std::filesystem::path d(fe->dump_dir);
-        Check(perception::WriteScoringFiles(r->frames_all, (d / "gt.json").string(), (d / "nofusion_det.json").string()));
-        std::printf("wrote %s/gt.json and nofusion_det.json (score with v2v score --gt --det)\n", fe->dump_dir.c_str());
-      }
+      if (!fe->dump_dir.empty()) DumpScoringFiles(fe->dump_dir, {{"nofusion", &r->frames_all}});
     });
   }
 }
