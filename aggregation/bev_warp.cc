@@ -1,6 +1,7 @@
 #include "aggregation/bev_warp.h"
 
 #include <Eigen/Dense>
+#include <cmath>
 
 namespace v2v::aggregation {
 
@@ -24,16 +25,36 @@ torch::Tensor WarpTheta(const Se2& T_k_i, const perception::BevGrid& g) {
   return t.to(torch::kFloat32);
 }
 
-Warped WarpToReceiver(const torch::Tensor& sender, const Se2& T_k_i, const perception::BevGrid& g) {
-  const int64_t n = sender.size(0);
-  const torch::Tensor theta = WarpTheta(T_k_i, g).unsqueeze(0).expand({n, 2, 3}).to(sender.dtype());
+WarpSampling SamplingFor(const Se2& T_k_i, const perception::BevGrid& g, const torch::TensorOptions& options) {
   namespace F = torch::nn::functional;
-  const torch::Tensor grid = F::affine_grid(theta, {n, sender.size(1), sender.size(2), sender.size(3)}, false);
+  const int64_t rows = g.OutRows(), cols = g.OutCols();
+  WarpSampling w;
+  w.grid = F::affine_grid(WarpTheta(T_k_i, g).unsqueeze(0).to(options), {1, 1, rows, cols}, false);
+  const torch::Tensor u = w.grid.select(3, 0), v = w.grid.select(3, 1);
+  w.mask = ((u.abs() <= 1) & (v.abs() <= 1)).unsqueeze(1).to(options);
+  // Continuous sender cell coordinates of the sample points (align_corners = false: index =
+  // ((coord + 1) * size - 1) / 2); v runs along rows (x), u along columns (y).
+  const torch::Tensor row = ((v + 1) * static_cast<double>(rows) - 1) / 2;
+  const torch::Tensor col = ((u + 1) * static_cast<double>(cols) - 1) / 2;
+  const torch::Tensor dx = row - torch::round(row), dy = col - torch::round(col);  // sender frame
+  const double c = std::cos(T_k_i.heading()), s = std::sin(T_k_i.heading());
+  w.subcell_offset = torch::stack({c * dx - s * dy, s * dx + c * dy}, 1) * w.mask;
+  return w;
+}
+
+torch::Tensor SampleAt(const torch::Tensor& sender, const torch::Tensor& grid) {
+  namespace F = torch::nn::functional;
+  const torch::Tensor gr = grid.size(0) == sender.size(0) ? grid : grid.expand({sender.size(0), -1, -1, -1});
+  return F::grid_sample(sender, gr, F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(false));
+}
+
+Warped WarpToReceiver(const torch::Tensor& sender, const Se2& T_k_i, const perception::BevGrid& g) {
+  TORCH_CHECK(sender.size(2) == g.OutRows() && sender.size(3) == g.OutCols(), "WarpToReceiver: map is not the grid's z size");
+  const WarpSampling s = SamplingFor(T_k_i, g, sender.options());
   Warped w;
-  w.features = F::grid_sample(sender, grid, F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(false));
-  const torch::Tensor u = grid.select(3, 0), v = grid.select(3, 1);
-  w.mask = ((u.abs() <= 1) & (v.abs() <= 1)).unsqueeze(1).to(sender.dtype());
-  w.features = w.features * w.mask;
+  w.mask = s.mask.expand({sender.size(0), 1, -1, -1});
+  w.features = SampleAt(sender, s.grid) * w.mask;
+  w.subcell_offset = s.subcell_offset.expand({sender.size(0), 2, -1, -1});
   return w;
 }
 

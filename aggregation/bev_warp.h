@@ -23,7 +23,24 @@ torch::Tensor WarpTheta(const Se2& T_k_i, const perception::BevGrid& grid);
 struct Warped {
   torch::Tensor features;  // N x C x H x W in the receiver's frame
   torch::Tensor mask;      // N x 1 x H x W, 1 inside the overlap
+  // N x 2 x H x W: where receiver cell c's sample point p_i falls relative to the nearest
+  // sender cell centre, in sender cells, rotated into the receiver's frame (x, y); each
+  // component in [-0.5, 0.5]·√2, 0 outside the overlap. A sender's features encode box
+  // offsets from its own cell centres; this is the shift the warp adds to them.
+  torch::Tensor subcell_offset;
 };
+
+// What a warp samples, which depends on the pose only (1 x ... each; see Warped).
+struct WarpSampling {
+  torch::Tensor grid;            // 1 x OutRows x OutCols x 2: grid_sample's (u, v) per receiver cell
+  torch::Tensor mask;            // 1 x 1 x OutRows x OutCols
+  torch::Tensor subcell_offset;  // 1 x 2 x OutRows x OutCols
+};
+WarpSampling SamplingFor(const Se2& T_k_i, const perception::BevGrid& grid, const torch::TensorOptions& options);
+
+// sender (N x C x OutRows x OutCols) at `grid` (N or 1 x h x w x 2, any crop of
+// WarpSampling::grid), bilinear, border-clamped; not masked.
+torch::Tensor SampleAt(const torch::Tensor& sender, const torch::Tensor& grid);
 
 // sender: N x C x OutRows x OutCols. One pose for the whole batch.
 Warped WarpToReceiver(const torch::Tensor& sender, const Se2& T_k_i, const perception::BevGrid& grid);

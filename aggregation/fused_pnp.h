@@ -18,7 +18,7 @@ struct FusedPnpImpl : torch::nn::Module {
   FusedPnpImpl(const V2VNetConfig& c, const perception::BevGrid& grid);
   V2VNet v2vnet{nullptr};
   perception::OutputNetwork head{nullptr};
-  torch::Tensor config_buffer;  // {z_channels, state_extra, message_channels, rounds, full_graph}
+  torch::Tensor config_buffer;  // {z_channels, state_extra, message_channels, rounds, full_graph, sender_geometry}
   perception::BevGrid grid;     // recorded in the file (perception::WriteGridRecord)
 };
 TORCH_MODULE(FusedPnp);

@@ -81,20 +81,36 @@ torch::Tensor DelayCompensationImpl::forward(const torch::Tensor& z, double dt_s
   return z + Pointwise(*mix_out, torch::relu(Depthwise(*depthwise, x)));
 }
 
-MessageNetImpl::MessageNetImpl(int state, int channels) {
+MessageNetImpl::MessageNetImpl(int state, int channels, bool sender_geometry) {
   from_sender = register_module("from_sender", Conv1x1(state, channels));
   from_receiver = register_module("from_receiver", Conv1x1(state, channels, false));
   from_heading = register_module("from_heading", nn::Linear(nn::LinearOptions(2, channels).bias(false)));
   depthwise = register_module("depthwise", Depthwise3x3(channels));
   out = register_module("out", Conv1x1(channels, channels));
+  if (sender_geometry) {
+    steer_cos = register_parameter("steer_cos", torch::zeros({channels, state, 1, 1}));
+    steer_sin = register_parameter("steer_sin", torch::zeros({channels, state, 1, 1}));
+    from_offset = register_module("from_offset", Conv1x1(2, channels, false));
+    ZeroInit(from_offset);
+  }
 }
 
 torch::Tensor MessageNetImpl::ReceiverTerm(const torch::Tensor& h_j) { return Pointwise(*from_receiver, h_j); }
 
-torch::Tensor MessageNetImpl::SenderTerm(const torch::Tensor& warped_h_i, double relative_heading) {
-  const torch::Tensor cs = torch::tensor({static_cast<float>(std::cos(relative_heading)), static_cast<float>(std::sin(relative_heading))},
-                                         warped_h_i.options());
-  return Pointwise(*from_sender, warped_h_i) + from_heading->forward(cs).view({1, -1, 1, 1});
+torch::Tensor MessageNetImpl::SenderTerm(const torch::Tensor& warped_h_i, double relative_heading,
+                                         const torch::Tensor& subcell_offset) {
+  const double c = std::cos(relative_heading), s = std::sin(relative_heading);
+  const torch::Tensor cs = torch::tensor({static_cast<float>(c), static_cast<float>(s)}, warped_h_i.options());
+  const torch::Tensor bias = from_heading->forward(cs).view({1, -1, 1, 1});
+  // An input narrower than the state is its leading channels (the rest zeros): narrow the
+  // weights instead of widening the input.
+  const bool narrow = warped_h_i.size(1) < from_sender->weight.size(1);
+  if (!from_offset && !narrow) return Pointwise(*from_sender, warped_h_i) + bias;
+  torch::Tensor w = from_offset ? from_sender->weight + c * steer_cos + s * steer_sin : from_sender->weight;
+  if (narrow) w = w.narrow(1, 0, warped_h_i.size(1));
+  torch::Tensor term = perception::OneDnnConv1x1(warped_h_i, w, from_sender->bias) + bias;
+  if (from_offset) term = term + Pointwise(*from_offset, subcell_offset);
+  return term;
 }
 
 torch::Tensor MessageNetImpl::forward(const torch::Tensor& sender_term, const torch::Tensor& receiver_term) {
@@ -117,7 +133,7 @@ torch::Tensor ConvGruImpl::forward(const torch::Tensor& x, const torch::Tensor& 
 
 V2VNetImpl::V2VNetImpl(const V2VNetConfig& c, const perception::BevGrid& g) : config(c), grid(g) {
   delay = register_module("delay", DelayCompensation(c.z_channels));
-  message = register_module("message", MessageNet(c.State(), c.message_channels));
+  message = register_module("message", MessageNet(c.State(), c.message_channels, c.sender_geometry));
   gru = register_module("gru", ConvGru(c.message_channels, c.State()));
   auto last = Conv1x1(c.z_channels, c.z_channels);
   ZeroInit(last);
@@ -134,11 +150,65 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
     return torch::cat({z, torch::zeros({z.size(0), config.state_extra, z.size(2), z.size(3)}, z.options())}, 1);
   };
   struct Node {
-    torch::Tensor h;
+    torch::Tensor h;  // full graph only
     Se2 T_k_n;
   };
+  // The senders' messages to one node: sender terms, masks and boxes cropped alike
+  // (OverlapBox), the mask-aware mean over the senders covering each cell (as MaskedMean:
+  // the same sums in the same order), then the GRU update.
+  struct Incoming {
+    std::vector<torch::Tensor> terms, masks;  // cropped to boxes[i]
+    std::vector<Box> boxes;
+    torch::Tensor coverage;                   // full map: senders covering each cell
+    void Add(torch::Tensor term, const torch::Tensor& full_mask, const Box& b) {
+      terms.push_back(std::move(term));
+      masks.push_back(b.Of(full_mask));
+      boxes.push_back(b);
+      coverage = coverage.defined() ? coverage + full_mask : full_mask;
+    }
+  };
+  auto incoming = [&](const std::vector<Warped>& warped, const std::vector<double>& headings) {
+    Incoming in;
+    for (size_t i = 0; i < warped.size(); ++i) {
+      const Box b = OverlapBox(warped[i].mask, 1, crop_to_overlap);
+      in.Add(message->SenderTerm(b.Of(warped[i].features), headings[i], b.Of(warped[i].subcell_offset)), warped[i].mask, b);
+    }
+    return in;
+  };
+  // Star: a sender's message term on the receiver's overlap box. The sender's state is its
+  // delay-compensated z (the widened state's extra channels are zeros, so they are left
+  // out); with crop_to_overlap the compensation runs only on the sender cells the box's
+  // sample points read (their bilinear neighbours, + 1 cell for its depthwise conv) — exact,
+  // since its only spatial op is that 3 x 3.
+  const int64_t rows = z_self.size(2), cols = z_self.size(3);
+  auto star_term = [&](const SenderInput& s, const WarpSampling& ws, Incoming& in) {
+    const Box b = OverlapBox(ws.mask, 1, crop_to_overlap);
+    const torch::Tensor g = ws.grid.narrow(1, b.r0, b.rows).narrow(2, b.c0, b.cols);
+    torch::Tensor h0;
+    if (crop_to_overlap) {
+      auto span = [](const torch::Tensor& coord, int64_t size) {  // sender cells read along one axis
+        const torch::Tensor idx = ((coord + 1) * static_cast<double>(size) - 1) / 2;
+        const int64_t lo = std::clamp<int64_t>(static_cast<int64_t>(std::floor(idx.min().item<double>())), 0, size - 1);
+        const int64_t hi = std::clamp<int64_t>(static_cast<int64_t>(std::floor(idx.max().item<double>())) + 1, 0, size - 1);
+        return std::pair<int64_t, int64_t>{lo, hi};
+      };
+      const auto [r_lo, r_hi] = span(g.select(3, 1), rows);
+      const auto [c_lo, c_hi] = span(g.select(3, 0), cols);
+      const Box need{r_lo, r_hi - r_lo + 1, c_lo, c_hi - c_lo + 1};
+      const Box with_halo{std::max<int64_t>(0, r_lo - 1), std::min(rows - 1, r_hi + 1) - std::max<int64_t>(0, r_lo - 1) + 1,
+                          std::max<int64_t>(0, c_lo - 1), std::min(cols - 1, c_hi + 1) - std::max<int64_t>(0, c_lo - 1) + 1};
+      const torch::Tensor d = delay->forward(with_halo.Of(s.z), s.dt_s);
+      h0 = torch::zeros_like(s.z);
+      need.Of(h0).copy_(d.narrow(2, need.r0 - with_halo.r0, need.rows).narrow(3, need.c0 - with_halo.c0, need.cols));
+    } else {
+      h0 = delay->forward(s.z, s.dt_s);
+    }
+    const torch::Tensor features = SampleAt(h0, g) * b.Of(ws.mask);
+    in.Add(message->SenderTerm(features, s.T_k_i.heading(), b.Of(ws.subcell_offset)), ws.mask, b);
+  };
+
   std::vector<Node> nodes{{widen(delay->forward(z_self, 0.0)), Se2()}};
-  std::vector<Warped> to_receiver;  // star: node n's initial state in the receiver frame
+  Incoming star;  // star topology: every sender's message to the receiver
   for (const SenderInput& s : senders) {
     auto reject = [&](SenderRejection r) { ++st.rejected[static_cast<int>(r)]; };
     if (!s.z.defined() || s.z.sizes() != z_self.sizes() || s.z.scalar_type() != z_self.scalar_type()) {
@@ -153,36 +223,19 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
       reject(SenderRejection::kBadDelay);
       continue;
     }
-    const torch::Tensor h0 = widen(delay->forward(s.z, s.dt_s));
-    Warped w = WarpToReceiver(h0, s.T_k_i, grid);
-    if (w.mask.sum().item<double>() == 0.0) {
+    const WarpSampling ws = SamplingFor(s.T_k_i, grid, s.z.options());
+    if (ws.mask.sum().item<double>() == 0.0) {
       reject(SenderRejection::kNoOverlap);
       continue;
     }
     ++st.fused;
-    nodes.push_back({h0, s.T_k_i});
-    to_receiver.push_back(std::move(w));
+    if (config.full_graph) {
+      nodes.push_back({widen(delay->forward(s.z, s.dt_s)), s.T_k_i});
+    } else {
+      star_term(s, ws, star);
+    }
   }
 
-  // The senders' messages to one node: sender terms, masks and boxes cropped alike
-  // (OverlapBox), the mask-aware mean over the senders covering each cell (as MaskedMean:
-  // the same sums in the same order), then the GRU update.
-  struct Incoming {
-    std::vector<torch::Tensor> terms, masks;  // cropped to boxes[i]
-    std::vector<Box> boxes;
-    torch::Tensor coverage;                   // full map: senders covering each cell
-  };
-  auto incoming = [&](const std::vector<Warped>& warped, const std::vector<double>& headings) {
-    Incoming in;
-    for (size_t i = 0; i < warped.size(); ++i) {
-      const Box b = OverlapBox(warped[i].mask, 1, crop_to_overlap);
-      in.terms.push_back(message->SenderTerm(b.Of(warped[i].features), headings[i]));
-      in.masks.push_back(b.Of(warped[i].mask));
-      in.boxes.push_back(b);
-      in.coverage = i == 0 ? warped[i].mask : in.coverage + warped[i].mask;
-    }
-    return in;
-  };
   auto aggregate = [&](const torch::Tensor& h_j, const Incoming& in) {
     if (in.terms.empty()) return gru->forward(torch::zeros({h_j.size(0), config.message_channels, h_j.size(2), h_j.size(3)}, h_j.options()), h_j);
     const torch::Tensor r = message->ReceiverTerm(h_j);
@@ -197,11 +250,8 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
 
   torch::Tensor h_k;
   if (!config.full_graph) {
-    std::vector<double> headings;
-    for (size_t i = 0; i < to_receiver.size(); ++i) headings.push_back(nodes[i + 1].T_k_n.heading());
-    const Incoming in = incoming(to_receiver, headings);
     h_k = nodes[0].h;
-    for (int l = 0; l < config.rounds; ++l) h_k = aggregate(h_k, in);
+    for (int l = 0; l < config.rounds; ++l) h_k = aggregate(h_k, star);
   } else {
     std::vector<torch::Tensor> h;
     for (const Node& n : nodes) h.push_back(n.h);

@@ -17,10 +17,16 @@
 // concatenation [T(h_i), h_j] is split into two 1 x 1 convs (the h_j half is computed once
 // per node and round), spatial context comes from a depthwise 3 x 3, and the GRU gates are
 // 1 x 1 convs.
-// One addition to the paper: the message CNN also sees (cos, sin) of the relative heading,
-// as a learned per-channel bias. A sender's features encode headings and box offsets in its
-// own frame; warping moves them but cannot rotate what they encode, and the frozen backbone
-// cannot make them rotation-invariant.
+// One addition to the paper: the message CNN also sees the relative pose. A sender's
+// features encode headings and box offsets in its own frame and from its own cell centres;
+// warping moves them but cannot rotate what they encode or shift the offsets by where the
+// receiver's cells sample the sender's grid, and the frozen backbone cannot make them
+// invariant. Always: (cos, sin) of the relative heading as a learned per-channel bias. With
+// `sender_geometry`: the sender half's 1 x 1 weights are steered by the heading,
+// W0 + cos·W1 + sin·W2 (a linear map can then rotate an encoded vector; mixed once per
+// sender, so the cost is one conv), and the per-cell sub-cell offset of the sample point
+// (bev_warp.h) enters through a 2-channel 1 x 1 conv. Both start at zero, so a model
+// trained without them is the starting point of one trained with them.
 #pragma once
 
 #include <torch/torch.h>
@@ -39,6 +45,7 @@ struct V2VNetConfig {
   int message_channels = 64;
   int rounds = 2;             // L
   bool full_graph = false;    // false: star topology (only the receiver's node updates)
+  bool sender_geometry = false;  // heading-steered sender weights + sub-cell offsets (above)
   int State() const { return z_channels + state_extra; }
 };
 
@@ -52,15 +59,19 @@ struct DelayCompensationImpl : torch::nn::Module {
 TORCH_MODULE(DelayCompensation);
 
 struct MessageNetImpl : torch::nn::Module {
-  MessageNetImpl(int state, int channels);
+  MessageNetImpl(int state, int channels, bool sender_geometry);
   // The receiver half of the first layer, shared by all of a node's incoming messages.
   torch::Tensor ReceiverTerm(const torch::Tensor& h_j);
-  // The sender half: its warped state and relative heading (radians, sender in receiver
-  // frame). Constant across rounds in the star topology, so computed once per sender there.
-  torch::Tensor SenderTerm(const torch::Tensor& warped_h_i, double relative_heading);
+  // The sender half: its warped state, relative heading (radians, sender in receiver frame)
+  // and sub-cell offsets (Warped::subcell_offset, same crop; unused without geometry).
+  // Constant across rounds in the star topology, so computed once per sender there.
+  torch::Tensor SenderTerm(const torch::Tensor& warped_h_i, double relative_heading, const torch::Tensor& subcell_offset);
   torch::Tensor forward(const torch::Tensor& sender_term, const torch::Tensor& receiver_term);
   torch::nn::Conv2d from_sender{nullptr}, from_receiver{nullptr}, depthwise{nullptr}, out{nullptr};
   torch::nn::Linear from_heading{nullptr};
+  // sender_geometry only (undefined / null otherwise).
+  torch::Tensor steer_cos, steer_sin;   // channels x state x 1 x 1
+  torch::nn::Conv2d from_offset{nullptr};
 };
 TORCH_MODULE(MessageNet);
 
@@ -104,7 +115,9 @@ struct V2VNetImpl : torch::nn::Module {
   // Messages are computed only on the bounding box of each sender's overlap (plus the
   // depthwise conv's 1-cell halo) instead of the whole map; the result is the same, since
   // every op but the depthwise is per cell and cells outside the overlap are masked to 0.
-  // Off: the whole map (tests and benchmarks compare both).
+  // In the star topology a sender's delay compensation likewise runs only on the sender
+  // cells that box samples (+ its depthwise halo). Off: the whole map (tests and
+  // benchmarks compare both).
   bool crop_to_overlap = true;
 };
 TORCH_MODULE(V2VNet);

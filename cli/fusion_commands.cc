@@ -120,6 +120,9 @@ std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App*
   auto o = std::make_shared<aggregation::FusionTrainOptions>();
   cmd->add_option("--rounds", o->rounds, "v2vnet: message-passing rounds L")->capture_default_str()->check(CLI::Range(0, 8));
   cmd->add_flag("--full-graph", o->full_graph, "v2vnet: update every node each round (the paper's graph; O(N^2) messages) instead of the star around the receiver");
+  cmd->add_option("--sender-geometry", o->sender_geometry,
+                  "v2vnet: the message CNN's sender half is steered by the relative heading and sees each cell's sub-cell offset (aggregation/v2vnet.h)")
+      ->capture_default_str();
   cmd->add_option("--cache-examples", o->cache_examples, "v2vnet/delay: multi-vehicle examples precomputed (frozen backbone) and sampled by the steps")
       ->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--max-delay", o->max_delay_s, "delay: senders' sweeps start U(0, this) seconds before the receiver's")
@@ -129,7 +132,7 @@ std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App*
 
 void RunFusionTrain(const sim::SimConfig& config, const perception::BevGrid& grid, aggregation::FusionTrainOptions o) {
   if (!fs::exists(o.backbone_weights)) throw CommandError("backbone weights not found: " + o.backbone_weights);
-  if (o.stage == "delay" && !fs::exists(o.init)) throw CommandError("--init model not found: " + o.init);
+  if (!o.init.empty() && !fs::exists(o.init)) throw CommandError("--init model not found: " + o.init);
   std::unique_ptr<ProgressBar> cache_bar, train_bar;
   auto r = aggregation::TrainFusion(config, grid, o, [&](const aggregation::FusionTrainProgress& p) {
     if (p.phase == "cache") {

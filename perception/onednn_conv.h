@@ -21,4 +21,11 @@ inline torch::Tensor OneDnnConv(const torch::nn::Conv2dImpl& c, const torch::Ten
                                 *pad, *o.stride(), *o.dilation(), o.groups());
 }
 
+// A 1 x 1 conv with weights computed at run time (out x in x 1 x 1), e.g. mixed per call.
+inline torch::Tensor OneDnnConv1x1(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias) {
+  if (x.scalar_type() != torch::kFloat32) return torch::conv2d(x, weight, bias);
+  return at::mkldnn_convolution(x.contiguous(), weight.contiguous(), bias.defined() ? c10::optional<at::Tensor>(bias) : c10::nullopt,
+                                {0, 0}, {1, 1}, {1, 1}, 1);
+}
+
 }  // namespace v2v::perception

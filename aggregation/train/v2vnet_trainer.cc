@@ -116,30 +116,37 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   vc.state_extra = o.state_extra;
   vc.message_channels = o.message_channels;
   vc.full_graph = o.full_graph;
-  FusedPnp model(vc, g);
+  vc.sender_geometry = o.sender_geometry;
   const fs::path ckpt = fs::path(o.out_dir) / "checkpoint.pt";
   const bool resuming = o.resume && fs::exists(ckpt);
-  if (o.stage == "v2vnet") {
+  FusedPnp init{nullptr};
+  if (!o.init.empty()) {
+    V2V_ASSIGN_OR_RETURN(init, LoadFusedPnp(o.init, g));
+    // The delay stage continues the given model as it is; the v2vnet stage may add the
+    // sender geometry to a model trained without it (its zero-initialised parts).
+    if (o.stage == "delay") vc = init->v2vnet->config;
+  }
+  FusedPnp model(vc, g);
+  if (init && !resuming) {
+    torch::NoGradGuard ng;
+    auto dst = model->named_parameters(true);
+    for (auto& p : init->named_parameters(true)) {
+      if (!dst.contains(p.key()) || !dst[p.key()].sizes().equals(p.value().sizes()))
+        return InvalidArgumentError("--init was trained with another V2VNet config (" + p.key() + ")");
+      dst[p.key()].copy_(p.value());
+    }
+    if (o.stage == "delay" && dst.size() != init->named_parameters(true).size())
+      return InvalidArgumentError("--init was trained with another V2VNet config");
+    auto srcb = init->named_buffers(true);
+    for (auto& b : model->named_buffers(true))
+      if (b.key() != "config" && srcb.contains(b.key())) b.value().copy_(srcb[b.key()]);
+  } else if (o.stage == "v2vnet" && !resuming) {
     // The output network starts from the single-vehicle one.
     torch::NoGradGuard ng;
     auto src = single->head->named_parameters(true);
     for (auto& p : model->head->named_parameters(true)) p.value().copy_(src[p.key()]);
     auto srcb = single->head->named_buffers(true);
     for (auto& b : model->head->named_buffers(true)) b.value().copy_(srcb[b.key()]);
-  } else if (!resuming) {
-    V2V_ASSIGN_OR_RETURN(FusedPnp init, LoadFusedPnp(o.init, g));
-    torch::NoGradGuard ng;
-    auto src = init->named_parameters(true);
-    auto dst = model->named_parameters(true);
-    if (src.size() != dst.size()) return InvalidArgumentError("--init was trained with another V2VNet config");
-    for (auto& p : dst) {
-      if (!src.contains(p.key()) || !src[p.key()].sizes().equals(p.value().sizes()))
-        return InvalidArgumentError("--init was trained with another V2VNet config (" + p.key() + ")");
-      p.value().copy_(src[p.key()]);
-    }
-    auto srcb = init->named_buffers(true);
-    for (auto& b : model->named_buffers(true))
-      if (srcb.contains(b.key())) b.value().copy_(srcb[b.key()]);
   }
   std::vector<torch::optim::OptimizerParamGroup> groups;
   if (o.stage == "v2vnet") {

@@ -2,7 +2,8 @@
 //   "v2vnet": the aggregation and the output network (initialised from the single-vehicle
 //             one) trained jointly on synchronised inputs (every sender's sweep starts with
 //             the receiver's); the number of connected senders per example is drawn
-//             uniformly from [0, min(c, 6)];
+//             uniformly from [0, min(c, 6)]; optionally warm-started (--init) from a model
+//             of the same config, or of the same config without the sender geometry;
 //   "delay":  only the delay-compensation CNN, senders' sweeps start U(0, 0.1 s) earlier,
 //             everything else frozen (initialised from the "v2vnet" model).
 // The LiDAR backbone is the frozen single-vehicle one in both (a deviation from the paper's
@@ -26,7 +27,8 @@ struct FusionTrainOptions {
   std::string out_dir;
   std::string stage = "v2vnet";   // or "delay"
   std::string backbone_weights;   // single-vehicle model.pt (backbone, and the head's init)
-  std::string init;               // "delay": the v2vnet model.pt to start from
+  std::string init;               // "delay": the v2vnet model.pt to start from; "v2vnet":
+                                  // optional warm start (may lack the sender geometry)
   int steps = 1500;
   int batch = 4;
   double lr = 1e-3;
@@ -46,6 +48,7 @@ struct FusionTrainOptions {
   int state_extra = 16;
   int message_channels = 64;
   bool full_graph = false;
+  bool sender_geometry = true;    // v2vnet (the delay stage keeps --init's)
 };
 
 struct FusionTrainProgress {

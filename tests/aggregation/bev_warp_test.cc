@@ -78,6 +78,48 @@ TEST_P(WarpGeometry, ThereAndBackReturnsTheOriginalInsideTheOverlap) {
   EXPECT_LT(err.item<float>(), 0.05f);
 }
 
+// The sub-cell offset, cell by cell, against an independent computation: receiver cell c's
+// centre in the sender's frame, minus the nearest sender cell centre, in cells, rotated into
+// the receiver's frame; zero outside the overlap.
+TEST_P(WarpGeometry, SubCellOffsetIsWhereTheSampleFallsInTheSendersCell) {
+  const Case k = GetParam();
+  const Se2 T_k_i(k.tx + 0.37, k.ty - 0.61, k.heading_deg * M_PI / 180.0);  // off the cell lattice
+  const Warped w = WarpToReceiver(torch::ones({1, 1, kGrid.OutRows(), kGrid.OutCols()}), T_k_i, kGrid);
+  ASSERT_EQ(w.subcell_offset.sizes(), (std::vector<int64_t>{1, 2, kGrid.OutRows(), kGrid.OutCols()}));
+  const Se2 T_i_k = T_k_i.inverse();
+  const double cell = kGrid.OutCell();
+  int checked = 0;
+  double worst = 0;
+  for (int rr = 0; rr < kGrid.OutRows(); rr += 3)
+    for (int cc = 0; cc < kGrid.OutCols(); cc += 3) {
+      const Eigen::Vector2d q = T_i_k * Eigen::Vector2d(kGrid.OutCellX(rr), kGrid.OutCellY(cc));
+      const double fr = (q.x() - kGrid.x_min) / cell - 0.5, fc = (q.y() - kGrid.y_min) / cell - 0.5;
+      const double dr = fr - std::round(fr), dc = fc - std::round(fc);
+      const float mx = w.subcell_offset[0][0][rr][cc].item<float>(), my = w.subcell_offset[0][1][rr][cc].item<float>();
+      if (w.mask[0][0][rr][cc].item<float>() == 0.0f) {
+        EXPECT_EQ(mx, 0.0f);
+        EXPECT_EQ(my, 0.0f);
+        continue;
+      }
+      if (std::fabs(std::fabs(dr) - 0.5) < 1e-3 || std::fabs(std::fabs(dc) - 0.5) < 1e-3) continue;  // rounding tie
+      const Eigen::Vector2d expected = T_k_i.rotation() * Eigen::Vector2d(dr, dc);
+      worst = std::max({worst, std::fabs(mx - expected.x()), std::fabs(my - expected.y())});
+      ++checked;
+    }
+  EXPECT_GT(checked, 50);
+  EXPECT_LT(worst, 2e-3);
+}
+
+TEST(Warp, SubCellOffsetOfAPureTranslation) {
+  // 0.3 cell along x: every receiver cell samples 0.3 cell before a sender centre.
+  const Warped w = WarpToReceiver(torch::ones({1, 1, kGrid.OutRows(), kGrid.OutCols()}), Se2(0.3 * kGrid.OutCell(), 0, 0), kGrid);
+  const torch::Tensor inner = w.subcell_offset.narrow(2, 2, kGrid.OutRows() - 4);
+  EXPECT_NEAR(inner.select(1, 0).min().item<float>(), -0.3f, 1e-4);
+  EXPECT_NEAR(inner.select(1, 0).max().item<float>(), -0.3f, 1e-4);
+  EXPECT_NEAR(inner.select(1, 1).abs().max().item<float>(), 0.0f, 1e-4);
+  EXPECT_LT(WarpToReceiver(torch::ones({1, 1, kGrid.OutRows(), kGrid.OutCols()}), Se2(), kGrid).subcell_offset.abs().max().item<float>(), 1e-4f);
+}
+
 INSTANTIATE_TEST_SUITE_P(Poses, WarpGeometry,
                          ::testing::Values(Case{0, 0, 0}, Case{20, 0, 0}, Case{-15, 8, 0}, Case{0, 0, 30}, Case{10, -5, 30},
                                            Case{-30, 4, -75}, Case{5, 5, 180}, Case{40, -10, 90}));

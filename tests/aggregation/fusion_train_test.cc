@@ -93,6 +93,33 @@ TEST(FusionTrainTest, DelayStageTrainsOnlyTheDelayCompensation) {
   fs::remove_all(delay);
 }
 
+// `--stage v2vnet --init`: a model trained without the sender geometry is the start of one
+// with it (shared weights copied, the geometry at zero); another config is refused.
+TEST(FusionTrainTest, WarmStartAddsTheSenderGeometry) {
+  const fs::path base = TempDir("plain"), warm = TempDir("warm");
+  const sim::SimConfig c;
+  FusionTrainOptions b = Tiny(base);
+  b.sender_geometry = false;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), b).ok());
+  FusionTrainOptions o = Tiny(warm);
+  o.init = (base / "model.pt").string();
+  o.steps = 1;
+  o.lr = 1e-12;  // one negligible step: the saved model is the warm start itself
+  ASSERT_TRUE(o.sender_geometry);
+  auto r = TrainFusion(c, perception::BevGrid(), o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const auto a = Params(o.init), w = Params((warm / "model.pt").string());
+  EXPECT_EQ(w.size(), a.size() + 3);  // steer_cos, steer_sin, from_offset
+  for (const auto& [k, v] : a) EXPECT_TRUE(torch::allclose(v, w.at(k), 1e-5, 1e-6)) << k;
+  EXPECT_LT(w.at("v2vnet.message.steer_cos").abs().max().item<double>(), 1e-6);
+  o.message_channels = 32;
+  o.out_dir = (warm / "other").string();
+  const auto other = TrainFusion(c, perception::BevGrid(), o);
+  EXPECT_EQ(other.status().code(), StatusCode::kInvalidArgument);
+  fs::remove_all(base);
+  fs::remove_all(warm);
+}
+
 using testing_support::CliRun;
 using testing_support::V2v;
 

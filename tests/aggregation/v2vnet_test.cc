@@ -67,9 +67,11 @@ TEST(V2VNetTest, ASenderChangesExactlyTheCellsItCovers) {
 }
 
 TEST(V2VNetTest, SenderOrderDoesNotMatter) {
-  for (bool full : {false, true}) {
+  for (int variant = 0; variant < 4; ++variant) {
+    const bool full = variant % 2 == 1;
     V2VNetConfig c;
     c.full_graph = full;
+    c.sender_geometry = variant >= 2;
     V2VNet net = RandomNet(c);
     torch::NoGradGuard ng;
     const torch::Tensor z = RandomZ(1);
@@ -87,9 +89,11 @@ TEST(V2VNetTest, SenderOrderDoesNotMatter) {
 // both topologies, poses that cover part of the map (rotated, off to a side, at a corner)
 // and all of it; gradients flow through the cropped path.
 TEST(V2VNetTest, CroppingMessagesToTheOverlapChangesNothing) {
-  for (bool full_graph : {false, true}) {
+  for (int variant = 0; variant < 4; ++variant) {
+    const bool full_graph = variant % 2 == 1;
     V2VNetConfig c;
     c.full_graph = full_graph;
+    c.sender_geometry = variant >= 2;
     V2VNet net = RandomNet(c, 5);
     const torch::Tensor z = RandomZ(1);
     const std::vector<SenderInput> senders = {{RandomZ(2), 0.02, Se2(60, 10, 0.5)},
@@ -106,10 +110,58 @@ TEST(V2VNetTest, CroppingMessagesToTheOverlapChangesNothing) {
     }
     EXPECT_LT(MaxDiff(whole, cropped), 1e-5) << (full_graph ? "full graph" : "star");
     EXPECT_GT(MaxDiff(whole, net->forward(z, {})), 1e-3);  // the senders matter at all
+    // The same gradients too (training runs the cropped path), the delay compensation's
+    // included (star: it runs on a crop of each sender's map).
     net->train();
-    net->forward(z, senders).sum().backward();
-    ASSERT_TRUE(net->message->from_sender->weight.grad().defined());
-    EXPECT_GT(net->message->from_sender->weight.grad().abs().sum().item<double>(), 0.0);
+    auto grads = [&](bool crop) {
+      net->zero_grad();
+      net->crop_to_overlap = crop;
+      net->forward(z, senders).sum().backward();
+      std::vector<torch::Tensor> g;
+      for (const auto* p : {&net->message->from_sender->weight, &net->delay->mix_in->weight, &net->delay->depthwise->weight}) {
+        EXPECT_TRUE(p->grad().defined());
+        g.push_back(p->grad().defined() ? p->grad().clone() : torch::zeros_like(*p));
+      }
+      return g;
+    };
+    const auto g_whole = grads(false), g_crop = grads(true);
+    for (size_t i = 0; i < g_whole.size(); ++i) {
+      EXPECT_GT(g_crop[i].abs().sum().item<double>(), 0.0) << i;
+      EXPECT_LT(MaxDiff(g_whole[i], g_crop[i]), 1e-3 * (1 + g_whole[i].abs().max().item<double>())) << i;
+    }
+  }
+}
+
+// The sender geometry starts at zero: a model trained without it, copied into one with it,
+// gives the same output (the warm start of `v2v train --stage v2vnet --init`). Once trained
+// (non-zero), the heading steers the message and the sub-cell offset enters it.
+TEST(V2VNetTest, SenderGeometryStartsAsTheModelWithoutIt) {
+  for (bool full_graph : {false, true}) {
+    V2VNetConfig plain_config;
+    plain_config.full_graph = full_graph;
+    V2VNet plain = RandomNet(plain_config, 7);
+    V2VNetConfig c = plain_config;
+    c.sender_geometry = true;
+    V2VNet geo(c, BevGrid());
+    geo->eval();
+    torch::NoGradGuard ng;
+    auto dst = geo->named_parameters(true);
+    for (auto& p : plain->named_parameters(true)) dst[p.key()].copy_(p.value());
+    const torch::Tensor z = RandomZ(1);
+    const std::vector<SenderInput> s{{RandomZ(2), 0.02, Se2(30.3, 5.7, 0.4)}, {RandomZ(3), 0.0, Se2(-20.9, -8.2, 2.5)}};
+    EXPECT_LT(MaxDiff(plain->forward(z, s), geo->forward(z, s)), 1e-5) << (full_graph ? "full graph" : "star");
+    const torch::Tensor before = geo->forward(z, s);
+    geo->message->steer_sin.copy_(torch::randn_like(geo->message->steer_sin) * 0.2);
+    const torch::Tensor steered = geo->forward(z, s);
+    EXPECT_GT(MaxDiff(before, steered), 1e-3);
+    geo->message->from_offset->weight.copy_(torch::randn_like(geo->message->from_offset->weight));
+    EXPECT_GT(MaxDiff(steered, geo->forward(z, s)), 1e-3);
+    // A sender whose heading is 0 is not steered by the sine part.
+    const std::vector<SenderInput> aligned{{RandomZ(2), 0.0, Se2(20.0 + 0.5 * BevGrid().OutCell(), 0, 0)}};
+    geo->message->from_offset->weight.zero_();
+    const torch::Tensor a = geo->forward(z, aligned);
+    geo->message->steer_sin.zero_();
+    EXPECT_LT(MaxDiff(a, geo->forward(z, aligned)), 1e-6);
   }
 }
 
@@ -174,6 +226,21 @@ TEST(V2VNetTest, FusedModelRoundTripsWithItsConfig) {
   EXPECT_EQ(wrong.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(wrong.status().message().find("another BEV grid"), std::string::npos) << wrong.status().message();
   // A truncated file is a clear error, not a crash.
+  // Files from before the sender geometry (a 5-number config) load without it; one with it
+  // records it.
+  for (bool geometry : {false, true}) {
+    V2VNetConfig gc;
+    gc.sender_geometry = geometry;
+    FusedPnp g(gc, BevGrid());
+    if (!geometry) g->config_buffer.set_(torch::tensor({64, 16, 64, 2, 0}, torch::kInt64));
+    const std::string p2 = path + (geometry ? ".geo" : ".old");
+    ASSERT_TRUE(SaveFusedPnp(g, p2).ok());
+    auto loaded = LoadFusedPnp(p2, BevGrid());
+    ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+    EXPECT_EQ((*loaded)->v2vnet->config.sender_geometry, geometry);
+    EXPECT_EQ(static_cast<bool>((*loaded)->v2vnet->message->from_offset), geometry);
+    std::filesystem::remove(p2);
+  }
   std::filesystem::resize_file(path, 1000);
   EXPECT_FALSE(LoadFusedPnp(path, BevGrid()).ok());
   EXPECT_FALSE(LoadFusedPnp(path + ".missing", BevGrid()).ok());
