@@ -14,18 +14,23 @@ ProgressBar::ProgressBar(std::string label, int total)
 void ProgressBar::Update(int done) {
   const double frac = std::clamp(static_cast<double>(done) / total_, 0.0, 1.0);
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const double rate = elapsed > 0 ? done / elapsed : 0.0;
-  const double eta = rate > 0 ? (total_ - done) / rate : 0.0;
+  // No rate until a second has passed: the bar often starts with the first item's report,
+  // and 1 item in microseconds is not a rate.
+  char speed[64] = "-- /s, ETA --";
+  if (elapsed >= 1.0 && done > 0) {
+    const double rate = done / elapsed;
+    std::snprintf(speed, sizeof speed, "%.1f/s, ETA %.0fs", rate, (total_ - done) / rate);
+  }
   if (tty_) {
     const int width = 30, fill = static_cast<int>(frac * width);
-    std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %.1f/s  ETA %.0fs ", label_.c_str(), fill,
-                 "##############################", width - fill, "", done, total_, rate, eta);
+    std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d  %s ", label_.c_str(), fill, "##############################", width - fill, "",
+                 done, total_, speed);
     std::fflush(stderr);
   } else {
     const int decile = static_cast<int>(frac * 10);
     if (decile != last_decile_) {
       last_decile_ = decile;
-      std::fprintf(stderr, "%s: %d/%d (%.0f %%), %.1f/s, ETA %.0fs\n", label_.c_str(), done, total_, 100 * frac, rate, eta);
+      std::fprintf(stderr, "%s: %d/%d (%.0f %%), %s\n", label_.c_str(), done, total_, 100 * frac, speed);
     }
   }
 }
