@@ -284,11 +284,13 @@ void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
   cmd->add_option("--threads", o->threads, "torch threads")->capture_default_str()->check(CLI::Range(1, 64));
   cmd->add_option("--reps", o->reps, "repetitions per measurement (median reported)")->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_flag("--full-graph", o->full_graph, "also time the full graph (every node updated) with the same weights");
+  cmd->add_option("--compare-weights", o->compare_weights,
+                  "also time the aggregation with this V2VNet model.pt against --fusion-weights, alternating in the same process");
   cmd->add_option("--out", *out, "JSON report")->capture_default_str();
   cmd->callback([&g, o, out] {
     const sim::SimConfig c = LoadSimConfigOrThrow(g);
-    for (const std::string& w : {o->backbone_weights, o->fusion_weights})
-      if (!fs::exists(w)) throw CommandError("weights not found: " + w);
+    for (const std::string& w : {o->backbone_weights, o->fusion_weights, o->compare_weights})
+      if (!w.empty() && !fs::exists(w)) throw CommandError("weights not found: " + w);
     auto r = aggregation::BenchFusion(c, LoadGridOrThrow(g), *o);
     Check(r.status());
     nlohmann::json j;
@@ -299,18 +301,26 @@ void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
     j["nofusion"] = {{"ms_output_network", r->ms_nofusion_output_network}, {"ms_decode", r->ms_nofusion_decode}};
     std::printf("No Fusion: output network %.1f ms, decode %.1f ms (%d thread(s), median of %d)\n", r->ms_nofusion_output_network,
                 r->ms_nofusion_decode, o->threads, o->reps);
-    std::printf("| senders | aggregation ms | output network ms | decode ms | total ms | vs No Fusion | aggregation, messages on the whole map ms |%s\n|---|---|---|---|---|---|---|%s\n",
-                o->full_graph ? " full-graph aggregation ms |" : "", o->full_graph ? "---|" : "");
+    const bool compare = !o->compare_weights.empty();
+    if (compare) j["compare_weights"] = o->compare_weights;
+    std::printf("| senders | aggregation ms | output network ms | decode ms | total ms | vs No Fusion | aggregation, messages on the whole map ms |%s%s\n|---|---|---|---|---|---|---|%s%s\n",
+                o->full_graph ? " full-graph aggregation ms |" : "", compare ? " aggregation paired: these / --compare-weights ms |" : "",
+                o->full_graph ? "---|" : "", compare ? "---|" : "");
     const double base = r->ms_nofusion_output_network + r->ms_nofusion_decode;
     for (const auto& row : r->rows) {
       const double total = row.ms_aggregation + row.ms_output_network + row.ms_decode;
       std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %.2fx | %.1f |", row.senders, row.ms_aggregation, row.ms_output_network, row.ms_decode,
                   total, total / std::max(base, 1e-9), row.ms_aggregation_whole_map);
       if (o->full_graph) std::printf(" %.1f |", row.ms_full_graph_aggregation);
+      if (compare) std::printf(" %.1f / %.1f |", row.ms_aggregation_paired, row.ms_aggregation_compare);
       std::printf("\n");
       j["rows"].push_back({{"senders", row.senders}, {"ms_aggregation", row.ms_aggregation}, {"ms_output_network", row.ms_output_network},
                            {"ms_decode", row.ms_decode}, {"ms_total", total}, {"ms_aggregation_whole_map", row.ms_aggregation_whole_map}, {"ratio_vs_nofusion", total / std::max(base, 1e-9)},
                            {"ms_full_graph_aggregation", row.ms_full_graph_aggregation}});
+      if (compare) {
+        j["rows"].back()["ms_aggregation_paired"] = row.ms_aggregation_paired;
+        j["rows"].back()["ms_aggregation_compare"] = row.ms_aggregation_compare;
+      }
     }
     if (!out->empty()) Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
   });

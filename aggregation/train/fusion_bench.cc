@@ -52,6 +52,10 @@ StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perceptio
   if (std::getenv("V2V_FLUSH_DENORMAL")) at::globalContext().setFlushDenormal(true);
   V2V_ASSIGN_OR_RETURN(perception::PnpNet single, perception::LoadPnpNet(o.backbone_weights, g, 64));
   V2V_ASSIGN_OR_RETURN(FusedPnp fused, LoadFusedPnp(o.fusion_weights, g));
+  FusedPnp other{nullptr};
+  if (!o.compare_weights.empty()) {
+    V2V_ASSIGN_OR_RETURN(other, LoadFusedPnp(o.compare_weights, g));
+  }
   torch::NoGradGuard ng;
   // Real z of a busy test frame: the first one with max_senders senders (or the most found).
   const sim::SplitRange& range = sim::SplitSeeds(c.dataset, sim::Split::kTest);
@@ -100,6 +104,12 @@ StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perceptio
       zk = fused->v2vnet->forward(z[0], in);
     });
     fused->v2vnet->crop_to_overlap = true;
+    if (other) {
+      // Another model against this one in the same process, alternating: the only
+      // comparison this host's timing noise (±20-30 % between runs) allows.
+      std::tie(row.ms_aggregation_paired, row.ms_aggregation_compare) =
+          PairedMedianMs(o.reps, [&](bool mine) { (mine ? fused : other)->v2vnet->forward(z[0], in); });
+    }
     perception::HeadOutput out;
     row.ms_output_network = MedianMs(o.reps, [&] { out = fused->head->forward(zk); });
     row.ms_decode = MedianMs(o.reps, [&] { decode(out); });

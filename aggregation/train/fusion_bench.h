@@ -19,6 +19,7 @@ struct FusionBenchOptions {
   int reps = 10;
   int max_senders = 6;
   bool full_graph = false;  // also time the full graph with the same weights
+  std::string compare_weights;  // optional: another V2VNet model.pt timed against fusion_weights, alternating
 };
 
 struct FusionBenchRow {
@@ -27,6 +28,9 @@ struct FusionBenchRow {
   double ms_aggregation_whole_map = 0;  // the same with messages on the whole map (V2VNetImpl::crop_to_overlap off)
   // With full_graph: ms_aggregation is the star's and this the full graph's (same weights); < 0: not measured.
   double ms_full_graph_aggregation = -1;
+  // With compare_weights: the aggregation with those weights, and fusion_weights' in the same
+  // alternating pairs (ms_aggregation is from its own pairs); < 0: not measured.
+  double ms_aggregation_compare = -1, ms_aggregation_paired = -1;
 };
 
 struct FusionBenchResult {

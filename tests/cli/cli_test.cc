@@ -109,6 +109,26 @@ TEST(CliTest, EvalDumpScoresToTheSameMetrics) {
   fs::remove_all(d);
 }
 
+// `bench fusion --compare-weights`: both models timed per sender count in the same run; a
+// missing file is an error before any work.
+TEST(CliTest, BenchFusionComparesTwoModelsInOneRun) {
+  const fs::path d = TempDir("bench_fusion");
+  const std::string common = "bench fusion --reps 1 --backbone " V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt --fusion-weights " V2V_SOURCE_DIR
+                             "/deploy/models/delay/model.pt";
+  CliRun r = V2v(common + " --compare-weights " V2V_SOURCE_DIR "/deploy/models/v2vnet/model.pt --out " + (d / "f.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("these / --compare-weights"), std::string::npos) << r.output;
+  std::ifstream in(d / "f.json");
+  const std::string j((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(j.find("\"ms_aggregation_compare\""), std::string::npos);
+  EXPECT_NE(j.find("\"senders\": 6"), std::string::npos) << j.substr(0, 400);
+  r = V2v(common + " --compare-weights /nonexistent.pt --out " + (d / "g.json").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("weights not found: /nonexistent.pt"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "g.json"));
+  fs::remove_all(d);
+}
+
 TEST(CliTest, UnwritableOutputFailsAndLeavesNothing) {
   const CliRun r = V2v("sim render --sdvs 1 --out /nonexistent-dir/bev.png");
   EXPECT_EQ(r.code, 1);
