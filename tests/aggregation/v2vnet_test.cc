@@ -66,12 +66,23 @@ TEST(V2VNetTest, ASenderChangesExactlyTheCellsItCovers) {
   EXPECT_GT(mask.sum().item<double>(), 100);
 }
 
+// The four architectures the guarantees must hold for: star / full graph, each without and
+// with the sender geometry.
+std::vector<V2VNetConfig> EveryTopologyAndGeometry() {
+  std::vector<V2VNetConfig> out;
+  for (bool geometry : {false, true})
+    for (bool full : {false, true}) {
+      V2VNetConfig c;
+      c.full_graph = full;
+      c.sender_geometry = geometry;
+      out.push_back(c);
+    }
+  return out;
+}
+
 TEST(V2VNetTest, SenderOrderDoesNotMatter) {
-  for (int variant = 0; variant < 4; ++variant) {
-    const bool full = variant % 2 == 1;
-    V2VNetConfig c;
-    c.full_graph = full;
-    c.sender_geometry = variant >= 2;
+  for (const V2VNetConfig& c : EveryTopologyAndGeometry()) {
+    const bool full = c.full_graph;
     V2VNet net = RandomNet(c);
     torch::NoGradGuard ng;
     const torch::Tensor z = RandomZ(1);
@@ -89,11 +100,8 @@ TEST(V2VNetTest, SenderOrderDoesNotMatter) {
 // both topologies, poses that cover part of the map (rotated, off to a side, at a corner)
 // and all of it; gradients flow through the cropped path.
 TEST(V2VNetTest, CroppingMessagesToTheOverlapChangesNothing) {
-  for (int variant = 0; variant < 4; ++variant) {
-    const bool full_graph = variant % 2 == 1;
-    V2VNetConfig c;
-    c.full_graph = full_graph;
-    c.sender_geometry = variant >= 2;
+  for (const V2VNetConfig& c : EveryTopologyAndGeometry()) {
+    const bool full_graph = c.full_graph;
     V2VNet net = RandomNet(c, 5);
     const torch::Tensor z = RandomZ(1);
     const std::vector<SenderInput> senders = {{RandomZ(2), 0.02, Se2(60, 10, 0.5)},
