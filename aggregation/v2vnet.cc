@@ -15,21 +15,12 @@ nn::Conv2d Conv1x1(int in, int out, bool bias = true) { return nn::Conv2d(nn::Co
 nn::Conv2d Depthwise3x3(int channels) {
   return nn::Conv2d(nn::Conv2dOptions(channels, channels, 3).padding(1).groups(channels));
 }
-// The convs hold the parameters (plain Conv2d files); forward runs the 1 x 1 convs through
-// oneDNN (perception/onednn_conv.h: faster here and thread-count independent) and the
-// depthwise 3 x 3 as nine shifted multiply-adds (this libtorch's grouped conv is ~8x
-// slower at 64 x 100 x 40 on one thread).
+// The convs hold the parameters (plain Conv2d files); forward runs them through oneDNN
+// (perception/onednn_conv.h: faster here and thread-count independent). The depthwise
+// 3 x 3 too: oneDNN's grouped conv is ~6x faster forward and ~20x forward + backward than
+// nine shifted multiply-adds at 64 x 100 x 40 (measured on one thread, batch 1 and 4).
 torch::Tensor Pointwise(const nn::Conv2dImpl& c, const torch::Tensor& x) { return perception::OneDnnConv(c, x); }
-
-torch::Tensor Depthwise(const nn::Conv2dImpl& c, const torch::Tensor& x) {
-  const int64_t h = x.size(2), w = x.size(3);
-  const torch::Tensor p = torch::constant_pad_nd(x, {1, 1, 1, 1});
-  const torch::Tensor k = c.weight.view({1, -1, 3, 3});
-  torch::Tensor acc = c.bias.defined() ? c.bias.view({1, -1, 1, 1}).expand_as(x).clone() : torch::zeros_like(x);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) acc = acc + p.narrow(2, i, h).narrow(3, j, w) * k.select(2, i).select(2, j).unsqueeze(2).unsqueeze(3);
-  return acc;
-}
+torch::Tensor Depthwise(const nn::Conv2dImpl& c, const torch::Tensor& x) { return perception::OneDnnConv(c, x); }
 
 // Rows [r0, r0 + rows) x columns [c0, c0 + cols) of a map.
 struct Box {
