@@ -60,7 +60,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         f.out_dir = dir;
         f.backbone_weights = co->backbone_weights;
         f.init = co->init;
-        if (*stage == "delay" && f.init.empty()) f.init = "deploy/models/v2vnet_long2/model.pt";  // the shipped chain
+        if (*stage == "delay" && f.init.empty()) f.init = "deploy/models/v2vnet_long3/model.pt";  // the shipped chain
         if (*steps) f.steps = *steps;
         if (*batch) f.batch = *batch;
         if (*lr > 0) f.lr = *lr;
