@@ -19,8 +19,7 @@ nn::Conv2d Depthwise3x3(int channels) {
 // (perception/onednn_conv.h: faster here and thread-count independent). The depthwise
 // 3 x 3 too: oneDNN's grouped conv is ~6x faster forward and ~20x forward + backward than
 // nine shifted multiply-adds at 64 x 100 x 40 (measured on one thread, batch 1 and 4).
-torch::Tensor Pointwise(const nn::Conv2dImpl& c, const torch::Tensor& x) { return perception::OneDnnConv(c, x); }
-torch::Tensor Depthwise(const nn::Conv2dImpl& c, const torch::Tensor& x) { return perception::OneDnnConv(c, x); }
+torch::Tensor Conv(const nn::Conv2dImpl& c, const torch::Tensor& x) { return perception::OneDnnConv(c, x); }
 
 // Rows [r0, r0 + rows) x columns [c0, c0 + cols) of a map.
 struct Box {
@@ -68,8 +67,8 @@ DelayCompensationImpl::DelayCompensationImpl(int channels) {
 
 torch::Tensor DelayCompensationImpl::forward(const torch::Tensor& z, double dt_s) {
   const torch::Tensor plane = torch::full({z.size(0), 1, z.size(2), z.size(3)}, dt_s / 0.1, z.options());
-  const torch::Tensor x = torch::relu(Pointwise(*mix_in, torch::cat({z, plane}, 1)));
-  return z + Pointwise(*mix_out, torch::relu(Depthwise(*depthwise, x)));
+  const torch::Tensor x = torch::relu(Conv(*mix_in, torch::cat({z, plane}, 1)));
+  return z + Conv(*mix_out, torch::relu(Conv(*depthwise, x)));
 }
 
 MessageNetImpl::MessageNetImpl(int state, int channels, bool sender_geometry) {
@@ -86,7 +85,7 @@ MessageNetImpl::MessageNetImpl(int state, int channels, bool sender_geometry) {
   }
 }
 
-torch::Tensor MessageNetImpl::ReceiverTerm(const torch::Tensor& h_j) { return Pointwise(*from_receiver, h_j); }
+torch::Tensor MessageNetImpl::ReceiverTerm(const torch::Tensor& h_j) { return Conv(*from_receiver, h_j); }
 
 torch::Tensor MessageNetImpl::SenderTerm(const torch::Tensor& warped_h_i, double relative_heading,
                                          const torch::Tensor& subcell_offset) {
@@ -96,16 +95,16 @@ torch::Tensor MessageNetImpl::SenderTerm(const torch::Tensor& warped_h_i, double
   // An input narrower than the state is its leading channels (the rest zeros): narrow the
   // weights instead of widening the input.
   const bool narrow = warped_h_i.size(1) < from_sender->weight.size(1);
-  if (!from_offset && !narrow) return Pointwise(*from_sender, warped_h_i) + bias;
+  if (!from_offset && !narrow) return Conv(*from_sender, warped_h_i) + bias;
   torch::Tensor w = from_offset ? from_sender->weight + c * steer_cos + s * steer_sin : from_sender->weight;
   if (narrow) w = w.narrow(1, 0, warped_h_i.size(1));
   torch::Tensor term = perception::OneDnnConv1x1(warped_h_i, w, from_sender->bias) + bias;
-  if (from_offset) term = term + Pointwise(*from_offset, subcell_offset);
+  if (from_offset) term = term + Conv(*from_offset, subcell_offset);
   return term;
 }
 
 torch::Tensor MessageNetImpl::forward(const torch::Tensor& sender_term, const torch::Tensor& receiver_term) {
-  return Pointwise(*out, torch::relu(Depthwise(*depthwise, torch::relu(sender_term + receiver_term))));
+  return Conv(*out, torch::relu(Conv(*depthwise, torch::relu(sender_term + receiver_term))));
 }
 
 ConvGruImpl::ConvGruImpl(int input, int hidden) {
@@ -115,10 +114,10 @@ ConvGruImpl::ConvGruImpl(int input, int hidden) {
 }
 
 torch::Tensor ConvGruImpl::forward(const torch::Tensor& x, const torch::Tensor& h) {
-  const std::vector<torch::Tensor> g = torch::sigmoid(Pointwise(*gates, torch::cat({x, h}, 1))).chunk(2, 1);
+  const std::vector<torch::Tensor> g = torch::sigmoid(Conv(*gates, torch::cat({x, h}, 1))).chunk(2, 1);
   const torch::Tensor& update = g[0];
   const torch::Tensor& reset = g[1];
-  const torch::Tensor cand = torch::tanh(Pointwise(*cand_x, x) + reset * Pointwise(*cand_h, h));
+  const torch::Tensor cand = torch::tanh(Conv(*cand_x, x) + reset * Conv(*cand_h, h));
   return (1 - update) * h + update * cand;
 }
 
@@ -266,7 +265,7 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
   }
   const nn::Conv2dImpl& mlp_in = *output_mlp->ptr(0)->as<nn::Conv2dImpl>();
   const nn::Conv2dImpl& mlp_out = *output_mlp->ptr(2)->as<nn::Conv2dImpl>();
-  return z_self + Pointwise(mlp_out, torch::relu(Pointwise(mlp_in, h_k)));
+  return z_self + Conv(mlp_out, torch::relu(Conv(mlp_in, h_k)));
 }
 
 }  // namespace v2v::aggregation
