@@ -123,8 +123,11 @@ std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App*
   cmd->add_option("--sender-geometry", o->sender_geometry,
                   "v2vnet: the message CNN's sender half is steered by the relative heading and sees each cell's sub-cell offset (aggregation/v2vnet.h)")
       ->capture_default_str();
-  cmd->add_option("--cache-examples", o->cache_examples, "v2vnet/delay: multi-vehicle examples precomputed (frozen backbone) and sampled by the steps")
+  cmd->add_option("--cache-examples", o->cache_examples,
+                  "v2vnet/joint/delay: multi-vehicle examples precomputed (z of the frozen backbone; joint: BEV occupancy, 320 KB a vehicle) and sampled by the steps")
       ->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--backbone-lr-scale", o->backbone_lr_scale, "joint: the backbone's learning rate relative to --lr")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--max-delay", o->max_delay_s, "delay: senders' sweeps start U(0, this) seconds before the receiver's")
       ->capture_default_str()->check(CLI::Range(0.0, 0.5));
   return o;

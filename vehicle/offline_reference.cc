@@ -56,8 +56,9 @@ StatusOr<std::map<FrameKey, ReferenceFrame>> OfflineReference(const PipelineOpti
     for (size_t i = 0; i < sdvs.size(); ++i) {
       const aggregation::FusionExample ex = aggregation::BuildFusionExample(g, scene, caster, sdvs[i], k, {}, {}, o.threads);
       const std::vector<float> bev = aggregation::VoxelizeOwn(g, ex.receiver);
-      z[i] = single->backbone->forward(
-                        torch::from_blob(const_cast<float*>(bev.data()), {1, g.Channels(), g.Rows(), g.Cols()}))
+      // As the pipeline: V2VNet vehicles' z from the V2VNet model's backbone (fused_pnp.h).
+      z[i] = aggregation::V2VNetBackbone(fused, single)
+                 ->forward(torch::from_blob(const_cast<float*>(bev.data()), {1, g.Channels(), g.Rows(), g.Cols()}))
                  .contiguous();
       pose[i] = ex.receiver.pose;
       ReferenceFrame& r = out[{static_cast<uint32_t>(sdvs[i]), static_cast<uint64_t>(k)}];

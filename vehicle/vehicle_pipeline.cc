@@ -103,7 +103,8 @@ struct VehiclePipeline::Impl {
   // The current sweep's state between Produce and Fuse.
   int own_frame = -1;
   VehicleSweeps own;
-  torch::Tensor own_z;
+  std::vector<float> own_bev;
+  torch::Tensor own_z;  // from the backbone V2VNet was trained on (fused_pnp.h) when it runs
   // LiDAR senders' decoded sweeps: sender -> start -> (points in its frame, reported pose).
   std::map<uint32_t, std::map<int64_t, std::pair<std::vector<perception::BevPoint>, Se2>>> lidar_history;
 
@@ -122,11 +123,14 @@ struct VehiclePipeline::Impl {
     return perception::DetectOnZ(grid, head, z);
   }
 
-  torch::Tensor Backbone(const std::vector<float>& bev) {
+  torch::Tensor Backbone(const std::vector<float>& bev, perception::LidarBackbone& backbone) {
     auto t = Time(kBackbone);
     const torch::Tensor x = torch::from_blob(const_cast<float*>(bev.data()), {1, grid.Channels(), grid.Rows(), grid.Cols()});
-    return single->backbone->forward(x).contiguous();
+    return backbone->forward(x).contiguous();
   }
+  torch::Tensor Backbone(const std::vector<float>& bev) { return Backbone(bev, aggregation::V2VNetBackbone(fused, single)); }
+  // The single-vehicle network's own z, for the detections an output sender publishes.
+  torch::Tensor SingleZ() { return fused && fused->backbone ? Backbone(own_bev, single->backbone) : own_z; }
 
   // The sweeps start, start - period, ... of this vehicle, as aggregation::CastVehicle
   // would cast them (the same ray caster calls, so the same points).
@@ -154,12 +158,11 @@ struct VehiclePipeline::Impl {
 
   Status Perceive(int frame, int64_t start_ns) {
     Sense(start_ns);
-    std::vector<float> bev;
     {
       auto t = Time(kVoxelize);
-      bev = aggregation::VoxelizeOwn(grid, own);
+      own_bev = aggregation::VoxelizeOwn(grid, own);
     }
-    own_z = Backbone(bev);
+    own_z = Backbone(own_bev);
     own_frame = frame;
     return Status::Ok();
   }
@@ -174,7 +177,7 @@ struct VehiclePipeline::Impl {
         return runtime::OutgoingMessage();
       case FleetMethod::kOutput: {
         runtime::DetectionFrame d;
-        for (const ScoredDetection& s : Detect(single->head, own_z)) d.detections.push_back(ToWire(s));
+        for (const ScoredDetection& s : Detect(single->head, SingleZ())) d.detections.push_back(ToWire(s));
         return runtime::OutgoingMessage(std::move(d));
       }
       case FleetMethod::kLidar: {

@@ -73,7 +73,7 @@ StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perceptio
     T.clear();
     auto backbone = [&](const VehicleSweeps& v) {
       const std::vector<float> b = VoxelizeOwn(g, v);
-      return single->backbone->forward(torch::from_blob(const_cast<float*>(b.data()), {1, g.Channels(), g.Rows(), g.Cols()})).clone();
+      return V2VNetBackbone(fused, single)->forward(torch::from_blob(const_cast<float*>(b.data()), {1, g.Channels(), g.Rows(), g.Cols()})).clone();
     };
     z.push_back(backbone(ex.receiver));
     for (const VehicleSweeps& s : ex.senders) {

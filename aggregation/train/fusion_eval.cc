@@ -147,11 +147,19 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
       const std::vector<float> own_bev = VoxelizeOwn(g, ex.receiver);
       const torch::Tensor z_k = single->backbone->forward(BevTensor(g, own_bev)).contiguous();
       std::vector<torch::Tensor> z_i;
+      std::vector<std::vector<float>> sender_bev;
       if (wants("output") || wants("v2vnet") || wants("v2vnet+codec") || wants("mixed"))
         for (const VehicleSweeps& s : ex.senders) {
-          const std::vector<float> b = VoxelizeOwn(g, s);
-          z_i.push_back(single->backbone->forward(BevTensor(g, b)).contiguous());
+          sender_bev.push_back(VoxelizeOwn(g, s));
+          z_i.push_back(single->backbone->forward(BevTensor(g, sender_bev.back())).contiguous());
         }
+      // V2VNet's z: its own backbone's after the joint stage, else the single-vehicle one's.
+      torch::Tensor zf_k = z_k;
+      std::vector<torch::Tensor> zf_i = z_i;
+      if (fused && fused->backbone) {
+        zf_k = fused->backbone->forward(BevTensor(g, own_bev)).contiguous();
+        for (size_t i = 0; i < sender_bev.size(); ++i) zf_i[i] = fused->backbone->forward(BevTensor(g, sender_bev[i])).contiguous();
+      }
       std::vector<std::pair<int, std::vector<ScoredDetection>>> results;
       std::vector<ScoredDetection> own_dets;
       if (wants("nofusion") || wants("output")) {
@@ -198,18 +206,18 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         MethodEval& me = r.methods[static_cast<size_t>(m)];
         const bool coded = std::string(name) == "v2vnet+codec";
         std::vector<SenderInput> in;
-        for (size_t i = 0; i < z_i.size(); ++i) {
-          const compression::FeatureMap map = ToMap(z_i[i]);
+        for (size_t i = 0; i < zf_i.size(); ++i) {
+          const compression::FeatureMap map = ToMap(zf_i[i]);
           const compression::FeatureCodec& cd = coded ? static_cast<const compression::FeatureCodec&>(*codec) : *raw;
           V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, cd.Encode(map));
           V2V_ASSIGN_OR_RETURN(compression::FeatureMap back, cd.Decode(bytes.data(), bytes.size()));
           me.bytes_per_message += static_cast<double>(bytes.size());
           ++me.messages;
-          in.push_back({torch::from_blob(back.data.data(), z_i[i].sizes()).clone(), ex.delay_s[i], T[i]});
+          in.push_back({torch::from_blob(back.data.data(), zf_i[i].sizes()).clone(), ex.delay_s[i], T[i]});
         }
         const auto t0 = Clock::now();
         AggregationStats st;
-        const torch::Tensor z = fused->v2vnet->forward(z_k, in, &st);
+        const torch::Tensor z = fused->v2vnet->forward(zf_k, in, &st);
         std::vector<ScoredDetection> d = Detect(g, fused->head, z);
         me.ms_receiver += Ms(t0, Clock::now());
         for (int k : st.rejected) r.rejected_senders += k;
@@ -236,19 +244,20 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
             lidar_senders.push_back(&coded.back());
             lidar_told.push_back(told[i]);
           } else if (kind == 1) {
-            V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, codec ? codec->Encode(ToMap(z_i[i])) : raw->Encode(ToMap(z_i[i])));
+            V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, codec ? codec->Encode(ToMap(zf_i[i])) : raw->Encode(ToMap(zf_i[i])));
             V2V_ASSIGN_OR_RETURN(compression::FeatureMap back, codec ? codec->Decode(bytes.data(), bytes.size()) : raw->Decode(bytes.data(), bytes.size()));
             me.bytes_per_message += static_cast<double>(bytes.size());
-            feature_senders.push_back({torch::from_blob(back.data.data(), z_i[i].sizes()).clone(), ex.delay_s[i], T[i]});
+            feature_senders.push_back({torch::from_blob(back.data.data(), zf_i[i].sizes()).clone(), ex.delay_s[i], T[i]});
           } else {
             output_senders.push_back({Detect(g, single->head, z_i[i]), T[i], ex.delay_s[i]});
             me.bytes_per_message += kDetectionHeaderBytes + kDetectionBytes * static_cast<double>(output_senders.back().detections.size());
           }
         }
         const auto t0 = Clock::now();
-        const torch::Tensor z_mix = lidar_senders.empty()
-                                        ? z_k
-                                        : single->backbone->forward(BevTensor(g, VoxelizeMerged(g, ex.receiver, lidar_senders, lidar_told))).contiguous();
+        const torch::Tensor z_mix =
+            lidar_senders.empty()
+                ? zf_k
+                : V2VNetBackbone(fused, single)->forward(BevTensor(g, VoxelizeMerged(g, ex.receiver, lidar_senders, lidar_told))).contiguous();
         const torch::Tensor z = fused->v2vnet->forward(z_mix, feature_senders);
         std::vector<ScoredDetection> d = FuseOutputs(Detect(g, fused->head, z), output_senders);
         me.ms_receiver += Ms(t0, Clock::now());

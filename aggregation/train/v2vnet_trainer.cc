@@ -21,7 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CachedExample {
-  torch::Tensor z;  // (1 + senders) x C x H x W, float16; row 0 is the receiver
+  torch::Tensor z;     // (1 + senders) x C x H x W, float16; row 0 is the receiver
+  torch::Tensor bits;  // "joint" instead: (1 + senders) x (C_in H W / 8) uint8, the BEV occupancy
   std::vector<Se2> T_k_i;
   std::vector<double> dt_s;
   torch::Tensor cls, box, fcst;  // 1 x ... targets of the receiver
@@ -31,9 +32,25 @@ torch::Tensor FromVector(const std::vector<float>& v, std::initializer_list<int6
   return torch::from_blob(const_cast<float*>(v.data()), shape).clone();
 }
 
+// The occupancy is 0/1 (perception::Voxelize), so a bit per voxel keeps it exactly: value i
+// is bit i % 8 of byte i / 8.
+void PackOccupancy(const std::vector<float>& bev, uint8_t* out) {
+  std::memset(out, 0, bev.size() / 8);
+  for (size_t i = 0; i < bev.size(); ++i)
+    if (bev[i] != 0.0f) out[i / 8] = static_cast<uint8_t>(out[i / 8] | (1u << (i % 8)));
+}
+
+// rows of `bits` (N x bytes) -> N x C x H x W float.
+torch::Tensor UnpackOccupancy(const perception::BevGrid& g, const torch::Tensor& bits) {
+  const torch::Tensor shifts = torch::arange(8, torch::kUInt8);
+  return torch::bitwise_and(torch::bitwise_right_shift(bits.unsqueeze(-1), shifts), 1)
+      .to(torch::kFloat32)
+      .reshape({bits.size(0), g.Channels(), g.Rows(), g.Cols()});
+}
+
 // Example e of the cache: snippet, frame and receiver from hashing (seed, e).
 StatusOr<std::vector<CachedExample>> BuildCache(const sim::SimConfig& c, const perception::BevGrid& g,
-                                                const FusionTrainOptions& o, perception::PnpNet& net,
+                                                const FusionTrainOptions& o, perception::LidarBackbone& backbone,
                                                 const std::function<void(const FusionTrainProgress&)>& progress) {
   std::vector<CachedExample> cache;
   const sim::SplitRange& r = c.dataset.train;
@@ -81,7 +98,15 @@ StatusOr<std::vector<CachedExample>> BuildCache(const sim::SimConfig& c, const p
       ce.T_k_i.push_back(RelativePose(ex.receiver.pose, ex.senders[i].pose));
       ce.dt_s.push_back(ex.delay_s[i]);
     }
-    ce.z = net->backbone->forward(bev).to(torch::kFloat16).contiguous();
+    if (o.stage == "joint") {
+      ce.bits = torch::empty({bev.size(0), bev[0].numel() / 8}, torch::kUInt8);
+      for (int64_t k = 0; k < bev.size(0); ++k) {
+        const float* p = bev[k].data_ptr<float>();
+        PackOccupancy(std::vector<float>(p, p + bev[k].numel()), ce.bits[k].data_ptr<uint8_t>());
+      }
+    } else {
+      ce.z = backbone->forward(bev).to(torch::kFloat16).contiguous();
+    }
     const perception::CellTargets t = perception::MakeTargets(g, ex.objects);
     ce.cls = FromVector(t.cls, {1, 1, g.OutRows(), g.OutCols()});
     ce.box = FromVector(t.box, {1, perception::kBoxValues, g.OutRows(), g.OutCols()});
@@ -99,8 +124,9 @@ StatusOr<std::vector<CachedExample>> BuildCache(const sim::SimConfig& c, const p
 
 StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionTrainOptions& o,
                                         const std::function<void(const FusionTrainProgress&)>& progress) {
-  if (o.stage != "v2vnet" && o.stage != "delay") return InvalidArgumentError("unknown fusion stage " + o.stage);
-  if (o.stage == "delay" && o.init.empty()) return InvalidArgumentError("the delay stage needs --init (the v2vnet model.pt)");
+  if (o.stage != "v2vnet" && o.stage != "joint" && o.stage != "delay") return InvalidArgumentError("unknown fusion stage " + o.stage);
+  if (o.stage != "v2vnet" && o.init.empty()) return InvalidArgumentError("the " + o.stage + " stage needs --init (a V2VNet model.pt)");
+  if (g.Channels() * g.Rows() * g.Cols() % 8 != 0) return InvalidArgumentError("BEV grid size must be a multiple of 8 voxels");
   if (o.cache_examples < 1 || o.batch < 1 || o.steps < 1) return InvalidArgumentError("cache examples, batch and steps must be >= 1");
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
@@ -122,11 +148,14 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   FusedPnp init{nullptr};
   if (!o.init.empty()) {
     V2V_ASSIGN_OR_RETURN(init, LoadFusedPnp(o.init, g));
-    // The delay stage continues the given model as it is; the v2vnet stage may add the
-    // sender geometry to a model trained without it (its zero-initialised parts).
-    if (o.stage == "delay") vc = init->v2vnet->config;
+    // The delay and joint stages continue the given model as it is; the v2vnet stage may add
+    // the sender geometry to a model trained without it (its zero-initialised parts).
+    if (o.stage != "v2vnet") vc = init->v2vnet->config;
+    if (o.stage == "v2vnet" && init->backbone)
+      return InvalidArgumentError("--init has its own backbone (a joint model): continue it with --stage joint");
   }
-  FusedPnp model(vc, g);
+  const bool own_backbone = o.stage == "joint" || (o.stage == "delay" && init->backbone);
+  FusedPnp model(vc, g, own_backbone);
   if (init && !resuming) {
     torch::NoGradGuard ng;
     auto dst = model->named_parameters(true);
@@ -140,6 +169,13 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     auto srcb = init->named_buffers(true);
     for (auto& b : model->named_buffers(true))
       if (b.key() != "config" && srcb.contains(b.key())) b.value().copy_(srcb[b.key()]);
+    if (o.stage == "joint" && !init->backbone) {
+      // The joint fine-tune starts from the single-vehicle backbone the init was trained on.
+      auto sp = single->backbone->named_parameters(true);
+      for (auto& p : model->backbone->named_parameters(true)) p.value().copy_(sp[p.key()]);
+      auto sb = single->backbone->named_buffers(true);
+      for (auto& b : model->backbone->named_buffers(true)) b.value().copy_(sb[b.key()]);
+    }
   } else if (o.stage == "v2vnet" && !resuming) {
     // The output network starts from the single-vehicle one.
     torch::NoGradGuard ng;
@@ -149,9 +185,11 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     for (auto& b : model->head->named_buffers(true)) b.value().copy_(srcb[b.key()]);
   }
   std::vector<torch::optim::OptimizerParamGroup> groups;
-  if (o.stage == "v2vnet") {
+  if (o.stage != "delay") {
     groups.emplace_back(model->v2vnet->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr));
     groups.emplace_back(model->head->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr * o.head_lr_scale));
+    if (model->backbone)
+      groups.emplace_back(model->backbone->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr * o.backbone_lr_scale));
   } else {
     for (auto& p : model->parameters()) p.set_requires_grad(false);
     for (auto& p : model->v2vnet->delay->parameters()) p.set_requires_grad(true);
@@ -167,7 +205,11 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
 
   FusionTrainResult r;
   const auto tc = std::chrono::steady_clock::now();
-  V2V_ASSIGN_OR_RETURN(std::vector<CachedExample> cache, BuildCache(c, g, o, single, progress));
+  // Batch norm of the backbone keeps its statistics (batches of 4 examples are too small to
+  // re-estimate them); its weights train in the joint stage.
+  if (model->backbone) model->backbone->eval();
+  V2V_ASSIGN_OR_RETURN(std::vector<CachedExample> cache,
+                       BuildCache(c, g, o, V2VNetBackbone(model, single), progress));
   r.cache_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
   r.cache_examples = static_cast<int>(cache.size());
   for (const CachedExample& e : cache) r.mean_senders += static_cast<double>(e.T_k_i.size()) / static_cast<double>(cache.size());
@@ -177,6 +219,7 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   if (o.stage == "delay") {
     model->head->eval();  // frozen: keep its batch-norm statistics
   }
+  if (model->backbone) model->backbone->eval();
   const auto t0 = std::chrono::steady_clock::now();
   const int start_step = step;
   double ema = 0;
@@ -187,7 +230,13 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     const double scale = 0.05 + 0.95 * 0.5 * (1 + std::cos(3.14159265358979 * step / o.steps));
     for (size_t k = 0; k < opt.param_groups().size(); ++k)
       static_cast<torch::optim::AdamOptions&>(opt.param_groups()[k].options()).lr(base_lr[k] * scale);
-    std::vector<torch::Tensor> fused, cls, box, fcst;
+    // Pick every example's senders first: the joint stage runs the backbone once over all
+    // vehicles of the step.
+    struct Pick {
+      const CachedExample* e;
+      std::vector<int> senders;
+    };
+    std::vector<Pick> picks;
     for (int b = 0; b < o.batch; ++b) {
       const uint64_t h = sim::HashSeed(o.seed, {0xE1, static_cast<uint64_t>(step), static_cast<uint64_t>(b)});
       const CachedExample& e = cache[h % cache.size()];
@@ -197,12 +246,31 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
       for (int i = 0; i < avail; ++i) order[static_cast<size_t>(i)] = i;
       sim::Rng rng(h ^ 0x9E3779B97F4A7C15ull);
       for (int i = avail - 1; i > 0; --i) std::swap(order[static_cast<size_t>(i)], order[static_cast<size_t>(rng.UniformInt(0, i))]);
-      std::vector<SenderInput> senders;
-      for (int i = 0; i < n; ++i) {
-        const int s = order[static_cast<size_t>(i)];
-        senders.push_back({e.z[s + 1].unsqueeze(0).to(torch::kFloat32), e.dt_s[static_cast<size_t>(s)], e.T_k_i[static_cast<size_t>(s)]});
+      order.resize(static_cast<size_t>(n));
+      picks.push_back({&e, order});
+    }
+    torch::Tensor z_all;  // joint: every picked vehicle's z, examples in order, receiver first
+    if (o.stage == "joint") {
+      // One vehicle at a time: every buffer stays under glibc's mmap threshold, so the heap
+      // reuses them across steps (one 16-vehicle batch spent ~40 % of a step in page faults).
+      std::vector<torch::Tensor> z_rows;
+      for (const Pick& p : picks) {
+        z_rows.push_back(model->backbone->forward(UnpackOccupancy(g, p.e->bits[0].unsqueeze(0))));
+        for (int s : p.senders) z_rows.push_back(model->backbone->forward(UnpackOccupancy(g, p.e->bits[s + 1].unsqueeze(0))));
       }
-      fused.push_back(model->v2vnet->forward(e.z[0].unsqueeze(0).to(torch::kFloat32), senders));
+      z_all = torch::cat(z_rows, 0);
+    }
+    std::vector<torch::Tensor> fused, cls, box, fcst;
+    int64_t row = 0;
+    for (const Pick& p : picks) {
+      const CachedExample& e = *p.e;
+      auto z_of = [&](int k) {  // k: 0 receiver, s + 1 sender s
+        return o.stage == "joint" ? z_all[row++].unsqueeze(0) : e.z[k].unsqueeze(0).to(torch::kFloat32);
+      };
+      const torch::Tensor z_k = z_of(0);
+      std::vector<SenderInput> senders;
+      for (int s : p.senders) senders.push_back({z_of(s + 1), e.dt_s[static_cast<size_t>(s)], e.T_k_i[static_cast<size_t>(s)]});
+      fused.push_back(model->v2vnet->forward(z_k, senders));
       cls.push_back(e.cls);
       box.push_back(e.box);
       fcst.push_back(e.fcst);
@@ -230,6 +298,21 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   }
   V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string()));
   V2V_RETURN_IF_ERROR(SaveFusedPnp(model, (fs::path(o.out_dir) / "model.pt").string()));
+  if (model->backbone) {
+    // The single-vehicle format of the joint model's backbone and output network: the
+    // codec stage's --backbone (its z) for a codec matched to this model.
+    perception::PnpNet as_single(perception::NetConfig{g.Channels(), vc.z_channels});
+    torch::NoGradGuard ng;
+    auto copy = [](torch::nn::Module& from, torch::nn::Module& to) {
+      auto src = from.named_parameters(true);
+      for (auto& p : to.named_parameters(true)) p.value().copy_(src[p.key()]);
+      auto srcb = from.named_buffers(true);
+      for (auto& b : to.named_buffers(true)) b.value().copy_(srcb[b.key()]);
+    };
+    copy(*model->backbone, *as_single->backbone);
+    copy(*model->head, *as_single->head);
+    V2V_RETURN_IF_ERROR(perception::SavePnpNet(as_single, g, (fs::path(o.out_dir) / "backbone.pt").string()));
+  }
   r.steps_done = step;
   r.finished = step >= o.steps;
   r.final_loss = ema;

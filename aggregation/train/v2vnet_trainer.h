@@ -4,11 +4,19 @@
 //             the receiver's); the number of connected senders per example is drawn
 //             uniformly from [0, min(c, 6)]; optionally warm-started (--init) from a model
 //             of the same config, or of the same config without the sender geometry;
+//             the LiDAR backbone is the frozen single-vehicle one, so every vehicle's z is
+//             computed once into an in-memory cache of examples and a step costs only the
+//             fusion and the output network (the 2-core budget);
+//   "joint":  the paper's joint fine-tune: backbone + aggregation + output network, from a
+//             "v2vnet" model (--init) and the single-vehicle backbone, same inputs; the
+//             cache holds each vehicle's BEV occupancy (bit-packed, 320 KB a vehicle) and
+//             every step runs the backbone forward and backward; the model file then
+//             carries its own backbone (fused_pnp.h) and also is written as a
+//             single-vehicle-format backbone.pt (its backbone and output network) for the
+//             codec stage's --backbone;
 //   "delay":  only the delay-compensation CNN, senders' sweeps start U(0, 0.1 s) earlier,
-//             everything else frozen (initialised from the "v2vnet" model).
-// The LiDAR backbone is the frozen single-vehicle one in both (a deviation from the paper's
-// joint fine-tune, for the 2-core budget: it lets every vehicle's z be computed once into an
-// in-memory cache of examples, so a step costs only the fusion and the output network).
+//             everything else frozen (initialised from a "v2vnet" or "joint" model; z from
+//             that model's backbone).
 // The cache is a pure function of (seed, options); resume rebuilds it and continues from
 // out_dir/checkpoint.pt exactly.
 #pragma once
@@ -25,14 +33,15 @@ namespace v2v::aggregation {
 
 struct FusionTrainOptions {
   std::string out_dir;
-  std::string stage = "v2vnet";   // or "delay"
+  std::string stage = "v2vnet";   // or "joint", "delay"
   std::string backbone_weights;   // single-vehicle model.pt (backbone, and the head's init)
-  std::string init;               // "delay": the v2vnet model.pt to start from; "v2vnet":
+  std::string init;               // "delay", "joint": the model.pt to start from; "v2vnet":
                                   // optional warm start (may lack the sender geometry)
   int steps = 1500;
   int batch = 4;
   double lr = 1e-3;
   double head_lr_scale = 0.3;     // output network learns slower than the new aggregation
+  double backbone_lr_scale = 0.3; // "joint": the backbone's learning rate relative to lr
   uint64_t seed = 11;
   int checkpoint_every = 50;
   bool resume = false;

@@ -1,6 +1,7 @@
 // The fusion training stages and study commands, end to end on a few examples: a stopped
 // v2vnet run resumes to the same weights, the delay stage changes only the delay
-// compensation, and every `v2v eval --study` runs and writes its JSON, table and plot.
+// compensation, the joint stage trains the backbone too, and every `v2v eval --study` runs
+// and writes its JSON, table and plot (also with a joint model).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -118,6 +119,69 @@ TEST(FusionTrainTest, WarmStartAddsTheSenderGeometry) {
   EXPECT_EQ(other.status().code(), StatusCode::kInvalidArgument);
   fs::remove_all(base);
   fs::remove_all(warm);
+}
+
+// `--stage joint`: backbone, aggregation and output network all train, starting from the
+// v2vnet model and the single-vehicle backbone; it resumes like the others; the model file
+// carries the backbone, backbone.pt is the same backbone in the single-vehicle format, and
+// the delay stage continues a joint model with its backbone frozen.
+TEST(FusionTrainTest, JointStageFineTunesTheBackboneToo) {
+  const fs::path base = TempDir("jbase"), joint = TempDir("joint"), split = TempDir("jsplit"), delay = TempDir("jdelay");
+  const sim::SimConfig c;
+  const perception::BevGrid g;
+  ASSERT_TRUE(TrainFusion(c, g, Tiny(base)).ok());
+  FusionTrainOptions o = Tiny(joint);
+  o.stage = "joint";
+  o.init = (base / "model.pt").string();
+  o.steps = 2;
+  auto r = TrainFusion(c, g, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const auto before = Params(o.init), after = Params((joint / "model.pt").string());
+  auto single = perception::LoadPnpNet(o.backbone_weights, g);
+  ASSERT_TRUE(single.ok());
+  int backbone_params = 0, backbone_changed = 0, other_changed = 0;
+  for (const auto& p : (*single)->backbone->named_parameters(true)) {
+    ++backbone_params;
+    backbone_changed += torch::equal(p.value(), after.at("backbone." + p.key())) ? 0 : 1;
+  }
+  for (const auto& [k, v] : before) other_changed += torch::equal(v, after.at(k)) ? 0 : 1;
+  EXPECT_EQ(after.size(), before.size() + static_cast<size_t>(backbone_params));
+  EXPECT_GT(backbone_changed, 0);
+  EXPECT_GT(other_changed, 0);
+  // backbone.pt: the joint backbone (and head) in the single-vehicle format.
+  auto as_single = perception::LoadPnpNet((joint / "backbone.pt").string(), g);
+  ASSERT_TRUE(as_single.ok()) << as_single.status();
+  for (const auto& p : (*as_single)->backbone->named_parameters(true))
+    EXPECT_TRUE(torch::equal(p.value(), after.at("backbone." + p.key()))) << p.key();
+  // Stopped after one step and resumed: the same weights as straight through.
+  o.out_dir = split.string();
+  o.max_steps_this_run = 1;
+  ASSERT_TRUE(TrainFusion(c, g, o).ok());
+  o.max_steps_this_run = 0;
+  o.resume = true;
+  ASSERT_TRUE(TrainFusion(c, g, o).ok());
+  const auto resumed = Params((split / "model.pt").string());
+  for (const auto& [k, v] : after) EXPECT_TRUE(torch::allclose(v, resumed.at(k), 1e-5, 1e-6)) << k;
+  // The delay stage keeps the joint backbone (frozen) and trains only the compensation.
+  FusionTrainOptions d = Tiny(delay);
+  d.stage = "delay";
+  d.init = (joint / "model.pt").string();
+  ASSERT_TRUE(TrainFusion(c, g, d).ok());
+  const auto delayed = Params((delay / "model.pt").string());
+  ASSERT_EQ(delayed.size(), after.size());
+  for (const auto& [k, v] : after)
+    if (k.rfind("v2vnet.delay.", 0) != 0) EXPECT_TRUE(torch::equal(v, delayed.at(k))) << k;
+  // The frozen-backbone stage refuses to continue a joint model (its z would change).
+  FusionTrainOptions v = Tiny(delay / "v");
+  v.init = d.init;
+  EXPECT_EQ(TrainFusion(c, g, v).status().code(), StatusCode::kInvalidArgument);
+  // Evaluation takes V2VNet's z from the joint backbone, baselines from the single one.
+  const testing_support::CliRun e = testing_support::V2v(
+      "eval --snippets 1 --frame-stride 300 --threads 1 --method nofusion,v2vnet,v2vnet+codec,mixed --backbone " V2V_SOURCE_DIR
+      "/deploy/models/pretrain/model.pt --codec-weights " V2V_SOURCE_DIR
+      "/deploy/models/codec/model.pt --fusion-weights " + (delay / "model.pt").string() + " --out " + (delay / "eval.json").string());
+  EXPECT_EQ(e.code, 0) << e.output;
+  for (const fs::path& p : {base, joint, split, delay}) fs::remove_all(p);
 }
 
 using testing_support::CliRun;
