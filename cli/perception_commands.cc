@@ -48,7 +48,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         ->capture_default_str()->check(CLI::NonNegativeNumber);
     cmd->add_option("--object-weight", co->object_weight, "codec: reconstruction weight of cells on/next to objects vs others")
         ->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda); joint: the v2vnet model.pt; delay: the v2vnet or joint model.pt; v2vnet: optional warm start from a V2VNet model.pt");
+    cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda); joint: the v2vnet model.pt (default deploy/models/v2vnet_long3); delay: the v2vnet or joint model.pt (default deploy/models/joint); v2vnet: optional warm start from a V2VNet model.pt");
     cmd->add_option("--backbone", co->backbone_weights, "codec, v2vnet, delay: frozen pretrained network (model.pt; codec: a joint model's backbone.pt for a codec matched to it); joint: the backbone's starting point")->capture_default_str();
     auto fo = AddFusionTrainOptions(cmd);
     cmd->callback([&g, o, co, fo, stage, budget_min, out, steps, batch, lr, seed, stop_after] {
@@ -60,7 +60,8 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         f.out_dir = dir;
         f.backbone_weights = co->backbone_weights;
         f.init = co->init;
-        if (*stage != "v2vnet" && f.init.empty()) f.init = "deploy/models/v2vnet_long3/model.pt";  // the shipped chain
+        if (f.init.empty() && *stage == "joint") f.init = "deploy/models/v2vnet_long3/model.pt";  // the shipped chain
+        if (f.init.empty() && *stage == "delay") f.init = "deploy/models/joint/model.pt";
         if (*steps) f.steps = *steps;
         if (*batch) f.batch = *batch;
         if (*lr > 0) f.lr = *lr;
@@ -144,8 +145,9 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--plot", *plot, "write PR curves (PNG) here");
     cmd->add_option("--codec", o->codec, "send z through a feature codec first: none, raw, quantzstd, learned")
         ->capture_default_str()->check(CLI::IsMember({"none", "raw", "quantzstd", "learned"}));
-    o->codec_weights = "deploy/models/codec/model.pt";
-    cmd->add_option("--codec-weights", o->codec_weights, "learned codec model.pt")->capture_default_str();
+    cmd->add_option("--codec-weights", o->codec_weights,
+                    "learned codec model.pt (default: deploy/models/codec for No Fusion with --codec learned, whose z is the "
+                    "pretrained backbone's; deploy/models/codec_joint for V2VNet + codec, matched to the shipped V2VNet's backbone)");
     auto fe = AddFusionEvalOptions(cmd);
     cmd->add_option("--dump-scoring", fe->dump_dir,
                     "write the scored frames here: gt.json and METHOD_det.json in v2v score's format (docs/metrics.md)");
@@ -159,12 +161,13 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         fe->options.snippets = o->snippets;
         fe->options.frame_stride = o->frame_stride;
         fe->options.threads = o->threads;
-        fe->options.codec_weights = o->codec_weights;
+        if (!o->codec_weights.empty()) fe->options.codec_weights = o->codec_weights;
         fe->grid = LoadGridOrThrow(g);
         RunFusionEval(config, *fe, *method, *out, *plot);
         return;
       }
       if (!std::filesystem::exists(o->weights)) throw CommandError("weights not found: " + o->weights);
+      if (o->codec_weights.empty()) o->codec_weights = "deploy/models/codec/model.pt";
       ProgressBar bar("eval", o->snippets * ((config.NumFrames() - config.dataset.first_frame + o->frame_stride - 1) / o->frame_stride));
       auto r = perception::EvaluateNoFusion(config, LoadGridOrThrow(g), *o, [&](int d, int) { bar.Update(d); });
       bar.Finish();

@@ -48,7 +48,7 @@ struct PipelineOptions {
   FleetMethod method = FleetMethod::kV2VNetCodec;
   std::string backbone_weights = "deploy/models/pretrain/model.pt";
   std::string fusion_weights = "deploy/models/delay/model.pt";
-  std::string codec_weights = "deploy/models/codec/model.pt";
+  std::string codec_weights = "deploy/models/codec_joint/model.pt";  // matched to fusion_weights' backbone
   int draco_bits = 11;  // LiDAR Fusion's Draco position bits (as `v2v eval`)
   int threads = 1;      // libtorch and ray-casting threads of this process
   int z_channels = 64;

@@ -32,7 +32,9 @@ inline constexpr const char* kFusionMethods[] = {"nofusion", "output", "lidar", 
 struct FusionEvalOptions {
   std::string backbone_weights = "deploy/models/pretrain/model.pt";
   std::string fusion_weights = "deploy/models/delay/model.pt";  // the final stage (v2vnet, then delay)
-  std::string codec_weights = "deploy/models/codec/model.pt";
+  // Trained on the z of the shipped V2VNet's own (jointly fine-tuned) backbone; a codec
+  // must match the backbone whose z it codes (deploy/models/codec is the pretrained one's).
+  std::string codec_weights = "deploy/models/codec_joint/model.pt";
   std::vector<std::string> methods{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
   sim::Split split = sim::Split::kTest;
   int snippets = 50;

@@ -19,7 +19,7 @@ PipelineOptions Options(FleetMethod m) {
   o.method = m;
   o.backbone_weights = V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt";
   o.fusion_weights = V2V_SOURCE_DIR "/deploy/models/delay/model.pt";
-  o.codec_weights = V2V_SOURCE_DIR "/deploy/models/codec/model.pt";
+  o.codec_weights = V2V_SOURCE_DIR "/deploy/models/codec_joint/model.pt";
   return o;
 }
 
