@@ -230,8 +230,8 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     const double scale = 0.05 + 0.95 * 0.5 * (1 + std::cos(3.14159265358979 * step / o.steps));
     for (size_t k = 0; k < opt.param_groups().size(); ++k)
       static_cast<torch::optim::AdamOptions&>(opt.param_groups()[k].options()).lr(base_lr[k] * scale);
-    // Pick every example's senders first: the joint stage runs the backbone once over all
-    // vehicles of the step.
+    // Pick every example's senders first: the joint stage runs the backbone over all the
+    // picked vehicles before the fusion.
     struct Pick {
       const CachedExample* e;
       std::vector<int> senders;
