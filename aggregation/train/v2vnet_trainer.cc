@@ -32,6 +32,15 @@ torch::Tensor FromVector(const std::vector<float>& v, std::initializer_list<int6
   return torch::from_blob(const_cast<float*>(v.data()), shape).clone();
 }
 
+// `to` takes `from`'s parameters and buffers (same architecture).
+void CopyWeights(torch::nn::Module& from, torch::nn::Module& to) {
+  torch::NoGradGuard ng;
+  auto src = from.named_parameters(true);
+  for (auto& p : to.named_parameters(true)) p.value().copy_(src[p.key()]);
+  auto srcb = from.named_buffers(true);
+  for (auto& b : to.named_buffers(true)) b.value().copy_(srcb[b.key()]);
+}
+
 // The occupancy is 0/1 (perception::Voxelize), so a bit per voxel keeps it exactly: value i
 // is bit i % 8 of byte i / 8.
 void PackOccupancy(const std::vector<float>& bev, uint8_t* out) {
@@ -171,18 +180,11 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
       if (b.key() != "config" && srcb.contains(b.key())) b.value().copy_(srcb[b.key()]);
     if (o.stage == "joint" && !init->backbone) {
       // The joint fine-tune starts from the single-vehicle backbone the init was trained on.
-      auto sp = single->backbone->named_parameters(true);
-      for (auto& p : model->backbone->named_parameters(true)) p.value().copy_(sp[p.key()]);
-      auto sb = single->backbone->named_buffers(true);
-      for (auto& b : model->backbone->named_buffers(true)) b.value().copy_(sb[b.key()]);
+      CopyWeights(*single->backbone, *model->backbone);
     }
   } else if (o.stage == "v2vnet" && !resuming) {
     // The output network starts from the single-vehicle one.
-    torch::NoGradGuard ng;
-    auto src = single->head->named_parameters(true);
-    for (auto& p : model->head->named_parameters(true)) p.value().copy_(src[p.key()]);
-    auto srcb = single->head->named_buffers(true);
-    for (auto& b : model->head->named_buffers(true)) b.value().copy_(srcb[b.key()]);
+    CopyWeights(*single->head, *model->head);
   }
   std::vector<torch::optim::OptimizerParamGroup> groups;
   if (o.stage != "delay") {
@@ -302,15 +304,8 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     // The single-vehicle format of the joint model's backbone and output network: the
     // codec stage's --backbone (its z) for a codec matched to this model.
     perception::PnpNet as_single(perception::NetConfig{g.Channels(), vc.z_channels});
-    torch::NoGradGuard ng;
-    auto copy = [](torch::nn::Module& from, torch::nn::Module& to) {
-      auto src = from.named_parameters(true);
-      for (auto& p : to.named_parameters(true)) p.value().copy_(src[p.key()]);
-      auto srcb = from.named_buffers(true);
-      for (auto& b : to.named_buffers(true)) b.value().copy_(srcb[b.key()]);
-    };
-    copy(*model->backbone, *as_single->backbone);
-    copy(*model->head, *as_single->head);
+    CopyWeights(*model->backbone, *as_single->backbone);
+    CopyWeights(*model->head, *as_single->head);
     V2V_RETURN_IF_ERROR(perception::SavePnpNet(as_single, g, (fs::path(o.out_dir) / "backbone.pt").string()));
   }
   r.steps_done = step;
