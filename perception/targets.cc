@@ -1,6 +1,7 @@
 #include "perception/targets.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -57,6 +58,40 @@ bool SuppressedBy(const std::vector<ScoredDetection>& kept, const ScoredDetectio
   return false;
 }
 
+namespace {
+
+// k := the score-weighted mean of the candidates that overlap it (k itself is one of them).
+// Sizes are averaged in log space as the head regresses them, headings as unit vectors,
+// forecasts as offsets from each candidate's centre.
+void VoteBox(const std::vector<ScoredDetection>& candidates, double iou, ScoredDetection& k) {
+  const RotatedBox ref = k.box;
+  double w = 0, log_l = 0, log_w = 0, sin_h = 0, cos_h = 0;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  std::array<Eigen::Vector2d, kNumWaypoints> offsets;
+  for (Eigen::Vector2d& v : offsets) v.setZero();
+  for (const ScoredDetection& d : candidates) {
+    if ((d.box.center - ref.center).squaredNorm() > 400.0 || std::cos(d.box.heading - ref.heading) <= 0.0 ||
+        IoU(d.box, ref) < iou)
+      continue;
+    const double a = d.score;
+    w += a;
+    centre += a * d.box.center;
+    log_l += a * std::log(d.box.length);
+    log_w += a * std::log(d.box.width);
+    sin_h += a * std::sin(d.box.heading);
+    cos_h += a * std::cos(d.box.heading);
+    for (size_t q = 0; q < offsets.size(); ++q) offsets[q] += a * (d.forecast.waypoints[q] - d.box.center);
+  }
+  if (!(w > 0)) return;
+  k.box.center = centre / w;
+  k.box.length = std::exp(log_l / w);
+  k.box.width = std::exp(log_w / w);
+  k.box.heading = std::atan2(sin_h, cos_h);
+  for (size_t q = 0; q < offsets.size(); ++q) k.forecast.waypoints[q] = k.box.center + offsets[q] / w;
+}
+
+}  // namespace
+
 std::vector<ScoredDetection> Decode(const BevGrid& g, const float* scores, const float* box, const float* forecast,
                                     const DecodeOptions& o) {
   const int rows = g.OutRows(), cols = g.OutCols();
@@ -65,7 +100,7 @@ std::vector<ScoredDetection> Decode(const BevGrid& g, const float* scores, const
   for (size_t i = 0; i < plane; ++i)
     if (std::isfinite(scores[i]) && scores[i] >= o.score_threshold) cand.push_back(i);
   std::sort(cand.begin(), cand.end(), [&](size_t a, size_t b) { return scores[a] > scores[b]; });
-  std::vector<ScoredDetection> kept;
+  std::vector<ScoredDetection> kept, candidates;
   const double cell = g.OutCell();
   for (size_t idx : cand) {
     if (static_cast<int>(kept.size()) >= o.max_detections) break;
@@ -83,8 +118,11 @@ std::vector<ScoredDetection> Decode(const BevGrid& g, const float* scores, const
           d.box.center + kWaypointScale * Eigen::Vector2d(forecast[plane * static_cast<size_t>(2 * w) + idx],
                                                           forecast[plane * static_cast<size_t>(2 * w + 1) + idx]);
     }
+    candidates.push_back(d);
     if (!SuppressedBy(kept, d, o.nms_iou)) kept.push_back(d);
   }
+  if (o.vote_iou > 0)
+    for (ScoredDetection& k : kept) VoteBox(candidates, o.vote_iou, k);
   return kept;
 }
 

@@ -33,6 +33,12 @@ struct DecodeOptions {
   double score_threshold = 0.1;
   int max_detections = 200;
   double nms_iou = 0.1;  // vehicles do not overlap: suppress any real overlap
+  // Box voting: each kept detection's box and forecast become the score-weighted mean of
+  // every candidate cell's that overlaps it by IoU >= vote_iou with a heading within 90°
+  // (its score stays the highest one). Several cells regress each object; their mean
+  // localises it more tightly than the best-scored cell alone. 0 turns it off. 0.4 was
+  // chosen on the val split (docs/perception.md: AP@0.7 +2.7 No Fusion, +3.4 V2VNet).
+  double vote_iou = 0.4;
 };
 
 // NMS test shared by every decoder and merger: whether d overlaps (IoU > iou, centres within
@@ -40,7 +46,7 @@ struct DecodeOptions {
 bool SuppressedBy(const std::vector<ScoredDetection>& kept, const ScoredDetection& d, double iou);
 
 // Inverts MakeTargets on network outputs (score = sigmoid(logit) already applied), then
-// rotated-box NMS. Planes as in CellTargets.
+// rotated-box NMS and box voting. Planes as in CellTargets.
 std::vector<ScoredDetection> Decode(const BevGrid& grid, const float* scores, const float* box, const float* forecast,
                                     const DecodeOptions& options = DecodeOptions());
 
