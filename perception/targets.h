@@ -37,7 +37,8 @@ struct DecodeOptions {
   // every candidate cell's that overlaps it by IoU >= vote_iou with a heading within 90°
   // (its score stays the highest one). Several cells regress each object; their mean
   // localises it more tightly than the best-scored cell alone. 0 turns it off. 0.4 was
-  // chosen on the val split (docs/perception.md: AP@0.7 +2.7 No Fusion, +3.4 V2VNet).
+  // chosen on the val split (docs/bench/box_voting_val.json: AP@0.7 +2.7 No Fusion, +2.3
+  // Output Fusion, +3.4 V2VNet over plain NMS).
   double vote_iou = 0.4;
 };
 
