@@ -140,7 +140,8 @@ StatusOr<PnpNet> LoadPnpNet(const std::string& path, const BevGrid& grid, int z_
   return net;
 }
 
-LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::Tensor& box, const torch::Tensor& fcst) {
+LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::Tensor& box, const torch::Tensor& fcst,
+                  double box_beta) {
   const torch::Tensor p = torch::sigmoid(out.score_logits);
   const torch::Tensor ce = torch::binary_cross_entropy_with_logits(out.score_logits, cls, {}, {}, at::Reduction::None);
   const torch::Tensor pt = cls * p + (1 - cls) * (1 - p);
@@ -149,7 +150,7 @@ LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::
   LossTerms l;
   l.cls = (alpha * torch::pow(1 - pt, 2.0) * ce).sum() / npos;
   const torch::Tensor mask = cls;  // N x 1 x h x w, broadcast over value planes
-  l.box = (torch::smooth_l1_loss(out.box, box, at::Reduction::None) * mask).sum() / npos;
+  l.box = (torch::smooth_l1_loss(out.box, box, at::Reduction::None, box_beta) * mask).sum() / npos;
   l.forecast = (torch::smooth_l1_loss(out.forecast, fcst, at::Reduction::None) * mask).sum() / npos;
   l.total = l.cls + l.box + l.forecast;
   return l;

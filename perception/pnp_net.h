@@ -93,7 +93,11 @@ struct LossTerms {
   torch::Tensor total, cls, box, forecast;
 };
 // Focal loss (alpha 0.25, gamma 2) on scores normalised by positives; smooth-l1 on box
-// and forecast values at positive cells.
-LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::Tensor& box, const torch::Tensor& fcst);
+// and forecast values at positive cells. box_beta: the box term's smooth-l1 threshold (in
+// the target's units: cells for the centre offset). At 1 (pretraining's) every sub-cell
+// error is in the quadratic zone, where the gradient fades as the box gets close; a
+// smaller one keeps pulling at errors of a few tenths of a metre, which IoU 0.7 needs.
+LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::Tensor& box, const torch::Tensor& fcst,
+                  double box_beta = 1.0);
 
 }  // namespace v2v::perception

@@ -48,10 +48,12 @@ Status WritePrCurvePng(const std::vector<std::pair<std::string, const ApResult*>
   cairo_rotate(cr, -1.5707963);
   cairo_show_text(cr, "precision");
   cairo_restore(cr);
-  const double colors[][3] = {{0.0, 0.45, 0.7}, {0.84, 0.37, 0.0}, {0.0, 0.62, 0.45}, {0.8, 0.47, 0.65}};
+  // Okabe-Ito: distinguishable with colour-blindness; a sixth curve on repeats the first.
+  const double colors[][3] = {{0.0, 0.45, 0.7}, {0.84, 0.37, 0.0}, {0.0, 0.62, 0.45}, {0.8, 0.47, 0.65}, {0.9, 0.62, 0.0}, {0.34, 0.71, 0.91}};
+  constexpr size_t kColors = sizeof(colors) / sizeof(colors[0]);
   for (size_t c = 0; c < curves.size(); ++c) {
     const ApResult& r = *curves[c].second;
-    const double* col = colors[c % 4];
+    const double* col = colors[c % kColors];
     cairo_set_source_rgb(cr, col[0], col[1], col[2]);
     cairo_set_line_width(cr, 2);
     cairo_move_to(cr, px(0), py(r.curve.precision.empty() ? 0 : r.curve.precision.front()));
@@ -59,7 +61,8 @@ Status WritePrCurvePng(const std::vector<std::pair<std::string, const ApResult*>
     cairo_stroke(cr);
     char label[128];
     std::snprintf(label, sizeof(label), "%s: AP %.1f", curves[c].first.c_str(), 100 * r.ap);
-    cairo_move_to(cr, px(0.05), py(0.12) + 18.0 * static_cast<double>(c));
+    // The legend grows upwards from the bottom-left corner, inside the axes.
+    cairo_move_to(cr, px(0.05), py(0.04) - 18.0 * static_cast<double>(curves.size() - 1 - c));
     cairo_show_text(cr, label);
   }
   cairo_destroy(cr);

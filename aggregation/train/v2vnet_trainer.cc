@@ -158,12 +158,11 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   if (!o.init.empty()) {
     V2V_ASSIGN_OR_RETURN(init, LoadFusedPnp(o.init, g));
     // The delay and joint stages continue the given model as it is; the v2vnet stage may add
-    // the sender geometry to a model trained without it (its zero-initialised parts).
-    if (o.stage != "v2vnet") vc = init->v2vnet->config;
-    if (o.stage == "v2vnet" && init->backbone)
-      return InvalidArgumentError("--init has its own backbone (a joint model): continue it with --stage joint");
+    // the sender geometry to a model trained without it (its zero-initialised parts), and
+    // continues a joint model with that model's backbone frozen.
+    if (o.stage != "v2vnet" || init->backbone) vc = init->v2vnet->config;
   }
-  const bool own_backbone = o.stage == "joint" || (o.stage == "delay" && init->backbone);
+  const bool own_backbone = o.stage == "joint" || (init && init->backbone);
   FusedPnp model(vc, g, own_backbone);
   if (init && !resuming) {
     torch::NoGradGuard ng;
@@ -190,8 +189,10 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   if (o.stage != "delay") {
     groups.emplace_back(model->v2vnet->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr));
     groups.emplace_back(model->head->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr * o.head_lr_scale));
-    if (model->backbone)
+    if (o.stage == "joint")
       groups.emplace_back(model->backbone->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr * o.backbone_lr_scale));
+    else if (model->backbone)
+      for (auto& p : model->backbone->parameters()) p.set_requires_grad(false);
   } else {
     for (auto& p : model->parameters()) p.set_requires_grad(false);
     for (auto& p : model->v2vnet->delay->parameters()) p.set_requires_grad(true);
@@ -278,7 +279,7 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
       fcst.push_back(e.fcst);
     }
     const perception::HeadOutput out = model->head->forward(torch::cat(fused, 0));
-    const perception::LossTerms l = perception::PnpLoss(out, torch::cat(cls, 0), torch::cat(box, 0), torch::cat(fcst, 0));
+    const perception::LossTerms l = perception::PnpLoss(out, torch::cat(cls, 0), torch::cat(box, 0), torch::cat(fcst, 0), o.box_beta);
     opt.zero_grad();
     l.total.backward();
     torch::nn::utils::clip_grad_norm_(model->parameters(), 10.0);

@@ -4,7 +4,8 @@
 //             the receiver's); the number of connected senders per example is drawn
 //             uniformly from [0, min(c, 6)]; optionally warm-started (--init) from a model
 //             of the same config, or of the same config without the sender geometry;
-//             the LiDAR backbone is the frozen single-vehicle one, so every vehicle's z is
+//             the LiDAR backbone is the frozen single-vehicle one (or, continuing a
+//             "joint" model, that model's own, kept frozen), so every vehicle's z is
 //             computed once into an in-memory cache of examples and a step costs only the
 //             fusion and the output network (the 2-core budget);
 //   "joint":  the paper's joint fine-tune: backbone + aggregation + output network, from a
@@ -42,6 +43,7 @@ struct FusionTrainOptions {
   double lr = 1e-3;
   double head_lr_scale = 0.3;     // output network learns slower than the new aggregation
   double backbone_lr_scale = 0.3; // "joint": the backbone's learning rate relative to lr
+  double box_beta = 1.0;          // smooth-l1 threshold of the box loss (perception::PnpLoss)
   uint64_t seed = 11;
   int checkpoint_every = 50;
   bool resume = false;

@@ -170,11 +170,24 @@ TEST(FusionTrainTest, JointStageFineTunesTheBackboneToo) {
   const auto delayed = Params((delay / "model.pt").string());
   ASSERT_EQ(delayed.size(), after.size());
   for (const auto& [k, v] : after)
-    if (k.rfind("v2vnet.delay.", 0) != 0) EXPECT_TRUE(torch::equal(v, delayed.at(k))) << k;
-  // The frozen-backbone stage refuses to continue a joint model (its z would change).
+    if (k.rfind("v2vnet.delay.", 0) != 0) {
+      EXPECT_TRUE(torch::equal(v, delayed.at(k))) << k;
+    }
+  // The v2vnet stage continues a joint model with its backbone frozen (the cache's z).
   FusionTrainOptions v = Tiny(delay / "v");
   v.init = d.init;
-  EXPECT_EQ(TrainFusion(c, g, v).status().code(), StatusCode::kInvalidArgument);
+  v.box_beta = 0.1;
+  ASSERT_TRUE(TrainFusion(c, g, v).ok());
+  const auto continued = Params((delay / "v" / "model.pt").string());
+  ASSERT_EQ(continued.size(), after.size());
+  int head_changed = 0;
+  for (const auto& [k, val] : after) {
+    if (k.rfind("backbone.", 0) == 0) {
+      EXPECT_TRUE(torch::equal(val, continued.at(k))) << k;
+    }
+    if (k.rfind("head.", 0) == 0) head_changed += torch::equal(val, continued.at(k)) ? 0 : 1;
+  }
+  EXPECT_GT(head_changed, 0);
   // Evaluation takes V2VNet's z from the joint backbone, baselines from the single one.
   const testing_support::CliRun e = testing_support::V2v(
       "eval --snippets 1 --frame-stride 300 --threads 1 --method nofusion,v2vnet,v2vnet+codec,mixed --backbone " V2V_SOURCE_DIR
