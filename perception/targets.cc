@@ -70,8 +70,8 @@ void VoteBox(const std::vector<ScoredDetection>& candidates, double iou, ScoredD
   std::array<Eigen::Vector2d, kNumWaypoints> offsets;
   for (Eigen::Vector2d& v : offsets) v.setZero();
   for (const ScoredDetection& d : candidates) {
-    if ((d.box.center - ref.center).squaredNorm() > 400.0 || std::cos(d.box.heading - ref.heading) <= 0.0 ||
-        IoU(d.box, ref) < iou)
+    if (!((d.box.center - ref.center).squaredNorm() <= 400.0 && std::cos(d.box.heading - ref.heading) > 0.0 &&
+          IoU(d.box, ref) >= iou))
       continue;
     const double a = d.score;
     w += a;
@@ -112,12 +112,17 @@ std::vector<ScoredDetection> Decode(const BevGrid& g, const float* scores, const
     d.box.length = std::exp(std::clamp(v(2), -2.0, 3.5));
     d.box.width = std::exp(std::clamp(v(3), -2.0, 2.5));
     d.box.heading = std::atan2(v(4), v(5));
-    if (!d.box.center.allFinite() || !std::isfinite(d.box.heading)) continue;
+    if (!d.box.center.allFinite() || !std::isfinite(d.box.heading) || !std::isfinite(d.box.length) ||
+        !std::isfinite(d.box.width))
+      continue;
+    bool finite = true;  // a broken head's NaN/inf cell is no detection, and never votes
     for (int w = 0; w < kNumWaypoints; ++w) {
       d.forecast.waypoints[static_cast<size_t>(w)] =
           d.box.center + kWaypointScale * Eigen::Vector2d(forecast[plane * static_cast<size_t>(2 * w) + idx],
                                                           forecast[plane * static_cast<size_t>(2 * w + 1) + idx]);
+      finite = finite && d.forecast.waypoints[static_cast<size_t>(w)].allFinite();
     }
+    if (!finite) continue;
     candidates.push_back(d);
     if (!SuppressedBy(kept, d, o.nms_iou)) kept.push_back(d);
   }

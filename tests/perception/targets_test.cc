@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace v2v::perception {
@@ -81,6 +82,25 @@ TEST(BoxVotingTest, KeptBoxIsTheScoreWeightedMeanOfItsOverlappingCandidates) {
   // The lone object is the same either way.
   EXPECT_NEAR((voted[1].box.center - plain[1].box.center).norm(), 0.0, 1e-9);
   EXPECT_NEAR(voted[1].box.heading, plain[1].box.heading, 1e-9);
+}
+
+TEST(BoxVotingTest, NonFiniteCandidatesDoNotVote) {
+  const BevGrid g;
+  Planes p(g);
+  const int r = g.OutRows() / 2, c = g.OutCols() / 2;
+  const Eigen::Vector2d o(g.OutCellX(r), g.OutCellY(c));
+  p.Set(r, c, 0.8f, o, 4.5, 1.9, 0.0, {8, 0});
+  p.Set(r + 1, c, 0.6f, o + Eigen::Vector2d(0.2, 0.0), 4.5, 1.9, 0.0, {8, 0});
+  p.Set(r, c + 1, 0.5f, o, 4.5, 1.9, 0.0, {8, 0});
+  const size_t i1 = static_cast<size_t>(r + 1) * static_cast<size_t>(g.OutCols()) + static_cast<size_t>(c);
+  const size_t i2 = static_cast<size_t>(r) * static_cast<size_t>(g.OutCols()) + static_cast<size_t>(c + 1);
+  p.box[p.plane * 2 + i1] = std::numeric_limits<float>::quiet_NaN();       // log length
+  p.forecast[p.plane * 3 + i2] = std::numeric_limits<float>::infinity();  // a waypoint
+  const std::vector<ScoredDetection> d = p.Decode(0.4);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NEAR((d[0].box.center - o).norm(), 0.0, 1e-4) << "the non-finite cells are no detections and do not vote";
+  for (const Eigen::Vector2d& w : d[0].forecast.waypoints) EXPECT_TRUE(w.allFinite());
+  EXPECT_TRUE(std::isfinite(d[0].box.length));
 }
 
 TEST(BoxVotingTest, ExactTargetsStillDecodeExactly) {
