@@ -12,6 +12,7 @@
 #include "aggregation/train/fusion_example.h"
 #include "perception/targets.h"
 #include "perception/train/checkpoint.h"
+#include "perception/train/weight_average.h"
 #include "sim/random.h"
 #include "sim/sdv_selection.h"
 
@@ -201,11 +202,20 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   torch::optim::Adam opt(groups, torch::optim::AdamOptions(o.lr));
   std::vector<double> base_lr;
   for (auto& group : opt.param_groups()) base_lr.push_back(static_cast<torch::optim::AdamOptions&>(group.options()).lr());
+  // Optionally the shipped weights are a moving average of the trained ones; it lives in the
+  // checkpoint, so a resumed run continues it exactly.
+  std::unique_ptr<perception::WeightAverage> ema_weights;
+  if (o.weight_ema > 0) ema_weights = std::make_unique<perception::WeightAverage>(*model, o.weight_ema);
+  perception::ArchiveWriter write_ema;
+  perception::ArchiveReader read_ema;
+  if (ema_weights) {
+    write_ema = [&](torch::serialize::OutputArchive& a) { ema_weights->Write(a); };
+    read_ema = [&](torch::serialize::InputArchive& a) { ema_weights->Read(a); };
+  }
   int step = 0;
   if (resuming) {
-    V2V_ASSIGN_OR_RETURN(step, perception::LoadCheckpoint(*model, opt, ckpt.string()));
+    V2V_ASSIGN_OR_RETURN(step, perception::LoadCheckpoint(*model, opt, ckpt.string(), read_ema));
   }
-
   FusionTrainResult r;
   const auto tc = std::chrono::steady_clock::now();
   // Batch norm of the backbone keeps its statistics (batches of 4 examples are too small to
@@ -285,6 +295,7 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     torch::nn::utils::clip_grad_norm_(model->parameters(), 10.0);
     opt.step();
     ++step;
+    if (ema_weights) ema_weights->Update(*model, step);
     const double loss = l.total.item<double>();
     ema = step == start_step + 1 ? loss : 0.95 * ema + 0.05 * loss;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -297,9 +308,10 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
           << "\n";
       log.flush();
     }
-    if (step % o.checkpoint_every == 0) V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string()));
+    if (step % o.checkpoint_every == 0) V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string(), write_ema));
   }
-  V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string()));
+  V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string(), write_ema));
+  if (ema_weights) ema_weights->CopyTo(*model);  // model.pt (and backbone.pt) ship the average
   V2V_RETURN_IF_ERROR(SaveFusedPnp(model, (fs::path(o.out_dir) / "model.pt").string()));
   if (model->backbone) {
     // The single-vehicle format of the joint model's backbone and output network: the

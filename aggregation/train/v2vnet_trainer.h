@@ -44,6 +44,9 @@ struct FusionTrainOptions {
   double head_lr_scale = 0.3;     // output network learns slower than the new aggregation
   double backbone_lr_scale = 0.3; // "joint": the backbone's learning rate relative to lr
   double box_beta = 1.0;          // smooth-l1 threshold of the box loss (perception::PnpLoss)
+  double weight_ema = 0;          // > 0: model.pt holds this decay's moving average of the
+                                  // trained weights (perception/train/weight_average.h);
+                                  // checkpoint.pt the raw ones and the average
   uint64_t seed = 11;
   int checkpoint_every = 50;
   bool resume = false;

@@ -5,14 +5,22 @@
 
 #include <torch/torch.h>
 
+#include <functional>
 #include <string>
 
 #include "core/status.h"
 
 namespace v2v::perception {
 
-Status SaveCheckpoint(torch::nn::Module& net, torch::optim::Optimizer& opt, int step, const std::string& path);
-// Returns the step the checkpoint was written at; net and opt are restored.
-StatusOr<int> LoadCheckpoint(torch::nn::Module& net, torch::optim::Optimizer& opt, const std::string& path);
+// extra: more training state for the same archive (so it is never out of step with the rest).
+using ArchiveWriter = std::function<void(torch::serialize::OutputArchive&)>;
+using ArchiveReader = std::function<void(torch::serialize::InputArchive&)>;  // may throw
+
+Status SaveCheckpoint(torch::nn::Module& net, torch::optim::Optimizer& opt, int step, const std::string& path,
+                      const ArchiveWriter& extra = nullptr);
+// Returns the step the checkpoint was written at; net and opt are restored (and extra's state:
+// an error when the checkpoint was written without it).
+StatusOr<int> LoadCheckpoint(torch::nn::Module& net, torch::optim::Optimizer& opt, const std::string& path,
+                             const ArchiveReader& extra = nullptr);
 
 }  // namespace v2v::perception

@@ -1,11 +1,12 @@
 // The fusion training stages and study commands, end to end on a few examples: a stopped
-// v2vnet run resumes to the same weights, the delay stage changes only the delay
+// v2vnet run resumes to the same weights (also with a weight average shipped), the delay stage changes only the delay
 // compensation, the joint stage trains the backbone too, and every `v2v eval --study` runs
 // and writes its JSON, table and plot (also with a joint model).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -69,6 +70,40 @@ TEST(FusionTrainTest, AStoppedRunResumesToTheSameWeights) {
   for (const auto& [k, v] : a) EXPECT_TRUE(torch::allclose(v, b.at(k), 1e-5, 1e-6)) << k;
   fs::remove_all(straight);
   fs::remove_all(split);
+}
+
+TEST(FusionTrainTest, WeightAverageIsShippedAndResumesExactly) {
+  const fs::path raw = TempDir("raw"), straight = TempDir("ema"), split = TempDir("ema_split");
+  const sim::SimConfig c;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), Tiny(raw)).ok());
+  FusionTrainOptions o = Tiny(straight);
+  o.weight_ema = 0.5;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  o.out_dir = split.string();
+  o.max_steps_this_run = 2;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  o.max_steps_this_run = 0;
+  o.resume = true;
+  auto resumed = TrainFusion(c, perception::BevGrid(), o);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  const auto last = Params((raw / "model.pt").string()), a = Params((straight / "model.pt").string()),
+             b = Params((split / "model.pt").string());
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size());
+  double moved = 0;  // the average lags the same run's last weights
+  for (const auto& [k, v] : a) {
+    EXPECT_TRUE(torch::allclose(v, b.at(k), 1e-5, 1e-6)) << k;
+    moved = std::max(moved, (v - last.at(k)).abs().max().item<double>());
+  }
+  EXPECT_GT(moved, 1e-5);
+  // A checkpoint written without the average cannot continue one.
+  FusionTrainOptions r = Tiny(raw);
+  r.weight_ema = 0.5;
+  r.resume = true;
+  r.steps = 6;
+  const auto refused = TrainFusion(c, perception::BevGrid(), r);
+  EXPECT_FALSE(refused.ok());
+  for (const auto& d : {raw, straight, split}) fs::remove_all(d);
 }
 
 TEST(FusionTrainTest, DelayStageTrainsOnlyTheDelayCompensation) {
