@@ -132,7 +132,7 @@ std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App*
                   "v2vnet/joint/delay: smooth-l1 threshold of the box loss, in the targets' units (centre offsets in cells); below 1 it keeps pulling at sub-cell errors")
       ->capture_default_str()->check(CLI::Range(0.01, 10.0));
   cmd->add_option("--weight-ema", o->weight_ema,
-                  "v2vnet/joint/delay: ship a moving average of the trained weights with this decay per step, e.g. 0.995 (0: the last weights); the checkpoint keeps both")
+                  "v2vnet/joint/delay: ship a moving average of the trained weights with this decay per step, e.g. 0.995 (0: the last weights); model_last.pt keeps the last ones, the checkpoint both")
       ->capture_default_str()->check(CLI::Range(0.0, 0.9999));
   cmd->add_option("--max-delay", o->max_delay_s, "delay: senders' sweeps start U(0, this) seconds before the receiver's")
       ->capture_default_str()->check(CLI::Range(0.0, 0.5));

@@ -311,7 +311,11 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     if (step % o.checkpoint_every == 0) V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string(), write_ema));
   }
   V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string(), write_ema));
-  if (ema_weights) ema_weights->CopyTo(*model);  // model.pt (and backbone.pt) ship the average
+  if (ema_weights) {
+    // model_last.pt keeps the last weights for comparison; model.pt (and backbone.pt) ship the average.
+    V2V_RETURN_IF_ERROR(SaveFusedPnp(model, (fs::path(o.out_dir) / "model_last.pt").string()));
+    ema_weights->CopyTo(*model);
+  }
   V2V_RETURN_IF_ERROR(SaveFusedPnp(model, (fs::path(o.out_dir) / "model.pt").string()));
   if (model->backbone) {
     // The single-vehicle format of the joint model's backbone and output network: the

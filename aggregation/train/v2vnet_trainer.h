@@ -46,7 +46,7 @@ struct FusionTrainOptions {
   double box_beta = 1.0;          // smooth-l1 threshold of the box loss (perception::PnpLoss)
   double weight_ema = 0;          // > 0: model.pt holds this decay's moving average of the
                                   // trained weights (perception/train/weight_average.h);
-                                  // checkpoint.pt the raw ones and the average
+                                  // model_last.pt the last ones; checkpoint.pt both
   uint64_t seed = 11;
   int checkpoint_every = 50;
   bool resume = false;

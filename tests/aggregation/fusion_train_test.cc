@@ -96,6 +96,8 @@ TEST(FusionTrainTest, WeightAverageIsShippedAndResumesExactly) {
     moved = std::max(moved, (v - last.at(k)).abs().max().item<double>());
   }
   EXPECT_GT(moved, 1e-5);
+  const auto kept = Params((straight / "model_last.pt").string());  // the last weights, beside it
+  for (const auto& [k, v] : last) EXPECT_TRUE(torch::allclose(v, kept.at(k), 1e-5, 1e-6)) << k;
   // A checkpoint written without the average cannot continue one.
   FusionTrainOptions r = Tiny(raw);
   r.weight_ema = 0.5;
