@@ -48,7 +48,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         ->capture_default_str()->check(CLI::NonNegativeNumber);
     cmd->add_option("--object-weight", co->object_weight, "codec: reconstruction weight of cells on/next to objects vs others")
         ->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda); joint: the v2vnet model.pt (default deploy/models/v2vnet_long3); delay: the V2VNet model.pt to compensate (default deploy/models/box_beta); v2vnet: optional warm start from a V2VNet model.pt (one with its own backbone, from the joint stage, keeps it frozen)");
+    cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda); joint: the v2vnet model.pt (default deploy/models/v2vnet_long3); delay: the V2VNet model.pt to compensate (default deploy/models/box_beta3); v2vnet: optional warm start from a V2VNet model.pt (one with its own backbone, from the joint stage, keeps it frozen)");
     cmd->add_option("--backbone", co->backbone_weights, "codec, v2vnet, delay: frozen pretrained network (model.pt; codec: a joint model's backbone.pt for a codec matched to it); joint: the backbone's starting point")->capture_default_str();
     auto fo = AddFusionTrainOptions(cmd);
     cmd->callback([&g, o, co, fo, stage, budget_min, out, steps, batch, lr, seed, stop_after] {
@@ -61,7 +61,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         f.backbone_weights = co->backbone_weights;
         f.init = co->init;
         if (f.init.empty() && *stage == "joint") f.init = "deploy/models/v2vnet_long3/model.pt";  // the shipped chain
-        if (f.init.empty() && *stage == "delay") f.init = "deploy/models/box_beta/model.pt";
+        if (f.init.empty() && *stage == "delay") f.init = "deploy/models/box_beta3/model.pt";
         if (*steps) f.steps = *steps;
         if (*batch) f.batch = *batch;
         if (*lr > 0) f.lr = *lr;
