@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "perception/own_footprint.h"
 #include "perception/targets.h"
 
 namespace v2v::aggregation {
@@ -43,7 +44,7 @@ ScoredDetection AdvanceAlongForecast(const ScoredDetection& d, double dt_s) {
 
 std::vector<ScoredDetection> FuseOutputs(const std::vector<ScoredDetection>& own, const std::vector<SenderDetections>& senders,
                                          const OutputFusionOptions& o, int* skipped) {
-  std::vector<ScoredDetection> all = own;
+  std::vector<ScoredDetection> all = o.own_footprint ? perception::DropOnOwnFootprint(own, *o.own_footprint) : own;
   for (const SenderDetections& s : senders) {
     if (!std::isfinite(s.T_k_i.x()) || !std::isfinite(s.T_k_i.y()) || !std::isfinite(s.T_k_i.heading()) ||
         !std::isfinite(s.dt_s) || s.dt_s < 0 || s.dt_s > 0.5) {
@@ -53,7 +54,9 @@ std::vector<ScoredDetection> FuseOutputs(const std::vector<ScoredDetection>& own
     for (const ScoredDetection& d : s.detections) {
       if (!d.box.center.allFinite() || !std::isfinite(d.score)) continue;
       ScoredDetection t = AdvanceAlongForecast(TransformDetection(d, s.T_k_i), s.dt_s);
-      if (std::abs(t.box.center.x()) <= o.x_half && std::abs(t.box.center.y()) <= o.y_half) all.push_back(t);
+      if (std::abs(t.box.center.x()) > o.x_half || std::abs(t.box.center.y()) > o.y_half) continue;
+      if (o.own_footprint && perception::OnOwnFootprint(*o.own_footprint, t.box)) continue;
+      all.push_back(t);
     }
   }
   std::stable_sort(all.begin(), all.end(), [](const ScoredDetection& a, const ScoredDetection& b) { return a.score > b.score; });

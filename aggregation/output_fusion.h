@@ -5,6 +5,7 @@
 // Torch-free.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "core/se2.h"
@@ -21,6 +22,8 @@ struct SenderDetections {
 struct OutputFusionOptions {
   double nms_iou = 0.1;               // as the single-vehicle decoder
   double x_half = 100.0, y_half = 40.0;  // the receiver's output region
+  // The receiver's own box: every detection on it (own_footprint.h) is dropped before NMS.
+  std::optional<RotatedBox> own_footprint;
 };
 
 // Detection (box + forecast) expressed in another frame.
@@ -32,7 +35,8 @@ perception::ScoredDetection TransformDetection(const perception::ScoredDetection
 perception::ScoredDetection AdvanceAlongForecast(const perception::ScoredDetection& d, double dt_s);
 
 // Merges own and senders' detections (senders with non-finite pose or delay are skipped and
-// counted in *skipped), keeps those in the output region, NMS by score.
+// counted in *skipped), keeps those in the output region and off the receiver's own
+// footprint, NMS by score.
 std::vector<perception::ScoredDetection> FuseOutputs(const std::vector<perception::ScoredDetection>& own,
                                                      const std::vector<SenderDetections>& senders,
                                                      const OutputFusionOptions& options = OutputFusionOptions(),

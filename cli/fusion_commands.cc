@@ -174,6 +174,8 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   cmd->add_option("--delay", o.delay_max_s, "senders' sweeps start U(0, this) s before the receiver's")->capture_default_str()->check(CLI::Range(0.0, 0.5));
   cmd->add_option("--pose-noise", o.pose_sigma_m, "Gaussian sigma (m, per axis) on the senders' reported positions")->capture_default_str()->check(CLI::Range(0.0, 5.0));
   cmd->add_option("--heading-noise", o.heading_sigma_deg, "von Mises sigma (degrees) on the senders' reported headings")->capture_default_str()->check(CLI::Range(0.0, 45.0));
+  cmd->add_option("--bootstrap", o.bootstrap_resamples, "paired bootstrap resamples over frames for the 95 % intervals of each fusion method against each baseline (0: none)")
+      ->capture_default_str()->check(CLI::Range(0, 100000));
   cmd->add_option("--draco-bits", o.draco_bits, "LiDAR Fusion: Draco position quantisation bits")->capture_default_str()->check(CLI::Range(6, 20));
   return f;
 }
@@ -211,6 +213,9 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
     const FusionEvalResult r = RunOne(c, f.grid, o, f.study.empty() ? "eval" : f.study);
     std::printf("%d frames, %.2f senders per receiver on average:\n%s\nAP@0.5 by LiDAR points on the object (receiver's own sweep) and by speed (objects):\n%s",
                 r.frames, r.mean_senders, aggregation::FusionEvalTable(r).c_str(), VisibilityTable(r).c_str());
+    if (!r.paired_differences.empty())
+      std::printf("\nPaired differences over frames, observed [95 %% bootstrap interval, %d resamples]:\n%s", o.bootstrap_resamples,
+                  aggregation::PairedDifferencesTable(r).c_str());
     for (const auto& me : r.methods) std::printf("%s: %.1f ms per frame at the receiver (%d threads)\n", me.method.c_str(), me.ms_receiver, o.threads);
     const std::string json = aggregation::FusionEvalToJson(r, o) + "\n";
     if (!out_json.empty()) Check(WriteFileAtomically(out_json, json));
@@ -225,7 +230,9 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
     if (!f.study.empty()) {
       Check(WriteFileAtomically((dir / (f.study + ".json")).string(), json));
       Check(WriteFileAtomically((dir / (f.study + ".md")).string(),
-                                f.study == "visibility" ? VisibilityTable(r) : aggregation::FusionEvalTable(r)));
+                                f.study == "visibility" ? VisibilityTable(r)
+                                                        : aggregation::FusionEvalTable(r) + "\nPaired differences over frames, observed [95 % bootstrap interval]:\n\n" +
+                                                              aggregation::PairedDifferencesTable(r)));
       Check(perception::WritePrCurvePng(curves, (dir / (f.study + ".png")).string()));
       std::printf("wrote %s/%s.{json,md,png}\n", f.out_dir.c_str(), f.study.c_str());
     }

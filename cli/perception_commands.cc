@@ -136,7 +136,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--method", *method,
                     "nofusion, output, lidar, v2vnet, v2vnet+codec, mixed, a comma-separated list of them, or all (every method on the same frames)")
         ->capture_default_str();
-    cmd->add_option("--split", *split, "train, val or test")->capture_default_str()->check(CLI::IsMember({"train", "val", "test"}));
+    cmd->add_option("--split", *split, "train, val, test (development) or test2 (held out: score once per frozen recipe)")->capture_default_str()->check(CLI::IsMember({"train", "val", "test", "test2"}));
     cmd->add_option("--weights", o->weights, "model.pt")->capture_default_str();
     cmd->add_option("--snippets", o->snippets, "snippets to evaluate")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--frame-stride", o->frame_stride, "frames between evaluated samples")->capture_default_str()->check(CLI::PositiveNumber);

@@ -151,7 +151,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     auto split = std::make_shared<std::string>("test");
     auto snippets = std::make_shared<int>(-1);
     auto out = std::make_shared<std::string>();
-    cmd->add_option("--split", *split, "train, val or test")->capture_default_str()->check(CLI::IsMember({"train", "val", "test"}));
+    cmd->add_option("--split", *split, "train, val, test (development) or test2 (held out: score once per frozen recipe)")->capture_default_str()->check(CLI::IsMember({"train", "val", "test", "test2"}));
     cmd->add_option("--snippets", *snippets, "at most this many snippets (default: the whole split)")
         ->check(CLI::PositiveNumber);
     cmd->add_option("--out", *out, "index file to write")->required();
@@ -183,7 +183,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     auto o = std::make_shared<sim::DatasetStatsOptions>();
     auto split = std::make_shared<std::string>("val");
     auto json_out = std::make_shared<std::string>();
-    cmd->add_option("--split", *split, "train, val or test")->capture_default_str()->check(CLI::IsMember({"train", "val", "test"}));
+    cmd->add_option("--split", *split, "train, val, test (development) or test2 (held out: score once per frozen recipe)")->capture_default_str()->check(CLI::IsMember({"train", "val", "test", "test2"}));
     cmd->add_option("--snippets", o->snippets, "snippets to sample")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--samples", o->samples_per_snippet, "frames per snippet")->capture_default_str()->check(CLI::Range(1, 250));
     cmd->add_option("--threads", o->threads, "ray-casting threads")->capture_default_str()->check(CLI::Range(1, 64));

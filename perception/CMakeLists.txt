@@ -1,5 +1,5 @@
 # perception: metrics (no tensors) first; the network, voxeliser and training follow.
-add_library(v2v_metrics STATIC metrics.cc bev_grid.cc grid_config.cc targets.cc)
+add_library(v2v_metrics STATIC metrics.cc bev_grid.cc grid_config.cc targets.cc own_footprint.cc paired_bootstrap.cc)
 target_link_libraries(v2v_metrics PUBLIC v2v_core PRIVATE nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_metrics)
 

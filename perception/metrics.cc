@@ -27,26 +27,13 @@ std::vector<Ranked> GlobalOrder(const std::vector<EvalFrame>& frames) {
   return r;
 }
 
-// Greedy matching in global score order; match[i] = ground-truth index or -1.
+// Greedy matching in global score order; match[i] = ground-truth index or -1. A frame's
+// matches depend only on its own detections' order, so this is MatchInFrame per frame.
 std::vector<int> Match(const std::vector<EvalFrame>& frames, const std::vector<Ranked>& order, double thr) {
-  std::vector<std::vector<bool>> used(frames.size());
-  for (size_t f = 0; f < frames.size(); ++f) used[f].assign(frames[f].ground_truth.size(), false);
+  std::vector<std::vector<int>> per_frame(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) per_frame[f] = MatchInFrame(frames[f], thr);
   std::vector<int> match(order.size(), -1);
-  for (size_t i = 0; i < order.size(); ++i) {
-    const EvalFrame& fr = frames[order[i].frame];
-    const RotatedBox& b = fr.detections[order[i].det].box;
-    double best = -1.0;
-    int best_j = -1;
-    for (size_t j = 0; j < fr.ground_truth.size(); ++j) {
-      if (used[order[i].frame][j]) continue;
-      const double iou = IoU(b, fr.ground_truth[j].box);
-      if (iou > best) best = iou, best_j = static_cast<int>(j);
-    }
-    if (best_j >= 0 && best >= thr) {
-      used[order[i].frame][static_cast<size_t>(best_j)] = true;
-      match[i] = best_j;
-    }
-  }
+  for (size_t i = 0; i < order.size(); ++i) match[i] = per_frame[order[i].frame][order[i].det];
   return match;
 }
 
@@ -58,6 +45,69 @@ int CountGroundTruth(const std::vector<EvalFrame>& frames) {
 
 }  // namespace
 
+std::vector<int> MatchInFrame(const EvalFrame& fr, double thr) {
+  std::vector<size_t> order(fr.detections.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  // Stable on ties, as the global order (GlobalOrder) within one frame.
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return fr.detections[a].score > fr.detections[b].score; });
+  std::vector<bool> used(fr.ground_truth.size(), false);
+  std::vector<int> match(fr.detections.size(), -1);
+  for (size_t d : order) {
+    const RotatedBox& b = fr.detections[d].box;
+    double best = -1.0;
+    int best_j = -1;
+    for (size_t j = 0; j < fr.ground_truth.size(); ++j) {
+      if (used[j]) continue;
+      const double iou = IoU(b, fr.ground_truth[j].box);
+      if (iou > best) best = iou, best_j = static_cast<int>(j);
+    }
+    if (best_j >= 0 && best >= thr) {
+      used[static_cast<size_t>(best_j)] = true;
+      match[d] = best_j;
+    }
+  }
+  return match;
+}
+
+double ApFromRanked(const std::vector<bool>& true_positive, int num_ground_truth, PrCurve* curve) {
+  if (num_ground_truth <= 0) return 0.0;
+  std::vector<double> recall, precision;
+  recall.reserve(true_positive.size());
+  precision.reserve(true_positive.size());
+  int tp = 0;
+  for (size_t i = 0; i < true_positive.size(); ++i) {
+    tp += true_positive[i];
+    recall.push_back(static_cast<double>(tp) / num_ground_truth);
+    precision.push_back(static_cast<double>(tp) / static_cast<double>(i + 1));
+  }
+  // All-point interpolation over the precision envelope.
+  std::vector<double> env = precision;
+  for (size_t i = env.size(); i-- > 1;) env[i - 1] = std::max(env[i - 1], env[i]);
+  double ap = 0.0, prev_recall = 0.0;
+  for (size_t i = 0; i < env.size(); ++i) {
+    ap += (recall[i] - prev_recall) * env[i];
+    prev_recall = recall[i];
+  }
+  if (curve) {
+    curve->recall = std::move(recall);
+    curve->precision = std::move(precision);
+  }
+  return ap;
+}
+
+size_t OperatingPoint(const std::vector<bool>& true_positive, int num_ground_truth, double recall_target) {
+  const size_t n = true_positive.size();
+  int tp = 0, best_tp = 0;
+  size_t best_k = n;
+  for (size_t i = 0; i < n; ++i) {
+    tp += true_positive[i];
+    if (tp > best_tp) best_tp = tp, best_k = i + 1;
+    if (num_ground_truth > 0 && static_cast<double>(tp) / num_ground_truth >= recall_target) return i + 1;
+  }
+  return best_k;
+}
+
 ApResult AveragePrecision(const std::vector<EvalFrame>& frames, double thr) {
   ApResult r;
   r.num_ground_truth = CountGroundTruth(frames);
@@ -65,21 +115,10 @@ ApResult AveragePrecision(const std::vector<EvalFrame>& frames, double thr) {
   r.num_detections = static_cast<int>(order.size());
   if (r.num_ground_truth == 0) return r;
   const std::vector<int> match = Match(frames, order, thr);
-  int tp = 0;
-  for (size_t i = 0; i < order.size(); ++i) {
-    tp += match[i] >= 0;
-    r.curve.recall.push_back(static_cast<double>(tp) / r.num_ground_truth);
-    r.curve.precision.push_back(static_cast<double>(tp) / static_cast<double>(i + 1));
-    r.curve.score.push_back(order[i].score);
-  }
-  // All-point interpolation over the precision envelope.
-  std::vector<double> env = r.curve.precision;
-  for (size_t i = env.size(); i-- > 1;) env[i - 1] = std::max(env[i - 1], env[i]);
-  double prev_recall = 0.0;
-  for (size_t i = 0; i < env.size(); ++i) {
-    r.ap += (r.curve.recall[i] - prev_recall) * env[i];
-    prev_recall = r.curve.recall[i];
-  }
+  std::vector<bool> tp(order.size());
+  for (size_t i = 0; i < order.size(); ++i) tp[i] = match[i] >= 0;
+  r.ap = ApFromRanked(tp, r.num_ground_truth, &r.curve);
+  for (const Ranked& o : order) r.curve.score.push_back(o.score);
   return r;
 }
 
@@ -103,19 +142,9 @@ ForecastResult EvaluateForecast(const std::vector<EvalFrame>& frames, double rec
   const std::vector<Ranked> order = GlobalOrder(frames);
   if (order.empty()) return r;
   const std::vector<int> match = Match(frames, order, 0.5);
-  // Operating point: first k with recall >= target, else the highest recall reached.
-  size_t k = order.size();
-  int tp = 0, best_tp = 0;
-  size_t best_k = order.size();
-  for (size_t i = 0; i < order.size(); ++i) {
-    tp += match[i] >= 0;
-    if (tp > best_tp) best_tp = tp, best_k = i + 1;
-    if (n_gt > 0 && static_cast<double>(tp) / n_gt >= recall_target) {
-      k = i + 1;
-      break;
-    }
-  }
-  if (n_gt == 0 || static_cast<double>(tp) / n_gt < recall_target) k = best_k;
+  std::vector<bool> tp(order.size());
+  for (size_t i = 0; i < order.size(); ++i) tp[i] = match[i] >= 0;
+  const size_t k = OperatingPoint(tp, n_gt, recall_target);
   r.score_threshold = order[k - 1].score;
   r.detections_at_operating_point = static_cast<int>(k);
   double l2[3] = {0, 0, 0};

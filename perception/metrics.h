@@ -59,6 +59,16 @@ struct ApResult {
 
 ApResult AveragePrecision(const std::vector<EvalFrame>& frames, double iou_threshold);
 
+// The pieces every AP and operating point is built from (also the paired bootstrap's):
+// - one frame's greedy matching in its score order (ties by index): match[d] = ground-truth
+//   index of detection d, or -1; the global-order matching is this per frame;
+// - AP of detections already in global score order, given whether each is a true positive
+//   (fills `curve`'s recall and precision when given);
+// - the operating point: how many of them reach `recall_target` (or the highest recall).
+std::vector<int> MatchInFrame(const EvalFrame& frame, double iou_threshold);
+double ApFromRanked(const std::vector<bool>& true_positive, int num_ground_truth, PrCurve* curve = nullptr);
+size_t OperatingPoint(const std::vector<bool>& true_positive, int num_ground_truth, double recall_target);
+
 struct ForecastResult {
   double score_threshold = 0.0;
   double recall = 0.0;           // recall reached at the operating point (IoU 0.5)

@@ -156,11 +156,12 @@ LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::
   return l;
 }
 
-std::vector<ScoredDetection> DetectOnZ(const BevGrid& grid, OutputNetwork& head, const torch::Tensor& z) {
+std::vector<ScoredDetection> DetectOnZ(const BevGrid& grid, OutputNetwork& head, const torch::Tensor& z,
+                                       const DecodeOptions& options) {
   const HeadOutput out = head->forward(z);
   const torch::Tensor score = torch::sigmoid(out.score_logits).contiguous();
   const torch::Tensor box = out.box.contiguous(), fc = out.forecast.contiguous();
-  return Decode(grid, score.data_ptr<float>(), box.data_ptr<float>(), fc.data_ptr<float>());
+  return Decode(grid, score.data_ptr<float>(), box.data_ptr<float>(), fc.data_ptr<float>(), options);
 }
 
 }  // namespace v2v::perception

@@ -66,8 +66,10 @@ struct OutputNetworkImpl : torch::nn::Module {
 TORCH_MODULE(OutputNetwork);
 
 // The output network on z (1 x C x h x w), sigmoid on the scores, then Decode(): the
-// detections every evaluator and vehicle publishes.
-std::vector<ScoredDetection> DetectOnZ(const BevGrid& grid, OutputNetwork& head, const torch::Tensor& z);
+// detections every evaluator and vehicle publishes (a receiver passes its own footprint in
+// `options`).
+std::vector<ScoredDetection> DetectOnZ(const BevGrid& grid, OutputNetwork& head, const torch::Tensor& z,
+                                       const DecodeOptions& options = DecodeOptions());
 
 struct PnpNetImpl : torch::nn::Module {
   explicit PnpNetImpl(const NetConfig& c);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "perception/own_footprint.h"
+
 namespace v2v::perception {
 
 CellTargets MakeTargets(const BevGrid& g, const std::vector<GroundTruthObject>& objects) {
@@ -123,6 +125,7 @@ std::vector<ScoredDetection> Decode(const BevGrid& g, const float* scores, const
       finite = finite && d.forecast.waypoints[static_cast<size_t>(w)].allFinite();
     }
     if (!finite) continue;
+    if (o.own_footprint && OnOwnFootprint(*o.own_footprint, d.box)) continue;
     candidates.push_back(d);
     if (!SuppressedBy(kept, d, o.nms_iou)) kept.push_back(d);
   }

@@ -7,6 +7,7 @@
 // sin and cos of heading) and 12 forecast values ((waypoint - centre) / kWaypointScale).
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "core/rotated_box.h"
@@ -40,6 +41,9 @@ struct DecodeOptions {
   // chosen on the val split (docs/bench/box_voting_val.json: AP@0.7 +2.7 No Fusion, +2.3
   // Output Fusion, +3.4 V2VNet over plain NMS).
   double vote_iou = 0.4;
+  // The receiver's own box (own_footprint.h): candidates on it are no detection and never
+  // vote, so the vehicle itself can neither be reported nor suppress a neighbour in NMS.
+  std::optional<RotatedBox> own_footprint;
 };
 
 // NMS test shared by every decoder and merger: whether d overlaps (IoU > iou, centres within
@@ -47,7 +51,8 @@ struct DecodeOptions {
 bool SuppressedBy(const std::vector<ScoredDetection>& kept, const ScoredDetection& d, double iou);
 
 // Inverts MakeTargets on network outputs (score = sigmoid(logit) already applied), then
-// rotated-box NMS and box voting. Planes as in CellTargets.
+// drops candidates on the receiver's own footprint, then rotated-box NMS and box voting.
+// Planes as in CellTargets.
 std::vector<ScoredDetection> Decode(const BevGrid& grid, const float* scores, const float* box, const float* forecast,
                                     const DecodeOptions& options = DecodeOptions());
 

@@ -13,6 +13,7 @@ const char* SplitName(Split s) {
     case Split::kTrain: return "train";
     case Split::kVal: return "val";
     case Split::kTest: return "test";
+    case Split::kTest2: return "test2";
   }
   return "?";
 }
@@ -21,11 +22,18 @@ StatusOr<Split> ParseSplit(const std::string& name) {
   if (name == "train") return Split::kTrain;
   if (name == "val") return Split::kVal;
   if (name == "test") return Split::kTest;
-  return InvalidArgumentError("unknown split '" + name + "' (expected train, val or test)");
+  if (name == "test2") return Split::kTest2;
+  return InvalidArgumentError("unknown split '" + name + "' (expected train, val, test or test2)");
 }
 
 const SplitRange& SplitSeeds(const DatasetOptions& o, Split split) {
-  return split == Split::kTrain ? o.train : (split == Split::kVal ? o.val : o.test);
+  switch (split) {
+    case Split::kTrain: return o.train;
+    case Split::kVal: return o.val;
+    case Split::kTest: return o.test;
+    case Split::kTest2: return o.test2;
+  }
+  return o.test;
 }
 
 DatasetIndex BuildIndex(const SimConfig& config, Split split, int max_snippets,

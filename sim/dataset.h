@@ -3,7 +3,7 @@
 // but the index needs storing.
 //
 // Splits (defaults, deploy/configs/default.json "sim.dataset"): train = seeds 100000..,
-// val = 200000.., test = 300000..; frames first_frame, first_frame + stride, ... of each
+// val = 200000.., test = 300000.., test2 = 400000..; frames first_frame, first_frame + stride, ... of each
 // 25 s snippet.
 #pragma once
 
@@ -17,7 +17,9 @@
 
 namespace v2v::sim {
 
-enum class Split { kTrain = 0, kVal = 1, kTest = 2 };
+// kTest is the development split the project has scored between runs; kTest2 is held out
+// and scored once per frozen recipe.
+enum class Split { kTrain = 0, kVal = 1, kTest = 2, kTest2 = 3 };
 const char* SplitName(Split s);
 StatusOr<Split> ParseSplit(const std::string& name);
 const SplitRange& SplitSeeds(const DatasetOptions& options, Split split);

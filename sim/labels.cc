@@ -5,6 +5,11 @@
 
 namespace v2v::sim {
 
+RotatedBox OwnFootprint(const Scene& scene, int actor) {
+  const VehicleShape& shape = scene.actors[static_cast<size_t>(actor)].shape;
+  return RotatedBox{Eigen::Vector2d::Zero(), shape.length, shape.width, 0.0};
+}
+
 FrameLabels LabelFrame(const Scene& scene, int frame, int ego, const std::vector<int>& sdvs, const EvalRegion& region) {
   FrameLabels out;
   out.seed = scene.seed;
@@ -14,6 +19,7 @@ FrameLabels LabelFrame(const Scene& scene, int frame, int ego, const std::vector
   out.time = scene.SweepStart(ego, frame);
   out.ego_pose = scene.actors[static_cast<size_t>(ego)].track.PoseAt(out.time);
   const Se2 world_to_ego = out.ego_pose.inverse();
+  out.ego_box = OwnFootprint(scene, ego);
   for (const Actor& a : scene.actors) {
     if (a.id == ego) continue;
     const Se2 pose = a.track.PoseAt(out.time);
@@ -60,6 +66,8 @@ std::string LabelsToJson(const FrameLabels& labels) {
   j["ego"] = labels.ego;
   j["time_ns"] = labels.time.ns();
   j["ego_pose"] = {{"x", labels.ego_pose.x()}, {"y", labels.ego_pose.y()}, {"heading", labels.ego_pose.heading()}};
+  j["ego_box"] = {{"x", labels.ego_box.center.x()}, {"y", labels.ego_box.center.y()}, {"length", labels.ego_box.length},
+                  {"width", labels.ego_box.width}, {"heading", labels.ego_box.heading}};
   j["sdvs"] = labels.sdvs;
   json objs = json::array();
   for (const ObjectLabel& o : labels.objects) {

@@ -47,12 +47,18 @@ struct FrameLabels {
   int ego = 0;
   SimTime time;  // ego sweep start
   Se2 ego_pose;  // world frame
+  RotatedBox ego_box;  // the ego's own footprint in its frame: in every scorer's ignore set
   std::vector<int> sdvs;
   std::vector<ObjectLabel> objects;
 };
 
+// An actor's box in its own frame (centred at its pose, heading 0): what a receiving SDV
+// knows of its own footprint (perception/own_footprint.h).
+RotatedBox OwnFootprint(const Scene& scene, int actor);
+
 // Labels of every actor (except the ego) whose centre lies in `region` at the ego's sweep
-// start of `frame`. Actors listed in `sdvs` are flagged is_sdv.
+// start of `frame`. Actors listed in `sdvs` are flagged is_sdv; the ego's own box is
+// `ego_box`, not an object.
 FrameLabels LabelFrame(const Scene& scene, int frame, int ego, const std::vector<int>& sdvs,
                        const EvalRegion& region = EvalRegion());
 

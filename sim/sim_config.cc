@@ -172,6 +172,7 @@ Status Validate(const SimConfig& c) {
   V2V_RETURN_IF_ERROR(CheckSection("sim.dataset.train.", c.dataset.train, V2V_VISITOR(VisitSplit)));
   V2V_RETURN_IF_ERROR(CheckSection("sim.dataset.val.", c.dataset.val, V2V_VISITOR(VisitSplit)));
   V2V_RETURN_IF_ERROR(CheckSection("sim.dataset.test.", c.dataset.test, V2V_VISITOR(VisitSplit)));
+  V2V_RETURN_IF_ERROR(CheckSection("sim.dataset.test2.", c.dataset.test2, V2V_VISITOR(VisitSplit)));
   if (c.city.building_min_height_m > c.city.building_max_height_m)
     return InvalidArgumentError("sim.city.building_min_height_m must not exceed building_max_height_m");
   if (c.traffic.speed_min_mps > c.traffic.speed_max_mps)
@@ -217,12 +218,13 @@ StatusOr<SimConfig> SimConfigFromJsonText(const std::string& text) {
     if (d != s.end()) {
       if (!d->is_object()) return InvalidArgumentError("sim.dataset must be an object");
       for (auto k = d->begin(); k != d->end(); ++k) {
-        static const std::set<std::string> kKeys = {"train", "val", "test", "frame_stride", "first_frame"};
+        static const std::set<std::string> kKeys = {"train", "val", "test", "test2", "frame_stride", "first_frame"};
         if (!kKeys.count(k.key())) return InvalidArgumentError("unknown config key sim.dataset." + k.key());
       }
       V2V_RETURN_IF_ERROR(ReadSection(*d, "sim.dataset.", "train", c.dataset.train, V2V_VISITOR(VisitSplit)));
       V2V_RETURN_IF_ERROR(ReadSection(*d, "sim.dataset.", "val", c.dataset.val, V2V_VISITOR(VisitSplit)));
       V2V_RETURN_IF_ERROR(ReadSection(*d, "sim.dataset.", "test", c.dataset.test, V2V_VISITOR(VisitSplit)));
+      V2V_RETURN_IF_ERROR(ReadSection(*d, "sim.dataset.", "test2", c.dataset.test2, V2V_VISITOR(VisitSplit)));
       JsonReader r{*d, "sim.dataset.", Status::Ok(), {}};
       r("frame_stride", c.dataset.frame_stride);
       r("first_frame", c.dataset.first_frame);
@@ -256,7 +258,7 @@ std::string SimConfigToJsonText(const SimConfig& config) {
   write("sdv", c.sdv, V2V_VISITOR(VisitSdv));
   json ds = json::object();
   for (auto [name, split] : {std::pair<const char*, SplitRange*>{"train", &c.dataset.train},
-                             {"val", &c.dataset.val}, {"test", &c.dataset.test}}) {
+                             {"val", &c.dataset.val}, {"test", &c.dataset.test}, {"test2", &c.dataset.test2}}) {
     json o = json::object();
     JsonWriter w{o};
     VisitSplit(*split, w);

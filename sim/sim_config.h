@@ -70,7 +70,8 @@ struct SplitRange {
 struct DatasetOptions {
   SplitRange train{100000, 300};
   SplitRange val{200000, 20};
-  SplitRange test{300000, 50};
+  SplitRange test{300000, 50};   // the development split: scored between training runs
+  SplitRange test2{400000, 50};  // held out: scored once per frozen recipe (README says when)
   int frame_stride = 10;   // frames subsampled from each snippet (10 => one sample per second)
   int first_frame = 5;     // leaves the past 5 sweeps inside the snippet
 };

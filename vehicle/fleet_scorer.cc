@@ -84,7 +84,7 @@ FleetScore ScoreFleet(const sim::Scene& scene, const std::vector<uint32_t>& sdvs
       }
       const sim::FrameLabels labels = sim::LabelFrame(scene, k, static_cast<int>(v), sdv_ids);
       std::vector<perception::GroundTruthObject> scored;
-      std::vector<RotatedBox> ignored;
+      std::vector<RotatedBox> ignored{labels.ego_box};  // the receiver itself and the other SDVs
       for (const sim::ObjectLabel& o : labels.objects) {
         if (o.is_sdv) ignored.push_back(o.box);
         else scored.push_back({o.box, o.future});

@@ -10,14 +10,18 @@
 #include "compression/learned/learned_codec.h"
 #include "core/crc32c.h"
 #include "perception/targets.h"
+#include "sim/labels.h"
 #include "sim/lidar.h"
 
 namespace v2v::vehicle {
 namespace {
 
+// As the pipeline publishes them: the vehicle whose footprint is `own` leaves itself out.
 std::vector<perception::ScoredDetection> Detect(const perception::BevGrid& g, perception::OutputNetwork& head,
-                                                const torch::Tensor& z) {
-  return perception::DetectOnZ(g, head, z);
+                                                const torch::Tensor& z, const RotatedBox& own) {
+  perception::DecodeOptions d;
+  d.own_footprint = own;
+  return perception::DetectOnZ(g, head, z, d);
 }
 
 }  // namespace
@@ -81,13 +85,13 @@ StatusOr<std::map<FrameKey, ReferenceFrame>> OfflineReference(const PipelineOpti
     for (size_t i = 0; i < sdvs.size(); ++i) {
       ReferenceFrame& r = out[{static_cast<uint32_t>(sdvs[i]), static_cast<uint64_t>(k)}];
       if (o.method == FleetMethod::kNoFusion) {
-        r.detections = Detect(g, single->head, z[i]);
+        r.detections = Detect(g, single->head, z[i], sim::OwnFootprint(scene, sdvs[i]));
         continue;
       }
       std::vector<aggregation::SenderInput> in;
       for (size_t j = 0; j < sdvs.size(); ++j)
         if (j != i) in.push_back({z_hat[j], 0.0, aggregation::RelativePose(pose[i], pose[j])});
-      r.detections = Detect(g, fused->head, fused->v2vnet->forward(z[i], in));
+      r.detections = Detect(g, fused->head, fused->v2vnet->forward(z[i], in), sim::OwnFootprint(scene, sdvs[i]));
     }
   }
   return out;

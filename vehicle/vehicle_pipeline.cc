@@ -15,6 +15,7 @@
 #include "compression/learned/learned_codec.h"
 #include "core/se3.h"
 #include "perception/targets.h"
+#include "sim/labels.h"
 #include "sim/lidar.h"
 #include "sim/random.h"
 
@@ -89,6 +90,7 @@ struct VehiclePipeline::Impl {
   const sim::Scene* scene = nullptr;
   perception::BevGrid grid;
   int actor = 0;
+  RotatedBox footprint;  // this vehicle's box in its own frame
   int64_t period_ns = 100'000'000;
   std::unique_ptr<sim::RayCaster> caster;
   perception::PnpNet single{nullptr};
@@ -118,9 +120,12 @@ struct VehiclePipeline::Impl {
   };
   Timer Time(Stage s) { return Timer{&stage_ms[s]}; }
 
+  // What this vehicle publishes never includes itself (perception/own_footprint.h).
   std::vector<ScoredDetection> Detect(perception::OutputNetwork& head, const torch::Tensor& z) {
     auto t = Time(kHead);
-    return perception::DetectOnZ(grid, head, z);
+    perception::DecodeOptions d;
+    d.own_footprint = footprint;
+    return perception::DetectOnZ(grid, head, z, d);
   }
 
   torch::Tensor Backbone(const std::vector<float>& bev, perception::LidarBackbone& backbone) {
@@ -337,7 +342,9 @@ struct VehiclePipeline::Impl {
     }
     if (!outputs.empty()) {
       auto t = Time(kAggregate);
-      dets = aggregation::FuseOutputs(dets, outputs);
+      aggregation::OutputFusionOptions f;
+      f.own_footprint = footprint;
+      dets = aggregation::FuseOutputs(dets, outputs, f);
     }
     runtime::DetectionFrame out;
     for (const ScoredDetection& d : dets) out.detections.push_back(ToWire(d));
@@ -357,6 +364,7 @@ StatusOr<std::unique_ptr<VehiclePipeline>> VehiclePipeline::Create(const Pipelin
   m->scene = &scene;
   m->grid = grid;
   m->actor = actor;
+  m->footprint = sim::OwnFootprint(scene, actor);
   m->period_ns = 1'000'000'000LL / scene.config.snippet.frame_rate_hz;
   at::set_num_threads(o.threads);
   m->caster = std::make_unique<sim::RayCaster>(scene);

@@ -15,6 +15,7 @@
 #include "compression/feature_codec.h"
 #include "compression/learned/learned_codec.h"
 #include "perception/targets.h"
+#include "sim/labels.h"
 #include "sim/noise.h"
 #include "sim/random.h"
 #include "sim/sdv_selection.h"
@@ -33,10 +34,11 @@ int Bucket(int points) { return points == 0 ? 0 : points <= 6 ? 1 : points <= 20
 int SpeedBucket(double v) { return v < 1 ? 0 : v <= 10 ? 1 : 2; }
 
 // Ground truth of the frame restricted by `in_set`; detections whose best match is an
-// excluded box (an SDV, or an object outside the set) are dropped rather than counted false.
+// excluded box (the receiver itself, an SDV, or an object outside the set) are dropped
+// rather than counted false.
 EvalFrame ScoreFrame(const FusionExample& e, const std::vector<ScoredDetection>& dets, const std::function<bool(size_t)>& in_set) {
   std::vector<GroundTruthObject> scored;
-  std::vector<RotatedBox> ignored;
+  std::vector<RotatedBox> ignored{e.receiver_box};
   for (size_t k = 0; k < e.objects.size(); ++k) {
     if (e.is_sdv[k] || !in_set(k)) ignored.push_back(e.objects[k].box);
     else scored.push_back(e.objects[k]);
@@ -48,8 +50,18 @@ torch::Tensor BevTensor(const perception::BevGrid& g, const std::vector<float>& 
   return torch::from_blob(const_cast<float*>(bev.data()), {1, g.Channels(), g.Rows(), g.Cols()});
 }
 
-std::vector<ScoredDetection> Detect(const perception::BevGrid& g, perception::OutputNetwork& head, const torch::Tensor& z) {
-  return perception::DetectOnZ(g, head, z);
+// Detections as the vehicle whose footprint is `own` publishes them.
+std::vector<ScoredDetection> Detect(const perception::BevGrid& g, perception::OutputNetwork& head, const torch::Tensor& z,
+                                    const RotatedBox& own) {
+  perception::DecodeOptions d;
+  d.own_footprint = own;
+  return perception::DetectOnZ(g, head, z, d);
+}
+
+OutputFusionOptions ReceiverOutputFusion(const RotatedBox& own) {
+  OutputFusionOptions f;
+  f.own_footprint = own;
+  return f;
 }
 
 compression::FeatureMap ToMap(const torch::Tensor& z) {
@@ -141,6 +153,9 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         told.push_back(sim::NoisyPose(s.pose, {o.pose_sigma_m, o.heading_sigma_deg}, rng));
         T.push_back(RelativePose(ex.receiver.pose, told.back()));
       }
+      // Each sender's own footprint: the detections it publishes leave itself out too.
+      std::vector<RotatedBox> sender_box;
+      for (const VehicleSweeps& s : ex.senders) sender_box.push_back(sim::OwnFootprint(scene, s.actor));
       r.mean_senders += static_cast<double>(senders.size());
       ++r.senders_histogram[std::min<size_t>(senders.size(), 7)];
 
@@ -164,7 +179,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
       std::vector<ScoredDetection> own_dets;
       if (wants("nofusion") || wants("output")) {
         const auto t0 = Clock::now();
-        own_dets = Detect(g, single->head, z_k);
+        own_dets = Detect(g, single->head, z_k, ex.receiver_box);
         if (int m = method("nofusion"); m >= 0) {
           r.methods[static_cast<size_t>(m)].ms_receiver += Ms(t0, Clock::now());
           results.emplace_back(m, own_dets);
@@ -174,12 +189,12 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         MethodEval& me = r.methods[static_cast<size_t>(m)];
         std::vector<SenderDetections> sd;
         for (size_t i = 0; i < z_i.size(); ++i) {
-          sd.push_back({Detect(g, single->head, z_i[i]), T[i], ex.delay_s[i]});
+          sd.push_back({Detect(g, single->head, z_i[i], sender_box[i]), T[i], ex.delay_s[i]});
           me.bytes_per_message += kDetectionHeaderBytes + kDetectionBytes * static_cast<double>(sd.back().detections.size());
           ++me.messages;
         }
         const auto t0 = Clock::now();
-        std::vector<ScoredDetection> d = FuseOutputs(own_dets, sd);
+        std::vector<ScoredDetection> d = FuseOutputs(own_dets, sd, ReceiverOutputFusion(ex.receiver_box));
         me.ms_receiver += Ms(t0, Clock::now());
         results.emplace_back(m, std::move(d));
       }
@@ -196,7 +211,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         const auto t0 = Clock::now();
         const std::vector<float> merged = VoxelizeMerged(g, ex.receiver, ptrs, told);
         const torch::Tensor z = single->backbone->forward(BevTensor(g, merged));
-        std::vector<ScoredDetection> d = Detect(g, single->head, z);
+        std::vector<ScoredDetection> d = Detect(g, single->head, z, ex.receiver_box);
         me.ms_receiver += Ms(t0, Clock::now());
         results.emplace_back(m, std::move(d));
       }
@@ -218,7 +233,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         const auto t0 = Clock::now();
         AggregationStats st;
         const torch::Tensor z = fused->v2vnet->forward(zf_k, in, &st);
-        std::vector<ScoredDetection> d = Detect(g, fused->head, z);
+        std::vector<ScoredDetection> d = Detect(g, fused->head, z, ex.receiver_box);
         me.ms_receiver += Ms(t0, Clock::now());
         for (int k : st.rejected) r.rejected_senders += k;
         results.emplace_back(m, std::move(d));
@@ -249,7 +264,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
             me.bytes_per_message += static_cast<double>(bytes.size());
             feature_senders.push_back({torch::from_blob(back.data.data(), zf_i[i].sizes()).clone(), ex.delay_s[i], T[i]});
           } else {
-            output_senders.push_back({Detect(g, single->head, z_i[i]), T[i], ex.delay_s[i]});
+            output_senders.push_back({Detect(g, single->head, z_i[i], sender_box[i]), T[i], ex.delay_s[i]});
             me.bytes_per_message += kDetectionHeaderBytes + kDetectionBytes * static_cast<double>(output_senders.back().detections.size());
           }
         }
@@ -259,7 +274,8 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
                 ? zf_k
                 : V2VNetBackbone(fused, single)->forward(BevTensor(g, VoxelizeMerged(g, ex.receiver, lidar_senders, lidar_told))).contiguous();
         const torch::Tensor z = fused->v2vnet->forward(z_mix, feature_senders);
-        std::vector<ScoredDetection> d = FuseOutputs(Detect(g, fused->head, z), output_senders);
+        std::vector<ScoredDetection> d =
+            FuseOutputs(Detect(g, fused->head, z, ex.receiver_box), output_senders, ReceiverOutputFusion(ex.receiver_box));
         me.ms_receiver += Ms(t0, Clock::now());
         results.emplace_back(m, std::move(d));
       }
@@ -285,6 +301,21 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
     for (int b = 0; b < 3; ++b) me.by_speed[static_cast<size_t>(b)] = perception::Evaluate(speed_frames[m][static_cast<size_t>(b)]);
     if (me.messages > 0) me.bytes_per_message /= static_cast<double>(me.messages);
     if (r.frames > 0) me.ms_receiver /= r.frames;
+  }
+  if (o.bootstrap_resamples > 0) {
+    std::vector<std::pair<std::string, const std::vector<EvalFrame>*>> frames;
+    for (const MethodEval& me : r.methods) frames.emplace_back(me.method, &me.frames);
+    std::vector<std::pair<std::string, std::string>> pairs;
+    auto is_baseline = [](const std::string& m) {
+      return std::find_if(std::begin(kFusionBaselines), std::end(kFusionBaselines), [&](const char* b) { return m == b; }) !=
+             std::end(kFusionBaselines);
+    };
+    for (const MethodEval& a : r.methods)
+      for (const MethodEval& b : r.methods)
+        if (!is_baseline(a.method) && is_baseline(b.method)) pairs.emplace_back(a.method, b.method);
+    perception::BootstrapOptions bo;
+    bo.resamples = o.bootstrap_resamples;
+    V2V_ASSIGN_OR_RETURN(r.paired_differences, perception::PairedBootstrap(frames, pairs, bo));
   }
   return r;
 }
@@ -324,6 +355,11 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
           {"objects", me.by_speed[static_cast<size_t>(b)].ap50.num_ground_truth}};
     j["methods"].push_back(m);
   }
+  j["paired_differences"] = nlohmann::json::array();
+  for (const perception::PairedDifference& d : r.paired_differences)
+    j["paired_differences"].push_back({{"method", d.method}, {"baseline", d.baseline}, {"metric", d.metric},
+                                       {"observed", d.observed}, {"mean", d.mean}, {"ci95", {d.ci95_lo, d.ci95_hi}}});
+  j["options"]["bootstrap_resamples"] = o.bootstrap_resamples;
   return j.dump(2);
 }
 
@@ -337,6 +373,24 @@ std::string FusionEvalTable(const FusionEvalResult& r) {
                   100 * me.all.ap50.ap, 100 * me.all.ap70.ap, me.all.forecast.l2_1s, me.all.forecast.l2_2s,
                   me.all.forecast.l2_3s, me.all.forecast.tcr_percent, 100 * me.by_points[0].ap50.ap, me.bytes_per_message);
     s << buf;
+  }
+  return s.str();
+}
+
+std::string PairedDifferencesTable(const FusionEvalResult& r) {
+  std::ostringstream s;
+  s << "| method - baseline | AP@0.5 | AP@0.7 | l2 3 s (m) |\n|---|---|---|---|\n";
+  // Three rows a pair, in kPairedMetrics' order (ap50, ap70, l2_3s).
+  for (size_t i = 0; i + 3 <= r.paired_differences.size(); i += 3) {
+    s << "| " << r.paired_differences[i].method << " - " << r.paired_differences[i].baseline << " |";
+    for (size_t k = i; k < i + 3; ++k) {
+      const perception::PairedDifference& x = r.paired_differences[k];
+      char buf[96];
+      const char* fmt = x.metric == "l2_3s" ? " %+.3f [%+.3f, %+.3f] |" : " %+.1f [%+.1f, %+.1f] |";
+      std::snprintf(buf, sizeof buf, fmt, x.observed, x.ci95_lo, x.ci95_hi);
+      s << buf;
+    }
+    s << "\n";
   }
   return s.str();
 }

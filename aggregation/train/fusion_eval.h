@@ -6,9 +6,11 @@
 // Per frame: the snippet's recording vehicle receives; the SDVs are a share of the
 // candidates within 70 m (at most max_senders of them, the paper's up-to-7 SDVs); each
 // sender's sweep starts U(0, delay_max_s) before the receiver's; the receiver is told each
-// sender's pose with Gaussian position / von Mises heading noise. Scoring as `v2v eval
-// --method nofusion`: every object in the receiver's region, SDVs excluded; AP also by LiDAR
-// points on the object from the receiver's own sweep (0, 1-6, 7-20, > 20) and by speed.
+// sender's pose with Gaussian position / von Mises heading noise. Every vehicle drops
+// detections on its own footprint before NMS and publishing (perception/own_footprint.h).
+// Scoring as `v2v eval --method nofusion`: every object in the receiver's region, the
+// receiver and the other SDVs ignored; AP also by LiDAR points on the object from the
+// receiver's own sweep (0, 1-6, 7-20, > 20) and by speed.
 #pragma once
 
 #include <array>
@@ -20,6 +22,7 @@
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "perception/metrics.h"
+#include "perception/paired_bootstrap.h"
 #include "sim/dataset.h"
 #include "sim/sim_config.h"
 
@@ -48,7 +51,12 @@ struct FusionEvalOptions {
   int draco_bits = 11;
   uint64_t seed = 7;
   int z_channels = 64;
+  // Paired bootstrap over frames of each fusion method against each baseline (0: none).
+  int bootstrap_resamples = 1000;
 };
+
+// Fusion methods are compared with these baselines (paired_differences of the result).
+inline constexpr const char* kFusionBaselines[] = {"nofusion", "output", "lidar"};
 
 inline constexpr std::array<const char*, 4> kPointBuckets{"0", "1-6", "7-20", ">20"};
 inline constexpr std::array<const char*, 3> kSpeedBuckets{"0-1 m/s", "1-10 m/s", ">10 m/s"};
@@ -70,14 +78,20 @@ struct FusionEvalResult {
   std::array<int, 8> senders_histogram{};  // frames with 0..7 senders
   int rejected_senders = 0;                // by V2VNet's input checks (all reasons)
   std::vector<MethodEval> methods;
+  // Every evaluated method that is not a baseline against every evaluated baseline, on
+  // AP@0.5, AP@0.7 (points) and l2 at 3 s (m), with 95 % intervals over frames.
+  std::vector<perception::PairedDifference> paired_differences;
 };
 
 StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionEvalOptions& o,
                                           const std::function<void(int, int)>& progress = nullptr);
 
-// {"frames", "options", "methods": [{"method", "ap50", "ap70", "l2", "tcr", "by_points", ...}]}.
+// {"frames", "options", "methods": [{"method", "ap50", "ap70", "l2", "tcr", "by_points", ...}],
+//  "paired_differences": [{"method", "baseline", "metric", "observed", "mean", "ci95": [lo, hi]}]}.
 std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions& o);
 // Markdown table: method | AP@0.5 | AP@0.7 | l2 1/2/3 s | TCR | bytes/message.
 std::string FusionEvalTable(const FusionEvalResult& r);
+// Markdown table: method - baseline | AP@0.5 | AP@0.7 | l2 3 s, each "observed [lo, hi]".
+std::string PairedDifferencesTable(const FusionEvalResult& r);
 
 }  // namespace v2v::aggregation

@@ -52,6 +52,7 @@ FusionExample BuildFusionExample(const perception::BevGrid& grid, const sim::Sce
     for (size_t a = 0; a < hits.size() && a < any_hits.size(); ++a) any_hits[a] = std::max(any_hits[a], hits[a]);
   }
   const sim::FrameLabels labels = sim::LabelFrame(scene, frame, receiver, e.sdvs);
+  e.receiver_box = labels.ego_box;
   for (const sim::ObjectLabel& o : labels.objects) {
     e.objects.push_back({o.box, o.future});
     e.actor_ids.push_back(o.actor);

@@ -37,6 +37,7 @@ struct FusionExample {
   std::vector<perception::GroundTruthObject> objects;
   std::vector<int> actor_ids, points_ego, points_any;
   std::vector<uint8_t> is_sdv;  // 1: an SDV of this example (not scored)
+  RotatedBox receiver_box;      // the receiver's own footprint in its frame (not scored either)
   std::vector<double> speed_mps;  // ground-truth speed of each object
 };
 

@@ -17,6 +17,7 @@
 #include "perception/train/batch_loader.h"
 #include "perception/train/checkpoint.h"
 #include "perception/train/sample_builder.h"
+#include "sim/labels.h"
 #include "sim/random.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
@@ -145,17 +146,19 @@ StatusOr<EvalResult> EvaluateNoFusion(const sim::SimConfig& c, const BevGrid& g,
       const torch::Tensor score = torch::sigmoid(out.score_logits).contiguous();
       const torch::Tensor box = out.box.contiguous(), fc = out.forecast.contiguous();
       auto t3 = std::chrono::steady_clock::now();
-      std::vector<ScoredDetection> dets = Decode(g, score.data_ptr<float>(), box.data_ptr<float>(), fc.data_ptr<float>());
+      DecodeOptions decode;  // the ego drops detections on its own footprint, as every receiver
+      decode.own_footprint = sim::OwnFootprint(scene, ego);
+      std::vector<ScoredDetection> dets = Decode(g, score.data_ptr<float>(), box.data_ptr<float>(), fc.data_ptr<float>(), decode);
       auto t4 = std::chrono::steady_clock::now();
       // The voxelisation time excludes ray casting: time the voxeliser alone on this sample's sweeps.
       r.ms_backbone += std::chrono::duration<double, std::milli>(t2 - t1).count();
       r.ms_head += std::chrono::duration<double, std::milli>(t3 - t2).count();
       r.ms_decode += std::chrono::duration<double, std::milli>(t4 - t3).count();
       (void)t0;
-      // Score: SDVs are excluded from ground truth, and detections on them are ignored.
-      EvalFrame all{std::to_string(scene.seed) + "/" + std::to_string(frame), {}, {}};
-      EvalFrame vis = all;
-      std::vector<RotatedBox> ignored_all, ignored_vis;
+      // Score: the ego itself and the other SDVs are ignored (neither true nor false positives).
+      const std::string id = std::to_string(scene.seed) + "/" + std::to_string(frame);
+      std::vector<GroundTruthObject> gt_all, gt_vis;
+      std::vector<RotatedBox> ignored_all{*decode.own_footprint}, ignored_vis{*decode.own_footprint};
       for (size_t k = 0; k < s.objects.size(); ++k) {
         const bool is_sdv = std::find(sdvs.begin(), sdvs.end(), s.actor_ids[k]) != sdvs.end();
         if (is_sdv) {
@@ -163,20 +166,12 @@ StatusOr<EvalResult> EvaluateNoFusion(const sim::SimConfig& c, const BevGrid& g,
           ignored_vis.push_back(s.objects[k].box);
           continue;
         }
-        all.ground_truth.push_back(s.objects[k]);
-        if (s.points[k] > 20) vis.ground_truth.push_back(s.objects[k]);
+        gt_all.push_back(s.objects[k]);
+        if (s.points[k] > 20) gt_vis.push_back(s.objects[k]);
         else ignored_vis.push_back(s.objects[k].box);
       }
-      auto keep = [](const ScoredDetection& d, const std::vector<RotatedBox>& ignored, const std::vector<GroundTruthObject>& gt) {
-        double best_ignored = 0, best_gt = 0;
-        for (const RotatedBox& b : ignored) best_ignored = std::max(best_ignored, IoU(d.box, b));
-        for (const GroundTruthObject& g_obj : gt) best_gt = std::max(best_gt, IoU(d.box, g_obj.box));
-        return !(best_ignored > 0.1 && best_ignored >= best_gt);
-      };
-      for (const ScoredDetection& d : dets) {
-        if (keep(d, ignored_all, all.ground_truth)) all.detections.push_back(d);
-        if (keep(d, ignored_vis, vis.ground_truth)) vis.detections.push_back(d);
-      }
+      EvalFrame all = MakeEvalFrame(id, std::move(gt_all), ignored_all, dets);
+      EvalFrame vis = MakeEvalFrame(id, std::move(gt_vis), ignored_vis, dets);
       r.frames_all.push_back(std::move(all));
       seen.push_back(std::move(vis));
       ++r.frames;

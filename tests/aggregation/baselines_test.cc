@@ -7,6 +7,7 @@
 
 #include "aggregation/output_fusion.h"
 #include "aggregation/train/fusion_example.h"
+#include "perception/own_footprint.h"
 
 namespace v2v::aggregation {
 namespace {
@@ -67,6 +68,27 @@ TEST(OutputFusionTest, MergesSuppressesDuplicatesAndSkipsBadSenders) {
   EXPECT_NEAR(f[1].box.center.x(), 40, 1e-9);
   EXPECT_NEAR(f[1].box.center.y(), 10, 1e-9);
   EXPECT_EQ(skipped, 2);
+}
+
+// A sender 12 m ahead, facing back, sees the receiver (at its (12, 0)) most confidently of
+// all, and a shifted box of it that overlaps the car 0.5 m ahead of the receiver: with its
+// footprint the receiver reaches neither the output nor NMS, so that car is kept.
+TEST(OutputFusionTest, TheReceiverItselfIsDroppedBeforeNms) {
+  const RotatedBox own_box{Eigen::Vector2d::Zero(), 4.5, 1.9, 0.0};
+  const std::vector<ScoredDetection> own{MovingCar({5.0, 0}, 0, 0, 0.7), MovingCar({0.3, 0}, 0, 0, 0.2)};
+  SenderDetections s{{MovingCar({12.0, 0}, M_PI, 0, 0.99), MovingCar({9.5, 0.2}, M_PI, 0, 0.97), MovingCar({12, 20}, 0, 0, 0.6)},
+                     Se2(12, 0, M_PI), 0.0};
+  const std::vector<ScoredDetection> plain = FuseOutputs(own, {s});
+  ASSERT_FALSE(plain.empty());
+  EXPECT_LT(plain[0].box.center.norm(), 0.1) << "without its footprint the receiver is the top box";
+  OutputFusionOptions o;
+  o.own_footprint = own_box;
+  const std::vector<ScoredDetection> f = FuseOutputs(own, {s}, o);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_NEAR(f[0].score, 0.7, 1e-12) << "the car ahead is kept: the receiver did not suppress it";
+  EXPECT_NEAR(f[0].box.center.x(), 5.0, 1e-9);
+  EXPECT_NEAR(f[1].box.center.y(), -20, 1e-9);
+  for (const ScoredDetection& d : f) EXPECT_FALSE(perception::OnOwnFootprint(own_box, d.box));
 }
 
 TEST(LidarFusionTest, SenderPointsLandInTheReceiversCell) {

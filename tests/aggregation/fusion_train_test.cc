@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "aggregation/fused_pnp.h"
@@ -256,9 +257,19 @@ TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
   const nlohmann::json t = nlohmann::json::parse(in);
   ASSERT_EQ(t["methods"].size(), 5u);
   for (const auto& m : t["methods"]) {
-    EXPECT_GE(m["ap70"].get<double>(), 0);
+    EXPECT_GT(m["num_ground_truth"].get<int>(), 0) << m["method"];
     EXPECT_LE(m["ap50"].get<double>(), 100);
   }
+  // Each fusion method against each baseline, three metrics each, with ordered intervals.
+  ASSERT_EQ(t["paired_differences"].size(), 2u * 3u * 3u);
+  for (const auto& d : t["paired_differences"]) {
+    EXPECT_TRUE(d["method"] == "v2vnet" || d["method"] == "v2vnet+codec") << d;
+    EXPECT_TRUE(d["baseline"] == "nofusion" || d["baseline"] == "output" || d["baseline"] == "lidar") << d;
+    EXPECT_LE(d["ci95"][0].get<double>(), d["ci95"][1].get<double>()) << d;
+  }
+  std::ifstream md(dir / "out" / "table1.md");
+  const std::string table((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(table.find("| v2vnet+codec - output |"), std::string::npos) << table;
   EXPECT_GT(t["methods"][2]["bytes_per_message"].get<double>(), t["methods"][4]["bytes_per_message"].get<double>())
       << "Draco LiDAR messages are larger than learned-coded features";
   // Bad input is a clear error: unknown method, missing weights.

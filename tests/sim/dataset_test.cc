@@ -15,7 +15,10 @@ TEST(DatasetTest, SplitsAreDisjointSeedRanges) {
       EXPECT_TRUE(disjoint);
     }
   EXPECT_EQ(ParseSplit("val").value(), Split::kVal);
-  EXPECT_EQ(ParseSplit("training").status().message(), "unknown split 'training' (expected train, val or test)");
+  EXPECT_EQ(ParseSplit("test2").value(), Split::kTest2);
+  EXPECT_STREQ(SplitName(Split::kTest2), "test2");
+  EXPECT_EQ(SplitSeeds(DatasetOptions(), Split::kTest2).first_seed, 400000u);
+  EXPECT_EQ(ParseSplit("training").status().message(), "unknown split 'training' (expected train, val, test or test2)");
 }
 
 TEST(DatasetTest, IndexIsDeterministicAndSubsamplesFrames) {

@@ -5,8 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/crc32c.h"
 #include "perception/bev_grid.h"
+#include "perception/own_footprint.h"
+#include "sim/labels.h"
+#include "vehicle/fleet_scorer.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
 #include "sim/sim_config.h"
@@ -210,6 +215,69 @@ TEST_F(PipelineTest, NoFusionIgnoresWhatItHears) {
   f.message = &m;
   ASSERT_TRUE((*p)->Fuse(frame_, Start(), {f}).ok());
   EXPECT_EQ(Count((*p)->Rejections(), "no_fusion"), 1u);
+}
+
+// A sender 8 m ahead reports, among others, a box that lands on the receiver: the receiver's
+// published DetectionFrame never contains it, and the box the sender put 10 m beside the
+// receiver gets through.
+TEST_F(PipelineTest, ASendersBoxOnTheReceiverIsNeverPublished) {
+  auto p = VehiclePipeline::Create(Options(FleetMethod::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
+  const RotatedBox own = sim::OwnFootprint(*scene_, scene_->recording_actor);
+  perception::ScoredDetection on_me, beside_me;
+  on_me.box = RotatedBox{{-8.0, 0.0}, own.length, own.width, 0.0};
+  on_me.score = 0.999;
+  beside_me.box = RotatedBox{{-8.0, 10.0}, 4.5, 1.9, 0.0};
+  beside_me.score = 0.998;
+  for (int w = 0; w < kNumWaypoints; ++w) {
+    on_me.forecast.waypoints[static_cast<size_t>(w)] = on_me.box.center;
+    beside_me.forecast.waypoints[static_cast<size_t>(w)] = beside_me.box.center;
+  }
+  runtime::DetectionFrame sent;
+  sent.detections = {ToWire(on_me), ToWire(beside_me)};
+  runtime::AnyMessage m = sent;
+  runtime::FusedFrame f;
+  f.sender = 1000;
+  f.relative_pose.x = 8;
+  f.message = &m;
+  auto fused = (*p)->Fuse(frame_, Start(), {f});
+  ASSERT_TRUE(fused.ok()) << fused.status().message();
+  bool beside = false;
+  for (const runtime::Detection& d : fused->detections) {
+    EXPECT_FALSE(perception::OnOwnFootprint(own, FromWire(d).box)) << "published a box on the receiver at " << d.x << ", " << d.y;
+    beside = beside || (std::abs(d.x) < 1e-4 && std::abs(d.y - 10.0) < 1e-4 && d.score > 0.99f);
+  }
+  EXPECT_TRUE(beside) << "the sender's other box is fused";
+}
+
+// The fleet's scorer ignores the receiver itself: a confident box on it is no false positive.
+TEST(FleetScorerTest, ABoxOnTheReceiverIsNoFalsePositive) {
+  const sim::Scene scene = sim::GenerateScene(sim::SimConfig(), 300000);
+  const uint32_t ego = static_cast<uint32_t>(scene.recording_actor);
+  const int frame = 40;
+  const sim::FrameLabels labels = sim::LabelFrame(scene, frame, static_cast<int>(ego), {static_cast<int>(ego)});
+  ASSERT_FALSE(labels.objects.empty());
+  runtime::DetectionFrame perfect;  // every object, exactly
+  for (const sim::ObjectLabel& o : labels.objects) {
+    perception::ScoredDetection d;
+    d.box = o.box;
+    d.forecast = o.future;
+    d.score = 0.5;
+    perfect.detections.push_back(ToWire(d));
+  }
+  runtime::DetectionFrame with_self = perfect;
+  perception::ScoredDetection self;
+  self.box = labels.ego_box;
+  self.score = 0.99;
+  for (auto& w : self.forecast.waypoints) w = self.box.center;
+  with_self.detections.insert(with_self.detections.begin(), ToWire(self));
+  const FleetScore a = ScoreFleet(scene, {ego}, frame, 1, {{{ego, static_cast<uint64_t>(frame)}, perfect}});
+  const FleetScore b = ScoreFleet(scene, {ego}, frame, 1, {{{ego, static_cast<uint64_t>(frame)}, with_self}});
+  EXPECT_NEAR(a.all.ap50.ap, 1.0, 1e-9);
+  EXPECT_NEAR(b.all.ap50.ap, 1.0, 1e-9) << "the box on the receiver counted as a false positive";
+  EXPECT_NEAR(b.all.ap70.ap, 1.0, 1e-9);
+  EXPECT_EQ(b.all.ap50.num_detections, a.all.ap50.num_detections);
 }
 
 }  // namespace
