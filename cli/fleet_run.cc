@@ -63,6 +63,8 @@ void PipelineArgs::Add(CLI::App* cmd) {
     cmd->add_option("--backbone", options.backbone_weights, "single-vehicle network (backbone + output network)")->capture_default_str();
     cmd->add_option("--fusion-weights", options.fusion_weights, "V2VNet aggregation + output network")->capture_default_str();
     cmd->add_option("--codec-weights", options.codec_weights, "learned feature codec")->capture_default_str();
+    cmd->add_option("--lidar-weights", options.lidar_weights, "LiDAR Fusion's detector (`v2v train --stage lidar`; empty: the single-vehicle network)")
+        ->capture_default_str();
     cmd->add_option("--draco-bits", options.draco_bits, "LiDAR Fusion: Draco position bits")->capture_default_str()->check(CLI::Range(1, 30));
     cmd->add_flag("--sync-triggers", sync_triggers, "every SDV sweeps at the frame time (sim.sdv.max_trigger_offset_s = 0), as `v2v eval` assumes");
   }
@@ -70,6 +72,7 @@ void PipelineArgs::Add(CLI::App* cmd) {
 std::vector<std::string> PipelineArgs::NodeArgs() const {
     std::vector<std::string> a = {"--backbone", options.backbone_weights, "--fusion-weights", options.fusion_weights,
                                   "--codec-weights", options.codec_weights, "--draco-bits", std::to_string(options.draco_bits)};
+    if (!options.lidar_weights.empty()) a.insert(a.end(), {"--lidar-weights", options.lidar_weights});
     if (sync_triggers) a.push_back("--sync-triggers");
     return a;
   }

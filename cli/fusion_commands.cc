@@ -134,6 +134,8 @@ std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App*
   cmd->add_option("--weight-ema", o->weight_ema,
                   "v2vnet/joint/delay: ship a moving average of the trained weights with this decay per step, e.g. 0.995 (0: the last weights); model_last.pt keeps the last ones, the checkpoint both")
       ->capture_default_str()->check(CLI::Range(0.0, 0.9999));
+  cmd->add_option("--draco-bits", o->draco_bits, "lidar: Draco position bits of the senders' sweeps (as v2v eval)")
+      ->capture_default_str()->check(CLI::Range(6, 20));
   cmd->add_option("--max-delay", o->max_delay_s, "delay: senders' sweeps start U(0, this) seconds before the receiver's")
       ->capture_default_str()->check(CLI::Range(0.0, 0.5));
   return o;
@@ -169,6 +171,8 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   cmd->add_option("--study-dir", f->out_dir, "studies write STUDY.json, STUDY.md and STUDY.png here")->capture_default_str();
   cmd->add_option("--backbone", o.backbone_weights, "fusion methods: the single-vehicle network (model.pt)")->capture_default_str();
   cmd->add_option("--fusion-weights", o.fusion_weights, "V2VNet model.pt")->capture_default_str();
+  cmd->add_option("--lidar-weights", o.lidar_weights, "LiDAR Fusion's detector (model.pt of `v2v train --stage lidar`; empty: the single-vehicle network)")
+      ->capture_default_str();
   cmd->add_option("--sdv-share", o.sdv_share, "share of the candidate vehicles that are SDVs")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--max-senders", o.max_senders, "at most this many senders per receiver")->capture_default_str()->check(CLI::Range(0, 15));
   cmd->add_option("--delay", o.delay_max_s, "senders' sweeps start U(0, this) s before the receiver's")->capture_default_str()->check(CLI::Range(0.0, 0.5));

@@ -18,7 +18,7 @@ namespace v2v::cli {
 
 void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
   {
-    auto* cmd = app.add_subcommand("train", "train on V2V-Sim: stage pretrain (single-vehicle P&P network), codec (learned feature codec, backbone frozen), v2vnet (aggregation + output network, backbone frozen), joint (backbone + aggregation + output network, from a v2vnet model) or delay (delay compensation only)");
+    auto* cmd = app.add_subcommand("train", "train on V2V-Sim: stage pretrain (single-vehicle P&P network), codec (learned feature codec, backbone frozen), v2vnet (aggregation + output network, backbone frozen), joint (backbone + aggregation + output network, from a v2vnet model) delay (delay compensation only) or lidar (LiDAR Fusion's detector: the single-vehicle network fine-tuned on merged multi-vehicle sweeps)");
     auto o = std::make_shared<perception::TrainOptions>();
     auto co = std::make_shared<perception::CodecTrainOptions>();
     auto stage = std::make_shared<std::string>("pretrain");
@@ -28,9 +28,9 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     auto batch = std::make_shared<int>(0);
     auto lr = std::make_shared<double>(0.0);
     auto seed = std::make_shared<uint64_t>(0);
-    cmd->add_option("--stage", *stage, "training stage: pretrain | codec | v2vnet | joint | delay")->capture_default_str()->check(CLI::IsMember({"pretrain", "codec", "v2vnet", "joint", "delay"}));
+    cmd->add_option("--stage", *stage, "training stage: pretrain | codec | v2vnet | joint | delay | lidar")->capture_default_str()->check(CLI::IsMember({"pretrain", "codec", "v2vnet", "joint", "delay", "lidar"}));
     cmd->add_option("--out", *out, "output directory (model.pt, checkpoint.pt, train_log.jsonl); default deploy/models/STAGE");
-    cmd->add_option("--steps", *steps, "optimiser steps (default: pretrain 3000, codec 3000, v2vnet/joint/delay 1500)")->check(CLI::Range(1, 10000000));
+    cmd->add_option("--steps", *steps, "optimiser steps (default: pretrain 3000, codec 3000, v2vnet/joint/delay/lidar 1500)")->check(CLI::Range(1, 10000000));
     cmd->add_option("--batch", *batch, "samples per step (default: pretrain 4, codec 8, v2vnet/joint/delay 4)")->check(CLI::Range(1, 64));
     cmd->add_option("--lr", *lr, "initial learning rate, cosine decay (default: pretrain 2e-3, codec 1e-3, v2vnet/joint/delay 1e-3)")->check(CLI::PositiveNumber);
     cmd->add_option("--seed", *seed, "data and initialisation seed (default: pretrain 1, codec 2, v2vnet/joint/delay 11)");
@@ -49,12 +49,12 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--object-weight", co->object_weight, "codec: reconstruction weight of cells on/next to objects vs others")
         ->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda); joint: the v2vnet model.pt (default deploy/models/v2vnet_long3); delay: the V2VNet model.pt to compensate (default deploy/models/box_beta3); v2vnet: optional warm start from a V2VNet model.pt (one with its own backbone, from the joint stage, keeps it frozen)");
-    cmd->add_option("--backbone", co->backbone_weights, "codec, v2vnet, delay: frozen pretrained network (model.pt; codec: a joint model's backbone.pt for a codec matched to it); joint: the backbone's starting point")->capture_default_str();
+    cmd->add_option("--backbone", co->backbone_weights, "codec, v2vnet, delay: frozen pretrained network (model.pt; codec: a joint model's backbone.pt for a codec matched to it); joint: the backbone's starting point; lidar: the network it fine-tunes")->capture_default_str();
     auto fo = AddFusionTrainOptions(cmd);
     cmd->callback([&g, o, co, fo, stage, budget_min, out, steps, batch, lr, seed, stop_after] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
       const std::string dir = out->empty() ? "deploy/models/" + *stage : *out;
-      if (*stage == "v2vnet" || *stage == "joint" || *stage == "delay") {
+      if (*stage == "v2vnet" || *stage == "joint" || *stage == "delay" || *stage == "lidar") {
         aggregation::FusionTrainOptions f = *fo;
         f.stage = *stage;
         f.out_dir = dir;

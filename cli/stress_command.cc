@@ -216,6 +216,8 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--backbone", a->fleet.pipeline.options.backbone_weights, "single-vehicle network")->capture_default_str();
   cmd->add_option("--fusion-weights", a->fleet.pipeline.options.fusion_weights, "V2VNet weights")->capture_default_str();
   cmd->add_option("--codec-weights", a->fleet.pipeline.options.codec_weights, "codec weights")->capture_default_str();
+  cmd->add_option("--lidar-weights", a->fleet.pipeline.options.lidar_weights, "LiDAR Fusion's detector (empty: the single-vehicle network)")
+      ->capture_default_str();
   cmd->callback([&g, a] { RunStress(g, *a); });
 }
 

@@ -368,7 +368,9 @@ StatusOr<std::unique_ptr<VehiclePipeline>> VehiclePipeline::Create(const Pipelin
   m->period_ns = 1'000'000'000LL / scene.config.snippet.frame_rate_hz;
   at::set_num_threads(o.threads);
   m->caster = std::make_unique<sim::RayCaster>(scene);
-  V2V_ASSIGN_OR_RETURN(m->single, perception::LoadPnpNet(o.backbone_weights, grid, o.z_channels));
+  // A LiDAR Fusion vehicle detects on its (merged) BEV with the detector trained for it.
+  const std::string& single = o.method == FleetMethod::kLidar && !o.lidar_weights.empty() ? o.lidar_weights : o.backbone_weights;
+  V2V_ASSIGN_OR_RETURN(m->single, perception::LoadPnpNet(single, grid, o.z_channels));
   if (Uses(o.method, FleetMethod::kV2VNet) || Uses(o.method, FleetMethod::kV2VNetCodec) ||
       Uses(o.method, FleetMethod::kV2VNetQuant8)) {
     V2V_ASSIGN_OR_RETURN(m->fused, aggregation::LoadFusedPnp(o.fusion_weights, grid));

@@ -49,6 +49,9 @@ struct PipelineOptions {
   std::string backbone_weights = "deploy/models/pretrain/model.pt";
   std::string fusion_weights = "deploy/models/delay/model.pt";
   std::string codec_weights = "deploy/models/codec_joint/model.pt";  // matched to fusion_weights' backbone
+  // A LiDAR Fusion vehicle's detector (trained on merged sweeps, `v2v train --stage lidar`);
+  // empty: the single-vehicle network. As `v2v eval`'s lidar_weights.
+  std::string lidar_weights;
   int draco_bits = 11;  // LiDAR Fusion's Draco position bits (as `v2v eval`)
   int threads = 1;      // libtorch and ray-casting threads of this process
   int z_channels = 64;

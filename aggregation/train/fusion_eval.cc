@@ -11,7 +11,6 @@
 #include "aggregation/fused_pnp.h"
 #include "aggregation/output_fusion.h"
 #include "aggregation/train/fusion_example.h"
-#include "compression/draco_lidar_codec.h"
 #include "compression/feature_codec.h"
 #include "compression/learned/learned_codec.h"
 #include "perception/targets.h"
@@ -74,22 +73,6 @@ compression::FeatureMap ToMap(const torch::Tensor& z) {
 // 6 waypoints as float32 — 72 bytes — plus a 32-byte frame header (DetectionFrame in idl/).
 constexpr double kDetectionBytes = 72, kDetectionHeaderBytes = 32;
 
-// A LiDAR Fusion message: the sender's current sweep through Draco and back (the receiver
-// fuses what it decodes). Its past sweeps were earlier messages and are used as sent
-// uncompressed: Draco's ~4 cm error at 11 bits is far below the 0.5 m voxel. Returns bytes.
-StatusOr<size_t> DracoRoundTrip(VehicleSweeps& v, int bits) {
-  std::vector<compression::LidarPoint> pts;
-  pts.reserve(v.sweeps[0].size());
-  for (const auto& p : v.sweeps[0]) pts.push_back({p.x, p.y, p.z, p.intensity});
-  compression::DracoOptions dopt;
-  dopt.position_bits = bits;
-  V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, compression::EncodeLidarDraco(pts, dopt));
-  V2V_ASSIGN_OR_RETURN(const std::vector<compression::LidarPoint> back, compression::DecodeLidarDraco(bytes.data(), bytes.size()));
-  v.sweeps[0].clear();
-  for (const auto& p : back) v.sweeps[0].push_back({p.x, p.y, p.z, p.intensity});
-  return bytes.size();
-}
-
 }  // namespace
 
 StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionEvalOptions& o,
@@ -105,6 +88,10 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
   if (!(o.pose_sigma_m >= 0) || !(o.heading_sigma_deg >= 0)) return InvalidArgumentError("noise levels must be >= 0");
   at::set_num_threads(o.threads);
   V2V_ASSIGN_OR_RETURN(perception::PnpNet single, perception::LoadPnpNet(o.backbone_weights, g, o.z_channels));
+  perception::PnpNet lidar_net = single;
+  if (wants("lidar") && !o.lidar_weights.empty()) {
+    V2V_ASSIGN_OR_RETURN(lidar_net, perception::LoadPnpNet(o.lidar_weights, g, o.z_channels));
+  }
   FusedPnp fused{nullptr};
   if (wants("v2vnet") || wants("v2vnet+codec") || wants("mixed")) {
     V2V_ASSIGN_OR_RETURN(fused, LoadFusedPnp(o.fusion_weights, g));
@@ -210,8 +197,8 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         for (const VehicleSweeps& s : coded) ptrs.push_back(&s);
         const auto t0 = Clock::now();
         const std::vector<float> merged = VoxelizeMerged(g, ex.receiver, ptrs, told);
-        const torch::Tensor z = single->backbone->forward(BevTensor(g, merged));
-        std::vector<ScoredDetection> d = Detect(g, single->head, z, ex.receiver_box);
+        const torch::Tensor z = lidar_net->backbone->forward(BevTensor(g, merged));
+        std::vector<ScoredDetection> d = Detect(g, lidar_net->head, z, ex.receiver_box);
         me.ms_receiver += Ms(t0, Clock::now());
         results.emplace_back(m, std::move(d));
       }
@@ -329,7 +316,7 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
   j["options"] = {{"split", sim::SplitName(o.split)}, {"snippets", o.snippets}, {"frame_stride", o.frame_stride},
                   {"sdv_share", o.sdv_share}, {"max_senders", o.max_senders}, {"delay_max_s", o.delay_max_s},
                   {"pose_sigma_m", o.pose_sigma_m}, {"heading_sigma_deg", o.heading_sigma_deg}, {"draco_bits", o.draco_bits},
-                  {"seed", o.seed}, {"backbone_weights", o.backbone_weights}, {"fusion_weights", o.fusion_weights},
+                  {"seed", o.seed}, {"backbone_weights", o.backbone_weights}, {"fusion_weights", o.fusion_weights}, {"lidar_weights", o.lidar_weights},
                   {"codec_weights", o.codec_weights}, {"threads", o.threads}};
   for (const MethodEval& me : r.methods) {
     nlohmann::json m;

@@ -35,6 +35,9 @@ inline constexpr const char* kFusionMethods[] = {"nofusion", "output", "lidar", 
 struct FusionEvalOptions {
   std::string backbone_weights = "deploy/models/pretrain/model.pt";
   std::string fusion_weights = "deploy/models/delay/model.pt";  // the final stage (v2vnet, then delay)
+  // LiDAR Fusion's detector, trained on merged sweeps (`v2v train --stage lidar`); empty:
+  // the single-vehicle network, which never saw a merged cloud.
+  std::string lidar_weights;
   // Trained on the z of the shipped V2VNet's own (jointly fine-tuned) backbone; a codec
   // must match the backbone whose z it codes (deploy/models/codec is the pretrained one's).
   std::string codec_weights = "deploy/models/codec_joint/model.pt";

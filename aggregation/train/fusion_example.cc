@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "compression/draco_lidar_codec.h"
 #include "sim/labels.h"
 
 namespace v2v::aggregation {
@@ -62,6 +63,19 @@ FusionExample BuildFusionExample(const perception::BevGrid& grid, const sim::Sce
     e.speed_mps.push_back(o.velocity.norm());
   }
   return e;
+}
+
+StatusOr<size_t> DracoRoundTrip(VehicleSweeps& v, int bits) {
+  std::vector<compression::LidarPoint> pts;
+  pts.reserve(v.sweeps[0].size());
+  for (const auto& p : v.sweeps[0]) pts.push_back({p.x, p.y, p.z, p.intensity});
+  compression::DracoOptions dopt;
+  dopt.position_bits = bits;
+  V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, compression::EncodeLidarDraco(pts, dopt));
+  V2V_ASSIGN_OR_RETURN(const std::vector<compression::LidarPoint> back, compression::DecodeLidarDraco(bytes.data(), bytes.size()));
+  v.sweeps[0].clear();
+  for (const auto& p : back) v.sweeps[0].push_back({p.x, p.y, p.z, p.intensity});
+  return bytes.size();
 }
 
 std::vector<float> VoxelizeOwn(const perception::BevGrid& grid, const VehicleSweeps& v) {

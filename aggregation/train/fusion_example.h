@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/se2.h"
+#include "core/status.h"
 #include "core/sim_time.h"
 #include "perception/bev_grid.h"
 #include "perception/metrics.h"
@@ -60,6 +61,12 @@ std::vector<float> VoxelizeOwn(const perception::BevGrid& grid, const VehicleSwe
 std::vector<float> VoxelizeMerged(const perception::BevGrid& grid, const VehicleSweeps& receiver,
                                   const std::vector<const VehicleSweeps*>& senders,
                                   const std::vector<Se2>& sender_poses);
+
+// A LiDAR Fusion message: the sender's current sweep through Draco (`bits` position bits)
+// and back, in place (the receiver fuses what it decodes). Its past sweeps were earlier
+// messages and are used as sent uncompressed: Draco's ~4 cm error at 11 bits is far below
+// the 0.5 m voxel. Returns the message's bytes. Used by the evaluation and the lidar stage.
+StatusOr<size_t> DracoRoundTrip(VehicleSweeps& v, int bits);
 
 // Sender frame in the receiver's frame from world poses: T_k_i = pose_k^-1 * pose_i.
 inline Se2 RelativePose(const Se2& receiver_pose, const Se2& sender_pose) {

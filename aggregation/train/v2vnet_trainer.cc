@@ -58,6 +58,63 @@ torch::Tensor UnpackOccupancy(const perception::BevGrid& g, const torch::Tensor&
       .reshape({bits.size(0), g.Channels(), g.Rows(), g.Cols()});
 }
 
+// Which of `avail` senders an example connects, from the hash h: their count uniform in
+// [0, min(avail, 6)], then a uniform subset (a Fisher-Yates shuffle's first ones).
+std::vector<int> PickSenders(uint64_t h, int avail) {
+  const int n = static_cast<int>((h >> 20) % static_cast<uint64_t>(std::min(avail, 6) + 1));
+  std::vector<int> order(static_cast<size_t>(avail));
+  for (int i = 0; i < avail; ++i) order[static_cast<size_t>(i)] = i;
+  sim::Rng rng(h ^ 0x9E3779B97F4A7C15ull);
+  for (int i = avail - 1; i > 0; --i) std::swap(order[static_cast<size_t>(i)], order[static_cast<size_t>(rng.UniformInt(0, i))]);
+  order.resize(static_cast<size_t>(n));
+  return order;
+}
+
+// "lidar": the BEV of the receiver's sweeps merged with the senders' that hash h connects
+// (current sweeps through Draco, exact poses), bit-packed.
+Status CacheMerged(const perception::BevGrid& g, const FusionTrainOptions& o, uint64_t h, FusionExample& ex, CachedExample& ce) {
+  std::vector<const VehicleSweeps*> sent;
+  std::vector<Se2> poses;
+  for (int s : PickSenders(h, static_cast<int>(ex.senders.size()))) {
+    VehicleSweeps& v = ex.senders[static_cast<size_t>(s)];
+    V2V_RETURN_IF_ERROR(DracoRoundTrip(v, o.draco_bits).status());
+    sent.push_back(&v);
+    poses.push_back(v.pose);
+    ce.T_k_i.push_back(RelativePose(ex.receiver.pose, v.pose));
+    ce.dt_s.push_back(0.0);
+  }
+  const std::vector<float> merged = VoxelizeMerged(g, ex.receiver, sent, poses);
+  ce.bits = torch::empty({1, static_cast<int64_t>(merged.size() / 8)}, torch::kUInt8);
+  PackOccupancy(merged, ce.bits[0].data_ptr<uint8_t>());
+  return Status::Ok();
+}
+
+// The fusion stages: every vehicle's own BEV, as z of the frozen backbone or ("joint") as
+// bit-packed occupancy; row 0 is the receiver.
+void CachePerVehicle(const perception::BevGrid& g, const FusionTrainOptions& o, const FusionExample& ex,
+                     perception::LidarBackbone& backbone, CachedExample& ce) {
+  torch::Tensor bev = torch::empty({static_cast<int64_t>(1 + ex.senders.size()), g.Channels(), g.Rows(), g.Cols()});
+  auto put = [&](int64_t k, const VehicleSweeps& v) {
+    const std::vector<float> b = VoxelizeOwn(g, v);
+    std::memcpy(bev[k].data_ptr<float>(), b.data(), b.size() * sizeof(float));
+  };
+  put(0, ex.receiver);
+  for (size_t i = 0; i < ex.senders.size(); ++i) {
+    put(static_cast<int64_t>(i) + 1, ex.senders[i]);
+    ce.T_k_i.push_back(RelativePose(ex.receiver.pose, ex.senders[i].pose));
+    ce.dt_s.push_back(ex.delay_s[i]);
+  }
+  if (o.stage == "joint") {
+    ce.bits = torch::empty({bev.size(0), bev[0].numel() / 8}, torch::kUInt8);
+    for (int64_t k = 0; k < bev.size(0); ++k) {
+      const float* p = bev[k].data_ptr<float>();
+      PackOccupancy(std::vector<float>(p, p + bev[k].numel()), ce.bits[k].data_ptr<uint8_t>());
+    }
+  } else {
+    ce.z = backbone->forward(bev).to(torch::kFloat16).contiguous();
+  }
+}
+
 // Example e of the cache: snippet, frame and receiver from hashing (seed, e).
 StatusOr<std::vector<CachedExample>> BuildCache(const sim::SimConfig& c, const perception::BevGrid& g,
                                                 const FusionTrainOptions& o, perception::LidarBackbone& backbone,
@@ -95,27 +152,12 @@ StatusOr<std::vector<CachedExample>> BuildCache(const sim::SimConfig& c, const p
       const double u = sim::ToUnit(sim::HashSeed(o.seed, {0xDE, static_cast<uint64_t>(e), static_cast<uint64_t>(s)}));
       delays.push_back(o.stage == "delay" ? u * o.max_delay_s : 0.0);
     }
-    const FusionExample ex = BuildFusionExample(g, *scene, *caster, receiver, frame, senders, delays, o.threads);
-    torch::Tensor bev = torch::empty({static_cast<int64_t>(1 + senders.size()), g.Channels(), g.Rows(), g.Cols()});
-    auto put = [&](int64_t k, const VehicleSweeps& v) {
-      const std::vector<float> b = VoxelizeOwn(g, v);
-      std::memcpy(bev[k].data_ptr<float>(), b.data(), b.size() * sizeof(float));
-    };
-    put(0, ex.receiver);
+    FusionExample ex = BuildFusionExample(g, *scene, *caster, receiver, frame, senders, delays, o.threads);
     CachedExample ce;
-    for (size_t i = 0; i < ex.senders.size(); ++i) {
-      put(static_cast<int64_t>(i) + 1, ex.senders[i]);
-      ce.T_k_i.push_back(RelativePose(ex.receiver.pose, ex.senders[i].pose));
-      ce.dt_s.push_back(ex.delay_s[i]);
-    }
-    if (o.stage == "joint") {
-      ce.bits = torch::empty({bev.size(0), bev[0].numel() / 8}, torch::kUInt8);
-      for (int64_t k = 0; k < bev.size(0); ++k) {
-        const float* p = bev[k].data_ptr<float>();
-        PackOccupancy(std::vector<float>(p, p + bev[k].numel()), ce.bits[k].data_ptr<uint8_t>());
-      }
+    if (o.stage == "lidar") {
+      V2V_RETURN_IF_ERROR(CacheMerged(g, o, sim::HashSeed(o.seed, {0x11D, static_cast<uint64_t>(e)}), ex, ce));
     } else {
-      ce.z = backbone->forward(bev).to(torch::kFloat16).contiguous();
+      CachePerVehicle(g, o, ex, backbone, ce);
     }
     const perception::CellTargets t = perception::MakeTargets(g, ex.objects);
     ce.cls = FromVector(t.cls, {1, 1, g.OutRows(), g.OutCols()});
@@ -134,8 +176,13 @@ StatusOr<std::vector<CachedExample>> BuildCache(const sim::SimConfig& c, const p
 
 StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionTrainOptions& o,
                                         const std::function<void(const FusionTrainProgress&)>& progress) {
-  if (o.stage != "v2vnet" && o.stage != "joint" && o.stage != "delay") return InvalidArgumentError("unknown fusion stage " + o.stage);
-  if (o.stage != "v2vnet" && o.init.empty()) return InvalidArgumentError("the " + o.stage + " stage needs --init (a V2VNet model.pt)");
+  if (o.stage != "v2vnet" && o.stage != "joint" && o.stage != "delay" && o.stage != "lidar")
+    return InvalidArgumentError("unknown fusion stage " + o.stage);
+  const bool lidar = o.stage == "lidar";
+  if ((o.stage == "joint" || o.stage == "delay") && o.init.empty())
+    return InvalidArgumentError("the " + o.stage + " stage needs --init (a V2VNet model.pt)");
+  if (lidar && !o.init.empty()) return InvalidArgumentError("the lidar stage starts from --backbone (a single-vehicle model.pt), not --init");
+  if (o.draco_bits < 1 || o.draco_bits > 30) return InvalidArgumentError("Draco bits must be in 1..30");
   if (g.Channels() * g.Rows() * g.Cols() % 8 != 0) return InvalidArgumentError("BEV grid size must be a multiple of 8 voxels");
   if (o.cache_examples < 1 || o.batch < 1 || o.steps < 1) return InvalidArgumentError("cache examples, batch and steps must be >= 1");
   std::error_code ec;
@@ -163,8 +210,14 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     // continues a joint model with that model's backbone frozen.
     if (o.stage != "v2vnet" || init->backbone) vc = init->v2vnet->config;
   }
-  const bool own_backbone = o.stage == "joint" || (init && init->backbone);
+  // The lidar stage trains a FusedPnp's backbone and output network only (its V2VNet part is
+  // never run) and ships them in the single-vehicle format.
+  const bool own_backbone = o.stage == "joint" || lidar || (init && init->backbone);
   FusedPnp model(vc, g, own_backbone);
+  if (lidar && !resuming) {
+    CopyWeights(*single->backbone, *model->backbone);
+    CopyWeights(*single->head, *model->head);
+  }
   if (init && !resuming) {
     torch::NoGradGuard ng;
     auto dst = model->named_parameters(true);
@@ -187,7 +240,11 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     CopyWeights(*single->head, *model->head);
   }
   std::vector<torch::optim::OptimizerParamGroup> groups;
-  if (o.stage != "delay") {
+  if (lidar) {
+    for (auto& p : model->v2vnet->parameters()) p.set_requires_grad(false);
+    groups.emplace_back(model->head->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr * o.head_lr_scale));
+    groups.emplace_back(model->backbone->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr * o.backbone_lr_scale));
+  } else if (o.stage != "delay") {
     groups.emplace_back(model->v2vnet->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr));
     groups.emplace_back(model->head->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr * o.head_lr_scale));
     if (o.stage == "joint")
@@ -253,14 +310,8 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     for (int b = 0; b < o.batch; ++b) {
       const uint64_t h = sim::HashSeed(o.seed, {0xE1, static_cast<uint64_t>(step), static_cast<uint64_t>(b)});
       const CachedExample& e = cache[h % cache.size()];
-      const int avail = static_cast<int>(e.T_k_i.size());
-      const int n = static_cast<int>((h >> 20) % static_cast<uint64_t>(std::min(avail, 6) + 1));
-      std::vector<int> order(static_cast<size_t>(avail));
-      for (int i = 0; i < avail; ++i) order[static_cast<size_t>(i)] = i;
-      sim::Rng rng(h ^ 0x9E3779B97F4A7C15ull);
-      for (int i = avail - 1; i > 0; --i) std::swap(order[static_cast<size_t>(i)], order[static_cast<size_t>(rng.UniformInt(0, i))]);
-      order.resize(static_cast<size_t>(n));
-      picks.push_back({&e, order});
+      // The lidar stage's senders are merged into the cached BEV already.
+      picks.push_back({&e, lidar ? std::vector<int>{} : PickSenders(h, static_cast<int>(e.T_k_i.size()))});
     }
     torch::Tensor z_all;  // joint: every picked vehicle's z, examples in order, receiver first
     if (o.stage == "joint") {
@@ -277,6 +328,13 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     int64_t row = 0;
     for (const Pick& p : picks) {
       const CachedExample& e = *p.e;
+      if (lidar) {
+        fused.push_back(model->backbone->forward(UnpackOccupancy(g, e.bits)));
+        cls.push_back(e.cls);
+        box.push_back(e.box);
+        fcst.push_back(e.fcst);
+        continue;
+      }
       auto z_of = [&](int k) {  // k: 0 receiver, s + 1 sender s
         return o.stage == "joint" ? z_all[row++].unsqueeze(0) : e.z[k].unsqueeze(0).to(torch::kFloat32);
       };
@@ -311,19 +369,24 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     if (step % o.checkpoint_every == 0) V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string(), write_ema));
   }
   V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string(), write_ema));
-  if (ema_weights) {
-    // model_last.pt keeps the last weights for comparison; model.pt (and backbone.pt) ship the average.
-    V2V_RETURN_IF_ERROR(SaveFusedPnp(model, (fs::path(o.out_dir) / "model_last.pt").string()));
-    ema_weights->CopyTo(*model);
-  }
-  V2V_RETURN_IF_ERROR(SaveFusedPnp(model, (fs::path(o.out_dir) / "model.pt").string()));
-  if (model->backbone) {
-    // The single-vehicle format of the joint model's backbone and output network: the
-    // codec stage's --backbone (its z) for a codec matched to this model.
+  // The single-vehicle format of the model's backbone and output network: the lidar stage's
+  // model; for a joint model the codec stage's --backbone (its z) for a codec matched to it.
+  auto save_single = [&](const std::string& name) {
     perception::PnpNet as_single(perception::NetConfig{g.Channels(), vc.z_channels});
     CopyWeights(*model->backbone, *as_single->backbone);
     CopyWeights(*model->head, *as_single->head);
-    V2V_RETURN_IF_ERROR(perception::SavePnpNet(as_single, g, (fs::path(o.out_dir) / "backbone.pt").string()));
+    return perception::SavePnpNet(as_single, g, (fs::path(o.out_dir) / name).string());
+  };
+  if (ema_weights) {
+    // model_last.pt keeps the last weights for comparison; model.pt (and backbone.pt) ship the average.
+    V2V_RETURN_IF_ERROR(lidar ? save_single("model_last.pt") : SaveFusedPnp(model, (fs::path(o.out_dir) / "model_last.pt").string()));
+    ema_weights->CopyTo(*model);
+  }
+  if (lidar) {
+    V2V_RETURN_IF_ERROR(save_single("model.pt"));
+  } else {
+    V2V_RETURN_IF_ERROR(SaveFusedPnp(model, (fs::path(o.out_dir) / "model.pt").string()));
+    if (model->backbone) V2V_RETURN_IF_ERROR(save_single("backbone.pt"));
   }
   r.steps_done = step;
   r.finished = step >= o.steps;

@@ -17,7 +17,14 @@
 //             codec stage's --backbone;
 //   "delay":  only the delay-compensation CNN, senders' sweeps start U(0, 0.1 s) earlier,
 //             everything else frozen (initialised from a "v2vnet" or "joint" model; z from
-//             that model's backbone).
+//             that model's backbone);
+//   "lidar":  LiDAR Fusion's detector trained for its input: the single-vehicle network
+//             (backbone + output network, from --backbone) fine-tuned on the receiver's
+//             sweeps merged with 0..6 senders' (drawn per example; their current sweep
+//             Draco-coded and decoded, as on the wire; exact poses, synchronised); the
+//             cache holds the merged BEV occupancy, bit-packed; model.pt is in the
+//             single-vehicle format (LoadPnpNet), what `v2v eval`'s and the fleet's
+//             LiDAR Fusion run.
 // The cache is a pure function of (seed, options); resume rebuilds it and continues from
 // out_dir/checkpoint.pt exactly.
 #pragma once
@@ -34,7 +41,7 @@ namespace v2v::aggregation {
 
 struct FusionTrainOptions {
   std::string out_dir;
-  std::string stage = "v2vnet";   // or "joint", "delay"
+  std::string stage = "v2vnet";   // or "joint", "delay", "lidar"
   std::string backbone_weights;   // single-vehicle model.pt (backbone, and the head's init)
   std::string init;               // "delay", "joint": the model.pt to start from; "v2vnet":
                                   // optional warm start (may lack the sender geometry)
@@ -42,7 +49,7 @@ struct FusionTrainOptions {
   int batch = 4;
   double lr = 1e-3;
   double head_lr_scale = 0.3;     // output network learns slower than the new aggregation
-  double backbone_lr_scale = 0.3; // "joint": the backbone's learning rate relative to lr
+  double backbone_lr_scale = 0.3; // "joint", "lidar": the backbone's learning rate relative to lr
   double box_beta = 1.0;          // smooth-l1 threshold of the box loss (perception::PnpLoss)
   double weight_ema = 0;          // > 0: model.pt holds this decay's moving average of the
                                   // trained weights (perception/train/weight_average.h);
@@ -63,6 +70,7 @@ struct FusionTrainOptions {
   int message_channels = 64;
   bool full_graph = false;
   bool sender_geometry = true;    // v2vnet (the delay stage keeps --init's)
+  int draco_bits = 11;            // "lidar": the senders' sweeps' Draco position bits (as `v2v eval`)
 };
 
 struct FusionTrainProgress {

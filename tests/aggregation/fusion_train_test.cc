@@ -109,6 +109,52 @@ TEST(FusionTrainTest, WeightAverageIsShippedAndResumesExactly) {
   for (const auto& d : {raw, straight, split}) fs::remove_all(d);
 }
 
+std::map<std::string, torch::Tensor> SingleParams(const std::string& path) {
+  auto m = perception::LoadPnpNet(path, perception::BevGrid());
+  EXPECT_TRUE(m.ok()) << m.status().message();
+  std::map<std::string, torch::Tensor> out;
+  if (!m.ok()) return out;
+  for (const auto& p : (*m)->named_parameters(true)) out[p.key()] = p.value().clone();
+  return out;
+}
+
+// LiDAR Fusion's detector: the single-vehicle network fine-tuned on merged sweeps, shipped
+// in the single-vehicle format; a stopped run resumes to the same weights; --init refused.
+TEST(FusionTrainTest, LidarStageFineTunesTheSingleVehicleNetworkOnMergedSweeps) {
+  const fs::path straight = TempDir("lidar"), split = TempDir("lidar_split");
+  const sim::SimConfig c;
+  FusionTrainOptions o = Tiny(straight);
+  o.stage = "lidar";
+  auto r = TrainFusion(c, perception::BevGrid(), o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(r->mean_senders, 0.0) << "some examples merge senders";
+  o.out_dir = split.string();
+  o.max_steps_this_run = 2;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  o.max_steps_this_run = 0;
+  o.resume = true;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  const auto before = SingleParams(o.backbone_weights), a = SingleParams((straight / "model.pt").string()),
+             b = SingleParams((split / "model.pt").string());
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), before.size());
+  double moved_backbone = 0, moved_head = 0;
+  for (const auto& [k, v] : a) {
+    EXPECT_TRUE(torch::allclose(v, b.at(k), 1e-5, 1e-6)) << k;
+    const double d = (v - before.at(k)).abs().max().item<double>();
+    double& moved = k.rfind("backbone", 0) == 0 ? moved_backbone : moved_head;
+    moved = std::max(moved, d);
+  }
+  EXPECT_GT(moved_backbone, 0.0) << "the backbone trains";
+  EXPECT_GT(moved_head, 0.0) << "the output network trains";
+  FusionTrainOptions bad = Tiny(straight);
+  bad.stage = "lidar";
+  bad.init = (straight / "model.pt").string();
+  EXPECT_FALSE(TrainFusion(c, perception::BevGrid(), bad).ok());
+  fs::remove_all(straight);
+  fs::remove_all(split);
+}
+
 TEST(FusionTrainTest, DelayStageTrainsOnlyTheDelayCompensation) {
   const fs::path base = TempDir("base"), delay = TempDir("delay");
   const sim::SimConfig c;
