@@ -42,6 +42,11 @@ ScoredDetection AdvanceAlongForecast(const ScoredDetection& d, double dt_s) {
   return o;
 }
 
+std::vector<ScoredDetection> OutputMessage(std::vector<ScoredDetection> d, double min_score) {
+  d.erase(std::remove_if(d.begin(), d.end(), [&](const ScoredDetection& x) { return !(x.score >= min_score); }), d.end());
+  return d;
+}
+
 std::vector<ScoredDetection> FuseOutputs(const std::vector<ScoredDetection>& own, const std::vector<SenderDetections>& senders,
                                          const OutputFusionOptions& o, int* skipped) {
   std::vector<ScoredDetection> all = o.own_footprint ? perception::DropOnOwnFootprint(own, *o.own_footprint) : own;

@@ -19,6 +19,17 @@ struct SenderDetections {
   double dt_s = 0;                                      // receiver sweep start - sender sweep start
 };
 
+// The lowest score an Output Fusion sender puts on the wire, by default: chosen on val
+// (docs/bench/output_threshold_val.json: the highest AP@0.7 of 0.1 ... 0.7, 1.8 KB a
+// message instead of 9.3 KB at 0.1, the decoder's own candidate threshold, which sends
+// every box).
+inline constexpr double kOutputSendMinScore = 0.4;
+
+// What an Output Fusion sender publishes: its detections scoring at least min_score (the
+// boxes themselves as decoded; the threshold only leaves boxes out). Every sender of
+// `v2v eval` and of the fleet goes through here.
+std::vector<perception::ScoredDetection> OutputMessage(std::vector<perception::ScoredDetection> detections, double min_score);
+
 struct OutputFusionOptions {
   double nms_iou = 0.1;               // as the single-vehicle decoder
   double x_half = 100.0, y_half = 40.0;  // the receiver's output region

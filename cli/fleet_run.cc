@@ -66,6 +66,8 @@ void PipelineArgs::Add(CLI::App* cmd) {
     cmd->add_option("--lidar-weights", options.lidar_weights, "LiDAR Fusion's detector (`v2v train --stage lidar`; empty: the single-vehicle network)")
         ->capture_default_str();
     cmd->add_option("--draco-bits", options.draco_bits, "LiDAR Fusion: Draco position bits")->capture_default_str()->check(CLI::Range(1, 30));
+    cmd->add_option("--output-min-score", options.output_min_score, "Output Fusion: the lowest score a vehicle sends")
+        ->capture_default_str()->check(CLI::Range(0.0, 0.99));
     cmd->add_flag("--sync-triggers", sync_triggers, "every SDV sweeps at the frame time (sim.sdv.max_trigger_offset_s = 0), as `v2v eval` assumes");
   }
 
@@ -73,6 +75,9 @@ std::vector<std::string> PipelineArgs::NodeArgs() const {
     std::vector<std::string> a = {"--backbone", options.backbone_weights, "--fusion-weights", options.fusion_weights,
                                   "--codec-weights", options.codec_weights, "--draco-bits", std::to_string(options.draco_bits)};
     if (!options.lidar_weights.empty()) a.insert(a.end(), {"--lidar-weights", options.lidar_weights});
+    char score[32];
+    std::snprintf(score, sizeof score, "%.17g", options.output_min_score);
+    a.insert(a.end(), {"--output-min-score", score});
     if (sync_triggers) a.push_back("--sync-triggers");
     return a;
   }

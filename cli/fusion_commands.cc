@@ -180,6 +180,8 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   cmd->add_option("--heading-noise", o.heading_sigma_deg, "von Mises sigma (degrees) on the senders' reported headings")->capture_default_str()->check(CLI::Range(0.0, 45.0));
   cmd->add_option("--bootstrap", o.bootstrap_resamples, "paired bootstrap resamples over frames for the 95 % intervals of each fusion method against each baseline (0: none)")
       ->capture_default_str()->check(CLI::Range(0, 100000));
+  cmd->add_option("--output-min-score", o.output_min_score, "Output Fusion: the lowest score a sender sends")
+      ->capture_default_str()->check(CLI::Range(0.0, 0.99));
   cmd->add_option("--draco-bits", o.draco_bits, "LiDAR Fusion: Draco position quantisation bits")->capture_default_str()->check(CLI::Range(6, 20));
   return f;
 }

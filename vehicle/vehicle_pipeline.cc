@@ -182,7 +182,8 @@ struct VehiclePipeline::Impl {
         return runtime::OutgoingMessage();
       case FleetMethod::kOutput: {
         runtime::DetectionFrame d;
-        for (const ScoredDetection& s : Detect(single->head, SingleZ())) d.detections.push_back(ToWire(s));
+        for (const ScoredDetection& s : aggregation::OutputMessage(Detect(single->head, SingleZ()), o.output_min_score))
+          d.detections.push_back(ToWire(s));
         return runtime::OutgoingMessage(std::move(d));
       }
       case FleetMethod::kLidar: {
@@ -358,6 +359,8 @@ StatusOr<std::unique_ptr<VehiclePipeline>> VehiclePipeline::Create(const Pipelin
     return InvalidArgumentError("pipeline: vehicle " + std::to_string(actor) + " is not in the scene");
   if (o.threads < 1) return InvalidArgumentError("pipeline: threads must be >= 1");
   if (o.draco_bits < 1 || o.draco_bits > 30) return InvalidArgumentError("pipeline: Draco bits must be in 1..30");
+  if (!(o.output_min_score >= 0 && o.output_min_score < 1))
+    return InvalidArgumentError("pipeline: Output Fusion's send score must be in [0, 1)");
   std::unique_ptr<VehiclePipeline> p(new VehiclePipeline());
   auto m = std::make_unique<Impl>();
   m->o = o;

@@ -26,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include "aggregation/output_fusion.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "perception/metrics.h"
@@ -51,8 +52,9 @@ struct PipelineOptions {
   std::string codec_weights = "deploy/models/codec_joint/model.pt";  // matched to fusion_weights' backbone
   // A LiDAR Fusion vehicle's detector (trained on merged sweeps, `v2v train --stage lidar`);
   // empty: the single-vehicle network. As `v2v eval`'s lidar_weights.
-  std::string lidar_weights;
+  std::string lidar_weights = "deploy/models/lidar/model.pt";
   int draco_bits = 11;  // LiDAR Fusion's Draco position bits (as `v2v eval`)
+  double output_min_score = aggregation::kOutputSendMinScore;  // Output Fusion: boxes sent score at least this
   int threads = 1;      // libtorch and ray-casting threads of this process
   int z_channels = 64;
 };

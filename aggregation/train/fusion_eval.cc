@@ -86,6 +86,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
   if (!(o.sdv_share >= 0 && o.sdv_share <= 1)) return InvalidArgumentError("SDV share must be in [0, 1]");
   if (!(o.delay_max_s >= 0 && o.delay_max_s <= 0.5)) return InvalidArgumentError("delay must be in [0, 0.5] s");
   if (!(o.pose_sigma_m >= 0) || !(o.heading_sigma_deg >= 0)) return InvalidArgumentError("noise levels must be >= 0");
+  if (!(o.output_min_score >= 0 && o.output_min_score < 1)) return InvalidArgumentError("Output Fusion's send score must be in [0, 1)");
   at::set_num_threads(o.threads);
   V2V_ASSIGN_OR_RETURN(perception::PnpNet single, perception::LoadPnpNet(o.backbone_weights, g, o.z_channels));
   perception::PnpNet lidar_net = single;
@@ -176,7 +177,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         MethodEval& me = r.methods[static_cast<size_t>(m)];
         std::vector<SenderDetections> sd;
         for (size_t i = 0; i < z_i.size(); ++i) {
-          sd.push_back({Detect(g, single->head, z_i[i], sender_box[i]), T[i], ex.delay_s[i]});
+          sd.push_back({OutputMessage(Detect(g, single->head, z_i[i], sender_box[i]), o.output_min_score), T[i], ex.delay_s[i]});
           me.bytes_per_message += kDetectionHeaderBytes + kDetectionBytes * static_cast<double>(sd.back().detections.size());
           ++me.messages;
         }
@@ -251,7 +252,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
             me.bytes_per_message += static_cast<double>(bytes.size());
             feature_senders.push_back({torch::from_blob(back.data.data(), zf_i[i].sizes()).clone(), ex.delay_s[i], T[i]});
           } else {
-            output_senders.push_back({Detect(g, single->head, z_i[i], sender_box[i]), T[i], ex.delay_s[i]});
+            output_senders.push_back({OutputMessage(Detect(g, single->head, z_i[i], sender_box[i]), o.output_min_score), T[i], ex.delay_s[i]});
             me.bytes_per_message += kDetectionHeaderBytes + kDetectionBytes * static_cast<double>(output_senders.back().detections.size());
           }
         }
@@ -315,7 +316,7 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
   j["rejected_senders"] = r.rejected_senders;
   j["options"] = {{"split", sim::SplitName(o.split)}, {"snippets", o.snippets}, {"frame_stride", o.frame_stride},
                   {"sdv_share", o.sdv_share}, {"max_senders", o.max_senders}, {"delay_max_s", o.delay_max_s},
-                  {"pose_sigma_m", o.pose_sigma_m}, {"heading_sigma_deg", o.heading_sigma_deg}, {"draco_bits", o.draco_bits},
+                  {"pose_sigma_m", o.pose_sigma_m}, {"heading_sigma_deg", o.heading_sigma_deg}, {"draco_bits", o.draco_bits}, {"output_min_score", o.output_min_score},
                   {"seed", o.seed}, {"backbone_weights", o.backbone_weights}, {"fusion_weights", o.fusion_weights}, {"lidar_weights", o.lidar_weights},
                   {"codec_weights", o.codec_weights}, {"threads", o.threads}};
   for (const MethodEval& me : r.methods) {

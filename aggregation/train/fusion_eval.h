@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "aggregation/output_fusion.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "perception/metrics.h"
@@ -37,7 +38,7 @@ struct FusionEvalOptions {
   std::string fusion_weights = "deploy/models/delay/model.pt";  // the final stage (v2vnet, then delay)
   // LiDAR Fusion's detector, trained on merged sweeps (`v2v train --stage lidar`); empty:
   // the single-vehicle network, which never saw a merged cloud.
-  std::string lidar_weights;
+  std::string lidar_weights = "deploy/models/lidar/model.pt";
   // Trained on the z of the shipped V2VNet's own (jointly fine-tuned) backbone; a codec
   // must match the backbone whose z it codes (deploy/models/codec is the pretrained one's).
   std::string codec_weights = "deploy/models/codec_joint/model.pt";
@@ -52,6 +53,7 @@ struct FusionEvalOptions {
   double pose_sigma_m = 0;
   double heading_sigma_deg = 0;
   int draco_bits = 11;
+  double output_min_score = kOutputSendMinScore;  // Output Fusion senders send boxes scoring at least this
   uint64_t seed = 7;
   int z_channels = 64;
   // Paired bootstrap over frames of each fusion method against each baseline (0: none).

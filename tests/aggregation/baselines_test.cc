@@ -91,6 +91,17 @@ TEST(OutputFusionTest, TheReceiverItselfIsDroppedBeforeNms) {
   for (const ScoredDetection& d : f) EXPECT_FALSE(perception::OnOwnFootprint(own_box, d.box));
 }
 
+TEST(OutputFusionTest, TheSendThresholdLeavesBoxesOutAndChangesNoneOfTheOthers) {
+  const std::vector<ScoredDetection> d{MovingCar({5, 0}, 0, 3, 0.9), MovingCar({15, 0}, 0, 3, 0.3), MovingCar({25, 0}, 0, 3, 0.15)};
+  EXPECT_EQ(OutputMessage(d, 0.1).size(), 3u) << "at the decoder's own threshold every decoded box is sent";
+  EXPECT_EQ(OutputMessage(d, kOutputSendMinScore).size(), 1u) << "the default (chosen on val) sends the confident ones";
+  const std::vector<ScoredDetection> sent = OutputMessage(d, 0.3);
+  ASSERT_EQ(sent.size(), 2u);
+  EXPECT_EQ(sent[1].box.center.x(), 15.0);
+  EXPECT_EQ(sent[1].forecast.waypoints[5].x(), d[1].forecast.waypoints[5].x());
+  EXPECT_TRUE(OutputMessage(d, 0.95).empty());
+}
+
 TEST(LidarFusionTest, SenderPointsLandInTheReceiversCell) {
   const perception::BevGrid g;
   VehicleSweeps receiver, sender;

@@ -42,13 +42,18 @@ FusionTrainOptions Tiny(const fs::path& dir) {
   return o;
 }
 
-std::map<std::string, torch::Tensor> Params(const std::string& path) {
-  auto m = LoadFusedPnp(path, perception::BevGrid());
+// A model file's parameters by name (empty, and a test failure, if it does not load).
+template <typename Model>
+std::map<std::string, torch::Tensor> ParamsOf(const StatusOr<Model>& m) {
   EXPECT_TRUE(m.ok()) << m.status().message();
   std::map<std::string, torch::Tensor> out;
   if (!m.ok()) return out;
   for (const auto& p : (*m)->named_parameters(true)) out[p.key()] = p.value().clone();
   return out;
+}
+std::map<std::string, torch::Tensor> Params(const std::string& path) { return ParamsOf(LoadFusedPnp(path, perception::BevGrid())); }
+std::map<std::string, torch::Tensor> SingleParams(const std::string& path) {
+  return ParamsOf(perception::LoadPnpNet(path, perception::BevGrid()));
 }
 
 TEST(FusionTrainTest, AStoppedRunResumesToTheSameWeights) {
@@ -107,15 +112,6 @@ TEST(FusionTrainTest, WeightAverageIsShippedAndResumesExactly) {
   const auto refused = TrainFusion(c, perception::BevGrid(), r);
   EXPECT_FALSE(refused.ok());
   for (const auto& d : {raw, straight, split}) fs::remove_all(d);
-}
-
-std::map<std::string, torch::Tensor> SingleParams(const std::string& path) {
-  auto m = perception::LoadPnpNet(path, perception::BevGrid());
-  EXPECT_TRUE(m.ok()) << m.status().message();
-  std::map<std::string, torch::Tensor> out;
-  if (!m.ok()) return out;
-  for (const auto& p : (*m)->named_parameters(true)) out[p.key()] = p.value().clone();
-  return out;
 }
 
 // LiDAR Fusion's detector: the single-vehicle network fine-tuned on merged sweeps, shipped
@@ -289,7 +285,8 @@ TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
   ASSERT_TRUE(TrainFusion(sim::SimConfig(), perception::BevGrid(), Tiny(dir)).ok());
   const std::string common = "eval --snippets 1 --frame-stride 300 --threads 1 --backbone " V2V_SOURCE_DIR
                              "/deploy/models/pretrain/model.pt --codec-weights " V2V_SOURCE_DIR
-                             "/deploy/models/codec/model.pt --fusion-weights " + (dir / "model.pt").string() +
+                             "/deploy/models/codec/model.pt --lidar-weights " V2V_SOURCE_DIR
+                             "/deploy/models/lidar/model.pt --fusion-weights " + (dir / "model.pt").string() +
                              " --study-dir " + (dir / "out").string();
   for (const std::string study : {"table1", "visibility", "delay", "pose-noise", "density", "compression", "mixed"}) {
     const CliRun r = V2v(common + " --study " + study);
@@ -320,6 +317,9 @@ TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
       << "Draco LiDAR messages are larger than learned-coded features";
   // Bad input is a clear error: unknown method, missing weights.
   EXPECT_NE(V2v(common + " --method v2vnet,bogus").code, 0);
+  const CliRun no_lidar = V2v(common + " --method lidar --lidar-weights /nonexistent_lidar.pt");
+  EXPECT_NE(no_lidar.code, 0);
+  EXPECT_NE(no_lidar.output.find("nonexistent_lidar"), std::string::npos) << no_lidar.output;
   const CliRun missing = V2v("eval --snippets 1 --frame-stride 300 --method v2vnet --backbone " V2V_SOURCE_DIR
                                  "/deploy/models/pretrain/model.pt --fusion-weights /nonexistent.pt");
   EXPECT_EQ(missing.code, 1);

@@ -181,24 +181,9 @@ TEST(HyperSynthesis, MatchesTorchAndGivesTheSameIndexesAtAnyThreadCount) {
   EXPECT_EQ(ScaleIndexOf(-100, kScaleMin, kScaleMax, kScaleLevels), 0);
 }
 
-// The child half of the cross-process test: decodes with 2 threads, writes z_hat.
-TEST(LearnedCodecDeterminism, Child) {
-  const char* in = std::getenv("V2V_DETERMINISM_IN");
-  if (!in) GTEST_SKIP() << "runs only as the child of CrossProcessDecodeIsBitIdentical";
-  at::set_num_threads(2);
-  auto codec = LoadLearnedCodec(std::getenv("V2V_DETERMINISM_MODEL"));
-  ASSERT_TRUE(codec.ok());
-  const auto b = ReadAll(in);
-  auto z = (*codec)->Decode(b.data(), b.size());
-  ASSERT_TRUE(z.ok()) << z.status();
-  WriteAll(std::getenv("V2V_DETERMINISM_OUT"), Bytes(*z));
-}
-
 TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) {
   at::set_num_threads(1);
-  const std::string model = fs::exists(V2V_SOURCE_DIR "/deploy/models/codec/model.pt")
-                                ? std::string(V2V_SOURCE_DIR "/deploy/models/codec/model.pt")
-                                : FreshModel();
+  const std::string model = V2V_SOURCE_DIR "/deploy/models/codec/model.pt";  // the shipped one: must exist
   auto codec = LoadLearnedCodec(model);
   ASSERT_TRUE(codec.ok()) << codec.status();
   const auto bytes = *(*codec)->Encode(SparseZ(7));
@@ -206,13 +191,9 @@ TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) {
   const fs::path dir = fs::temp_directory_path() / ("v2v_det_" + std::to_string(getpid()));
   fs::create_directories(dir);
   WriteAll((dir / "msg.bin").string(), bytes);
-  char self[4096];
-  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
-  ASSERT_GT(n, 0);
-  self[n] = 0;
-  const std::string cmd = "V2V_DETERMINISM_IN=" + (dir / "msg.bin").string() + " V2V_DETERMINISM_OUT=" +
-                          (dir / "zhat.bin").string() + " V2V_DETERMINISM_MODEL=" + model + " " + self +
-                          " --gtest_filter=LearnedCodecDeterminism.Child > " + (dir / "child.log").string() + " 2>&1";
+  // The other process: learned_codec_decode_child.cc, 2 threads.
+  const std::string cmd = std::string(V2V_DECODE_CHILD) + " " + model + " " + (dir / "msg.bin").string() + " " +
+                          (dir / "zhat.bin").string() + " > " + (dir / "child.log").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "child failed; see " << dir / "child.log";
   const auto theirs = ReadAll((dir / "zhat.bin").string());
   ASSERT_EQ(theirs.size(), mine.size());
@@ -223,7 +204,7 @@ TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) {
 // The shipped model reproduces the bytes its manifest reports on a fixed test frame.
 TEST(ShippedCodec, ReproducesTheManifestBytesOnTheFixedFrame) {
   const std::string dir = V2V_SOURCE_DIR "/deploy/models/codec";
-  if (!fs::exists(dir + "/manifest.json")) GTEST_SKIP() << "no shipped codec";
+  ASSERT_TRUE(fs::exists(dir + "/manifest.json")) << "the shipped codec is missing";
   std::ifstream mf(dir + "/manifest.json");
   const nlohmann::json m = nlohmann::json::parse(mf);
   const auto& fixed = m.at("fixed_frame");
@@ -246,7 +227,7 @@ TEST(ShippedCodec, ReproducesTheManifestBytesOnTheFixedFrame) {
 // codec-lambda`): every λ in the manifest loads, and a smaller λ codes the fixed frame smaller.
 TEST(ShippedCodec, LambdaSweepModelsLoadAndOrderByRate) {
   const std::string dir = V2V_SOURCE_DIR "/deploy/models/codec_sweep";
-  if (!fs::exists(dir + "/manifest.json")) GTEST_SKIP() << "no codec sweep";
+  ASSERT_TRUE(fs::exists(dir + "/manifest.json")) << "the codec sweep's models are missing";
   std::ifstream mf(dir + "/manifest.json");
   const nlohmann::json m = nlohmann::json::parse(mf);
   const nlohmann::json fixed = nlohmann::json::parse(std::ifstream(V2V_SOURCE_DIR "/deploy/models/codec/manifest.json")).at("fixed_frame");

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "core/crc32c.h"
 #include "perception/bev_grid.h"
@@ -25,6 +26,7 @@ PipelineOptions Options(FleetMethod m) {
   o.backbone_weights = V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt";
   o.fusion_weights = V2V_SOURCE_DIR "/deploy/models/delay/model.pt";
   o.codec_weights = V2V_SOURCE_DIR "/deploy/models/codec_joint/model.pt";
+  o.lidar_weights = V2V_SOURCE_DIR "/deploy/models/lidar/model.pt";
   return o;
 }
 
@@ -61,7 +63,14 @@ TEST(FleetMethodTest, MixedChoiceSplitsSendersIntoThirds) {
     EXPECT_GT(n[static_cast<int>(m)], 150) << FleetMethodName(m);
     EXPECT_LT(n[static_cast<int>(m)], 250) << FleetMethodName(m);
   }
-  EXPECT_EQ(MixedChoice(1, 2, 3), MixedChoice(1, 2, 3));
+  EXPECT_EQ(n[static_cast<int>(FleetMethod::kLidar)] + n[static_cast<int>(FleetMethod::kV2VNetCodec)] +
+                n[static_cast<int>(FleetMethod::kOutput)],
+            600)
+      << "a mixed vehicle sends LiDAR, learned-coded features or outputs, nothing else";
+  // Fixed per vehicle and frame, but not per vehicle: one vehicle changes what it sends.
+  std::set<FleetMethod> over_frames;
+  for (int frame = 0; frame < 20; ++frame) over_frames.insert(MixedChoice(300000, 7, frame));
+  EXPECT_GE(over_frames.size(), 2u);
 }
 
 TEST(FleetMethodTest, DetectionsSurviveTheWireFormat) {
@@ -97,6 +106,10 @@ TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
     auto out = (*p)->Produce(frame_, Start());
     ASSERT_TRUE(out.ok()) << out.status().message();
     EXPECT_EQ(out->index(), c.kind) << FleetMethodName(c.method);
+    if (const auto* d = std::get_if<runtime::DetectionFrame>(&*out)) {  // the boxes above the send threshold
+      EXPECT_FALSE(d->detections.empty());
+      for (const runtime::Detection& x : d->detections) EXPECT_GE(x.score, static_cast<float>(aggregation::kOutputSendMinScore));
+    }
     if (const auto* f = std::get_if<runtime::FeatureFrame>(&*out)) {
       const perception::BevGrid g;
       EXPECT_EQ(f->height, static_cast<uint32_t>(g.OutRows()));
