@@ -25,7 +25,8 @@ namespace {
 
 struct StressArgs {
   FleetArgs fleet;
-  std::vector<std::string> methods{"v2vnet", "v2vnet+codec", "lidar"};
+  // Output Fusion (boxes at its val-chosen send threshold) is the baseline the others must beat.
+  std::vector<std::string> methods{"v2vnet+codec", "output", "lidar", "v2vnet"};
   std::string axis = "rate";
   std::vector<double> values{3, 6, 12, 25};
   bool from_reports = false;  // rebuild the table and plots from an earlier sweep's reports
