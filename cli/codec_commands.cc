@@ -21,6 +21,7 @@
 #include "compression/learned/learned_codec.h"
 #include "compression/rans_coder.h"
 #include "core/atomic_file.h"
+#include "core/stats.h"
 #include "perception/rate_plot.h"
 #include "perception/train/feature_maps.h"
 
@@ -30,11 +31,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
-}
 double Mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
@@ -68,9 +64,9 @@ struct CodecStats {
 nlohmann::json Summarise(const CodecStats& s, int64_t elements, double link_mbps) {
   const double mean = Mean(s.bytes);
   nlohmann::json j = {{"bytes_mean", mean},
-                      {"bytes_p50", Percentile(s.bytes, 0.5)},
-                      {"bytes_p95", Percentile(s.bytes, 0.95)},
-                      {"bytes_max", Percentile(s.bytes, 1.0)},
+                      {"bytes_p50", Quantile(s.bytes, 0.5)},
+                      {"bytes_p95", Quantile(s.bytes, 0.95)},
+                      {"bytes_max", Quantile(s.bytes, 1.0)},
                       {"bits_per_element", 8 * mean / elements},
                       {"ratio_vs_float32", 4.0 * elements / mean},
                       {"encode_ms", Mean(s.enc_ms)},
@@ -259,7 +255,7 @@ void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
                                                   {"encode_ms", Mean(enc)},
                                                   {"decode_ms", Mean(dec)},
                                                   {"error_mean_m", Mean(err_mean)},
-                                                  {"error_max_m", Percentile(err_max, 1.0)},
+                                                  {"error_max_m", Quantile(err_max, 1.0)},
                                                   {"air_time_ms_at_link", 8 * mb / (a.link_mbps * 1e3)}};
   }
   Check(WriteFileAtomically(a.out, j.dump(1) + "\n"));

@@ -129,7 +129,7 @@ std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App*
   cmd->add_option("--backbone-lr-scale", o->backbone_lr_scale, "joint: the backbone's learning rate relative to --lr")
       ->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--box-beta", o->box_beta,
-                  "v2vnet/joint/delay: smooth-l1 threshold of the box loss, in the targets' units (centre offsets in cells); below 1 it keeps pulling at sub-cell errors")
+                  "pretrain/v2vnet/joint/delay/lidar: smooth-l1 threshold of the box loss, in the targets' units (centre offsets in cells); below 1 it keeps pulling at sub-cell errors")
       ->capture_default_str()->check(CLI::Range(0.01, 10.0));
   cmd->add_option("--weight-ema", o->weight_ema,
                   "v2vnet/joint/delay: ship a moving average of the trained weights with this decay per step, e.g. 0.995 (0: the last weights); model_last.pt keeps the last ones, the checkpoint both")

@@ -48,7 +48,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         ->capture_default_str()->check(CLI::NonNegativeNumber);
     cmd->add_option("--object-weight", co->object_weight, "codec: reconstruction weight of cells on/next to objects vs others")
         ->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--init", co->init, "codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda); joint: the v2vnet model.pt (default deploy/models/v2vnet_long3); delay: the V2VNet model.pt to compensate (default deploy/models/box_beta3); v2vnet: optional warm start from a V2VNet model.pt (one with its own backbone, from the joint stage, keeps it frozen)");
+    cmd->add_option("--init", co->init, "pretrain: continue this single-vehicle model.pt (e.g. deploy/models/pretrain/model.pt with --box-beta); codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda); joint: the v2vnet model.pt (default deploy/models/v2vnet_long3); delay: the V2VNet model.pt to compensate (default deploy/models/box_beta3); v2vnet: optional warm start from a V2VNet model.pt (one with its own backbone, from the joint stage, keeps it frozen)");
     cmd->add_option("--backbone", co->backbone_weights, "codec, v2vnet, delay: frozen pretrained network (model.pt; codec: a joint model's backbone.pt for a codec matched to it); joint: the backbone's starting point; lidar: the network it fine-tunes")->capture_default_str();
     auto fo = AddFusionTrainOptions(cmd);
     cmd->callback([&g, o, co, fo, stage, budget_min, out, steps, batch, lr, seed, stop_after] {
@@ -103,6 +103,9 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         return;
       }
       o->out_dir = dir;
+      o->init = co->init;          // pretrain: continue a single-vehicle model.pt
+      o->box_beta = fo->box_beta;
+      if (!o->init.empty() && !std::filesystem::exists(o->init)) throw CommandError("--init not found: " + o->init);
       if (*steps) o->steps = *steps;
       if (*batch) o->batch = *batch;
       if (*lr > 0) o->lr = *lr;

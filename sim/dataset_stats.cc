@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/stats.h"
 #include "sim/labels.h"
 #include "sim/lidar.h"
 #include "sim/scene.h"
@@ -63,8 +64,7 @@ DatasetStats ComputeDatasetStats(const SimConfig& config, const DatasetStatsOpti
     double sum = 0;
     for (int p : ego_points) sum += p;
     st.points_per_object_ego_mean = sum / static_cast<double>(ego_points.size());
-    std::sort(ego_points.begin(), ego_points.end());
-    st.points_per_object_ego_median = ego_points[ego_points.size() / 2];
+    st.points_per_object_ego_median = Median(std::vector<double>(ego_points.begin(), ego_points.end()));
     st.share_zero_ego = static_cast<double>(zero_ego) / st.objects;
     st.share_zero_any = static_cast<double>(zero_any) / st.objects;
   }

@@ -8,6 +8,7 @@
 
 #include "aggregation/fused_pnp.h"
 #include "aggregation/train/fusion_example.h"
+#include "core/stats.h"
 #include "perception/targets.h"
 #include "sim/dataset.h"
 #include "sim/sdv_selection.h"
@@ -25,8 +26,7 @@ double MedianMs(int reps, F&& f) {
     f();
     t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
   }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
+  return Median(std::move(t));
 }
 
 // Medians of f(true) and f(false), alternating which runs first (no first-in-pair bias).
@@ -39,9 +39,7 @@ std::pair<double, double> PairedMedianMs(int reps, F&& f) {
       f(first);
       (first ? a : b).push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
-  std::sort(a.begin(), a.end());
-  std::sort(b.begin(), b.end());
-  return {a[a.size() / 2], b[b.size() / 2]};
+  return {Median(std::move(a)), Median(std::move(b))};
 }
 
 }  // namespace

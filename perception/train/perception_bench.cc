@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "core/stats.h"
 #include "perception/pnp_net.h"
 #include "perception/train/sample_builder.h"
 #include "sim/dataset.h"
@@ -11,12 +12,6 @@
 
 namespace v2v::perception {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 template <typename F>
 double TimeMs(F&& f) {

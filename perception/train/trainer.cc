@@ -37,7 +37,12 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
   if (ec) return IoError("cannot create " + o.out_dir + ": " + ec.message());
   at::set_num_threads(o.threads);
   torch::manual_seed(o.seed);
-  PnpNet net(NetFor(g, o.z_channels));
+  PnpNet net{nullptr};
+  if (o.init.empty()) {
+    net = PnpNet(NetFor(g, o.z_channels));
+  } else {
+    V2V_ASSIGN_OR_RETURN(net, LoadPnpNet(o.init, g, o.z_channels));
+  }
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr).weight_decay(1e-5));
   int step = 0;
   const fs::path ckpt = fs::path(o.out_dir) / "checkpoint.pt";
@@ -62,7 +67,7 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
     for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     Batch b = loader.Next();
     const HeadOutput out = net->forward(b.bev);
-    const LossTerms l = PnpLoss(out, b.cls, b.box, b.fcst);
+    const LossTerms l = PnpLoss(out, b.cls, b.box, b.fcst, o.box_beta);
     opt.zero_grad();
     l.total.backward();
     torch::nn::utils::clip_grad_norm_(net->parameters(), 10.0);

@@ -35,6 +35,11 @@ struct TrainOptions {
   int pool_frames = 0;         // > 0: only the first this many of each snippet's frames 5, 15, ... (tests)
   bool pool_recording_vehicle_only = false;  // tests: the recording vehicle as every sample's viewpoint
   int max_steps_this_run = 0;  // > 0: stop (with a checkpoint) after this many steps; --resume continues
+  // A continuation (the care V2VNet's chain got, for No Fusion and Output Fusion): start from
+  // this single-vehicle model.pt instead of random weights; box_beta is the box loss's
+  // smooth-l1 threshold (PnpLoss; pretraining used 1).
+  std::string init;
+  double box_beta = 1.0;
 };
 
 struct TrainProgress {

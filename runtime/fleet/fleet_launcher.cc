@@ -16,17 +16,11 @@
 #include <sstream>
 #include <thread>
 
+#include "core/stats.h"
 #include "runtime/sim_clock.h"
 
 namespace v2v::runtime {
 namespace {
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
-  return v[i];
-}
 
 std::string LastLine(const std::string& path) {
   std::ifstream in(path);
@@ -228,16 +222,16 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   j["totals"] = {{"sweeps", sweeps},
                  {"fused_per_sweep", sweeps ? static_cast<double>(fused) / static_cast<double>(sweeps) : 0.0},
                  {"bytes_on_air_per_s", sim_seconds > 0 ? static_cast<double>(sent_bytes) / sim_seconds : 0.0},
-                 {"arrival_latency_ms", {{"p50", Percentile(latency, 0.5)}, {"p99", Percentile(latency, 0.99)}}},
-                 {"delta_t_ms", {{"min", Percentile(delta_t, 0.0)}, {"p50", Percentile(delta_t, 0.5)}, {"max", Percentile(delta_t, 1.0)}}},
-                 {"sweep_end_to_detections_ms", {{"p50", Percentile(e2e, 0.5)}, {"p99", Percentile(e2e, 0.99)}}},
+                 {"arrival_latency_ms", {{"p50", Quantile(latency, 0.5)}, {"p99", Quantile(latency, 0.99)}}},
+                 {"delta_t_ms", {{"min", Quantile(delta_t, 0.0)}, {"p50", Quantile(delta_t, 0.5)}, {"max", Quantile(delta_t, 1.0)}}},
+                 {"sweep_end_to_detections_ms", {{"p50", Quantile(e2e, 0.5)}, {"p99", Quantile(e2e, 0.99)}}},
                  {"rejected", rejected},
                  {"link_drops", link_drops},
                  {"fuse_rejected", fuse_rejected},
                  {"deadline_misses", misses},
                  {"deadline_miss_rate", sweeps ? static_cast<double>(misses) / (2.0 * static_cast<double>(sweeps)) : 0.0},
                  {"cpu_ms_per_sweep_per_node", {{"mean", cpu_per_sweep.empty() ? 0.0 : std::accumulate(cpu_per_sweep.begin(), cpu_per_sweep.end(), 0.0) / static_cast<double>(cpu_per_sweep.size())},
-                                                {"max", Percentile(cpu_per_sweep, 1.0)}}},
+                                                {"max", Quantile(cpu_per_sweep, 1.0)}}},
                  {"all_ok", report.all_ok}};
   // Whether the run kept up with its clock: fewer than 1 % of the events late.
   const double miss_rate = j["totals"]["deadline_miss_rate"].get<double>();
@@ -252,8 +246,8 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                 "fused frames per sweep %.2f | bytes on air %.2f Mbit/s | arrival latency p50 %.1f ms p99 %.1f ms | "
                 "dt p50 %.1f ms | sweep end to detections p50 %.1f ms p99 %.1f ms | deadline misses %llu\n",
                 j["totals"]["fused_per_sweep"].get<double>(), j["totals"]["bytes_on_air_per_s"].get<double>() * 8e-6,
-                Percentile(latency, 0.5), Percentile(latency, 0.99), Percentile(delta_t, 0.5), Percentile(e2e, 0.5),
-                Percentile(e2e, 0.99), static_cast<unsigned long long>(misses));
+                Quantile(latency, 0.5), Quantile(latency, 0.99), Quantile(delta_t, 0.5), Quantile(e2e, 0.5),
+                Quantile(e2e, 0.99), static_cast<unsigned long long>(misses));
   table << tail;
   {
     char held[160];

@@ -283,11 +283,11 @@ using testing_support::V2v;
 TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
   const fs::path dir = TempDir("studies");
   ASSERT_TRUE(TrainFusion(sim::SimConfig(), perception::BevGrid(), Tiny(dir)).ok());
-  const std::string common = "eval --snippets 1 --frame-stride 300 --threads 1 --backbone " V2V_SOURCE_DIR
-                             "/deploy/models/pretrain/model.pt --codec-weights " V2V_SOURCE_DIR
-                             "/deploy/models/codec/model.pt --lidar-weights " V2V_SOURCE_DIR
-                             "/deploy/models/lidar/model.pt --fusion-weights " + (dir / "model.pt").string() +
-                             " --study-dir " + (dir / "out").string();
+  const std::string without_lidar = "eval --snippets 1 --frame-stride 300 --threads 1 --backbone " V2V_SOURCE_DIR
+                                    "/deploy/models/pretrain/model.pt --codec-weights " V2V_SOURCE_DIR
+                                    "/deploy/models/codec/model.pt --fusion-weights " + (dir / "model.pt").string() +
+                                    " --study-dir " + (dir / "out").string();
+  const std::string common = without_lidar + " --lidar-weights " V2V_SOURCE_DIR "/deploy/models/lidar/model.pt";
   for (const std::string study : {"table1", "visibility", "delay", "pose-noise", "density", "compression", "mixed"}) {
     const CliRun r = V2v(common + " --study " + study);
     ASSERT_EQ(r.code, 0) << study << ":\n" << r.output;
@@ -317,7 +317,7 @@ TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
       << "Draco LiDAR messages are larger than learned-coded features";
   // Bad input is a clear error: unknown method, missing weights.
   EXPECT_NE(V2v(common + " --method v2vnet,bogus").code, 0);
-  const CliRun no_lidar = V2v(common + " --method lidar --lidar-weights /nonexistent_lidar.pt");
+  const CliRun no_lidar = V2v(without_lidar + " --method lidar --lidar-weights /nonexistent_lidar.pt");
   EXPECT_NE(no_lidar.code, 0);
   EXPECT_NE(no_lidar.output.find("nonexistent_lidar"), std::string::npos) << no_lidar.output;
   const CliRun missing = V2v("eval --snippets 1 --frame-stride 300 --method v2vnet --backbone " V2V_SOURCE_DIR

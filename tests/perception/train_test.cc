@@ -67,6 +67,39 @@ TEST(TrainTest, ResumedRunEqualsUninterruptedRunAndCheckpointsRoundTrip) {
   fs::remove_all(split);
 }
 
+// A continuation starts from the given weights, not from random ones: after 2 small steps at
+// a low rate it is near the shipped model and far from a fresh run; a missing init fails.
+TEST(TrainTest, AContinuationStartsFromItsInit) {
+  const std::string shipped = V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt";
+  TrainOptions o;
+  o.batch = 1;
+  o.threads = 1;
+  o.checkpoint_every = 1000;
+  o.pool_snippets = 1;
+  o.steps = 2;
+  o.lr = 1e-5;
+  o.box_beta = 0.11;
+  const sim::SimConfig c;
+  const fs::path cont = TempDir("continued"), fresh = TempDir("fresh");
+  o.out_dir = cont.string();
+  o.init = shipped;
+  ASSERT_TRUE(TrainPretrain(c, BevGrid(), o).ok());
+  o.out_dir = fresh.string();
+  o.init.clear();
+  ASSERT_TRUE(TrainPretrain(c, BevGrid(), o).ok());
+  torch::manual_seed(4);
+  const torch::Tensor x = torch::rand({1, BevGrid().Channels(), BevGrid().Rows(), BevGrid().Cols()}).gt(0.97).to(torch::kFloat);
+  const torch::Tensor s = Outputs(shipped, x), a = Outputs((cont / "model.pt").string(), x),
+                      b = Outputs((fresh / "model.pt").string(), x);
+  const double near = (a - s).abs().mean().item<double>(), far = (b - s).abs().mean().item<double>();
+  EXPECT_GT(near, 0.0) << "it trained";
+  EXPECT_LT(near * 20, far) << "near " << near << ", fresh " << far;
+  o.init = "/nonexistent/model.pt";
+  EXPECT_FALSE(TrainPretrain(c, BevGrid(), o).ok());
+  fs::remove_all(cont);
+  fs::remove_all(fresh);
+}
+
 // A tiny network (16 z channels) overfits two frames of one snippet seen from its recording
 // vehicle: the loss falls, and AP on exactly those frames reaches 90.
 TEST(TrainTest, TinyModelOverfitsTwoFrames) {
