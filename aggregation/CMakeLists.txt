@@ -8,9 +8,15 @@ target_link_libraries(v2v_aggregation PUBLIC v2v_pnp_net ${TORCH_LIBRARIES})
 target_include_directories(v2v_aggregation SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 v2v_target_warnings(v2v_aggregation)
 
+# The one implementation of every fusion method (sender and receiver), used by the offline
+# evaluation, the vehicle node and the offline reference; and the method registry.
+add_library(v2v_fusion_method STATIC method.cc vehicle_sweeps.cc fusion_method.cc)
+target_link_libraries(v2v_fusion_method PUBLIC v2v_aggregation v2v_output_fusion v2v_compression v2v_learned_codec v2v_runtime)
+v2v_target_warnings(v2v_fusion_method)
+
 # Glue between sim/ and the fusion methods: multi-vehicle examples, training stages,
 # offline evaluation of every method.
 add_library(v2v_fusion_train STATIC train/fusion_example.cc train/v2vnet_trainer.cc train/fusion_eval.cc train/fusion_bench.cc)
-target_link_libraries(v2v_fusion_train PUBLIC v2v_aggregation v2v_output_fusion v2v_train v2v_compression v2v_learned_codec
+target_link_libraries(v2v_fusion_train PUBLIC v2v_fusion_method v2v_aggregation v2v_output_fusion v2v_train v2v_compression v2v_learned_codec
                       PRIVATE nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_fusion_train)

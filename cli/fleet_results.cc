@@ -48,7 +48,7 @@ StatusOr<FleetResults> AddFleetResults(const FleetResultsOptions& o, const sim::
   FleetResults r;
   std::ostringstream t;
   nlohmann::json acc = MetricsJson(score.all);
-  acc["method"] = vehicle::FleetMethodName(o.pipeline.method);
+  acc["method"] = aggregation::MethodName(o.pipeline.method);
   acc["frames_scored"] = score.frames_scored;
   acc["frames_missing"] = score.frames_missing;
   acc["scorer_rejected"] = scorer.Rejected().Rejected();
@@ -60,7 +60,7 @@ StatusOr<FleetResults> AddFleetResults(const FleetResultsOptions& o, const sim::
   std::snprintf(line, sizeof(line),
                 "\nonline score (%s, %d vehicle-frames, %d missing): AP@0.5 %.1f  AP@0.7 %.1f  l2 1/2/3 s %.2f/%.2f/%.2f m  "
                 "TCR %.2f %%\n",
-                vehicle::FleetMethodName(o.pipeline.method), score.frames_scored, score.frames_missing,
+                aggregation::MethodName(o.pipeline.method), score.frames_scored, score.frames_missing,
                 score.all.ap50.ap * 100, score.all.ap70.ap * 100, score.all.forecast.l2_1s, score.all.forecast.l2_2s,
                 score.all.forecast.l2_3s, score.all.forecast.tcr_percent);
   t << line;
@@ -77,7 +77,7 @@ StatusOr<FleetResults> AddFleetResults(const FleetResultsOptions& o, const sim::
       for (const runtime::Detection& d : it->second.detections)
         if (d.score >= 0.5) bo.detections.push_back(RotatedBox{Eigen::Vector2d(d.x, d.y), d.length, d.width, d.heading});
       bo.detections_label = std::string("vehicle ") + std::to_string(sdvs[0]) + "'s " +
-                            vehicle::FleetMethodName(o.pipeline.method) + " detections (score >= 0.5), as published";
+                            aggregation::MethodName(o.pipeline.method) + " detections (score >= 0.5), as published";
       const std::string png = (std::filesystem::path(o.out_dir) / "bev.png").string();
       V2V_RETURN_IF_ERROR(sim::RenderBevPng(scene, last, sweeps, png, bo));
       t << "picture: " << png << "\n";

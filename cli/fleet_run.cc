@@ -221,7 +221,7 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
     ro.verify = a.verify;
     ro.pipeline = a.pipeline.options;
     ro.grid = LoadGridOrThrow(g);
-    auto m = vehicle::ParseFleetMethod(o.method);
+    auto m = aggregation::ParseMethod(o.method);
     Check(m.status());
     ro.pipeline.method = *m;
     auto results = AddFleetResults(ro, scene, o.sdvs, a.first_frame, a.frames, *scorer, &report->json);

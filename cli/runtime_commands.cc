@@ -114,7 +114,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
     processor = std::move(synthetic);
   } else {
     vehicle::PipelineOptions po = a.pipeline.options;
-    auto method = vehicle::ParseFleetMethod(a.pipeline.method);
+    auto method = aggregation::ParseMethod(a.pipeline.method);
     Check(method.status());
     po.method = *method;
     auto pipeline = vehicle::VehiclePipeline::Create(po, scene, LoadGridOrThrow(g), static_cast<int>(a.id));

@@ -6,7 +6,7 @@ configure_file(transport/builtin_configs.h.in ${CMAKE_CURRENT_BINARY_DIR}/genera
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml)
 
-add_library(v2v_runtime STATIC qos.cc validation.cc link/link_model.cc transport/transport.cc transport/security.cc)
+add_library(v2v_runtime STATIC qos.cc pose6.cc validation.cc link/link_model.cc transport/transport.cc transport/security.cc)
 target_link_libraries(v2v_runtime PUBLIC v2v_core PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
 v2v_target_warnings(v2v_runtime)
 

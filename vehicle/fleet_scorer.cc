@@ -3,7 +3,7 @@
 #include <limits>
 
 #include "sim/labels.h"
-#include "vehicle/vehicle_pipeline.h"
+#include "aggregation/method.h"
 
 namespace v2v::vehicle {
 
@@ -90,7 +90,7 @@ FleetScore ScoreFleet(const sim::Scene& scene, const std::vector<uint32_t>& sdvs
         else scored.push_back({o.box, o.future});
       }
       std::vector<perception::ScoredDetection> dets;
-      for (const runtime::Detection& d : it->second.detections) dets.push_back(FromWire(d));
+      for (const runtime::Detection& d : it->second.detections) dets.push_back(aggregation::FromWire(d));
       perception::EvalFrame f = perception::MakeEvalFrame(std::to_string(v) + "/" + std::to_string(k), std::move(scored), ignored, dets);
       per[v].push_back(f);
       all.push_back(std::move(f));

@@ -1,27 +1,23 @@
 #include "vehicle/offline_reference.h"
 
+#include <ATen/Parallel.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
-#include "aggregation/fused_pnp.h"
+#include "aggregation/fusion_method.h"
 #include "aggregation/train/fusion_example.h"
-#include "compression/feature_codec.h"
-#include "compression/learned/learned_codec.h"
 #include "core/crc32c.h"
-#include "perception/targets.h"
+#include "runtime/pose6.h"
 #include "sim/labels.h"
 #include "sim/lidar.h"
 
 namespace v2v::vehicle {
 namespace {
 
-// As the pipeline publishes them: the vehicle whose footprint is `own` leaves itself out.
-std::vector<perception::ScoredDetection> Detect(const perception::BevGrid& g, perception::OutputNetwork& head,
-                                                const torch::Tensor& z, const RotatedBox& own) {
-  perception::DecodeOptions d;
-  d.own_footprint = own;
-  return perception::DetectOnZ(g, head, z, d);
+// The pose a node puts in its headers and fuses at: the vehicle's track at the sweep start.
+Se2 TrackPose(const sim::Scene& scene, int actor, int frame) {
+  return scene.actors.at(static_cast<size_t>(actor)).track.PoseAt(scene.FrameTime(frame));
 }
 
 }  // namespace
@@ -30,9 +26,6 @@ StatusOr<std::map<FrameKey, ReferenceFrame>> OfflineReference(const PipelineOpti
                                                               const perception::BevGrid& g,
                                                               const std::vector<uint32_t>& sdvs_in, int first_frame,
                                                               int num_frames) {
-  if (o.method != FleetMethod::kNoFusion && o.method != FleetMethod::kV2VNet && o.method != FleetMethod::kV2VNetCodec)
-    return InvalidArgumentError(std::string("offline reference: method ") + FleetMethodName(o.method) +
-                                " is not supported (nofusion, v2vnet, v2vnet+codec)");
   std::vector<int> sdvs(sdvs_in.begin(), sdvs_in.end());
   std::sort(sdvs.begin(), sdvs.end());  // the fusion window hands senders over in id order
   for (int k = first_frame; k < first_frame + num_frames; ++k)
@@ -41,57 +34,50 @@ StatusOr<std::map<FrameKey, ReferenceFrame>> OfflineReference(const PipelineOpti
         return FailedPreconditionError("offline reference: SDV " + std::to_string(v) +
                                        " has a trigger offset; run with sim.max_trigger_offset_s = 0");
   at::set_num_threads(o.threads);
-  torch::NoGradGuard no_grad;
-  V2V_ASSIGN_OR_RETURN(perception::PnpNet single, perception::LoadPnpNet(o.backbone_weights, g, o.z_channels));
-  aggregation::FusedPnp fused{nullptr};
-  std::unique_ptr<compression::LearnedCodec> codec;
-  if (o.method != FleetMethod::kNoFusion) {
-    V2V_ASSIGN_OR_RETURN(fused, aggregation::LoadFusedPnp(o.fusion_weights, g));
-  }
-  if (o.method == FleetMethod::kV2VNetCodec) {
-    V2V_ASSIGN_OR_RETURN(codec, compression::LoadLearnedCodec(o.codec_weights));
-  }
+  V2V_ASSIGN_OR_RETURN(std::shared_ptr<aggregation::MethodModels> models, aggregation::MethodModels::Load(o, g, {o.method}));
+  const int64_t period_ns = 1'000'000'000LL / scene.config.snippet.frame_rate_hz;
+  // One receiver per vehicle for the whole run: LiDAR senders' earlier sweeps are kept, as a node keeps them.
+  std::vector<aggregation::Receiver> receivers;
+  for (size_t i = 0; i < sdvs.size(); ++i) receivers.emplace_back(o.method, models, period_ns);
   const sim::RayCaster caster(scene);
   std::map<FrameKey, ReferenceFrame> out;
   for (int k = first_frame; k < first_frame + num_frames; ++k) {
-    // Every vehicle's example (itself receiving from all others, no delay).
-    std::vector<torch::Tensor> z(sdvs.size()), z_hat(sdvs.size());
-    std::vector<Se2> pose(sdvs.size());
+    // Every vehicle perceives and publishes; the ideal link delivers every message to every
+    // other vehicle, with the header the node writes.
+    std::vector<aggregation::Perception> self;
+    std::vector<runtime::AnyMessage> sent(sdvs.size());
+    std::vector<bool> sends(sdvs.size(), false);
     for (size_t i = 0; i < sdvs.size(); ++i) {
       const aggregation::FusionExample ex = aggregation::BuildFusionExample(g, scene, caster, sdvs[i], k, {}, {}, o.threads);
-      const std::vector<float> bev = aggregation::VoxelizeOwn(g, ex.receiver);
-      // As the pipeline: V2VNet vehicles' z from the V2VNet model's backbone (fused_pnp.h).
-      z[i] = aggregation::V2VNetBackbone(fused, single)
-                 ->forward(torch::from_blob(const_cast<float*>(bev.data()), {1, g.Channels(), g.Rows(), g.Cols()}))
-                 .contiguous();
-      pose[i] = ex.receiver.pose;
+      self.emplace_back(models, ex.receiver, sim::OwnFootprint(scene, sdvs[i]));
+      V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg,
+                           self.back().Publish(aggregation::SendKind(o.method, scene.seed, sdvs[i], k)));
       ReferenceFrame& r = out[{static_cast<uint32_t>(sdvs[i]), static_cast<uint64_t>(k)}];
-      if (o.method == FleetMethod::kNoFusion) continue;
-      std::vector<uint8_t> bytes;
-      if (o.method == FleetMethod::kV2VNet) {
-        bytes.resize(static_cast<size_t>(z[i].numel()) * sizeof(float));
-        std::memcpy(bytes.data(), z[i].data_ptr<float>(), bytes.size());
-        z_hat[i] = z[i];
-      } else {
-        compression::FeatureMap map{static_cast<int>(z[i].size(1)), static_cast<int>(z[i].size(2)), static_cast<int>(z[i].size(3)),
-                                    std::vector<float>(z[i].data_ptr<float>(), z[i].data_ptr<float>() + z[i].numel())};
-        V2V_ASSIGN_OR_RETURN(bytes, codec->Encode(map));
-        V2V_ASSIGN_OR_RETURN(compression::FeatureMap back, codec->Decode(bytes.data(), bytes.size()));
-        z_hat[i] = torch::from_blob(back.data.data(), z[i].sizes()).clone();
+      runtime::FrameHeader h;
+      h.sender_id = static_cast<uint32_t>(sdvs[i]);
+      h.seq = static_cast<uint64_t>(k);
+      h.sweep_start_ns = scene.FrameTime(k).ns();
+      h.pose = runtime::ToPose6(TrackPose(scene, sdvs[i], k));
+      if (const auto* f = std::get_if<runtime::FeatureFrame>(&msg)) {
+        r.crc32c = Crc32c(f->bitstream.data(), f->bitstream.size());
+        r.bytes = f->bitstream.size();
+      } else if (const auto* l = std::get_if<runtime::LidarFrame>(&msg)) {
+        r.crc32c = Crc32c(l->payload.data(), l->payload.size());
+        r.bytes = l->payload.size();
+      } else if (const auto* d = std::get_if<runtime::DetectionFrame>(&msg)) {
+        r.bytes = d->detections.size() * sizeof(runtime::Detection);  // as the node logs it (no CRC)
       }
-      r.crc32c = Crc32c(bytes.data(), bytes.size());
-      r.bytes = bytes.size();
+      sends[i] = aggregation::ToAnyMessage(std::move(msg), h, &sent[i]);
     }
     for (size_t i = 0; i < sdvs.size(); ++i) {
-      ReferenceFrame& r = out[{static_cast<uint32_t>(sdvs[i]), static_cast<uint64_t>(k)}];
-      if (o.method == FleetMethod::kNoFusion) {
-        r.detections = Detect(g, single->head, z[i], sim::OwnFootprint(scene, sdvs[i]));
-        continue;
+      std::vector<runtime::FusedFrame> in;
+      for (size_t j = 0; j < sdvs.size(); ++j) {
+        if (j == i || !sends[j]) continue;
+        const runtime::Pose6 pose = runtime::ToPose6(TrackPose(scene, sdvs[j], k));
+        in.push_back({static_cast<uint32_t>(sdvs[j]), 0, pose, runtime::RelativePose6(TrackPose(scene, sdvs[i], k), pose), &sent[j]});
       }
-      std::vector<aggregation::SenderInput> in;
-      for (size_t j = 0; j < sdvs.size(); ++j)
-        if (j != i) in.push_back({z_hat[j], 0.0, aggregation::RelativePose(pose[i], pose[j])});
-      r.detections = Detect(g, fused->head, fused->v2vnet->forward(z[i], in), sim::OwnFootprint(scene, sdvs[i]));
+      const FrameKey key{static_cast<uint32_t>(sdvs[i]), static_cast<uint64_t>(k)};
+      V2V_ASSIGN_OR_RETURN(out[key].detections, receivers[i].Fuse(self[i], in));
     }
   }
   return out;
@@ -117,7 +103,7 @@ ConsistencyReport CompareWithReference(const std::map<FrameKey, ReferenceFrame>&
       continue;
     }
     for (size_t d = 0; d < dets.size(); ++d) {
-      const perception::ScoredDetection a = FromWire(dets[d]);
+      const perception::ScoredDetection a = aggregation::FromWire(dets[d]);
       const perception::ScoredDetection& b = ref.detections[d];
       double e = (a.box.center - b.box.center).norm();
       e = std::max({e, std::abs(a.box.length - b.box.length), std::abs(a.box.width - b.box.width)});

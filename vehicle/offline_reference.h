@@ -1,11 +1,14 @@
 // OfflineReference: what `v2v eval` computes offline for a fleet's vehicles and frames,
-// for the consistency check of the distributed path (`v2v fleet --verify`). Built from the
-// offline evaluation's parts (aggregation::BuildFusionExample, VoxelizeOwn, the backbone,
-// the codec, V2VNet, the output network), not from VehiclePipeline, so that a fleet run
-// with the ideal link and zero trigger offsets must reproduce it: the same bitstream per
-// vehicle and frame (CRC-32C) and the same detections within float tolerance.
+// for the consistency check of the distributed path (`v2v fleet --verify`): every vehicle's
+// sweeps from the offline examples (aggregation::BuildFusionExample), its message and its
+// fusion from the one implementation of the method (aggregation/fusion_method.h), and an
+// ideal in-process delivery — every message to every other vehicle at Δt = 0, in sender id
+// order, with the header a node writes. A fleet run with the ideal link and zero trigger
+// offsets must reproduce it: the same bitstream per vehicle and frame (CRC-32C) and the
+// same detections within float tolerance; what it checks is the distributed part (DDS,
+// window, link model, clocks, the node's sensing).
 //
-// Supported methods: nofusion, v2vnet, v2vnet+codec. Requires every SDV to start its sweeps
+// Every method of aggregation/method.h is supported. Requires every SDV to start its sweeps
 // at the frame time (config sim.max_trigger_offset_s = 0): with offsets the window pairs a
 // receiver with its senders' previous sweeps, which the offline path does not model.
 // Torch-free header.

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "aggregation/output_fusion.h"
+#include "aggregation/method.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "perception/metrics.h"
@@ -29,19 +29,10 @@
 
 namespace v2v::aggregation {
 
-// "mixed": each sender sends sensor data (Draco), learned-coded features or outputs with
-// 1/3 chance each (fixed per sender and frame).
-inline constexpr const char* kFusionMethods[] = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "mixed"};
-
-struct FusionEvalOptions {
-  std::string backbone_weights = "deploy/models/pretrain/model.pt";
-  std::string fusion_weights = "deploy/models/delay/model.pt";  // the final stage (v2vnet, then delay)
-  // LiDAR Fusion's detector, trained on merged sweeps (`v2v train --stage lidar`); empty:
-  // the single-vehicle network, which never saw a merged cloud.
-  std::string lidar_weights = "deploy/models/lidar/model.pt";
-  // Trained on the z of the shipped V2VNet's own (jointly fine-tuned) backbone; a codec
-  // must match the backbone whose z it codes (deploy/models/codec is the pretrained one's).
-  std::string codec_weights = "deploy/models/codec_joint/model.pt";
+// The models and settings (weights, Draco bits, Output Fusion's send threshold) are
+// MethodOptions' (aggregation/method.h): the fleet's vehicles run with the same defaults.
+struct FusionEvalOptions : MethodOptions {
+  // Any of aggregation/method.h's kMethods.
   std::vector<std::string> methods{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
   sim::Split split = sim::Split::kTest;
   int snippets = 50;
@@ -52,16 +43,10 @@ struct FusionEvalOptions {
   double delay_max_s = 0;
   double pose_sigma_m = 0;
   double heading_sigma_deg = 0;
-  int draco_bits = 11;
-  double output_min_score = kOutputSendMinScore;  // Output Fusion senders send boxes scoring at least this
   uint64_t seed = 7;
-  int z_channels = 64;
   // Paired bootstrap over frames of each fusion method against each baseline (0: none).
   int bootstrap_resamples = 1000;
 };
-
-// Fusion methods are compared with these baselines (paired_differences of the result).
-inline constexpr const char* kFusionBaselines[] = {"nofusion", "output", "lidar"};
 
 inline constexpr std::array<const char*, 4> kPointBuckets{"0", "1-6", "7-20", ">20"};
 inline constexpr std::array<const char*, 3> kSpeedBuckets{"0-1 m/s", "1-10 m/s", ">10 m/s"};
@@ -83,7 +68,7 @@ struct FusionEvalResult {
   std::array<int, 8> senders_histogram{};  // frames with 0..7 senders
   int rejected_senders = 0;                // by V2VNet's input checks (all reasons)
   std::vector<MethodEval> methods;
-  // Every evaluated method that is not a baseline against every evaluated baseline, on
+  // Every evaluated method that is not a baseline (MethodInfo::baseline) against every evaluated baseline, on
   // AP@0.5, AP@0.7 (points) and l2 at 3 s (m), with 95 % intervals over frames.
   std::vector<perception::PairedDifference> paired_differences;
 };

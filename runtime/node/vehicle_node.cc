@@ -13,6 +13,7 @@
 
 #include "core/se3.h"
 #include "core/crc32c.h"
+#include "runtime/pose6.h"
 #include "runtime/node/plausibility.h"
 #include "runtime/node/rate_limiter.h"
 #include "runtime/sim_clock.h"
@@ -28,13 +29,6 @@ double ThreadCpuMs() {
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
-
-Pose6 ToPose6(const Se3& s) {
-  const Eigen::Quaterniond& q = s.rotation();
-  return {s.translation().x(), s.translation().y(), s.translation().z(), q.w(), q.x(), q.y(), q.z()};
-}
-Pose6 ToPose6(const Se2& p) { return ToPose6(Se3::FromSe2(p)); }
-Se3 FromPose6(const Pose6& p) { return Se3(Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz), Eigen::Vector3d(p.x, p.y, p.z)); }
 
 // The header of whichever message kind it is.
 FrameHeader& HeaderOf(AnyMessage& m) {
@@ -208,12 +202,12 @@ struct VehicleNode::Impl {
       window.Insert(std::move(e), start_ns);
     }
     const auto set = window.Collect(start_ns);
-    const Se3 receiver_inv = Se3::FromSe2(PoseAt(start_ns)).inverse();
+    const Se2 receiver_pose = PoseAt(start_ns);
     std::vector<FusedFrame> inputs;
     nlohmann::json senders = nlohmann::json::array(), dts = nlohmann::json::array();
     for (const auto& e : set) {
       const Pose6& pose = HeaderOf(const_cast<AnyMessage&>(e.payload)).pose;
-      inputs.push_back({e.sender, e.delta_t_ns, pose, ToPose6(receiver_inv * FromPose6(pose)), &e.payload});
+      inputs.push_back({e.sender, e.delta_t_ns, pose, RelativePose6(receiver_pose, pose), &e.payload});
       summary.delta_t_ms.push_back(static_cast<double>(e.delta_t_ns) * 1e-6);
       senders.push_back(e.sender);
       dts.push_back(static_cast<double>(e.delta_t_ns) * 1e-6);

@@ -37,13 +37,13 @@ nlohmann::json ReadJson(const fs::path& p) {
   return nlohmann::json::parse(in, nullptr, false);
 }
 
-std::string VerifiedFleetArgs(const fs::path& out, const std::string& suffix) {
+std::string VerifiedFleetArgs(const fs::path& out, const std::string& suffix, const std::string& method = "v2vnet+codec") {
   const std::string models = std::string(V2V_SOURCE_DIR) + "/deploy/models/";
   // Slow motion with a long start-up: the check compares every frame, so none may be late
   // even on a loaded 2-core machine.
-  return "fleet --method v2vnet+codec --sdvs 3 --frames 3 --time-scale 0.05 --startup 20 --link ideal --sync-triggers "
+  return "fleet --method " + method + " --sdvs 3 --frames 3 --time-scale 0.05 --startup 20 --link ideal --sync-triggers "
          "--verify --backbone " + models + "pretrain/model.pt --fusion-weights " + models + "delay/model.pt --codec-weights " +
-         models + "codec/model.pt --out " + out.string() + " --topic-suffix " + suffix;
+         models + "codec_joint/model.pt --lidar-weights " + models + "lidar/model.pt --out " + out.string() + " --topic-suffix " + suffix;
 }
 
 void ExpectConsistentAndScored(const nlohmann::json& r) {
@@ -72,6 +72,43 @@ TEST(FleetEndToEndTest, DistributedPathReproducesTheOfflinePath) {
   ExpectConsistentAndScored(ReadJson(d / "report.json"));
   fs::remove_all(d);
 }
+
+// Every other method through the same check: the nodes and the offline reference run the one
+// implementation of each method (aggregation/fusion_method.h), so what differs is only the
+// distributed path. "mixed" sends LiDAR, learned-coded features and outputs in one fleet.
+class VerifiedMethodTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(VerifiedMethodTest, DistributedPathReproducesTheOfflinePath) {
+  const std::string method = GetParam();
+  std::string tag = method;
+  for (char& c : tag)
+    if (c == '+') c = '_';
+  const fs::path d = TempDir("verify_" + tag);
+  const auto run = V2v(VerifiedFleetArgs(d, "_m" + tag + std::to_string(::getpid()), method));
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_NE(run.output.find("IDENTICAL"), std::string::npos) << run.output;
+  const nlohmann::json r = ReadJson(d / "report.json");
+  ASSERT_TRUE(r.is_object());
+  EXPECT_EQ(r["method"], method);
+  const auto& c = r["consistency"];
+  EXPECT_TRUE(c["ok"].get<bool>()) << c.dump();
+  EXPECT_EQ(c["frames_compared"].get<int>(), 9);
+  EXPECT_EQ(c["bitstream_mismatches"].get<int>(), 0);
+  EXPECT_EQ(r["accuracy"]["frames_scored"].get<int>(), 9);
+  EXPECT_GT(r["accuracy"]["ap50"].get<double>(), 50.0);
+  if (method == "nofusion") EXPECT_EQ(r["totals"]["fused_per_sweep"].get<double>(), 0.0) << "nothing is sent";
+  else EXPECT_GT(r["totals"]["fused_per_sweep"].get<double>(), 1.0);
+  fs::remove_all(d);
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryMethod, VerifiedMethodTest,
+                         ::testing::Values("nofusion", "output", "lidar", "v2vnet", "mixed", "v2vnet+quant8"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                           std::string n = i.param;
+                           for (char& c : n)
+                             if (c == '+') c = '_';
+                           return n;
+                         });
 
 // A participant that hears every FeatureFrame and publishes corrupted copies of it, one per
 // validation class: every copy is rejected with its reason and the fused output is still

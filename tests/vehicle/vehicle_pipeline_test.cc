@@ -20,7 +20,11 @@
 namespace v2v::vehicle {
 namespace {
 
-PipelineOptions Options(FleetMethod m) {
+using aggregation::Method;
+using aggregation::MethodName;
+using aggregation::MixedChoice;
+
+PipelineOptions Options(Method m) {
   PipelineOptions o;
   o.method = m;
   o.backbone_weights = V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt";
@@ -47,28 +51,32 @@ class PipelineTest : public ::testing::Test {
 sim::Scene* PipelineTest::scene_ = nullptr;
 
 TEST(FleetMethodTest, NamesRoundTripAndUnknownIsAnError) {
-  for (const char* name : kFleetMethodNames) {
-    auto m = ParseFleetMethod(name);
-    ASSERT_TRUE(m.ok()) << name;
-    EXPECT_STREQ(FleetMethodName(*m), name);
+  for (size_t i = 0; i < std::size(aggregation::kMethods); ++i) {
+    const aggregation::MethodInfo& info = aggregation::kMethods[i];
+    EXPECT_EQ(static_cast<size_t>(info.method), i) << "kMethods is in enum order";
+    auto m = aggregation::ParseMethod(info.name);
+    ASSERT_TRUE(m.ok()) << info.name;
+    EXPECT_STREQ(aggregation::MethodName(*m), info.name);
   }
-  EXPECT_FALSE(ParseFleetMethod("v2vnet+zip").ok());
+  const auto bad = aggregation::ParseMethod("v2vnet+zip");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("v2vnet+quant8"), std::string::npos) << "the error lists the methods";
 }
 
 TEST(FleetMethodTest, MixedChoiceSplitsSendersIntoThirds) {
   int n[6] = {};
   for (int actor = 0; actor < 30; ++actor)
     for (int frame = 0; frame < 20; ++frame) ++n[static_cast<int>(MixedChoice(300000, actor, frame))];
-  for (FleetMethod m : {FleetMethod::kLidar, FleetMethod::kV2VNetCodec, FleetMethod::kOutput}) {
-    EXPECT_GT(n[static_cast<int>(m)], 150) << FleetMethodName(m);
-    EXPECT_LT(n[static_cast<int>(m)], 250) << FleetMethodName(m);
+  for (Method m : {Method::kLidar, Method::kV2VNetCodec, Method::kOutput}) {
+    EXPECT_GT(n[static_cast<int>(m)], 150) << MethodName(m);
+    EXPECT_LT(n[static_cast<int>(m)], 250) << MethodName(m);
   }
-  EXPECT_EQ(n[static_cast<int>(FleetMethod::kLidar)] + n[static_cast<int>(FleetMethod::kV2VNetCodec)] +
-                n[static_cast<int>(FleetMethod::kOutput)],
+  EXPECT_EQ(n[static_cast<int>(Method::kLidar)] + n[static_cast<int>(Method::kV2VNetCodec)] +
+                n[static_cast<int>(Method::kOutput)],
             600)
       << "a mixed vehicle sends LiDAR, learned-coded features or outputs, nothing else";
   // Fixed per vehicle and frame, but not per vehicle: one vehicle changes what it sends.
-  std::set<FleetMethod> over_frames;
+  std::set<Method> over_frames;
   for (int frame = 0; frame < 20; ++frame) over_frames.insert(MixedChoice(300000, 7, frame));
   EXPECT_GE(over_frames.size(), 2u);
 }
@@ -78,7 +86,7 @@ TEST(FleetMethodTest, DetectionsSurviveTheWireFormat) {
   d.box = RotatedBox{Eigen::Vector2d(12.25, -3.5), 4.5, 1.9, 0.3};
   d.score = 0.8;
   for (int i = 0; i < kNumWaypoints; ++i) d.forecast.waypoints[static_cast<size_t>(i)] = Eigen::Vector2d(12.25 + i, -3.5 - 0.5 * i);
-  const perception::ScoredDetection back = FromWire(ToWire(d));
+  const perception::ScoredDetection back = aggregation::FromWire(aggregation::ToWire(d));
   EXPECT_NEAR((back.box.center - d.box.center).norm(), 0, 1e-5);
   EXPECT_NEAR(back.box.heading, 0.3, 1e-6);
   EXPECT_NEAR(back.score, 0.8, 1e-6);
@@ -86,7 +94,7 @@ TEST(FleetMethodTest, DetectionsSurviveTheWireFormat) {
 }
 
 TEST_F(PipelineTest, MissingWeightsAreAClearError) {
-  PipelineOptions o = Options(FleetMethod::kV2VNetCodec);
+  PipelineOptions o = Options(Method::kV2VNetCodec);
   o.codec_weights = "/nonexistent/codec.pt";
   auto p = VehiclePipeline::Create(o, *scene_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_FALSE(p.ok());
@@ -95,17 +103,17 @@ TEST_F(PipelineTest, MissingWeightsAreAClearError) {
 
 TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
   struct Case {
-    FleetMethod method;
+    Method method;
     size_t kind;  // OutgoingMessage index
   };
-  for (const Case& c : {Case{FleetMethod::kNoFusion, 0}, Case{FleetMethod::kOutput, 3}, Case{FleetMethod::kLidar, 2},
-                        Case{FleetMethod::kV2VNet, 1}, Case{FleetMethod::kV2VNetCodec, 1},
-                        Case{FleetMethod::kV2VNetQuant8, 1}}) {
+  for (const Case& c : {Case{Method::kNoFusion, 0}, Case{Method::kOutput, 3}, Case{Method::kLidar, 2},
+                        Case{Method::kV2VNet, 1}, Case{Method::kV2VNetCodec, 1},
+                        Case{Method::kV2VNetQuant8, 1}}) {
     auto p = VehiclePipeline::Create(Options(c.method), *scene_, perception::BevGrid(), scene_->recording_actor);
     ASSERT_TRUE(p.ok()) << p.status().message();
     auto out = (*p)->Produce(frame_, Start());
     ASSERT_TRUE(out.ok()) << out.status().message();
-    EXPECT_EQ(out->index(), c.kind) << FleetMethodName(c.method);
+    EXPECT_EQ(out->index(), c.kind) << MethodName(c.method);
     if (const auto* d = std::get_if<runtime::DetectionFrame>(&*out)) {  // the boxes above the send threshold
       EXPECT_FALSE(d->detections.empty());
       for (const runtime::Detection& x : d->detections) EXPECT_GE(x.score, static_cast<float>(aggregation::kOutputSendMinScore));
@@ -115,13 +123,13 @@ TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
       EXPECT_EQ(f->height, static_cast<uint32_t>(g.OutRows()));
       EXPECT_EQ(f->width, static_cast<uint32_t>(g.OutCols()));
       const size_t raw_bytes = size_t{f->channels} * f->height * f->width * 4;
-      if (c.method == FleetMethod::kV2VNet) {
+      if (c.method == Method::kV2VNet) {
         EXPECT_EQ(f->bitstream.size(), raw_bytes);
       }
-      if (c.method == FleetMethod::kV2VNetCodec) {
+      if (c.method == Method::kV2VNetCodec) {
         EXPECT_LT(f->bitstream.size(), 20'000u) << "learned codec: a few KB";
       }
-      if (c.method == FleetMethod::kV2VNetQuant8) {
+      if (c.method == Method::kV2VNetQuant8) {
         EXPECT_GT(f->bitstream.size(), 20'000u) << "8 bits + zstd: tens of KB";
         EXPECT_LT(f->bitstream.size(), raw_bytes / 4) << "at least the 4x of 8-bit quantisation";
         EXPECT_EQ(f->codec_id, static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd));
@@ -137,7 +145,7 @@ TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
 }
 
 TEST_F(PipelineTest, UndecodableInputsAreCountedAndDoNotChangeTheOutput) {
-  auto p = VehiclePipeline::Create(Options(FleetMethod::kMixed), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto p = VehiclePipeline::Create(Options(Method::kMixed), *scene_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_TRUE(p.ok()) << p.status().message();
   ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
   auto clean = (*p)->Fuse(frame_, Start(), {});
@@ -190,14 +198,14 @@ TEST_F(PipelineTest, Quant8FeaturesOfAnotherVehicleAreFused) {
   const std::vector<int> near = sim::CandidatesAt(scene, frame_);  // moving, within 70 m of the ego
   ASSERT_FALSE(near.empty());
   const int other = near.front();
-  auto sender = VehiclePipeline::Create(Options(FleetMethod::kV2VNetQuant8), scene, perception::BevGrid(), other);
+  auto sender = VehiclePipeline::Create(Options(Method::kV2VNetQuant8), scene, perception::BevGrid(), other);
   ASSERT_TRUE(sender.ok()) << sender.status().message();
   const int64_t their_start = scene.SweepStart(other, frame_).ns();
   auto sent = (*sender)->Produce(frame_, their_start);
   ASSERT_TRUE(sent.ok()) << sent.status().message();
   ASSERT_EQ(sent->index(), 1u);
   runtime::AnyMessage m = std::get<runtime::FeatureFrame>(*sent);
-  for (FleetMethod receiver : {FleetMethod::kV2VNetQuant8, FleetMethod::kV2VNetCodec}) {
+  for (Method receiver : {Method::kV2VNetQuant8, Method::kV2VNetCodec}) {
     auto p = VehiclePipeline::Create(Options(receiver), scene, perception::BevGrid(), scene.recording_actor);
     ASSERT_TRUE(p.ok());
     ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
@@ -209,7 +217,7 @@ TEST_F(PipelineTest, Quant8FeaturesOfAnotherVehicleAreFused) {
     f.relative_pose.x = 8;
     auto fused = (*p)->Fuse(frame_, Start(), {f});
     ASSERT_TRUE(fused.ok()) << fused.status().message();
-    EXPECT_TRUE((*p)->Rejections().empty()) << FleetMethodName(receiver);
+    EXPECT_TRUE((*p)->Rejections().empty()) << MethodName(receiver);
     bool changed = fused->detections.size() != alone->detections.size();
     for (size_t i = 0; !changed && i < alone->detections.size(); ++i)
       changed = fused->detections[i].score != alone->detections[i].score;
@@ -218,7 +226,7 @@ TEST_F(PipelineTest, Quant8FeaturesOfAnotherVehicleAreFused) {
 }
 
 TEST_F(PipelineTest, NoFusionIgnoresWhatItHears) {
-  auto p = VehiclePipeline::Create(Options(FleetMethod::kNoFusion), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto p = VehiclePipeline::Create(Options(Method::kNoFusion), *scene_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_TRUE(p.ok());
   auto sent = (*p)->Produce(frame_, Start());
   ASSERT_TRUE(sent.ok());
@@ -234,7 +242,7 @@ TEST_F(PipelineTest, NoFusionIgnoresWhatItHears) {
 // published DetectionFrame never contains it, and the box the sender put 10 m beside the
 // receiver gets through.
 TEST_F(PipelineTest, ASendersBoxOnTheReceiverIsNeverPublished) {
-  auto p = VehiclePipeline::Create(Options(FleetMethod::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto p = VehiclePipeline::Create(Options(Method::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_TRUE(p.ok()) << p.status().message();
   ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
   const RotatedBox own = sim::OwnFootprint(*scene_, scene_->recording_actor);
@@ -248,7 +256,7 @@ TEST_F(PipelineTest, ASendersBoxOnTheReceiverIsNeverPublished) {
     beside_me.forecast.waypoints[static_cast<size_t>(w)] = beside_me.box.center;
   }
   runtime::DetectionFrame sent;
-  sent.detections = {ToWire(on_me), ToWire(beside_me)};
+  sent.detections = {aggregation::ToWire(on_me), aggregation::ToWire(beside_me)};
   runtime::AnyMessage m = sent;
   runtime::FusedFrame f;
   f.sender = 1000;
@@ -258,7 +266,7 @@ TEST_F(PipelineTest, ASendersBoxOnTheReceiverIsNeverPublished) {
   ASSERT_TRUE(fused.ok()) << fused.status().message();
   bool beside = false;
   for (const runtime::Detection& d : fused->detections) {
-    EXPECT_FALSE(perception::OnOwnFootprint(own, FromWire(d).box)) << "published a box on the receiver at " << d.x << ", " << d.y;
+    EXPECT_FALSE(perception::OnOwnFootprint(own, aggregation::FromWire(d).box)) << "published a box on the receiver at " << d.x << ", " << d.y;
     beside = beside || (std::abs(d.x) < 1e-4 && std::abs(d.y - 10.0) < 1e-4 && d.score > 0.99f);
   }
   EXPECT_TRUE(beside) << "the sender's other box is fused";
@@ -277,14 +285,14 @@ TEST(FleetScorerTest, ABoxOnTheReceiverIsNoFalsePositive) {
     d.box = o.box;
     d.forecast = o.future;
     d.score = 0.5;
-    perfect.detections.push_back(ToWire(d));
+    perfect.detections.push_back(aggregation::ToWire(d));
   }
   runtime::DetectionFrame with_self = perfect;
   perception::ScoredDetection self;
   self.box = labels.ego_box;
   self.score = 0.99;
   for (auto& w : self.forecast.waypoints) w = self.box.center;
-  with_self.detections.insert(with_self.detections.begin(), ToWire(self));
+  with_self.detections.insert(with_self.detections.begin(), aggregation::ToWire(self));
   const FleetScore a = ScoreFleet(scene, {ego}, frame, 1, {{{ego, static_cast<uint64_t>(frame)}, perfect}});
   const FleetScore b = ScoreFleet(scene, {ego}, frame, 1, {{{ego, static_cast<uint64_t>(frame)}, with_self}});
   EXPECT_NEAR(a.all.ap50.ap, 1.0, 1e-9);

@@ -1,0 +1,420 @@
+#include "aggregation/fusion_method.h"
+
+#include <time.h>
+
+#include <cmath>
+#include <cstring>
+#include <optional>
+
+#include "aggregation/fused_pnp.h"
+#include "compression/draco_lidar_codec.h"
+#include "compression/feature_codec.h"
+#include "compression/learned/learned_codec.h"
+#include "perception/targets.h"
+#include "runtime/pose6.h"
+
+namespace v2v::aggregation {
+namespace {
+
+using perception::ScoredDetection;
+
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+bool UsesV2VNet(Method m) { return Uses(m, Method::kV2VNet) || Uses(m, Method::kV2VNetCodec) || Uses(m, Method::kV2VNetQuant8); }
+
+// The three backbones a vehicle's z can come from.
+enum class Backbone : uint8_t { kSingle, kV2VNet, kLidar, kCount };
+
+compression::FeatureMap ToMap(const torch::Tensor& z) {
+  const torch::Tensor c = z.contiguous();
+  return {static_cast<int>(c.size(1)), static_cast<int>(c.size(2)), static_cast<int>(c.size(3)),
+          std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel())};
+}
+
+}  // namespace
+
+static_assert(std::size(kStageNames) == static_cast<size_t>(Stage::kCount));
+
+StageTimer::StageTimer(StageTimes* times, Stage s) : times_(times), stage_(s), t0_(times ? ThreadCpuMs() : 0) {}
+StageTimer::~StageTimer() {
+  if (times_) times_->ms[static_cast<int>(stage_)] += ThreadCpuMs() - t0_;
+}
+
+StatusOr<runtime::LidarFrame> LidarMessage(const std::vector<perception::BevPoint>& points, int draco_bits) {
+  std::vector<compression::LidarPoint> pts;
+  pts.reserve(points.size());
+  for (const auto& q : points) pts.push_back({q.x, q.y, q.z, q.intensity});
+  compression::DracoOptions dopt;
+  dopt.position_bits = draco_bits;
+  runtime::LidarFrame l;
+  V2V_ASSIGN_OR_RETURN(l.payload, compression::EncodeLidarDraco(pts, dopt));
+  l.codec_id = static_cast<uint16_t>(runtime::LidarCodecId::kDraco);
+  l.num_points = static_cast<uint32_t>(pts.size());
+  return l;
+}
+
+bool ToAnyMessage(runtime::OutgoingMessage&& m, const runtime::FrameHeader& header, runtime::AnyMessage* out) {
+  return std::visit(
+      [&](auto&& x) {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, std::monostate>) {
+          return false;
+        } else {
+          x.header = header;
+          *out = std::move(x);
+          return true;
+        }
+      },
+      std::move(m));
+}
+
+double MessageBytes(const runtime::OutgoingMessage& m) {
+  if (const auto* f = std::get_if<runtime::FeatureFrame>(&m)) return static_cast<double>(f->bitstream.size());
+  if (const auto* l = std::get_if<runtime::LidarFrame>(&m)) return static_cast<double>(l->payload.size());
+  if (const auto* d = std::get_if<runtime::DetectionFrame>(&m))
+    return kDetectionHeaderBytes + kDetectionBytes * static_cast<double>(d->detections.size());
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------
+struct MethodModels::Impl {
+  MethodOptions o;
+  perception::BevGrid grid;
+  perception::PnpNet single{nullptr};
+  perception::PnpNet lidar{nullptr};  // LiDAR Fusion's detector (the single network without one)
+  FusedPnp fused{nullptr};
+  std::unique_ptr<compression::LearnedCodec> codec;
+  std::unique_ptr<compression::FeatureCodec> raw = compression::MakeRawCodec();
+  // Torch-free and model-free: every feature receiver can decode it.
+  std::unique_ptr<compression::FeatureCodec> quant8 = compression::MakeQuantZstdCodec();
+
+  perception::LidarBackbone& BackboneOf(Backbone b) {
+    return b == Backbone::kLidar ? lidar->backbone : b == Backbone::kV2VNet ? V2VNetBackbone(fused, single) : single->backbone;
+  }
+};
+
+StatusOr<std::shared_ptr<MethodModels>> MethodModels::Load(const MethodOptions& o, const perception::BevGrid& grid,
+                                                           const std::vector<Method>& methods) {
+  if (o.draco_bits < 1 || o.draco_bits > 30) return InvalidArgumentError("Draco bits must be in 1..30");
+  if (!(o.output_min_score >= 0 && o.output_min_score < 1))
+    return InvalidArgumentError("Output Fusion's send score must be in [0, 1)");
+  auto uses = [&](Method part) {
+    for (Method m : methods)
+      if (Uses(m, part) || (part == Method::kV2VNet && UsesV2VNet(m))) return true;
+    return false;
+  };
+  std::shared_ptr<MethodModels> models(new MethodModels());
+  models->impl_ = std::make_unique<Impl>();
+  Impl& m = *models->impl_;
+  m.o = o;
+  m.grid = grid;
+  V2V_ASSIGN_OR_RETURN(m.single, perception::LoadPnpNet(o.backbone_weights, grid, o.z_channels));
+  m.lidar = m.single;
+  bool lidar_receiver = false;
+  for (Method x : methods) lidar_receiver |= x == Method::kLidar;
+  if (lidar_receiver && !o.lidar_weights.empty()) {
+    V2V_ASSIGN_OR_RETURN(m.lidar, perception::LoadPnpNet(o.lidar_weights, grid, o.z_channels));
+  }
+  if (uses(Method::kV2VNet)) {
+    V2V_ASSIGN_OR_RETURN(m.fused, LoadFusedPnp(o.fusion_weights, grid));
+    if (m.fused->v2vnet->config.z_channels != o.z_channels)
+      return InvalidArgumentError("V2VNet model " + o.fusion_weights + " does not match z channels");
+    m.fused->eval();
+  }
+  if (uses(Method::kV2VNetCodec)) {
+    V2V_ASSIGN_OR_RETURN(m.codec, compression::LoadLearnedCodec(o.codec_weights));
+    if (m.codec->shape().z_channels != o.z_channels)
+      return InvalidArgumentError("codec model " + o.codec_weights + " does not match z channels");
+  }
+  m.single->eval();
+  m.lidar->eval();
+  return models;
+}
+
+MethodModels::~MethodModels() = default;
+const MethodOptions& MethodModels::options() const { return impl_->o; }
+const perception::BevGrid& MethodModels::grid() const { return impl_->grid; }
+
+// ---------------------------------------------------------------------------------------
+struct Perception::Impl {
+  std::shared_ptr<MethodModels> models;
+  VehicleSweeps own;
+  RotatedBox footprint;
+  StageTimes* times = nullptr;
+  std::optional<std::vector<float>> bev;
+  torch::Tensor z[static_cast<int>(Backbone::kCount)];
+
+  MethodModels::Impl& M() { return models->impl(); }
+
+  const std::vector<float>& Bev() {
+    if (!bev) {
+      StageTimer t(times, Stage::kVoxelize);
+      bev = VoxelizeOwn(M().grid, own);
+    }
+    return *bev;
+  }
+
+  torch::Tensor Forward(Backbone b, const std::vector<float>& input) {
+    StageTimer t(times, Stage::kBackbone);
+    const perception::BevGrid& g = M().grid;
+    const torch::Tensor x = torch::from_blob(const_cast<float*>(input.data()), {1, g.Channels(), g.Rows(), g.Cols()});
+    return M().BackboneOf(b)->forward(x).contiguous();
+  }
+
+  const torch::Tensor& Z(Backbone b) {
+    torch::Tensor& slot = z[static_cast<int>(b)];
+    if (!slot.defined()) slot = Forward(b, Bev());
+    return slot;
+  }
+
+  std::vector<ScoredDetection> Detect(perception::OutputNetwork& head, const torch::Tensor& zz) {
+    StageTimer t(times, Stage::kHead);
+    perception::DecodeOptions d;
+    d.own_footprint = footprint;
+    return perception::DetectOnZ(M().grid, head, zz, d);
+  }
+};
+
+Perception::Perception(std::shared_ptr<MethodModels> models, VehicleSweeps own, const RotatedBox& footprint, StageTimes* times)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->models = std::move(models);
+  impl_->own = std::move(own);
+  impl_->footprint = footprint;
+  impl_->times = times;
+}
+Perception::~Perception() = default;
+Perception::Perception(Perception&&) noexcept = default;
+Perception& Perception::operator=(Perception&&) noexcept = default;
+const VehicleSweeps& Perception::sweeps() const { return impl_->own; }
+const RotatedBox& Perception::footprint() const { return impl_->footprint; }
+
+// The backbone whose z a receiver of `m` detects on.
+static Backbone ReceiverBackbone(Method m) {
+  return m == Method::kLidar ? Backbone::kLidar : UsesV2VNet(m) ? Backbone::kV2VNet : Backbone::kSingle;
+}
+
+void Perception::Prepare(Method m) {
+  torch::NoGradGuard no_grad;
+  impl_->Z(ReceiverBackbone(m));
+}
+
+StatusOr<runtime::OutgoingMessage> Perception::Publish(Method kind) {
+  torch::NoGradGuard no_grad;
+  Impl& p = *impl_;
+  MethodModels::Impl& m = p.M();
+  switch (kind) {
+    case Method::kNoFusion:
+      return runtime::OutgoingMessage();
+    case Method::kMixed:
+      return InvalidArgumentError("Publish: resolve a mixed vehicle's message kind with SendKind first");
+    case Method::kOutput: {
+      // The single-vehicle network's own detections, off its own footprint, above the send threshold.
+      runtime::DetectionFrame d;
+      for (const ScoredDetection& s : OutputMessage(p.Detect(m.single->head, p.Z(Backbone::kSingle)), m.o.output_min_score))
+        d.detections.push_back(ToWire(s));
+      return runtime::OutgoingMessage(std::move(d));
+    }
+    case Method::kLidar: {
+      StageTimer t(p.times, Stage::kEncode);
+      V2V_ASSIGN_OR_RETURN(runtime::LidarFrame l, LidarMessage(p.own.sweeps[0], m.o.draco_bits));
+      return runtime::OutgoingMessage(std::move(l));
+    }
+    case Method::kV2VNet:
+    case Method::kV2VNetQuant8:
+    case Method::kV2VNetCodec: {
+      // z of the backbone V2VNet was trained on (fused_pnp.h).
+      const torch::Tensor& z = p.Z(Backbone::kV2VNet);
+      StageTimer t(p.times, Stage::kEncode);
+      runtime::FeatureFrame f;
+      f.channels = static_cast<uint32_t>(z.size(1));
+      f.height = static_cast<uint32_t>(z.size(2));
+      f.width = static_cast<uint32_t>(z.size(3));
+      if (kind == Method::kV2VNet) {
+        // Raw float32 on the wire is the bare little-endian tensor (validation checks C*H*W*4).
+        f.codec_id = static_cast<uint16_t>(runtime::FeatureCodecId::kRawFloat32);
+        f.bitstream.resize(static_cast<size_t>(z.numel()) * sizeof(float));
+        std::memcpy(f.bitstream.data(), z.data_ptr<float>(), f.bitstream.size());
+      } else if (kind == Method::kV2VNetCodec) {
+        if (!m.codec) return FailedPreconditionError("Publish: no learned codec loaded");
+        f.codec_id = static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior);
+        V2V_ASSIGN_OR_RETURN(f.bitstream, m.codec->Encode(ToMap(z)));
+      } else {
+        f.codec_id = static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd);
+        V2V_ASSIGN_OR_RETURN(f.bitstream, m.quant8->Encode(ToMap(z)));
+      }
+      return runtime::OutgoingMessage(std::move(f));
+    }
+  }
+  return runtime::OutgoingMessage();
+}
+
+// ---------------------------------------------------------------------------------------
+struct Receiver::Impl {
+  Method method;
+  std::shared_ptr<MethodModels> models;
+  int64_t period_ns;
+  StageTimes* times;
+  std::map<std::string, uint64_t> rejected;
+  // LiDAR senders' decoded sweeps: sender -> start -> (points in its frame, reported pose).
+  std::map<uint32_t, std::map<int64_t, std::pair<std::vector<perception::BevPoint>, Se2>>> lidar_history;
+
+  MethodModels::Impl& M() { return models->impl(); }
+  void Reject(const std::string& why) { ++rejected[why]; }
+
+  // A FeatureFrame's ẑ shaped like the receiver's z, or nothing (counted).
+  std::optional<torch::Tensor> DecodeFeatures(const runtime::FeatureFrame& f, const torch::IntArrayRef shape) {
+    StageTimer t(times, Stage::kDecode);
+    MethodModels::Impl& m = M();
+    if (f.channels != shape[1] || f.height != shape[2] || f.width != shape[3]) return Reject("feature_shape"), std::nullopt;
+    const int64_t numel = shape[1] * shape[2] * shape[3];
+    if (f.codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kRawFloat32)) {
+      if (f.bitstream.size() != static_cast<size_t>(numel) * sizeof(float)) return Reject("feature_shape"), std::nullopt;
+      torch::Tensor z = torch::empty(shape);
+      std::memcpy(z.data_ptr<float>(), f.bitstream.data(), f.bitstream.size());
+      if (!torch::isfinite(z).all().item<bool>()) return Reject("feature_not_finite"), std::nullopt;
+      return z;
+    }
+    const bool is_quant8 = f.codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd);
+    if (!is_quant8 && (f.codec_id != static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior) || !m.codec))
+      return Reject("feature_codec_unavailable"), std::nullopt;
+    StatusOr<compression::FeatureMap> map = is_quant8 ? m.quant8->Decode(f.bitstream.data(), f.bitstream.size())
+                                                      : m.codec->Decode(f.bitstream.data(), f.bitstream.size());
+    if (!map.ok()) return Reject("feature_decode"), std::nullopt;
+    if (map->channels != shape[1] || map->height != shape[2] || map->width != shape[3])
+      return Reject("feature_shape"), std::nullopt;
+    return torch::from_blob(map->data.data(), shape).clone();
+  }
+
+  // Decodes a LiDAR message into its sender's history (once per sweep); false if it cannot.
+  bool Hear(uint32_t sender, const runtime::LidarFrame& l) {
+    StageTimer t(times, Stage::kDecode);
+    auto& hist = lidar_history[sender];
+    const int64_t start = l.header.sweep_start_ns;
+    if (hist.count(start)) return true;
+    if (l.codec_id != static_cast<uint16_t>(runtime::LidarCodecId::kDraco)) return Reject("lidar_codec_unavailable"), false;
+    StatusOr<std::vector<compression::LidarPoint>> pts = compression::DecodeLidarDraco(l.payload.data(), l.payload.size());
+    if (!pts.ok()) return Reject("lidar_decode"), false;
+    std::vector<perception::BevPoint> b;
+    b.reserve(pts->size());
+    for (const auto& p : *pts) b.push_back({p.x, p.y, p.z, p.intensity});
+    hist[start] = {std::move(b), runtime::ToSe2(l.header.pose)};
+    hist.erase(hist.begin(), hist.lower_bound(start - period_ns * (M().grid.past_sweeps + 5)));
+    return true;
+  }
+
+  // A LiDAR sender's sweeps (this message's and its earlier ones, as received) for VoxelizeMerged.
+  VehicleSweeps SweepsOf(uint32_t sender, int64_t start) {
+    auto& hist = lidar_history[sender];
+    VehicleSweeps v;
+    v.actor = static_cast<int>(sender);
+    v.start = SimTime::FromNanoseconds(start);
+    v.pose = hist[start].second;
+    for (int k = 0; k < M().grid.past_sweeps; ++k) {
+      auto it = hist.find(start - period_ns * k);
+      v.sweeps.push_back(it == hist.end() ? std::vector<perception::BevPoint>() : it->second.first);
+      v.sweep_poses.push_back(it == hist.end() ? v.pose : it->second.second);
+    }
+    return v;
+  }
+};
+
+Receiver::Receiver(Method method, std::shared_ptr<MethodModels> models, int64_t sweep_period_ns, StageTimes* times)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->method = method;
+  impl_->models = std::move(models);
+  impl_->period_ns = sweep_period_ns;
+  impl_->times = times;
+}
+Receiver::~Receiver() = default;
+Receiver::Receiver(Receiver&&) noexcept = default;
+Method Receiver::method() const { return impl_->method; }
+const std::map<std::string, uint64_t>& Receiver::rejections() const { return impl_->rejected; }
+
+void Receiver::Remember(const runtime::FusedFrame& in) {
+  if (const auto* l = in.message ? std::get_if<runtime::LidarFrame>(in.message) : nullptr) impl_->Hear(in.sender, *l);
+}
+
+StatusOr<std::vector<ScoredDetection>> Receiver::Fuse(Perception& self_in, const std::vector<runtime::FusedFrame>& inputs) {
+  torch::NoGradGuard no_grad;
+  Impl& r = *impl_;
+  MethodModels::Impl& m = r.M();
+  Perception::Impl& self = self_in.impl();
+  const Method method = r.method;
+  const bool v2vnet = UsesV2VNet(method);
+  if (v2vnet && !m.fused) return FailedPreconditionError("Receiver: no V2VNet model loaded");
+  const Backbone own_backbone = ReceiverBackbone(method);
+
+  std::vector<VehicleSweeps> lidar;
+  std::vector<Se2> lidar_told;
+  std::vector<SenderInput> features;
+  std::vector<SenderDetections> outputs;
+  for (const runtime::FusedFrame& in : inputs) {
+    if (method == Method::kNoFusion) {
+      r.Reject("no_fusion");
+      continue;
+    }
+    const double dt_s = static_cast<double>(in.delta_t_ns) * 1e-9;
+    const Se2 T_k_i = runtime::ToSe2(in.relative_pose);
+    if (in.message == nullptr) {
+      r.Reject("unknown_message");
+    } else if (const auto* f = std::get_if<runtime::FeatureFrame>(in.message)) {
+      if (!v2vnet) {
+        r.Reject("features_without_v2vnet");
+        continue;
+      }
+      if (auto z = r.DecodeFeatures(*f, self.Z(Backbone::kV2VNet).sizes())) features.push_back({*z, dt_s, T_k_i});
+    } else if (const auto* l = std::get_if<runtime::LidarFrame>(in.message)) {
+      if (r.Hear(in.sender, *l)) {
+        lidar.push_back(r.SweepsOf(in.sender, l->header.sweep_start_ns));
+        lidar_told.push_back(runtime::ToSe2(in.sender_pose));
+      }
+    } else if (const auto* d = std::get_if<runtime::DetectionFrame>(in.message)) {
+      SenderDetections s{{}, T_k_i, dt_s};
+      for (const runtime::Detection& w : d->detections) s.detections.push_back(FromWire(w));
+      outputs.push_back(std::move(s));
+    } else {
+      r.Reject("unknown_message");
+    }
+  }
+  // LiDAR into the BEV, features through V2VNet, outputs merged last.
+  torch::Tensor z;
+  if (!lidar.empty()) {
+    std::vector<const VehicleSweeps*> ptrs;
+    for (const VehicleSweeps& v : lidar) ptrs.push_back(&v);
+    std::vector<float> bev;
+    {
+      StageTimer t(r.times, Stage::kVoxelize);
+      bev = VoxelizeMerged(m.grid, self.own, ptrs, lidar_told);
+    }
+    z = self.Forward(own_backbone, bev);
+  } else {
+    z = self.Z(own_backbone);
+  }
+  std::vector<ScoredDetection> dets;
+  if (v2vnet) {
+    AggregationStats st;
+    {
+      StageTimer t(r.times, Stage::kAggregate);
+      z = m.fused->v2vnet->forward(z, features, &st);
+    }
+    for (int k = 0; k < static_cast<int>(SenderRejection::kCount); ++k)
+      if (st.rejected[k])
+        r.rejected[std::string("v2vnet_") + SenderRejectionName(static_cast<SenderRejection>(k))] += static_cast<uint64_t>(st.rejected[k]);
+    dets = self.Detect(m.fused->head, z);
+  } else {
+    dets = self.Detect(method == Method::kLidar ? m.lidar->head : m.single->head, z);
+  }
+  if (!outputs.empty()) {
+    StageTimer t(r.times, Stage::kAggregate);
+    OutputFusionOptions f;
+    f.own_footprint = self.footprint;
+    dets = FuseOutputs(dets, outputs, f);
+  }
+  return dets;
+}
+
+}  // namespace v2v::aggregation

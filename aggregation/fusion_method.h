@@ -1,0 +1,134 @@
+// The one implementation of every fusion method (method.h): what a vehicle publishes as a
+// sender, and how a receiving vehicle fuses what its window hands it. The offline
+// evaluation (`v2v eval`, the studies), the vehicle node (vehicle/vehicle_pipeline.h) and
+// the offline reference of `--verify` all run these, on the runtime's own message structs,
+// so Table 1, the fleet and the check compute the same thing by construction.
+//
+//   MethodModels  the loaded networks and codecs (read-only once loaded; share one set)
+//   Perception    one vehicle at one sweep: its sweeps, its BEV, z of each backbone once;
+//                 Publish(kind) is the message it sends as a sender of `kind`
+//   Receiver      one receiving vehicle of one method: Fuse(self, window frames) -> its
+//                 published detections; keeps LiDAR senders' earlier sweeps
+//
+// Receiving, for every method: LiDAR senders' sweeps join the receiver's BEV (LiDAR
+// Fusion's detector, or V2VNet's backbone for a mixed receiver), feature senders go
+// through V2VNet with their Δt and relative pose, output senders' boxes are merged last
+// (Output Fusion). An input the method cannot fuse, that does not decode or has the wrong
+// shape is dropped and counted by reason. Every vehicle leaves its own footprint out of
+// what it publishes (perception/own_footprint.h). Torch-free header.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "aggregation/method.h"
+#include "aggregation/vehicle_sweeps.h"
+#include "core/rotated_box.h"
+#include "core/status.h"
+#include "perception/bev_grid.h"
+#include "perception/metrics.h"
+#include "runtime/node/sweep_processor.h"
+
+namespace v2v::aggregation {
+
+// Thread CPU milliseconds per stage of a vehicle's sweeps (cumulative). kSense is the
+// caller's (the sensor); the others are charged here.
+enum class Stage : uint8_t { kSense, kVoxelize, kBackbone, kEncode, kDecode, kAggregate, kHead, kCount };
+inline constexpr const char* kStageNames[] = {"sense", "voxelize", "backbone", "encode", "decode", "aggregate", "head"};
+struct StageTimes {
+  double ms[static_cast<int>(Stage::kCount)] = {};
+};
+// Charges the calling thread's CPU time from construction to destruction to a stage.
+class StageTimer {
+ public:
+  StageTimer(StageTimes* times, Stage s);
+  ~StageTimer();
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  StageTimes* times_;
+  Stage stage_;
+  double t0_;
+};
+
+class MethodModels {
+ public:
+  // Loads what vehicles of `methods` need (the single-vehicle network always; LiDAR Fusion's
+  // detector, V2VNet, the learned codec when a method uses them). A missing file, or one that
+  // does not match the grid or the z channels, is a clear error.
+  static StatusOr<std::shared_ptr<MethodModels>> Load(const MethodOptions& options, const perception::BevGrid& grid,
+                                                      const std::vector<Method>& methods);
+  ~MethodModels();
+  const MethodOptions& options() const;
+  const perception::BevGrid& grid() const;
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  MethodModels() = default;
+  std::unique_ptr<Impl> impl_;
+};
+
+class Perception {
+ public:
+  // `own`: the vehicle's sweeps at this sweep start; `footprint`: its own box in its frame.
+  Perception(std::shared_ptr<MethodModels> models, VehicleSweeps own, const RotatedBox& footprint,
+             StageTimes* times = nullptr);
+  ~Perception();
+  Perception(Perception&&) noexcept;
+  Perception& operator=(Perception&&) noexcept;
+
+  const VehicleSweeps& sweeps() const;
+  const RotatedBox& footprint() const;
+  // The message this vehicle publishes as a sender of `kind` (resolve mixed with SendKind
+  // first): nothing, a DetectionFrame, a LidarFrame or a FeatureFrame, headers unset.
+  StatusOr<runtime::OutgoingMessage> Publish(Method kind);
+  // Computes now the z a receiver of `method` detects on when nothing is fused, so that a
+  // timed Fuse() measures fusion, not the vehicle's own backbone.
+  void Prepare(Method method);
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+class Receiver {
+ public:
+  // `sweep_period_ns`: the senders' sweep period (a LiDAR sender's earlier sweeps are its
+  // earlier messages, one period apart).
+  Receiver(Method method, std::shared_ptr<MethodModels> models, int64_t sweep_period_ns, StageTimes* times = nullptr);
+  ~Receiver();
+  Receiver(Receiver&&) noexcept;
+
+  Method method() const;
+  // This vehicle's detections from its own perception and the window's frames.
+  StatusOr<std::vector<perception::ScoredDetection>> Fuse(Perception& self, const std::vector<runtime::FusedFrame>& inputs);
+  // A LiDAR sender's message heard before (an earlier sweep of its sender), kept for the BEV
+  // of later sweeps without being fused now: how the offline evaluation, which scores
+  // isolated frames, gives a receiver what a running one has already received.
+  void Remember(const runtime::FusedFrame& lidar);
+  const std::map<std::string, uint64_t>& rejections() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A LiDAR Fusion message of one sweep (points in the sender's frame), Draco-coded.
+StatusOr<runtime::LidarFrame> LidarMessage(const std::vector<perception::BevPoint>& points, int draco_bits);
+
+// The message as the transport carries it, with the sender's header (false for nothing).
+bool ToAnyMessage(runtime::OutgoingMessage&& m, const runtime::FrameHeader& header, runtime::AnyMessage* out);
+
+// Bytes of a message's payload as `v2v eval` reports them: the bitstream, the Draco
+// payload, or kDetectionHeaderBytes + kDetectionBytes per detection; 0 for none.
+double MessageBytes(const runtime::OutgoingMessage& m);
+
+}  // namespace v2v::aggregation

@@ -1,0 +1,57 @@
+#include "aggregation/method.h"
+
+#include <iterator>
+
+#include "sim/random.h"
+
+namespace v2v::aggregation {
+
+const MethodInfo& Info(Method m) { return kMethods[static_cast<size_t>(m)]; }
+
+std::string MethodNameList() {
+  std::string s;
+  for (const MethodInfo& m : kMethods) s += (s.empty() ? "" : ", ") + std::string(m.name);
+  return s;
+}
+
+StatusOr<Method> ParseMethod(const std::string& name) {
+  for (const MethodInfo& m : kMethods)
+    if (name == m.name) return m.method;
+  return InvalidArgumentError("unknown method '" + name + "' (" + MethodNameList() + ")");
+}
+
+bool Uses(Method m, Method part) {
+  return m == part || (m == Method::kMixed && (part == Method::kLidar || part == Method::kV2VNetCodec || part == Method::kOutput));
+}
+
+Method MixedChoice(uint64_t scene_seed, int actor, int frame) {
+  static constexpr Method kChoices[] = {Method::kLidar, Method::kV2VNetCodec, Method::kOutput};
+  return kChoices[sim::HashSeed(scene_seed, {0x313, static_cast<uint64_t>(actor), static_cast<uint64_t>(frame)}) % 3];
+}
+
+runtime::Detection ToWire(const perception::ScoredDetection& d) {
+  runtime::Detection w;
+  w.x = static_cast<float>(d.box.center.x());
+  w.y = static_cast<float>(d.box.center.y());
+  w.length = static_cast<float>(d.box.length);
+  w.width = static_cast<float>(d.box.width);
+  w.heading = static_cast<float>(d.box.heading);
+  w.score = static_cast<float>(d.score);
+  for (int i = 0; i < kNumWaypoints; ++i) {
+    w.waypoints[static_cast<size_t>(2 * i)] = static_cast<float>(d.forecast.waypoints[static_cast<size_t>(i)].x());
+    w.waypoints[static_cast<size_t>(2 * i + 1)] = static_cast<float>(d.forecast.waypoints[static_cast<size_t>(i)].y());
+  }
+  return w;
+}
+
+perception::ScoredDetection FromWire(const runtime::Detection& w) {
+  perception::ScoredDetection d;
+  d.box = RotatedBox{Eigen::Vector2d(w.x, w.y), w.length, w.width, w.heading};
+  d.score = w.score;
+  for (int i = 0; i < kNumWaypoints; ++i)
+    d.forecast.waypoints[static_cast<size_t>(i)] =
+        Eigen::Vector2d(w.waypoints[static_cast<size_t>(2 * i)], w.waypoints[static_cast<size_t>(2 * i + 1)]);
+  return d;
+}
+
+}  // namespace v2v::aggregation
