@@ -304,6 +304,21 @@ std::vector<EvalFrame> DropBelowScore(std::vector<EvalFrame> frames, double min_
   return frames;
 }
 
+namespace {
+
+// A PR curve at plot resolution: one point per ranked detection is ~10^5 points (megabytes
+// of JSON) for a test split; every k-th point and the last keep its shape within 1/kMax.
+json ThinCurve(const PrCurve& c) {
+  constexpr size_t kMax = 500;
+  const size_t n = c.recall.size(), k = std::max<size_t>(1, (n + kMax - 1) / kMax);
+  std::vector<double> r, p;
+  for (size_t i = 0; i < n; i += k) r.push_back(c.recall[i]), p.push_back(c.precision[i]);
+  if (n > 0 && (n - 1) % k != 0) r.push_back(c.recall[n - 1]), p.push_back(c.precision[n - 1]);
+  return {{"recall", r}, {"precision", p}, {"points_of", n}};
+}
+
+}  // namespace
+
 std::string MetricsToJson(const Metrics& m) {
   json j;
   j["ap50"] = m.ap50.ap * 100;
@@ -316,8 +331,8 @@ std::string MetricsToJson(const Metrics& m) {
                           {"true_positives", m.forecast.true_positives}};
   j["l2_m"] = {{"1s", m.forecast.l2_1s}, {"2s", m.forecast.l2_2s}, {"3s", m.forecast.l2_3s}};
   j["tcr_percent"] = m.forecast.tcr_percent;
-  j["pr_curve_iou50"] = {{"recall", m.ap50.curve.recall}, {"precision", m.ap50.curve.precision}};
-  j["pr_curve_iou70"] = {{"recall", m.ap70.curve.recall}, {"precision", m.ap70.curve.precision}};
+  j["pr_curve_iou50"] = ThinCurve(m.ap50.curve);
+  j["pr_curve_iou70"] = ThinCurve(m.ap70.curve);
   return j.dump(1);
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "sim/labels.h"
 #include "sim/scene.h"
@@ -131,6 +132,26 @@ TEST(MetricsTest, GroundTruthScoresPerfectlyWithZeroTcr) {
   EXPECT_NEAR(m.ap70.ap, 1.0, 1e-12);
   EXPECT_NEAR(m.forecast.l2_3s, 0.0, 1e-12);
   EXPECT_EQ(m.forecast.tcr_percent, 0.0);
+}
+
+// The JSON's PR curve is at plot resolution: a split's ~10^5 ranked detections are thinned to
+// at most 501 points that keep the first and the last (highest recall) and record the count.
+TEST(MetricsTest, TheJsonCurveIsThinnedAndKeepsItsEnds) {
+  EvalFrame f{"a", {}, {}};
+  for (int i = 0; i < 3000; ++i) {
+    f.ground_truth.push_back(Gt(10.0 * i, 0));
+    f.detections.push_back(Det(10.0 * i, i % 3 == 0 ? 5 : 0, 1.0 - 1e-4 * i));  // every third misses
+  }
+  const Metrics m = Evaluate({f});
+  ASSERT_EQ(m.ap50.curve.recall.size(), 3000u);
+  const nlohmann::json j = nlohmann::json::parse(MetricsToJson(m));
+  const auto& c = j["pr_curve_iou50"];
+  EXPECT_EQ(c["points_of"].get<size_t>(), 3000u);
+  ASSERT_LE(c["recall"].size(), 501u);
+  ASSERT_EQ(c["recall"].size(), c["precision"].size());
+  EXPECT_DOUBLE_EQ(c["recall"].front().get<double>(), m.ap50.curve.recall.front());
+  EXPECT_DOUBLE_EQ(c["recall"].back().get<double>(), m.ap50.curve.recall.back());
+  EXPECT_DOUBLE_EQ(c["precision"].back().get<double>(), m.ap50.curve.precision.back());
 }
 
 TEST(MetricsTest, ScoringFilesRoundTripAndBadFilesAreClearErrors) {
