@@ -15,6 +15,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(V2V_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(V2V_TSAN "Build with ThreadSanitizer (the threaded unit tests; deploy/sanitizers/run_tier.sh tsan)" OFF)
 option(V2V_BUILD_TESTS "Build the GoogleTest suite" ON)
 # Fuzzing build (clang only): core, compression and the libFuzzer targets; see deploy/fuzz.sh.
 option(V2V_FUZZ "Build only the libFuzzer targets (clang, -fsanitize=fuzzer)" OFF)
@@ -25,6 +26,14 @@ include(cmake/Warnings.cmake)
 if(V2V_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(V2V_TSAN)
+  if(V2V_SANITIZE)
+    message(FATAL_ERROR "V2V_TSAN and V2V_SANITIZE cannot be combined")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 if(V2V_FUZZ)

@@ -139,6 +139,13 @@ MethodModels::~MethodModels() = default;
 const MethodOptions& MethodModels::options() const { return impl_->o; }
 const perception::BevGrid& MethodModels::grid() const { return impl_->grid; }
 
+std::string MethodModels::V2VNetGraph() const {
+  if (!impl_->fused) return "";
+  const V2VNetConfig& c = impl_->fused->v2vnet->config;
+  return std::string(c.full_graph ? "full graph (the paper's)" : "star around the receiver") + ", " + std::to_string(c.rounds) +
+         " rounds";
+}
+
 // ---------------------------------------------------------------------------------------
 struct Perception::Impl {
   std::shared_ptr<MethodModels> models;

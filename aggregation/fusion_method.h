@@ -65,6 +65,9 @@ class MethodModels {
   ~MethodModels();
   const MethodOptions& options() const;
   const perception::BevGrid& grid() const;
+  // The loaded V2VNet's graph, e.g. "star around the receiver, 2 rounds" or "full graph, 2
+  // rounds" (the paper's); empty without a V2VNet model. Reports name the graph they ran.
+  std::string V2VNetGraph() const;
 
   struct Impl;
   Impl& impl() { return *impl_; }

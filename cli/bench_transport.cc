@@ -18,6 +18,7 @@
 #include "cli/commands.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
+#include "core/stats.h"
 #include "runtime/sim_clock.h"
 #include "runtime/transport/raw_path.h"
 #include "runtime/transport/security.h"
@@ -137,12 +138,6 @@ void RunPeer(const PeerArgs& a) {
   out << "cpu " << (cpu_last - cpu_first) << " " << got << "\n";
 }
 
-double Pct(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size() - 1) + 0.5))];
-}
-
 struct RunResult {
   std::vector<double> latency_ms;  // one-way, per received frame
   double writer_cpu_ms = 0;        // writer process CPU while publishing
@@ -247,7 +242,7 @@ void RunBenchTransport(const BenchArgs& a) {
                                   std::to_string(size) + (raw ? "_raw" : "_ours");
         const RunResult run = RunOnce(self, v, raw, size, a.frames, topic, "");
         const std::vector<double>& lat = run.latency_ms;
-        const double median = Pct(lat, 0.5), p99 = Pct(lat, 0.99);
+        const double median = Quantile(lat, 0.5), p99 = Quantile(lat, 0.99);
         const double loss = 1.0 - static_cast<double>(lat.size()) / a.frames;
         if (raw) raw_median = median;
         const double ratio = !raw && raw_median > 0 ? median / raw_median : 1.0;
@@ -315,9 +310,9 @@ void RunBenchSecurity(const SecurityBenchArgs& a) {
       double plain_median = 0, plain_cpu = 0;
       for (int secure = 0; secure < 2; ++secure) {
         const Mode& m = modes[secure];
-        const double median = Pct(m.latency, 0.5), p99 = Pct(m.latency, 0.99);
+        const double median = Quantile(m.latency, 0.5), p99 = Quantile(m.latency, 0.99);
         const double loss = 1.0 - static_cast<double>(m.latency.size()) / m.sent;
-        const double wcpu = Pct(m.writer_cpu, 0.5), rcpu = Pct(m.reader_cpu, 0.5);
+        const double wcpu = Quantile(m.writer_cpu, 0.5), rcpu = Quantile(m.reader_cpu, 0.5);
         const double cpu = wcpu + rcpu;
         if (!secure) plain_median = median, plain_cpu = cpu;
         const double lat_ratio = secure && plain_median > 0 ? median / plain_median : 1.0;

@@ -14,12 +14,8 @@
 namespace v2v::cli {
 namespace {
 
-nlohmann::json MetricsJson(const perception::Metrics& m) {
-  return {{"ap50", m.ap50.ap * 100}, {"ap70", m.ap70.ap * 100}, {"ground_truth", m.ap50.num_ground_truth},
-          {"detections", m.ap50.num_detections}, {"l2_1s", m.forecast.l2_1s}, {"l2_2s", m.forecast.l2_2s},
-          {"l2_3s", m.forecast.l2_3s}, {"tcr_percent", m.forecast.tcr_percent},
-          {"operating_recall", m.forecast.recall}};
-}
+// The metrics schema of every report (perception::MetricsToJson), without the PR curves.
+nlohmann::json MetricsJson(const perception::Metrics& m) { return nlohmann::json::parse(perception::MetricsToJson(m, false)); }
 
 // (vehicle, frame) -> (CRC-32C, bytes) of what the node sent, from its metrics lines.
 std::map<vehicle::FrameKey, std::pair<uint32_t, size_t>> SentFrames(const std::string& dir, const std::vector<uint32_t>& sdvs) {

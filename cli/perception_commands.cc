@@ -6,6 +6,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "aggregation/method.h"
 #include "cli/commands.h"
 #include "cli/fusion_commands.h"
 #include "cli/progress_bar.h"
@@ -135,9 +136,9 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     auto split = std::make_shared<std::string>("test");
     auto out = std::make_shared<std::string>();
     auto plot = std::make_shared<std::string>();
-    o->weights = "deploy/models/pretrain/model.pt";
+    o->weights = aggregation::MethodOptions().backbone_weights;  // the single-vehicle network every method ships with
     cmd->add_option("--method", *method,
-                    "nofusion, output, lidar, v2vnet, v2vnet+codec, mixed, a comma-separated list of them, or all (every method on the same frames)")
+                    aggregation::MethodNameList() + ", a comma-separated list of them, or all (the Table 1 methods on the same frames)")
         ->capture_default_str();
     cmd->add_option("--split", *split, "train, val, test (development) or test2 (held out: score once per frozen recipe)")->capture_default_str()->check(CLI::IsMember({"train", "val", "test", "test2"}));
     cmd->add_option("--weights", o->weights, "model.pt")->capture_default_str();

@@ -6,6 +6,8 @@ set -euo pipefail
 PACKAGES=(
   # toolchain
   build-essential cmake ninja-build pkg-config git ca-certificates
+  # the fuzz tier: clang with libFuzzer and its sanitizer runtimes
+  clang libclang-rt-dev
   # core / sim
   libeigen3-dev libpcl-dev libcairo2-dev libpng-dev
   # perception / compression / aggregation

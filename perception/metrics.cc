@@ -319,20 +319,24 @@ json ThinCurve(const PrCurve& c) {
 
 }  // namespace
 
-std::string MetricsToJson(const Metrics& m) {
+std::string MetricsToJson(const Metrics& m, bool pr_curves) {
   json j;
   j["ap50"] = m.ap50.ap * 100;
   j["ap70"] = m.ap70.ap * 100;
   j["num_ground_truth"] = m.ap50.num_ground_truth;
   j["num_detections"] = m.ap50.num_detections;
+  j["l2_1s"] = m.forecast.l2_1s;
+  j["l2_2s"] = m.forecast.l2_2s;
+  j["l2_3s"] = m.forecast.l2_3s;
+  j["tcr_percent"] = m.forecast.tcr_percent;
   j["operating_point"] = {{"score_threshold", m.forecast.score_threshold},
                           {"recall", m.forecast.recall},
                           {"detections", m.forecast.detections_at_operating_point},
                           {"true_positives", m.forecast.true_positives}};
-  j["l2_m"] = {{"1s", m.forecast.l2_1s}, {"2s", m.forecast.l2_2s}, {"3s", m.forecast.l2_3s}};
-  j["tcr_percent"] = m.forecast.tcr_percent;
-  j["pr_curve_iou50"] = ThinCurve(m.ap50.curve);
-  j["pr_curve_iou70"] = ThinCurve(m.ap70.curve);
+  if (pr_curves) {
+    j["pr_curve_iou50"] = ThinCurve(m.ap50.curve);
+    j["pr_curve_iou70"] = ThinCurve(m.ap70.curve);
+  }
   return j.dump(1);
 }
 

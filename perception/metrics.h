@@ -104,7 +104,12 @@ StatusOr<std::vector<EvalFrame>> LoadScoringFiles(const std::string& gt_path, co
 Status WriteScoringFiles(const std::vector<EvalFrame>& frames, const std::string& gt_path, const std::string& det_path);
 // The frames without the detections scoring below min_score (scoring at a fixed threshold).
 std::vector<EvalFrame> DropBelowScore(std::vector<EvalFrame> frames, double min_score);
-std::string MetricsToJson(const Metrics& m);
+// The one metrics JSON schema (docs/metrics.md), used by `v2v eval`, `v2v score`, the fleet
+// report and the studies: {"ap50", "ap70" (percent), "num_ground_truth", "num_detections",
+// "l2_1s", "l2_2s", "l2_3s" (m), "tcr_percent", "operating_point": {"score_threshold",
+// "recall", "detections", "true_positives"}} and, with pr_curves, "pr_curve_iou50" /
+// "pr_curve_iou70": {"recall", "precision", "points_of"} at plot resolution.
+std::string MetricsToJson(const Metrics& m, bool pr_curves = true);
 std::string MetricsTable(const Metrics& m);
 
 }  // namespace v2v::perception

@@ -74,6 +74,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
   V2V_ASSIGN_OR_RETURN(const std::shared_ptr<MethodModels> models, MethodModels::Load(o, g, methods));
 
   FusionEvalResult r;
+  r.v2vnet_graph = models->V2VNetGraph();
   for (const std::string& m : o.methods) r.methods.push_back(MethodEval{m, {}, {}, 0, 0, 0, {}});
   std::vector<std::array<std::vector<EvalFrame>, 4>> bucket_frames(r.methods.size());
   std::vector<std::array<std::vector<EvalFrame>, 3>> speed_frames(r.methods.size());
@@ -187,22 +188,15 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
   j["mean_senders"] = r.mean_senders;
   j["senders_histogram"] = r.senders_histogram;
   j["rejected_senders"] = r.rejected_senders;
+  if (!r.v2vnet_graph.empty()) j["v2vnet_graph"] = r.v2vnet_graph;
   j["options"] = {{"split", sim::SplitName(o.split)}, {"snippets", o.snippets}, {"frame_stride", o.frame_stride},
                   {"sdv_share", o.sdv_share}, {"max_senders", o.max_senders}, {"delay_max_s", o.delay_max_s},
                   {"pose_sigma_m", o.pose_sigma_m}, {"heading_sigma_deg", o.heading_sigma_deg}, {"draco_bits", o.draco_bits}, {"output_min_score", o.output_min_score},
                   {"seed", o.seed}, {"backbone_weights", o.backbone_weights}, {"fusion_weights", o.fusion_weights}, {"lidar_weights", o.lidar_weights},
                   {"codec_weights", o.codec_weights}, {"threads", o.threads}};
   for (const MethodEval& me : r.methods) {
-    nlohmann::json m;
+    nlohmann::json m = nlohmann::json::parse(perception::MetricsToJson(me.all, false));
     m["method"] = me.method;
-    m["ap50"] = 100 * me.all.ap50.ap;
-    m["ap70"] = 100 * me.all.ap70.ap;
-    m["l2_1s"] = me.all.forecast.l2_1s;
-    m["l2_2s"] = me.all.forecast.l2_2s;
-    m["l2_3s"] = me.all.forecast.l2_3s;
-    m["tcr_percent"] = me.all.forecast.tcr_percent;
-    m["forecast_recall"] = me.all.forecast.recall;
-    m["num_ground_truth"] = me.all.ap50.num_ground_truth;
     m["bytes_per_message"] = me.bytes_per_message;
     m["messages"] = me.messages;
     m["ms_receiver"] = me.ms_receiver;
@@ -235,6 +229,9 @@ std::string FusionEvalTable(const FusionEvalResult& r) {
                   me.all.forecast.l2_3s, me.all.forecast.tcr_percent, 100 * me.by_points[0].ap50.ap, me.bytes_per_message);
     s << buf;
   }
+  bool v2vnet = false;
+  for (const MethodEval& me : r.methods) v2vnet |= me.method.rfind("v2vnet", 0) == 0 || me.method == "mixed";
+  if (v2vnet && !r.v2vnet_graph.empty()) s << "\nV2VNet rows: the graph of the evaluated model is a " << r.v2vnet_graph << ".\n";
   return s.str();
 }
 

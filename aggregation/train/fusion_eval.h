@@ -68,6 +68,7 @@ struct FusionEvalResult {
   std::array<int, 8> senders_histogram{};  // frames with 0..7 senders
   int rejected_senders = 0;                // by V2VNet's input checks (all reasons)
   std::vector<MethodEval> methods;
+  std::string v2vnet_graph;  // MethodModels::V2VNetGraph() of the V2VNet evaluated (empty: none)
   // Every evaluated method that is not a baseline (MethodInfo::baseline) against every evaluated baseline, on
   // AP@0.5, AP@0.7 (points) and l2 at 3 s (m), with 95 % intervals over frames.
   std::vector<perception::PairedDifference> paired_differences;

@@ -1,4 +1,4 @@
-v2v_add_gtest(compression_test rans_coder_test.cc bitstream_container_test.cc feature_codec_battery_test.cc
+v2v_add_gtest(compression_test UNIT rans_coder_test.cc bitstream_container_test.cc feature_codec_battery_test.cc
   draco_lidar_codec_test.cc)
 target_link_libraries(compression_test PRIVATE v2v_compression)
 

@@ -1,4 +1,4 @@
-v2v_add_gtest(metrics_test metrics_test.cc bev_grid_test.cc grid_config_test.cc targets_test.cc own_footprint_test.cc paired_bootstrap_test.cc)
+v2v_add_gtest(metrics_test UNIT metrics_test.cc bev_grid_test.cc grid_config_test.cc targets_test.cc own_footprint_test.cc paired_bootstrap_test.cc)
 target_link_libraries(metrics_test PRIVATE v2v_metrics v2v_sim nlohmann_json::nlohmann_json)
 
 add_executable(train_test train_test.cc)
