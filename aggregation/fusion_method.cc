@@ -92,8 +92,10 @@ struct MethodModels::Impl {
   // Torch-free and model-free: every feature receiver can decode it.
   std::unique_ptr<compression::FeatureCodec> quant8 = compression::MakeQuantZstdCodec();
 
+  perception::PnpNet v2vnet_single{nullptr};  // the frozen backbone of a V2VNet without its own
+
   perception::LidarBackbone& BackboneOf(Backbone b) {
-    return b == Backbone::kLidar ? lidar->backbone : b == Backbone::kV2VNet ? V2VNetBackbone(fused, single) : single->backbone;
+    return b == Backbone::kLidar ? lidar->backbone : b == Backbone::kV2VNet ? V2VNetBackbone(fused, v2vnet_single) : single->backbone;
   }
 };
 
@@ -124,6 +126,10 @@ StatusOr<std::shared_ptr<MethodModels>> MethodModels::Load(const MethodOptions& 
     if (m.fused->v2vnet->config.z_channels != o.z_channels)
       return InvalidArgumentError("V2VNet model " + o.fusion_weights + " does not match z channels");
     m.fused->eval();
+    if (!m.fused->backbone) {
+      V2V_ASSIGN_OR_RETURN(m.v2vnet_single, perception::LoadPnpNet(o.v2vnet_backbone_weights, grid, o.z_channels));
+      m.v2vnet_single->eval();
+    }
   }
   if (uses(Method::kV2VNetCodec)) {
     V2V_ASSIGN_OR_RETURN(m.codec, compression::LoadLearnedCodec(o.codec_weights));

@@ -54,10 +54,14 @@ inline Method SendKind(Method m, uint64_t scene_seed, int actor, int frame) {
 // The models and settings every method's sender and receiver run with. Defaults are the
 // shipped models (deploy/models/*/manifest.json).
 struct MethodOptions {
-  // The single-vehicle network: No Fusion, Output Fusion's senders and receiver.
-  std::string backbone_weights = "deploy/models/pretrain/model.pt";
+  // The single-vehicle network: No Fusion, Output Fusion's senders and receiver — the
+  // pretrained network continued with the care V2VNet's chain got (its manifest).
+  std::string backbone_weights = "deploy/models/pretrain_box/model.pt";
   // V2VNet (aggregation + output network, and after the joint stage its own backbone).
   std::string fusion_weights = "deploy/models/delay/model.pt";
+  // The frozen backbone a V2VNet model without its own was trained on (the v2vnet stage's
+  // --backbone); unused for the shipped model, which carries its own.
+  std::string v2vnet_backbone_weights = "deploy/models/pretrain/model.pt";
   // Trained on the z of the shipped V2VNet's own backbone: a codec must match the backbone
   // whose z it codes (deploy/models/codec is the pretrained one's).
   std::string codec_weights = "deploy/models/codec_joint/model.pt";

@@ -169,7 +169,9 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   cmd->add_option("--study", f->study, "run a study of the paper: table1, delay, pose-noise, density, compression, visibility, mixed")
       ->check(CLI::IsMember({"table1", "delay", "pose-noise", "density", "compression", "visibility", "mixed"}));
   cmd->add_option("--study-dir", f->out_dir, "studies write STUDY.json, STUDY.md and STUDY.png here")->capture_default_str();
-  cmd->add_option("--backbone", o.backbone_weights, "fusion methods: the single-vehicle network (model.pt)")->capture_default_str();
+  cmd->add_option("--backbone", o.backbone_weights, "fusion methods: the single-vehicle network (model.pt) of No Fusion and Output Fusion")->capture_default_str();
+  cmd->add_option("--v2vnet-backbone", o.v2vnet_backbone_weights,
+                  "the frozen backbone of a V2VNet model without its own (the v2vnet stage's --backbone)")->capture_default_str();
   cmd->add_option("--fusion-weights", o.fusion_weights, "V2VNet model.pt")->capture_default_str();
   cmd->add_option("--lidar-weights", o.lidar_weights, "LiDAR Fusion's detector (model.pt of `v2v train --stage lidar`; empty: the single-vehicle network)")
       ->capture_default_str();

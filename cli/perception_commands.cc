@@ -136,7 +136,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     auto split = std::make_shared<std::string>("test");
     auto out = std::make_shared<std::string>();
     auto plot = std::make_shared<std::string>();
-    o->weights = aggregation::MethodOptions().backbone_weights;  // the single-vehicle network every method ships with
+    o->weights = aggregation::MethodOptions().backbone_weights;  // the single-vehicle network No / Output Fusion run
     cmd->add_option("--method", *method,
                     aggregation::MethodNameList() + ", a comma-separated list of them, or all (the Table 1 methods on the same frames)")
         ->capture_default_str();

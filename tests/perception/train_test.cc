@@ -175,21 +175,26 @@ TEST(TrainTest, WeightsUsedWithAnotherGridAreAClearError) {
   fs::remove_all(d);
 }
 
-// The shipped weights reproduce the manifest's regression numbers on a fixed test subset.
+// The shipped single-vehicle weights (the pretrained network, and its continuation that No
+// Fusion and Output Fusion run) reproduce their manifests' regression numbers on a fixed
+// test subset.
 TEST(TrainTest, ShippedWeightsReproduceTheirManifest) {
-  const fs::path dir = fs::path(V2V_SOURCE_DIR) / "deploy/models/pretrain";
-  std::ifstream in(dir / "manifest.json");
-  ASSERT_TRUE(in) << "no manifest at " << dir;
-  const nlohmann::json m = nlohmann::json::parse(in);
-  const auto& reg = m.at("regression_subset");
-  EvalOptions o;
-  o.weights = (dir / "model.pt").string();
-  o.snippets = reg.at("snippets").get<int>();
-  o.frame_stride = reg.at("frame_stride").get<int>();
-  auto r = EvaluateNoFusion(sim::SimConfig(), BevGrid(), o);
-  ASSERT_TRUE(r.ok()) << r.status();
-  EXPECT_NEAR(100 * r->all.ap50.ap, reg.at("ap50").get<double>(), 1.0);
-  EXPECT_NEAR(100 * r->all.ap70.ap, reg.at("ap70").get<double>(), 1.0);
+  for (const char* name : {"pretrain", "pretrain_box"}) {
+    SCOPED_TRACE(name);
+    const fs::path dir = fs::path(V2V_SOURCE_DIR) / "deploy/models" / name;
+    std::ifstream in(dir / "manifest.json");
+    ASSERT_TRUE(in) << "no manifest at " << dir;
+    const nlohmann::json m = nlohmann::json::parse(in);
+    const auto& reg = m.at("regression_subset");
+    EvalOptions o;
+    o.weights = (dir / "model.pt").string();
+    o.snippets = reg.at("snippets").get<int>();
+    o.frame_stride = reg.at("frame_stride").get<int>();
+    auto r = EvaluateNoFusion(sim::SimConfig(), BevGrid(), o);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_NEAR(100 * r->all.ap50.ap, reg.at("ap50").get<double>(), 1.0);
+    EXPECT_NEAR(100 * r->all.ap70.ap, reg.at("ap70").get<double>(), 1.0);
+  }
 }
 
 
