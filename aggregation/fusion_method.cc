@@ -104,6 +104,7 @@ StatusOr<std::shared_ptr<MethodModels>> MethodModels::Load(const MethodOptions& 
   if (o.draco_bits < 1 || o.draco_bits > 30) return InvalidArgumentError("Draco bits must be in 1..30");
   if (!(o.output_min_score >= 0 && o.output_min_score < 1))
     return InvalidArgumentError("Output Fusion's send score must be in [0, 1)");
+  if (!(o.output_nms_iou > 0 && o.output_nms_iou < 1)) return InvalidArgumentError("Output Fusion's NMS IoU must be in (0, 1)");
   auto uses = [&](Method part) {
     for (Method m : methods)
       if (Uses(m, part) || (part == Method::kV2VNet && UsesV2VNet(m))) return true;
@@ -424,6 +425,7 @@ StatusOr<std::vector<ScoredDetection>> Receiver::Fuse(Perception& self_in, const
   if (!outputs.empty()) {
     StageTimer t(r.times, Stage::kAggregate);
     OutputFusionOptions f;
+    f.nms_iou = m.o.output_nms_iou;
     f.own_footprint = self.footprint;
     dets = FuseOutputs(dets, outputs, f);
   }

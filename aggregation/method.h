@@ -70,6 +70,7 @@ struct MethodOptions {
   std::string lidar_weights = "deploy/models/lidar/model.pt";
   int draco_bits = 11;                           // LiDAR Fusion's Draco position bits
   double output_min_score = kOutputSendMinScore;  // Output Fusion: boxes sent score at least this
+  double output_nms_iou = 0.1;  // Output Fusion's receiver: NMS IoU over own and received boxes
   int z_channels = 64;
 };
 

@@ -68,6 +68,8 @@ void PipelineArgs::Add(CLI::App* cmd) {
     cmd->add_option("--draco-bits", options.draco_bits, "LiDAR Fusion: Draco position bits")->capture_default_str()->check(CLI::Range(1, 30));
     cmd->add_option("--output-min-score", options.output_min_score, "Output Fusion: the lowest score a vehicle sends")
         ->capture_default_str()->check(CLI::Range(0.0, 0.99));
+    cmd->add_option("--output-nms-iou", options.output_nms_iou, "Output Fusion: the receiver's NMS IoU over its own and the received boxes")
+        ->capture_default_str()->check(CLI::Range(0.01, 0.99));
     cmd->add_flag("--sync-triggers", sync_triggers, "every SDV sweeps at the frame time (sim.sdv.max_trigger_offset_s = 0), as `v2v eval` assumes");
   }
 
@@ -78,6 +80,8 @@ std::vector<std::string> PipelineArgs::NodeArgs() const {
     char score[32];
     std::snprintf(score, sizeof score, "%.17g", options.output_min_score);
     a.insert(a.end(), {"--output-min-score", score});
+    std::snprintf(score, sizeof score, "%.17g", options.output_nms_iou);
+    a.insert(a.end(), {"--output-nms-iou", score});
     if (sync_triggers) a.push_back("--sync-triggers");
     return a;
   }

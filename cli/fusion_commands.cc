@@ -184,6 +184,8 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
       ->capture_default_str()->check(CLI::Range(0, 100000));
   cmd->add_option("--output-min-score", o.output_min_score, "Output Fusion: the lowest score a sender sends")
       ->capture_default_str()->check(CLI::Range(0.0, 0.99));
+  cmd->add_option("--output-nms-iou", o.output_nms_iou, "Output Fusion: the receiver's NMS IoU over its own and the received boxes")
+      ->capture_default_str()->check(CLI::Range(0.01, 0.99));
   cmd->add_option("--draco-bits", o.draco_bits, "LiDAR Fusion: Draco position quantisation bits")->capture_default_str()->check(CLI::Range(6, 20));
   return f;
 }

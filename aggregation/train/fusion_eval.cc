@@ -191,7 +191,7 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
   if (!r.v2vnet_graph.empty()) j["v2vnet_graph"] = r.v2vnet_graph;
   j["options"] = {{"split", sim::SplitName(o.split)}, {"snippets", o.snippets}, {"frame_stride", o.frame_stride},
                   {"sdv_share", o.sdv_share}, {"max_senders", o.max_senders}, {"delay_max_s", o.delay_max_s},
-                  {"pose_sigma_m", o.pose_sigma_m}, {"heading_sigma_deg", o.heading_sigma_deg}, {"draco_bits", o.draco_bits}, {"output_min_score", o.output_min_score},
+                  {"pose_sigma_m", o.pose_sigma_m}, {"heading_sigma_deg", o.heading_sigma_deg}, {"draco_bits", o.draco_bits}, {"output_min_score", o.output_min_score}, {"output_nms_iou", o.output_nms_iou},
                   {"seed", o.seed}, {"backbone_weights", o.backbone_weights}, {"fusion_weights", o.fusion_weights}, {"lidar_weights", o.lidar_weights},
                   {"codec_weights", o.codec_weights}, {"threads", o.threads}};
   for (const MethodEval& me : r.methods) {
