@@ -31,10 +31,10 @@ std::vector<float> VoxelizeMerged(const perception::BevGrid& grid, const Vehicle
                                   const std::vector<const VehicleSweeps*>& senders,
                                   const std::vector<Se2>& sender_poses);
 
-// A LiDAR Fusion message: the sender's current sweep through Draco (`bits` position bits)
-// and back, in place (the receiver fuses what it decodes). Its past sweeps were earlier
-// messages and are used as sent uncompressed: Draco's ~4 cm error at 11 bits is far below
-// the 0.5 m voxel. Returns the message's bytes. Used by the evaluation and the lidar stage.
+// The lidar stage's training examples: the sender's current sweep through Draco (`bits`
+// position bits) and back, in place; its past sweeps stay uncompressed (Draco's ~4 cm error
+// at 11 bits is far below the 0.5 m voxel). Returns the coded bytes. The evaluation and the
+// fleet send real LidarFrames instead, past sweeps as earlier messages (fusion_method.h).
 StatusOr<size_t> DracoRoundTrip(VehicleSweeps& v, int bits);
 
 // Sender frame in the receiver's frame from world poses: T_k_i = pose_k^-1 * pose_i.

@@ -283,7 +283,9 @@ using testing_support::V2v;
 TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
   const fs::path dir = TempDir("studies");
   ASSERT_TRUE(TrainFusion(sim::SimConfig(), perception::BevGrid(), Tiny(dir)).ok());
+  // The tiny V2VNet has no backbone of its own: it was trained on the pretrained one's z.
   const std::string without_lidar = "eval --snippets 1 --frame-stride 300 --threads 1 --backbone " V2V_SOURCE_DIR
+                                    "/deploy/models/pretrain/model.pt --v2vnet-backbone " V2V_SOURCE_DIR
                                     "/deploy/models/pretrain/model.pt --codec-weights " V2V_SOURCE_DIR
                                     "/deploy/models/codec/model.pt --fusion-weights " + (dir / "model.pt").string() +
                                     " --study-dir " + (dir / "out").string();
