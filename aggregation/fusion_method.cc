@@ -87,12 +87,11 @@ struct MethodModels::Impl {
   perception::PnpNet single{nullptr};
   perception::PnpNet lidar{nullptr};  // LiDAR Fusion's detector (the single network without one)
   FusedPnp fused{nullptr};
-  std::unique_ptr<compression::LearnedCodec> codec;
-  std::unique_ptr<compression::FeatureCodec> raw = compression::MakeRawCodec();
-  // Torch-free and model-free: every feature receiver can decode it.
-  std::unique_ptr<compression::FeatureCodec> quant8 = compression::MakeQuantZstdCodec();
-
   perception::PnpNet v2vnet_single{nullptr};  // the frozen backbone of a V2VNet without its own
+  std::unique_ptr<compression::LearnedCodec> codec;
+  // Torch-free and model-free: every feature receiver can decode it. (Raw float32 z is the
+  // bare tensor on the wire: copied, no codec.)
+  std::unique_ptr<compression::FeatureCodec> quant8 = compression::MakeQuantZstdCodec();
 
   perception::LidarBackbone& BackboneOf(Backbone b) {
     return b == Backbone::kLidar ? lidar->backbone : b == Backbone::kV2VNet ? V2VNetBackbone(fused, v2vnet_single) : single->backbone;
