@@ -44,6 +44,18 @@ StageTimer::~StageTimer() {
   if (times_) times_->ms[static_cast<int>(stage_)] += ThreadCpuMs() - t0_;
 }
 
+Status RememberEarlierSweeps(Receiver& rx, const VehicleSweeps& s, int64_t period_ns, int draco_bits) {
+  for (size_t t = s.sweeps.size(); t-- > 1;) {
+    V2V_ASSIGN_OR_RETURN(runtime::LidarFrame l, LidarMessage(s.sweeps[t], draco_bits));
+    l.header.sender_id = static_cast<uint32_t>(s.actor);
+    l.header.sweep_start_ns = s.start.ns() - period_ns * static_cast<int64_t>(t);
+    l.header.pose = runtime::ToPose6(s.sweep_poses[t]);
+    const runtime::AnyMessage any(std::move(l));
+    rx.Remember({static_cast<uint32_t>(s.actor), 0, {}, {}, &any});
+  }
+  return Status::Ok();
+}
+
 StatusOr<runtime::LidarFrame> LidarMessage(const std::vector<perception::BevPoint>& points, int draco_bits) {
   std::vector<compression::LidarPoint> pts;
   pts.reserve(points.size());
@@ -160,6 +172,9 @@ struct Perception::Impl {
   StageTimes* times = nullptr;
   std::optional<std::vector<float>> bev;
   torch::Tensor z[static_cast<int>(Backbone::kCount)];
+  // The single-vehicle network's detections on its own z: an Output Fusion vehicle publishes
+  // them and, when it receives nothing else, fuses with them; computed once.
+  std::optional<std::vector<ScoredDetection>> single_detections;
 
   MethodModels::Impl& M() { return models->impl(); }
 
@@ -189,6 +204,11 @@ struct Perception::Impl {
     perception::DecodeOptions d;
     d.own_footprint = footprint;
     return perception::DetectOnZ(M().grid, head, zz, d);
+  }
+
+  const std::vector<ScoredDetection>& SingleDetections() {
+    if (!single_detections) single_detections = Detect(M().single->head, Z(Backbone::kSingle));
+    return *single_detections;
   }
 };
 
@@ -227,7 +247,7 @@ StatusOr<runtime::OutgoingMessage> Perception::Publish(Method kind) {
     case Method::kOutput: {
       // The single-vehicle network's own detections, off its own footprint, above the send threshold.
       runtime::DetectionFrame d;
-      for (const ScoredDetection& s : OutputMessage(p.Detect(m.single->head, p.Z(Backbone::kSingle)), m.o.output_min_score))
+      for (const ScoredDetection& s : OutputMessage(p.SingleDetections(), m.o.output_min_score))
         d.detections.push_back(ToWire(s));
       return runtime::OutgoingMessage(std::move(d));
     }
@@ -418,8 +438,10 @@ StatusOr<std::vector<ScoredDetection>> Receiver::Fuse(Perception& self_in, const
       if (st.rejected[k])
         r.rejected[std::string("v2vnet_") + SenderRejectionName(static_cast<SenderRejection>(k))] += static_cast<uint64_t>(st.rejected[k]);
     dets = self.Detect(m.fused->head, z);
+  } else if (method == Method::kLidar) {
+    dets = self.Detect(m.lidar->head, z);
   } else {
-    dets = self.Detect(method == Method::kLidar ? m.lidar->head : m.single->head, z);
+    dets = lidar.empty() ? self.SingleDetections() : self.Detect(m.single->head, z);
   }
   if (!outputs.empty()) {
     StageTimer t(r.times, Stage::kAggregate);

@@ -127,6 +127,11 @@ class Receiver {
 // A LiDAR Fusion message of one sweep (points in the sender's frame), Draco-coded.
 StatusOr<runtime::LidarFrame> LidarMessage(const std::vector<perception::BevPoint>& points, int draco_bits);
 
+// Every earlier sweep of a LiDAR sender `s` as the message it sent one period apart before
+// this one, remembered by `rx`: what a running receiver has already heard, for offline
+// callers that score or time isolated frames.
+Status RememberEarlierSweeps(Receiver& rx, const VehicleSweeps& s, int64_t period_ns, int draco_bits);
+
 // The message as the transport carries it, with the sender's header (false for nothing).
 bool ToAnyMessage(runtime::OutgoingMessage&& m, const runtime::FrameHeader& header, runtime::AnyMessage* out);
 

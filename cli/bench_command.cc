@@ -14,6 +14,7 @@
 #include "sim/dataset.h"
 #include "sim/lidar.h"
 #include "sim/scene.h"
+#include "vehicle/vehicle_bench.h"
 
 namespace v2v::cli {
 namespace {
@@ -119,6 +120,65 @@ void AddPerceptionBench(CLI::App* bench, const GlobalOptions& g) {
   });
 }
 
+nlohmann::json QuantilesJson(const vehicle::StageQuantiles& q) {
+  return {{"p50", q.p50}, {"p95", q.p95}, {"mean", q.mean}};
+}
+
+void AddVehicleBench(CLI::App* bench, const GlobalOptions& g) {
+  auto* cmd = bench->add_subcommand(
+      "vehicle", "one vehicle's whole sweep on one core on real test frames, per stage (p50/p95); sensing apart; the 50 ms budget");
+  auto o = std::make_shared<vehicle::VehicleBenchOptions>();
+  auto method = std::make_shared<std::string>(aggregation::MethodName(o->method));
+  auto out = std::make_shared<std::string>("docs/bench/vehicle.json");
+  cmd->add_option("--method", *method, "the vehicle's method: " + aggregation::MethodNameList())->capture_default_str();
+  cmd->add_option("--frames", o->frames, "test-split frames, one per snippet (the snippet's frame with the most senders)")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--reps", o->reps, "timed sweeps per frame")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--senders", o->senders, "received messages to fuse per sweep (fewer where a frame has fewer SDVs in range)")
+      ->capture_default_str()->check(CLI::Range(0, 15));
+  cmd->add_flag("!--no-pin", o->pin, "do not bind the process to one CPU (threads may spread over the host)");
+  cmd->add_option("--backbone", o->backbone_weights, "the single-vehicle network (model.pt)")->capture_default_str();
+  cmd->add_option("--fusion-weights", o->fusion_weights, "V2VNet model.pt")->capture_default_str();
+  cmd->add_option("--codec-weights", o->codec_weights, "the learned codec")->capture_default_str();
+  cmd->add_option("--lidar-weights", o->lidar_weights, "LiDAR Fusion's detector")->capture_default_str();
+  cmd->add_option("--out", *out, "JSON report (empty: none)")->capture_default_str();
+  cmd->callback([&g, o, method, out] {
+    auto m = aggregation::ParseMethod(*method);
+    Check(m.status());
+    o->method = *m;
+    const sim::SimConfig c = LoadSimConfigOrThrow(g);
+    ProgressBar bar("bench vehicle " + *method, o->frames);
+    auto r = vehicle::BenchVehicle(c, LoadGridOrThrow(g), *o, [&](int d, int) { bar.Update(d); });
+    bar.Finish();
+    Check(r.status());
+    std::printf("%s vehicle on %s%s: %d frames x %d sweeps, %.1f senders fused per sweep; thread CPU ms per sweep\n",
+                r->method.c_str(), ToString(r->host).c_str(), r->pinned ? ", pinned to one CPU" : "", r->frames, o->reps,
+                r->mean_senders);
+    std::printf("| stage | p50 ms | p95 ms | mean ms |\n|---|---|---|---|\n");
+    for (const auto& q : r->stages) std::printf("| %s | %.2f | %.2f | %.2f |\n", q.stage.c_str(), q.p50, q.p95, q.mean);
+    std::printf("| **vehicle total (CPU)** | **%.1f** | **%.1f** | %.1f |\n| vehicle total (wall) | %.1f | %.1f | %.1f |\n",
+                r->total_cpu.p50, r->total_cpu.p95, r->total_cpu.mean, r->total_wall.p50, r->total_wall.p95, r->total_wall.mean);
+    std::printf("| sensing (V2V-Sim ray casting, the emulator's; apart) | %.1f | %.1f | %.1f |\n", r->sense.p50, r->sense.p95,
+                r->sense.mean);
+    std::printf("budget 50 ms per sweep on one core: %s (p50 %.1f ms = %.2fx the budget)\n",
+                r->total_cpu.p50 <= 50 ? "held" : "NOT held", r->total_cpu.p50, r->total_cpu.p50 / 50.0);
+    nlohmann::json stages;
+    for (const auto& q : r->stages) stages[q.stage] = QuantilesJson(q);
+    const nlohmann::json j{
+        {"method", r->method}, {"host", {{"cpu", r->host.model}, {"isa", r->host.isa}, {"logical_cpus", r->host.logical_cpus}}},
+        {"pinned_to_one_cpu", r->pinned}, {"torch_threads", 1}, {"frames", r->frames}, {"reps", o->reps}, {"sweeps", r->sweeps},
+        {"mean_senders", r->mean_senders}, {"total_ms_p50", r->total_cpu.p50}, {"total_ms_p95", r->total_cpu.p95},
+        {"total_ms_mean", r->total_cpu.mean}, {"total_wall_ms", QuantilesJson(r->total_wall)}, {"stages", stages},
+        {"sense_ms", QuantilesJson(r->sense)}, {"budget_ms", 50}, {"mean_message_bytes", r->mean_message_bytes},
+        {"mean_points_per_sweep", r->mean_points_per_sweep}, {"mean_detections", r->mean_detections},
+        {"weights", {{"backbone", o->backbone_weights}, {"fusion", o->fusion_weights}, {"codec", o->codec_weights}}}};
+    if (!out->empty()) {
+      Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
+      std::printf("wrote %s\n", out->c_str());
+    }
+  });
+}
+
 }  // namespace
 
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
@@ -134,6 +194,7 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
   AddCodecCommands(app, bench, g);
   AddFusionBench(bench, g);
   AddPerceptionBench(bench, g);
+  AddVehicleBench(bench, g);
 }
 
 }  // namespace v2v::cli

@@ -12,6 +12,9 @@ PACKAGES=(
   libeigen3-dev libpcl-dev libcairo2-dev libpng-dev
   # perception / compression / aggregation
   libtorch-dev libdraco-dev libzstd-dev
+  # a tuned single-threaded BLAS behind libtorch's non-oneDNN layers (the codec's): Debian's
+  # default libblas3 is the reference one, 1.8x slower per decode (docs/bench/vehicle.md)
+  libopenblas0-serial
   # runtime: both DDS vendors and their IDL compilers
   cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev fastddsgen
   # DDS Security: the fleet PKI script (deploy/security/make_fleet_pki.sh)

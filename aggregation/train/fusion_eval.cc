@@ -43,20 +43,6 @@ EvalFrame ScoreFrame(const FusionExample& e, const std::vector<ScoredDetection>&
   return perception::MakeEvalFrame(std::to_string(e.seed) + "/" + std::to_string(e.frame), std::move(scored), ignored, dets);
 }
 
-// Every past sweep of a LiDAR sender as the message it sent one period apart before this one
-// (a running receiver has heard them; the evaluation scores isolated frames).
-Status RememberPastSweeps(Receiver& rx, const VehicleSweeps& s, int64_t period_ns, int draco_bits) {
-  for (size_t t = s.sweeps.size(); t-- > 1;) {
-    V2V_ASSIGN_OR_RETURN(runtime::LidarFrame l, LidarMessage(s.sweeps[t], draco_bits));
-    l.header.sender_id = static_cast<uint32_t>(s.actor);
-    l.header.sweep_start_ns = s.start.ns() - period_ns * static_cast<int64_t>(t);
-    l.header.pose = runtime::ToPose6(s.sweep_poses[t]);
-    const runtime::AnyMessage any(std::move(l));
-    rx.Remember({static_cast<uint32_t>(s.actor), 0, {}, {}, &any});
-  }
-  return Status::Ok();
-}
-
 }  // namespace
 
 StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionEvalOptions& o,
@@ -129,7 +115,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
           h.pose = runtime::ToPose6(s.pose);  // its odometry; the receiver localises it by `told`
           if (!ToAnyMessage(std::move(msg), h, &sent[i])) continue;
           ++me.messages;
-          if (kind == Method::kLidar) V2V_RETURN_IF_ERROR(RememberPastSweeps(rx, s, period_ns, o.draco_bits));
+          if (kind == Method::kLidar) V2V_RETURN_IF_ERROR(RememberEarlierSweeps(rx, s, period_ns, o.draco_bits));
           in.push_back({h.sender_id, std::llround(ex.delay_s[i] * 1e9), told[i], runtime::RelativePose6(ex.receiver.pose, told[i]),
                         &sent[i]});
         }

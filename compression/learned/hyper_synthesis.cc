@@ -8,29 +8,49 @@
 namespace v2v::compression {
 namespace {
 
-// Same-padded 3x3 convolution, stride 1. Per output element the sum runs over input
-// channel, then kernel row, then kernel column, always in that order; the innermost loop
-// runs across output columns (vectorisable without changing any element's order).
+// Same-padded 3x3 convolution, stride 1. Per output element the sum starts at the bias and
+// runs over input channel, then kernel row, then kernel column, always in that order. The
+// input is zero-padded so that every element takes all nine taps (a tap on the border adds
+// +-0, which leaves every value but the sign of a zero unchanged), and the output is
+// computed on the padded row stride: one long loop per input channel over the whole plane,
+// with the nine taps in registers, vectorised across elements without changing any
+// element's order.
 void Conv3x3(const Conv3x3Weights& cw, const std::vector<float>& in, int h, int w, std::vector<float>* out) {
-  const size_t plane = static_cast<size_t>(h) * w;
+  const int P = w + 2;  // padded row stride
+  const size_t plane = static_cast<size_t>(h) * w, padded = static_cast<size_t>(h + 2) * P;
+  std::vector<float> pad(static_cast<size_t>(cw.in) * padded, 0.0f);
+  for (int ci = 0; ci < cw.in; ++ci)
+    for (int y = 0; y < h; ++y)
+      std::copy_n(in.data() + ci * plane + static_cast<size_t>(y) * w, w, pad.data() + ci * padded + static_cast<size_t>(y + 1) * P + 1);
+  // Output (y, x) sits at y * P + x; the last valid one is (h - 1) * P + w - 1, whose farthest
+  // tap is the padded plane's last element.
+  const size_t n = static_cast<size_t>(h - 1) * P + w;
+  std::vector<float> acc(n);
   out->assign(static_cast<size_t>(cw.out) * plane, 0.0f);
   for (int co = 0; co < cw.out; ++co) {
-    float* o = out->data() + co * plane;
-    std::fill(o, o + plane, cw.bias[co]);
+    std::fill(acc.begin(), acc.end(), cw.bias[co]);
     for (int ci = 0; ci < cw.in; ++ci) {
-      const float* src = in.data() + ci * plane;
+      const float* s = pad.data() + ci * padded;
       const float* k = cw.weight.data() + (static_cast<size_t>(co) * cw.in + ci) * 9;
-      for (int ky = 0; ky < 3; ++ky)
-        for (int kx = 0; kx < 3; ++kx) {
-          const float kv = k[ky * 3 + kx];
-          const int x0 = std::max(0, 1 - kx), x1 = std::min(w, w + 1 - kx);
-          for (int y = std::max(0, 1 - ky); y < std::min(h, h + 1 - ky); ++y) {
-            const float* s = src + static_cast<size_t>(y + ky - 1) * w;
-            float* d = o + static_cast<size_t>(y) * w;
-            for (int x = x0; x < x1; ++x) d[x] += kv * s[x + kx - 1];
-          }
-        }
+      const float k0 = k[0], k1 = k[1], k2 = k[2], k3 = k[3], k4 = k[4], k5 = k[5], k6 = k[6], k7 = k[7], k8 = k[8];
+      const float *r0 = s, *r1 = s + P, *r2 = s + 2 * P;
+      float* a = acc.data();
+      for (size_t i = 0; i < n; ++i) {
+        float v = a[i];
+        v += k0 * r0[i];
+        v += k1 * r0[i + 1];
+        v += k2 * r0[i + 2];
+        v += k3 * r1[i];
+        v += k4 * r1[i + 1];
+        v += k5 * r1[i + 2];
+        v += k6 * r2[i];
+        v += k7 * r2[i + 1];
+        v += k8 * r2[i + 2];
+        a[i] = v;
+      }
     }
+    float* o = out->data() + co * plane;
+    for (int y = 0; y < h; ++y) std::copy_n(acc.data() + static_cast<size_t>(y) * P, w, o + static_cast<size_t>(y) * w);
   }
 }
 

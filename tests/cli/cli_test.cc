@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "tests/cli_run.h"
@@ -126,6 +127,34 @@ TEST(CliTest, BenchFusionComparesTwoModelsInOneRun) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("weights not found: /nonexistent.pt"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "g.json"));
+  fs::remove_all(d);
+}
+
+// `bench vehicle`: one vehicle's sweep per stage on real frames, with its host named; a
+// method it cannot time is an error before any work.
+TEST(CliTest, BenchVehicleReportsEveryStageAndItsHost) {
+  const fs::path d = TempDir("bench_vehicle");
+  const std::string models = V2V_SOURCE_DIR "/deploy/models/";
+  CliRun r = V2v("bench vehicle --frames 1 --reps 2 --backbone " + models + "pretrain_box/model.pt --fusion-weights " + models +
+                 "delay/model.pt --codec-weights " + models + "codec_joint/model.pt --out " + (d / "v.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("budget 50 ms per sweep on one core"), std::string::npos) << r.output;
+  std::ifstream in(d / "v.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["method"], "v2vnet+codec");
+  EXPECT_EQ(j["sweeps"], 2);
+  EXPECT_GT(j["mean_senders"].get<double>(), 0);
+  for (const char* s : {"voxelize", "backbone", "encode", "decode", "aggregate", "head"}) {
+    ASSERT_TRUE(j["stages"].contains(s)) << s;
+    EXPECT_GT(j["stages"][s]["p50"].get<double>(), 0) << s;
+  }
+  EXPECT_GE(j["total_ms_p95"].get<double>(), j["total_ms_p50"].get<double>());
+  EXPECT_FALSE(j["host"]["cpu"].get<std::string>().empty());
+  EXPECT_GT(j["mean_message_bytes"].get<double>(), 0);
+  r = V2v("bench vehicle --method mixed --out " + (d / "m.json").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("time one method, not mixed"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "m.json"));
   fs::remove_all(d);
 }
 

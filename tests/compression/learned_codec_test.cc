@@ -181,6 +181,61 @@ TEST(HyperSynthesis, MatchesTorchAndGivesTheSameIndexesAtAnyThreadCount) {
   EXPECT_EQ(ScaleIndexOf(-100, kScaleMin, kScaleMax, kScaleLevels), 0);
 }
 
+// The hyper-synthesis as first written: per output element, the bias, then input channel,
+// kernel row, kernel column, skipping taps outside the map. The fast one must give the same
+// floats (the scale indexes of every message ever sent depend on them). This build targets
+// baseline x86-64 (no FMA), so the compiler cannot contract these products either.
+std::vector<float> CanonicalConv3x3(const Conv3x3Weights& cw, const std::vector<float>& in, int h, int w) {
+  std::vector<float> out(static_cast<size_t>(cw.out) * h * w);
+  for (int co = 0; co < cw.out; ++co)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        float v = cw.bias[co];
+        for (int ci = 0; ci < cw.in; ++ci)
+          for (int ky = 0; ky < 3; ++ky)
+            for (int kx = 0; kx < 3; ++kx) {
+              const int yy = y + ky - 1, xx = x + kx - 1;
+              if (yy < 0 || yy >= h || xx < 0 || xx >= w) continue;
+              v += cw.weight[(static_cast<size_t>(co) * cw.in + ci) * 9 + ky * 3 + kx] * in[(static_cast<size_t>(ci) * h + yy) * w + xx];
+            }
+        out[(static_cast<size_t>(co) * h + y) * w + x] = v;
+      }
+  return out;
+}
+
+std::vector<float> CanonicalLogScale(const HyperSynthesisWeights& wt, const std::vector<int32_t>& w_hat, int h, int w) {
+  const std::vector<float> a = CanonicalConv3x3(wt.hs1, std::vector<float>(w_hat.begin(), w_hat.end()), h, w);
+  const int hidden = wt.hs2.in, H = 2 * h, W = 2 * w;
+  std::vector<float> up(static_cast<size_t>(hidden) * H * W);
+  for (int c = 0; c < hidden; ++c)
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x)
+        up[(static_cast<size_t>(c) * H + y) * W + x] = std::max(0.0f, a[(static_cast<size_t>(c * 4 + (y % 2) * 2 + x % 2) * h + y / 2) * w + x / 2]);
+  return CanonicalConv3x3(wt.hs2, up, H, W);
+}
+
+TEST(HyperSynthesis, FastConvolutionGivesTheCanonicalOrdersFloatsExactly) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<float> n(0.0f, 0.2f);
+  auto random_conv = [&](int in, int out) {
+    Conv3x3Weights c{in, out, std::vector<float>(static_cast<size_t>(in) * out * 9), std::vector<float>(static_cast<size_t>(out))};
+    for (float& v : c.weight) v = n(rng);
+    for (float& v : c.bias) v = n(rng);
+    return c;
+  };
+  for (const auto& [h, w] : std::vector<std::pair<int, int>>{{25, 10}, {1, 1}, {1, 7}, {6, 1}, {3, 4}}) {
+    const HyperSynthesisWeights hs{random_conv(16, 4 * 8), random_conv(8, 32)};
+    ASSERT_TRUE(hs.Validate(16, 32).ok());
+    std::vector<int32_t> w_hat(static_cast<size_t>(16) * h * w);
+    for (int32_t& v : w_hat) v = static_cast<int32_t>(rng() % 13) - 6;
+    const std::vector<float> fast = HyperSynthesisLogScale(hs, w_hat, h, w), slow = CanonicalLogScale(hs, w_hat, h, w);
+    ASSERT_EQ(fast.size(), slow.size());
+    size_t differing = 0;
+    for (size_t i = 0; i < fast.size(); ++i) differing += !(fast[i] == slow[i]);  // +0 == -0: a zero's sign moves no index
+    EXPECT_EQ(differing, 0u) << h << "x" << w;
+  }
+}
+
 TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) {
   at::set_num_threads(1);
   const std::string model = V2V_SOURCE_DIR "/deploy/models/codec/model.pt";  // the shipped one: must exist

@@ -1,0 +1,153 @@
+#include "vehicle/vehicle_bench.h"
+
+#include <ATen/Parallel.h>
+#include <sched.h>
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+
+#include "aggregation/fusion_method.h"
+#include "aggregation/train/fusion_example.h"
+#include "core/stats.h"
+#include "runtime/pose6.h"
+#include "sim/dataset.h"
+#include "sim/labels.h"
+#include "sim/lidar.h"
+#include "sim/sdv_selection.h"
+
+namespace v2v::vehicle {
+namespace {
+
+using aggregation::Method;
+using aggregation::Stage;
+
+double ProcessCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+StageQuantiles Summarise(const std::string& name, const std::vector<double>& ms) {
+  StageQuantiles q;
+  q.stage = name;
+  q.p50 = Quantile(ms, 0.5);
+  q.p95 = Quantile(ms, 0.95);
+  for (double x : ms) q.mean += x / static_cast<double>(std::max<size_t>(1, ms.size()));
+  return q;
+}
+
+// The frame of a snippet with the most senders in range, the first reaching `wanted`.
+int BusiestFrame(const sim::Scene& scene, int first_frame, int wanted, std::vector<int>* senders) {
+  int best = first_frame;
+  senders->clear();
+  for (int f = first_frame; f < scene.NumFrames(); f += 5) {
+    std::vector<int> s;
+    for (int v : sim::SelectSdvs(scene, f, 1.0, wanted))
+      if (v != scene.recording_actor) s.push_back(v);
+    if (s.size() > senders->size()) {
+      *senders = s;
+      best = f;
+    }
+    if (static_cast<int>(s.size()) >= wanted) break;
+  }
+  return best;
+}
+
+}  // namespace
+
+StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const perception::BevGrid& g, const VehicleBenchOptions& o,
+                                          const std::function<void(int, int)>& progress) {
+  if (o.frames < 1 || o.reps < 1) return InvalidArgumentError("bench vehicle: frames and reps must be >= 1");
+  if (o.senders < 0 || o.senders > 15) return InvalidArgumentError("bench vehicle: senders must be in [0, 15]");
+  if (o.method == Method::kMixed) return InvalidArgumentError("bench vehicle: time one method, not mixed");
+  VehicleBenchResult r;
+  r.method = aggregation::MethodName(o.method);
+  r.host = DescribeHostCpu();  // before pinning: the host's CPUs, not the one kept
+  if (o.pin) {
+    // Every thread started from here on (torch's, oneDNN's, OpenMP's) inherits this mask.
+    const int cpu = sched_getcpu();
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu >= 0 ? cpu : 0, &set);
+    r.pinned = sched_setaffinity(0, sizeof set, &set) == 0;
+  }
+  at::set_num_threads(1);
+  V2V_ASSIGN_OR_RETURN(const std::shared_ptr<aggregation::MethodModels> models,
+                       aggregation::MethodModels::Load(o, g, {o.method}));
+  const sim::SplitRange& range = sim::SplitSeeds(c.dataset, sim::Split::kTest);
+  const int n = std::min(o.frames, range.count);
+  constexpr int kStages = static_cast<int>(Stage::kCount);
+  std::vector<double> stage_ms[kStages], total_cpu, total_wall, sense;
+  bool warmed = false;
+  for (int si = 0; si < n; ++si) {
+    const sim::Scene scene = sim::GenerateScene(c, range.first_seed + static_cast<uint64_t>(si));
+    const sim::RayCaster caster(scene);
+    const int64_t period_ns = 1'000'000'000LL / scene.config.snippet.frame_rate_hz;
+    std::vector<int> senders;
+    const int frame = BusiestFrame(scene, c.dataset.first_frame, o.senders, &senders);
+    const aggregation::FusionExample ex = aggregation::BuildFusionExample(
+        g, scene, caster, scene.recording_actor, frame, senders, std::vector<double>(senders.size(), 0.0), 1);
+    r.mean_senders += static_cast<double>(senders.size());
+    // The senders' messages: their own vehicles' work, made before the timed sweep.
+    std::vector<runtime::AnyMessage> sent(ex.senders.size());
+    std::vector<runtime::FusedFrame> in;
+    for (size_t i = 0; i < ex.senders.size(); ++i) {
+      const aggregation::VehicleSweeps& s = ex.senders[i];
+      aggregation::Perception p(models, s, sim::OwnFootprint(scene, s.actor));
+      V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, p.Publish(aggregation::SendKind(o.method, scene.seed, s.actor, frame)));
+      runtime::FrameHeader h;
+      h.sender_id = static_cast<uint32_t>(s.actor);
+      h.seq = static_cast<uint64_t>(frame);
+      h.sweep_start_ns = s.start.ns();
+      h.pose = runtime::ToPose6(s.pose);
+      if (!aggregation::ToAnyMessage(std::move(msg), h, &sent[i])) continue;
+      in.push_back({h.sender_id, 0, h.pose, runtime::RelativePose6(ex.receiver.pose, h.pose), &sent[i]});
+    }
+    for (int rep = warmed ? 0 : -1; rep < o.reps; ++rep) {
+      // A receiver in steady state: it has heard its LiDAR senders' earlier sweeps.
+      aggregation::StageTimes times;
+      aggregation::Receiver rx(o.method, models, period_ns, &times);
+      if (o.method == Method::kLidar)
+        for (const aggregation::VehicleSweeps& s : ex.senders)
+          V2V_RETURN_IF_ERROR(aggregation::RememberEarlierSweeps(rx, s, period_ns, o.draco_bits));
+      const aggregation::StageTimes before = times;
+      const double s0 = ProcessCpuMs();
+      const sim::LidarSweep sweep = caster.Cast(scene.recording_actor, ex.receiver.start, 1);
+      const double s1 = ProcessCpuMs();
+      const auto w0 = std::chrono::steady_clock::now();
+      aggregation::Perception own(models, ex.receiver, ex.receiver_box, &times);
+      V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage mine,
+                           own.Publish(aggregation::SendKind(o.method, scene.seed, scene.recording_actor, frame)));
+      V2V_ASSIGN_OR_RETURN(const std::vector<perception::ScoredDetection> dets, rx.Fuse(own, in));
+      const double c1 = ProcessCpuMs();
+      const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
+      if (rep < 0) {
+        warmed = true;  // the first sweep of the run pays one-time costs (allocator, oneDNN primitives)
+        continue;
+      }
+      for (int k = 0; k < kStages; ++k)
+        if (k != static_cast<int>(Stage::kSense)) stage_ms[k].push_back(times.ms[k] - before.ms[k]);
+      sense.push_back(s1 - s0);
+      total_cpu.push_back(c1 - s1);
+      total_wall.push_back(wall);
+      r.mean_message_bytes += aggregation::MessageBytes(mine);
+      r.mean_points_per_sweep += static_cast<double>(sweep.points.size());
+      r.mean_detections += static_cast<double>(dets.size());
+      ++r.sweeps;
+    }
+    ++r.frames;
+    if (progress) progress(si + 1, n);
+  }
+  r.mean_senders /= std::max(1, r.frames);
+  for (double* x : {&r.mean_message_bytes, &r.mean_points_per_sweep, &r.mean_detections}) *x /= std::max(1, r.sweeps);
+  for (int k = 0; k < kStages; ++k)
+    if (k != static_cast<int>(Stage::kSense)) r.stages.push_back(Summarise(aggregation::kStageNames[k], stage_ms[k]));
+  r.total_cpu = Summarise("total", total_cpu);
+  r.total_wall = Summarise("total_wall", total_wall);
+  r.sense = Summarise("sense", sense);
+  return r;
+}
+
+}  // namespace v2v::vehicle
