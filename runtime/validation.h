@@ -33,8 +33,9 @@ enum class RejectReason : uint8_t {
   kNonMonotonic = 14,      // newer seq, sweep start not later (runtime/node/plausibility.h)
   kImplausibleMotion = 15, // the sender moved faster than a vehicle can (runtime/node/plausibility.h)
   kIdentityMismatch = 16,  // the writer's DDS identity (partition sdv_<k>) is not the header's sender
+  kDuplicate = 17,         // a (sender, seq) already taken: the first sample wins (runtime/node/sequence_claims.h)
 };
-constexpr int kNumRejectReasons = 17;
+constexpr int kNumRejectReasons = 18;
 const char* RejectReasonName(RejectReason r);
 
 struct ValidationLimits {

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <thread>
+#include <tuple>
 #include <type_traits>
 #include <nlohmann/json.hpp>
 
@@ -16,6 +18,7 @@
 #include "runtime/pose6.h"
 #include "runtime/node/plausibility.h"
 #include "runtime/node/rate_limiter.h"
+#include "runtime/node/sequence_claims.h"
 #include "runtime/sim_clock.h"
 
 namespace v2v::runtime {
@@ -64,7 +67,11 @@ struct VehicleNode::Impl {
   SenderRateLimiter limiter;
   bool secure = false;  // DDS Security: every frame must come from its sender's own partition
   SenderPlausibility plausibility;
+  SequenceClaims claims;
   std::map<std::pair<uint32_t, uint64_t>, AnyMessage> pending;
+  // What this node published last (seq, payload CRC, payload bytes): DDS hands a participant
+  // its own samples too; in plain DDS these tell them from another writer's claims of our id.
+  std::deque<std::tuple<uint64_t, uint32_t, size_t>> own_recent;
   NodeSummary summary;
   std::ofstream metrics;
   SimClock clock{0, 1.0};
@@ -72,6 +79,23 @@ struct VehicleNode::Impl {
 
   Se2 PoseAt(int64_t t_ns) const {
     return scene->actors.at(o.id).track.PoseAt(SimTime::FromNanoseconds(t_ns));
+  }
+
+  // One of this node's own recent samples, handed back by DDS. Any other sample claiming our
+  // id goes on to validation, which counts it as own_message.
+  bool IsOwnSample(AnyMessage& m) const {
+    const FrameHeader& h = HeaderOf(m);
+    if (h.sender_id != o.id) return false;
+    const auto [crc, bytes] = PayloadId(m);
+    for (const auto& [seq, c, b] : own_recent)
+      if (seq == h.seq && c == crc && b == bytes) return true;
+    return false;
+  }
+  static std::pair<uint32_t, size_t> PayloadId(const AnyMessage& m) {
+    if (const auto* f = std::get_if<FeatureFrame>(&m)) return {f->crc32c, f->bitstream.size()};
+    if (const auto* l = std::get_if<LidarFrame>(&m)) return {l->crc32c, l->payload.size()};
+    if (const auto* d = std::get_if<DetectionFrame>(&m)) return {0, d->detections.size() * sizeof(Detection)};
+    return {0, 0};
   }
 
   RejectReason Validate(const AnyMessage& m, int64_t now) const {
@@ -97,7 +121,7 @@ struct VehicleNode::Impl {
         // Under DDS Security the writer's partition is its authenticated identity (see
         // runtime/transport/security.h); in plain DDS it is empty and only the header counts.
         const std::optional<uint32_t> writer = VehicleOfPartition(r.info.writer_partition);
-        if (writer ? *writer == o.id : h.sender_id == o.id) continue;  // DDS hands a participant its own samples too
+        if (writer ? *writer == o.id : IsOwnSample(m)) continue;
         ++summary.received_samples;
         summary.received_bytes += WireBytes(m) - kHeaderBytes;
         RejectReason why = Validate(m, now);
@@ -109,6 +133,9 @@ struct VehicleNode::Impl {
           if (p == Plausibility::kNonMonotonic) why = RejectReason::kNonMonotonic;
           if (p == Plausibility::kImplausibleMotion) why = RejectReason::kImplausibleMotion;
         }
+        // First wins: a replay or forged copy of a taken (sender, seq) never replaces it, and
+        // costs neither the link model nor the sender's rate budget.
+        if (why == RejectReason::kNone && !claims.Claim(h.sender_id, h.seq)) why = RejectReason::kDuplicate;
         if (why == RejectReason::kNone && !limiter.Allow(h.sender_id, now)) why = RejectReason::kRateLimited;
         summary.rejects.Add(why);
         if (why != RejectReason::kNone) continue;
@@ -170,6 +197,8 @@ struct VehicleNode::Impl {
       V2V_RETURN_IF_ERROR(shared_writer->Publish(*d));
     }
     sent_log[frame] = {last_crc, last_sent_bytes};
+    own_recent.emplace_back(h.seq, last_crc, last_sent_bytes);
+    if (own_recent.size() > 16) own_recent.pop_front();
     if (out.index() != 0) {
       ++summary.sent_frames;
       summary.sent_bytes += last_sent_bytes;

@@ -265,6 +265,7 @@ TEST(FleetTest, RogueFramesAreRejectedWithReasonsAndTheNodeKeepsRunning) {
       {"from_future", [](FeatureFrame& f) { f.header.sweep_start_ns += 10'000'000'000LL; }},
       {"too_old", [](FeatureFrame& f) { f.header.sweep_start_ns -= 10'000'000'000LL; }},
       {"unknown_sender", [](FeatureFrame& f) { f.header.sender_id = 4242; }},
+      {"own_message", [](FeatureFrame& f) { f.header.sender_id = 0; }},  // another writer claiming the node's id
   };
   uint64_t seq = 0;
   for (int round = 0; round < 3; ++round) {  // best effort: send each class a few times
@@ -274,6 +275,15 @@ TEST(FleetTest, RogueFramesAreRejectedWithReasonsAndTheNodeKeepsRunning) {
       ASSERT_TRUE((*writer)->Publish(f).ok()) << name;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    // A valid frame, then a different one under the same (sender, seq): the first wins.
+    FeatureFrame first = good(seq), copy = good(seq);
+    ++seq;
+    copy.bitstream.assign(700, 9);
+    copy.crc32c = Crc32c(copy.bitstream.data(), copy.bitstream.size());
+    ASSERT_TRUE((*writer)->Publish(first).ok());
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ASSERT_TRUE((*writer)->Publish(copy).ok());
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   int status = 0;
   waitpid(pid, &status, 0);
@@ -283,6 +293,7 @@ TEST(FleetTest, RogueFramesAreRejectedWithReasonsAndTheNodeKeepsRunning) {
   ASSERT_TRUE(s.is_object()) << std::ifstream(d / "node.log").rdbuf();
   EXPECT_EQ(s["sweeps"].get<int>(), 40);
   for (auto& [name, mutate] : rogues) EXPECT_GE(s["rejected"].value(name, 0), 1) << name;
+  EXPECT_GE(s["rejected"].value("duplicate", 0), 1);
   fs::remove_all(d);
 }
 
