@@ -41,7 +41,9 @@ static_assert(std::size(kStageNames) == static_cast<size_t>(Stage::kCount));
 
 StageTimer::StageTimer(StageTimes* times, Stage s) : times_(times), stage_(s), t0_(times ? ThreadCpuMs() : 0) {}
 StageTimer::~StageTimer() {
-  if (times_) times_->ms[static_cast<int>(stage_)] += ThreadCpuMs() - t0_;
+  if (!times_) return;
+  times_->ms[static_cast<int>(stage_)] += ThreadCpuMs() - t0_;
+  ++times_->runs[static_cast<int>(stage_)];
 }
 
 Status RememberEarlierSweeps(Receiver& rx, const VehicleSweeps& s, int64_t period_ns, int draco_bits) {

@@ -40,6 +40,7 @@ enum class Stage : uint8_t { kSense, kVoxelize, kBackbone, kEncode, kDecode, kAg
 inline constexpr const char* kStageNames[] = {"sense", "voxelize", "backbone", "encode", "decode", "aggregate", "head"};
 struct StageTimes {
   double ms[static_cast<int>(Stage::kCount)] = {};
+  uint64_t runs[static_cast<int>(Stage::kCount)] = {};  // how often each stage ran
 };
 // Charges the calling thread's CPU time from construction to destruction to a stage.
 class StageTimer {

@@ -136,6 +136,8 @@ void AddVehicleBench(CLI::App* bench, const GlobalOptions& g) {
   cmd->add_option("--reps", o->reps, "timed sweeps per frame")->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_option("--senders", o->senders, "received messages to fuse per sweep (fewer where a frame has fewer SDVs in range)")
       ->capture_default_str()->check(CLI::Range(0, 15));
+  cmd->add_option("--idle-ms", o->idle_ms, "sleep this long before each timed sweep, as a vehicle idles between its sweeps in a fleet")
+      ->capture_default_str()->check(CLI::Range(0, 10000));
   cmd->add_flag("!--no-pin", o->pin, "do not bind the process to one CPU (threads may spread over the host)");
   cmd->add_option("--backbone", o->backbone_weights, "the single-vehicle network (model.pt)")->capture_default_str();
   cmd->add_option("--fusion-weights", o->fusion_weights, "V2VNet model.pt")->capture_default_str();

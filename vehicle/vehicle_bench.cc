@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <thread>
 
 #include "aggregation/fusion_method.h"
 #include "aggregation/train/fusion_example.h"
@@ -106,6 +107,7 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
       in.push_back({h.sender_id, 0, h.pose, runtime::RelativePose6(ex.receiver.pose, h.pose), &sent[i]});
     }
     for (int rep = warmed ? 0 : -1; rep < o.reps; ++rep) {
+      if (o.idle_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(o.idle_ms));
       // A receiver in steady state: it has heard its LiDAR senders' earlier sweeps.
       aggregation::StageTimes times;
       aggregation::Receiver rx(o.method, models, period_ns, &times);

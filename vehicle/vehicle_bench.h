@@ -23,6 +23,7 @@ struct VehicleBenchOptions : aggregation::MethodOptions {
   int reps = 5;       // timed sweeps per frame (after one untimed warm-up sweep of the run)
   int senders = 6;    // messages the receiver's window hands over (fewer where a frame has fewer SDVs in range)
   bool pin = true;    // bind the process to the CPU it starts on: "one core" for every thread torch may start
+  int idle_ms = 0;    // sleep between timed sweeps, as a node idles until its next sweep (caches and clocks go cold)
 };
 
 struct StageQuantiles {

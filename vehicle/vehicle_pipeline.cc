@@ -32,9 +32,10 @@ struct VehiclePipeline::Impl {
 
   // Own sweeps by start time (the past ones are reused, not recast).
   std::map<int64_t, std::pair<std::vector<perception::BevPoint>, Se2>> own_sweeps;
-  // The current sweep's perception between Produce and Fuse.
-  int own_frame = -1;
-  std::optional<aggregation::Perception> own;
+  // Each sweep's perception from its Produce to its Fuse. With a fusion window longer than
+  // the sweep period the next sweep's Produce comes before this one's deadline, so more than
+  // one is in flight; each is computed once.
+  std::map<int, aggregation::Perception> in_flight;
 
   // The sweeps start, start - period, ... of this vehicle, as aggregation::CastVehicle
   // would cast them (the same ray caster calls, so the same points).
@@ -62,12 +63,15 @@ struct VehiclePipeline::Impl {
   }
 
   aggregation::Perception& Perceive(int frame, int64_t start_ns) {
-    if (own_frame != frame || !own) {
-      own.emplace(models, Sense(start_ns), footprint, &times);
-      own_frame = frame;
+    auto it = in_flight.find(frame);
+    if (it == in_flight.end()) {
+      // A sweep whose deadline never came (a node stopped mid-run) is not kept forever.
+      in_flight.erase(in_flight.begin(), in_flight.lower_bound(frame - kMaxInFlight));
+      it = in_flight.emplace(frame, aggregation::Perception(models, Sense(start_ns), footprint, &times)).first;
     }
-    return *own;
+    return it->second;
   }
+  static constexpr int kMaxInFlight = 8;
 };
 
 StatusOr<std::unique_ptr<VehiclePipeline>> VehiclePipeline::Create(const PipelineOptions& o, const sim::Scene& scene,
@@ -103,6 +107,7 @@ StatusOr<runtime::OutgoingMessage> VehiclePipeline::Produce(int frame, int64_t s
 StatusOr<runtime::DetectionFrame> VehiclePipeline::Fuse(int frame, int64_t start, const std::vector<runtime::FusedFrame>& in) {
   Impl& m = *impl_;
   V2V_ASSIGN_OR_RETURN(const std::vector<perception::ScoredDetection> dets, m.receiver->Fuse(m.Perceive(frame, start), in));
+  m.in_flight.erase(m.in_flight.begin(), m.in_flight.upper_bound(frame));
   runtime::DetectionFrame out;
   for (const perception::ScoredDetection& d : dets) out.detections.push_back(aggregation::ToWire(d));
   return out;
@@ -111,6 +116,12 @@ StatusOr<runtime::DetectionFrame> VehiclePipeline::Fuse(int frame, int64_t start
 std::vector<std::pair<std::string, double>> VehiclePipeline::StageCpuMs() const {
   std::vector<std::pair<std::string, double>> v;
   for (int s = 0; s < static_cast<int>(Stage::kCount); ++s) v.emplace_back(aggregation::kStageNames[s], impl_->times.ms[s]);
+  return v;
+}
+
+std::vector<std::pair<std::string, uint64_t>> VehiclePipeline::StageRuns() const {
+  std::vector<std::pair<std::string, uint64_t>> v;
+  for (int s = 0; s < static_cast<int>(Stage::kCount); ++s) v.emplace_back(aggregation::kStageNames[s], impl_->times.runs[s]);
   return v;
 }
 

@@ -101,6 +101,35 @@ TEST_F(PipelineTest, MissingWeightsAreAClearError) {
   EXPECT_NE(p.status().message().find("/nonexistent/codec.pt"), std::string::npos) << p.status().message();
 }
 
+// With a fusion window longer than the sweep period (the fleet's default) the next sweep's
+// Produce comes before this sweep's deadline: each sweep is still perceived once, and fuses
+// what it would have fused in order.
+TEST_F(PipelineTest, ASweepIsPerceivedOnceWhenTheNextIsProducedBeforeItsDeadline) {
+  const int64_t period = 100'000'000;
+  auto in_order = VehiclePipeline::Create(Options(Method::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto interleaved = VehiclePipeline::Create(Options(Method::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
+  ASSERT_TRUE(in_order.ok() && interleaved.ok());
+  std::vector<runtime::DetectionFrame> a, b;
+  for (int k = frame_; k < frame_ + 3; ++k) {
+    ASSERT_TRUE((*in_order)->Produce(k, Start() + (k - frame_) * period).ok());
+    a.push_back(*(*in_order)->Fuse(k, Start() + (k - frame_) * period, {}));
+  }
+  ASSERT_TRUE((*interleaved)->Produce(frame_, Start()).ok());
+  for (int k = frame_; k < frame_ + 3; ++k) {
+    if (k + 1 < frame_ + 3) ASSERT_TRUE((*interleaved)->Produce(k + 1, Start() + (k + 1 - frame_) * period).ok());
+    b.push_back(*(*interleaved)->Fuse(k, Start() + (k - frame_) * period, {}));
+  }
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].detections.size(), b[i].detections.size()) << i;
+    for (size_t d = 0; d < a[i].detections.size(); ++d) EXPECT_EQ(a[i].detections[d].x, b[i].detections[d].x);
+  }
+  for (const auto* p : {&*in_order, &*interleaved}) {
+    EXPECT_EQ(Count((*p)->StageRuns(), "backbone"), 3u) << "one backbone pass per sweep";
+    EXPECT_EQ(Count((*p)->StageRuns(), "head"), 3u) << "an output vehicle's own detections once per sweep";
+  }
+}
+
 TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
   struct Case {
     Method method;
