@@ -213,7 +213,19 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
     Check(s.status());
     scorer = std::move(*s);
   }
-  auto report = runtime::RunFleet(o, interrupt);
+  // A live line while the nodes run: redrawn in place on a terminal, every 10 s otherwise.
+  const bool tty = isatty(fileno(stderr));
+  double next_log_s = 10;
+  auto report = runtime::RunFleet(o, interrupt, [&](const runtime::FleetProgress& p) {
+    if (tty) {
+      std::fprintf(stderr, "\r\033[Kfleet: %s", runtime::ToString(p).c_str());
+    } else if (p.elapsed_s >= next_log_s) {
+      std::fprintf(stderr, "fleet: %s\n", runtime::ToString(p).c_str());
+      next_log_s = p.elapsed_s + 10;
+    }
+    std::fflush(stderr);
+  });
+  if (tty) std::fprintf(stderr, "\n");
   Check(report.status());
   std::cout << report->table;
   FleetOutcome outcome;

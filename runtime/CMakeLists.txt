@@ -11,7 +11,7 @@ target_link_libraries(v2v_runtime PUBLIC v2v_core PRIVATE v2v_transport_cyclone 
 v2v_target_warnings(v2v_runtime)
 
 # The vehicle node and the fleet launcher: the runtime's wiring (V2V-Sim is the sensor).
-add_library(v2v_node STATIC node/sweep_processor.cc node/vehicle_node.cc fleet/fleet_launcher.cc)
+add_library(v2v_node STATIC node/sweep_processor.cc node/vehicle_node.cc fleet/fleet_launcher.cc fleet/fleet_progress.cc)
 target_link_libraries(v2v_node PUBLIC v2v_runtime v2v_sim PRIVATE nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_node)
 

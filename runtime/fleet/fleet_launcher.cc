@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "core/stats.h"
+#include "runtime/node/vehicle_node.h"
 #include "runtime/sim_clock.h"
 
 namespace v2v::runtime {
@@ -59,7 +60,8 @@ int64_t SkewNs(const FleetOptions& o, size_t index) {
 
 }  // namespace
 
-StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* interrupt) {
+StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* interrupt,
+                               const std::function<void(const FleetProgress&)>& progress) {
   namespace fs = std::filesystem;
   if (o.sdvs.empty()) return InvalidArgumentError("fleet: no SDVs");
   if (o.dds != "cyclone" && o.dds != "fastdds" && o.dds != "mixed")
@@ -107,7 +109,16 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   std::vector<int> stall_state(o.stalls.size(), 0);  // 0 pending, 1 stopped, 2 resumed
   bool terminating = false;
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  std::vector<std::string> metrics;
+  for (const NodeResult& r : report.nodes) metrics.push_back((fs::path(o.out_dir) / ("node_" + std::to_string(r.id) + ".jsonl")).string());
+  FleetProgressTracker tracker(metrics, static_cast<uint64_t>(o.sdvs.size()) * static_cast<uint64_t>(std::max(0, o.num_frames)),
+                               static_cast<double>(NodeOptions().miss_tolerance_ns) * 1e-6);
+  double next_progress_s = 1.0;
   while (std::count(done.begin(), done.end(), false) > 0) {
+    if (progress && elapsed() >= next_progress_s) {
+      progress(tracker.Poll(elapsed()));
+      next_progress_s = elapsed() + 1.0;
+    }
     for (size_t k = 0; k < o.kill_after.size(); ++k) {
       const auto [idx, at] = o.kill_after[k];
       if (!kill_done[k] && idx < report.nodes.size() && elapsed() >= at) {

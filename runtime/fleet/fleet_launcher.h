@@ -8,11 +8,13 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "core/status.h"
+#include "runtime/fleet/fleet_progress.h"
 
 namespace v2v::runtime {
 
@@ -61,7 +63,10 @@ struct FleetReport {
   bool all_ok = false;
 };
 
-// Runs the fleet to completion. `interrupt` (e.g. set by SIGINT) stops it early.
-StatusOr<FleetReport> RunFleet(const FleetOptions& options, const std::atomic<bool>* interrupt = nullptr);
+// Runs the fleet to completion. `interrupt` (e.g. set by SIGINT) stops it early;
+// `progress`, if set, is called about once a second while the nodes run, with where they
+// stand (runtime/fleet/fleet_progress.h).
+StatusOr<FleetReport> RunFleet(const FleetOptions& options, const std::atomic<bool>* interrupt = nullptr,
+                               const std::function<void(const FleetProgress&)>& progress = {});
 
 }  // namespace v2v::runtime

@@ -259,6 +259,7 @@ struct VehicleNode::Impl {
                        {"fused", inputs.size()}, {"senders", senders}, {"delta_t_ms", dts},
                        {"lateness_ms", static_cast<double>(lateness_ns) * 1e-6}, {"detections", det.detections.size()}};
       metrics << j.dump() << "\n";
+      metrics.flush();  // one write a sweep: the launcher's live progress reads these lines as they come
     }
     return st;
   }

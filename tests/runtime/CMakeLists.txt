@@ -4,6 +4,9 @@ target_link_libraries(transport_test PRIVATE v2v_runtime)
 v2v_add_gtest(runtime_logic_test UNIT link_model_test.cc fusion_window_test.cc validation_test.cc rate_limiter_test.cc plausibility_test.cc sequence_claims_test.cc)
 target_link_libraries(runtime_logic_test PRIVATE v2v_runtime)
 
+v2v_add_gtest(fleet_progress_test UNIT fleet_progress_test.cc)
+target_link_libraries(fleet_progress_test PRIVATE v2v_node)
+
 # Multi-process integration tests (real processes over loopback DDS).
 add_executable(fleet_test fleet_test.cc)
 target_link_libraries(fleet_test PRIVATE GTest::gtest_main v2v_runtime nlohmann_json::nlohmann_json)
