@@ -1,4 +1,5 @@
 #include "aggregation/fused_pnp.h"
+#include "core/model_paths.h"
 
 namespace v2v::aggregation {
 
@@ -14,7 +15,8 @@ FusedPnpImpl::FusedPnpImpl(const V2VNetConfig& c, const perception::BevGrid& g, 
 
 Status SaveFusedPnp(FusedPnp& model, const std::string& path) { return perception::SaveWeights(*model, model->grid, path); }
 
-StatusOr<FusedPnp> LoadFusedPnp(const std::string& path, const perception::BevGrid& grid) {
+StatusOr<FusedPnp> LoadFusedPnp(const std::string& given, const perception::BevGrid& grid) {
+  const std::string path = ResolveModelPath(given);
   try {
     torch::serialize::InputArchive in;
     in.load_from(path);

@@ -15,6 +15,7 @@
 #include "sim/lidar.h"
 #include "sim/scene.h"
 #include "vehicle/vehicle_bench.h"
+#include "core/model_paths.h"
 
 namespace v2v::cli {
 namespace {
@@ -94,7 +95,7 @@ void AddPerceptionBench(CLI::App* bench, const GlobalOptions& g) {
   cmd->add_option("--out", *out, "JSON report")->capture_default_str();
   cmd->callback([&g, o, out] {
     const sim::SimConfig c = LoadSimConfigOrThrow(g);
-    if (!std::filesystem::exists(o->weights)) throw CommandError("weights not found: " + o->weights);
+    if (!std::filesystem::exists(ResolveModelPath(o->weights))) throw CommandError("weights not found: " + o->weights);
     auto r = perception::BenchPerception(c, LoadGridOrThrow(g), *o);
     Check(r.status());
     const double total = r->ms_voxelize + r->ms_backbone_sparse + r->ms_head + r->ms_decode;

@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "cli/commands.h"
+#include "core/model_paths.h"
 #include "cli/progress_bar.h"
 #include "compression/bitstream_container.h"
 #include "compression/draco_lidar_codec.h"
@@ -163,7 +164,7 @@ struct BenchCodecArgs {
 
 void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
   const sim::SimConfig config = LoadSimConfigOrThrow(g);
-  if (!std::filesystem::exists(a.weights)) throw CommandError("weights not found: " + a.weights);
+  if (!std::filesystem::exists(ResolveModelPath(a.weights))) throw CommandError("weights not found: " + a.weights);
   const perception::BevGrid grid = LoadGridOrThrow(g);
   const int per = (config.NumFrames() - config.dataset.first_frame + a.frame_stride - 1) / a.frame_stride;
   ProgressBar fbar("features (test split)", a.snippets * per);

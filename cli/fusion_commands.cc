@@ -11,6 +11,7 @@
 #include "perception/line_plot.h"
 #include "perception/pr_plot.h"
 #include "perception/rate_plot.h"
+#include "core/model_paths.h"
 
 namespace v2v::cli {
 namespace {
@@ -32,7 +33,7 @@ int FramesPerSnippet(const sim::SimConfig& c, int stride) { return (c.NumFrames(
 
 FusionEvalResult RunOne(const sim::SimConfig& c, const perception::BevGrid& grid, const FusionEvalOptions& o, const std::string& label) {
   for (const std::string& w : {o.backbone_weights})
-    if (!fs::exists(w)) throw CommandError("weights not found: " + w);
+    if (!fs::exists(ResolveModelPath(w))) throw CommandError("weights not found: " + w);
   ProgressBar bar(label, std::min(o.snippets, sim::SplitSeeds(c.dataset, o.split).count) * FramesPerSnippet(c, o.frame_stride));
   auto r = aggregation::EvaluateFusion(c, grid, o, [&](int d, int) { bar.Update(d); });
   bar.Finish();
@@ -142,8 +143,8 @@ std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App*
 }
 
 void RunFusionTrain(const sim::SimConfig& config, const perception::BevGrid& grid, aggregation::FusionTrainOptions o) {
-  if (!fs::exists(o.backbone_weights)) throw CommandError("backbone weights not found: " + o.backbone_weights);
-  if (!o.init.empty() && !fs::exists(o.init)) throw CommandError("--init model not found: " + o.init);
+  if (!fs::exists(ResolveModelPath(o.backbone_weights))) throw CommandError("backbone weights not found: " + o.backbone_weights);
+  if (!o.init.empty() && !fs::exists(ResolveModelPath(o.init))) throw CommandError("--init model not found: " + o.init);
   std::unique_ptr<ProgressBar> cache_bar, train_bar;
   auto r = aggregation::TrainFusion(config, grid, o, [&](const aggregation::FusionTrainProgress& p) {
     if (p.phase == "cache") {
@@ -316,7 +317,7 @@ void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
   cmd->callback([&g, o, out] {
     const sim::SimConfig c = LoadSimConfigOrThrow(g);
     for (const std::string& w : {o->backbone_weights, o->fusion_weights, o->compare_weights})
-      if (!w.empty() && !fs::exists(w)) throw CommandError("weights not found: " + w);
+      if (!w.empty() && !fs::exists(ResolveModelPath(w))) throw CommandError("weights not found: " + w);
     auto r = aggregation::BenchFusion(c, LoadGridOrThrow(g), *o);
     Check(r.status());
     nlohmann::json j;

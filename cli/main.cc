@@ -3,8 +3,10 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 
 #include "cli/commands.h"
+#include "core/model_paths.h"
 
 int main(int argc, char** argv) {
   // Frames of 0.3-3 MB are allocated and freed every sweep. glibc serves such sizes with
@@ -19,6 +21,12 @@ int main(int argc, char** argv) {
   v2v::cli::GlobalOptions global;
   app.add_option("--config", global.config_path, "experiment config (JSON); default: built-in = deploy/configs/default.json")
       ->check(CLI::ExistingFile);
+  // Through the environment, so that the node processes a fleet starts find them too.
+  app.add_option_function<std::string>(
+         "--models-dir", [](const std::string& d) { ::setenv(v2v::kModelsDirEnv, d.c_str(), 1); },
+         "where the shipped weights are (deploy/models/<model>/... paths resolve here first; also $V2V_MODELS_DIR); "
+         "default: the working directory's deploy/models, the install prefix's share/v2v/models, the source tree's")
+      ->check(CLI::ExistingDirectory);
   v2v::cli::AddSimCommand(app, global);
   v2v::cli::AddRuntimeCommands(app, global);
   v2v::cli::AddStressCommand(app, global);

@@ -8,6 +8,7 @@
 
 #include "aggregation/method.h"
 #include "cli/commands.h"
+#include "core/model_paths.h"
 #include "cli/fusion_commands.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
@@ -86,7 +87,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         co->resume = o->resume;
         co->time_budget_s = *budget_min * 60.0;
         co->max_steps_this_run = *stop_after;
-        if (!std::filesystem::exists(co->backbone_weights)) throw CommandError("backbone weights not found: " + co->backbone_weights);
+        if (!std::filesystem::exists(ResolveModelPath(co->backbone_weights))) throw CommandError("backbone weights not found: " + co->backbone_weights);
         ProgressBar bar("train codec", co->steps);
         auto r = perception::TrainCodec(config, LoadGridOrThrow(g), *co, [&](const perception::CodecTrainProgress& p) {
           if (p.step % 5 == 0 || p.step == p.total) {
@@ -106,7 +107,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
       o->out_dir = dir;
       o->init = co->init;          // pretrain: continue a single-vehicle model.pt
       o->box_beta = fo->box_beta;
-      if (!o->init.empty() && !std::filesystem::exists(o->init)) throw CommandError("--init not found: " + o->init);
+      if (!o->init.empty() && !std::filesystem::exists(ResolveModelPath(o->init))) throw CommandError("--init not found: " + o->init);
       if (*steps) o->steps = *steps;
       if (*batch) o->batch = *batch;
       if (*lr > 0) o->lr = *lr;
@@ -170,7 +171,7 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
         RunFusionEval(config, *fe, *method, *out, *plot);
         return;
       }
-      if (!std::filesystem::exists(o->weights)) throw CommandError("weights not found: " + o->weights);
+      if (!std::filesystem::exists(ResolveModelPath(o->weights))) throw CommandError("weights not found: " + o->weights);
       if (o->codec_weights.empty()) o->codec_weights = "deploy/models/codec/model.pt";
       ProgressBar bar("eval", o->snippets * ((config.NumFrames() - config.dataset.first_frame + o->frame_stride - 1) / o->frame_stride));
       auto r = perception::EvaluateNoFusion(config, LoadGridOrThrow(g), *o, [&](int d, int) { bar.Update(d); });

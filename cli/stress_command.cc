@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "core/model_paths.h"
 #include "cli/fleet_run.h"
 #include "core/atomic_file.h"
 #include "perception/line_plot.h"
@@ -36,7 +37,7 @@ struct StressArgs {
 // The codec model trained with rate-distortion weight `lambda`: `dir/manifest.json` maps
 // each λ (as "%g") to a model file relative to `dir`.
 std::string LambdaModel(const std::string& dir, double lambda) {
-  std::ifstream in(dir + "/manifest.json");
+  std::ifstream in(ResolveModelPath(dir) + "/manifest.json");
   const nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
   if (m.is_discarded() || !m.contains("models") || !m["models"].is_object())
     throw CommandError("--axis codec-lambda: no readable " + dir + "/manifest.json with a \"models\" map");

@@ -5,6 +5,7 @@
 #include "perception/grid_config.h"
 #include "perception/onednn_conv.h"
 #include "perception/sparse_conv.h"
+#include "core/model_paths.h"
 
 namespace v2v::perception {
 
@@ -124,7 +125,8 @@ Status SaveWeights(torch::nn::Module& module, const BevGrid& grid, const std::st
   return Status::Ok();
 }
 
-StatusOr<PnpNet> LoadPnpNet(const std::string& path, const BevGrid& grid, int z_channels) {
+StatusOr<PnpNet> LoadPnpNet(const std::string& given, const BevGrid& grid, int z_channels) {
+  const std::string path = ResolveModelPath(given);
   PnpNet net(NetConfig{grid.Channels(), z_channels});
   try {
     torch::serialize::InputArchive in;

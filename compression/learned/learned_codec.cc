@@ -9,6 +9,7 @@
 #include "compression/learned/hyper_synthesis.h"
 #include "compression/learned/hyperprior_net.h"
 #include "compression/rans_coder.h"
+#include "core/model_paths.h"
 
 namespace v2v::compression {
 namespace {
@@ -166,7 +167,8 @@ class HyperpriorCodec final : public LearnedCodec {
 
 }  // namespace
 
-StatusOr<std::unique_ptr<LearnedCodec>> LoadLearnedCodec(const std::string& path) {
+StatusOr<std::unique_ptr<LearnedCodec>> LoadLearnedCodec(const std::string& given) {
+  const std::string path = ResolveModelPath(given);
   try {
     torch::serialize::InputArchive in;
     in.load_from(path);

@@ -11,6 +11,7 @@
 #include "perception/pnp_net.h"
 #include "perception/train/batch_loader.h"
 #include "perception/train/checkpoint.h"
+#include "core/model_paths.h"
 
 namespace v2v::perception {
 
@@ -35,7 +36,7 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
   if (!o.init.empty() && !(o.resume && fs::exists(fs::path(o.out_dir) / "checkpoint.pt"))) {
     try {
       torch::serialize::InputArchive in;
-      in.load_from(o.init);
+      in.load_from(ResolveModelPath(o.init));
       net->load(in);
     } catch (const std::exception& e) {
       return DataLossError("cannot initialise the codec from " + o.init + ": " + std::string(e.what()).substr(0, 300));

@@ -134,9 +134,7 @@ TEST(CliTest, BenchFusionComparesTwoModelsInOneRun) {
 // method it cannot time is an error before any work.
 TEST(CliTest, BenchVehicleReportsEveryStageAndItsHost) {
   const fs::path d = TempDir("bench_vehicle");
-  const std::string models = V2V_SOURCE_DIR "/deploy/models/";
-  CliRun r = V2v("bench vehicle --frames 1 --reps 2 --backbone " + models + "pretrain_box/model.pt --fusion-weights " + models +
-                 "delay/model.pt --codec-weights " + models + "codec_joint/model.pt --out " + (d / "v.json").string());
+  CliRun r = V2v("bench vehicle --frames 1 --reps 2 --out " + (d / "v.json").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("budget 50 ms per sweep on one core"), std::string::npos) << r.output;
   std::ifstream in(d / "v.json");
@@ -155,6 +153,24 @@ TEST(CliTest, BenchVehicleReportsEveryStageAndItsHost) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("time one method, not mixed"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "m.json"));
+  fs::remove_all(d);
+}
+
+// The default weights (deploy/models/...) are found from any working directory — this test
+// runs in the build tree — and --models-dir (or $V2V_MODELS_DIR) is looked in first.
+TEST(CliTest, ShippedWeightsAreFoundFromAnyWorkingDirectory) {
+  ASSERT_FALSE(fs::exists("deploy/models"));
+  CliRun r = V2v("bench vehicle --method nofusion --frames 1 --reps 1 --out ''");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const fs::path d = TempDir("models_dir");
+  fs::create_directories(d / "pretrain_box");
+  std::ofstream(d / "pretrain_box" / "model.pt") << "not a model";
+  r = V2v("--models-dir " + d.string() + " bench vehicle --method nofusion --frames 1 --reps 1 --out ''");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find((d / "pretrain_box" / "model.pt").string()), std::string::npos) << r.output;
+  r = V2v("--models-dir /nonexistent-models bench vehicle --method nofusion --out ''");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("/nonexistent-models"), std::string::npos) << r.output;
   fs::remove_all(d);
 }
 

@@ -1,0 +1,30 @@
+#include "core/model_paths.h"
+
+#include <cstdlib>
+#include <filesystem>
+
+#ifndef V2V_INSTALL_MODELS_DIR
+#define V2V_INSTALL_MODELS_DIR ""
+#endif
+#ifndef V2V_SOURCE_MODELS_DIR
+#define V2V_SOURCE_MODELS_DIR ""
+#endif
+
+namespace v2v {
+
+std::string ResolveModelPath(const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string prefix = kModelsPrefix;
+  if (path.compare(0, prefix.size(), prefix) != 0) return path;
+  const std::string rest = path.substr(prefix.size());
+  const char* env = std::getenv(kModelsDirEnv);
+  std::error_code ec;
+  for (const std::string& candidate :
+       {env && *env ? (fs::path(env) / rest).string() : std::string(), path,
+        *V2V_INSTALL_MODELS_DIR ? (fs::path(V2V_INSTALL_MODELS_DIR) / rest).string() : std::string(),
+        *V2V_SOURCE_MODELS_DIR ? (fs::path(V2V_SOURCE_MODELS_DIR) / rest).string() : std::string()})
+    if (!candidate.empty() && fs::exists(candidate, ec)) return candidate;
+  return path;
+}
+
+}  // namespace v2v
