@@ -170,6 +170,12 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   uint64_t sent_bytes = 0, fused = 0, sweeps = 0, misses = 0;
   std::map<std::string, uint64_t> rejected, link_drops, fuse_rejected;
   std::map<std::string, double> stage_ms;  // summed over nodes
+  // Where every received sample ended, summed over nodes (SampleAccounting's fields).
+  static constexpr const char* kAccounting[] = {"received", "rejected", "link_dropped", "in_link_at_end", "delivered",
+                                                "window_dropped", "replaced", "held_at_end", "fused", "fused_unused",
+                                                "own_samples", "dds_lost", "dds_rejected"};
+  std::map<std::string, uint64_t> accounting;
+  bool balanced = true;
   report.all_ok = true;
   std::ostringstream table;
   table << "| node | pid | exit | sweeps | sent KB | fused/sweep | rejected | link drops | deadline misses | CPU ms/sweep |\n"
@@ -199,6 +205,12 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
       for (auto it = s["link_drops"].begin(); it != s["link_drops"].end(); ++it) link_drops[it.key()] += it->get<uint64_t>(), drops += it->get<uint64_t>();
       if (s.contains("stage_cpu_ms"))
         for (auto it = s["stage_cpu_ms"].begin(); it != s["stage_cpu_ms"].end(); ++it) stage_ms[it.key()] += it->get<double>();
+      if (s.contains("accounting") && s["accounting"].is_object()) {
+        for (const char* k : kAccounting) accounting[k] += s["accounting"].value(k, uint64_t{0});
+        balanced = balanced && s["accounting"].value("balanced", false);
+      } else {
+        balanced = false;
+      }
       if (s.contains("fuse_rejected"))
         for (auto it = s["fuse_rejected"].begin(); it != s["fuse_rejected"].end(); ++it) fuse_rejected[it.key()] += it->get<uint64_t>();
       const auto& cpu = s["cpu_ms"];
@@ -243,6 +255,8 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                  {"deadline_miss_rate", sweeps ? static_cast<double>(misses) / (2.0 * static_cast<double>(sweeps)) : 0.0},
                  {"cpu_ms_per_sweep_per_node", {{"mean", cpu_per_sweep.empty() ? 0.0 : std::accumulate(cpu_per_sweep.begin(), cpu_per_sweep.end(), 0.0) / static_cast<double>(cpu_per_sweep.size())},
                                                 {"max", Quantile(cpu_per_sweep, 1.0)}}},
+                 {"accounting", accounting},
+                 {"accounting_balanced", balanced},
                  {"all_ok", report.all_ok}};
   // Whether the run kept up with its clock: fewer than 1 % of the events late.
   const double miss_rate = j["totals"]["deadline_miss_rate"].get<double>();
@@ -266,6 +280,18 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                   miss_rate < 0.01 ? "held" : "NOT held", 100 * miss_rate,
                   o.time_scale >= 1.0 ? "" : " — slow motion; real time not attempted");
     table << held;
+  }
+  {
+    auto n = [&](const char* k) { return static_cast<unsigned long long>(accounting[k]); };
+    char acc[640];
+    std::snprintf(acc, sizeof(acc),
+                  "samples received %llu = %llu rejected + %llu dropped by the link + %llu in the link at the end + %llu delivered; "
+                  "delivered = %llu dropped by the window + %llu replaced by newer + %llu fused + %llu held at the end; "
+                  "%llu fused but unusable; DDS lost %llu, refused %llu; %s\n",
+                  n("received"), n("rejected"), n("link_dropped"), n("in_link_at_end"), n("delivered"), n("window_dropped"),
+                  n("replaced"), n("fused"), n("held_at_end"), n("fused_unused"), n("dds_lost"), n("dds_rejected"),
+                  balanced ? "every node's samples add up" : "NOT balanced on every node");
+    table << acc;
   }
   if (!stage_ms.empty()) {
     table << "CPU ms per sweep per node by stage:";

@@ -77,6 +77,28 @@ struct VehicleNode::Impl {
   SimClock clock{0, 1.0};
   std::map<int, std::pair<uint32_t, size_t>> sent_log;  // frame -> (CRC-32C, bytes) until its metrics line
 
+  // The end of the run's accounting (SampleAccounting), from the counters kept on the way.
+  void Account() {
+    SampleAccounting& a = summary.accounting;
+    a.received = summary.received_samples;
+    a.rejected = summary.rejects.Rejected();
+    a.link_dropped = 0;
+    for (uint64_t d : summary.link_drops) a.link_dropped += d;
+    a.in_link_at_end = pending.size();
+    const WindowCounters& w = window.counters();
+    a.window_dropped = w.duplicate + w.out_of_order + w.stale;
+    a.replaced = w.replaced;
+    a.held_at_end = window.HeldFrames();
+    a.fused = summary.fused_frames;
+    a.fused_unused = 0;
+    for (const auto& [why, n] : summary.fuse_rejected) a.fused_unused += n;
+    for (Reader* r : {feature_reader.get(), lidar_reader.get(), shared_reader.get()}) {
+      const EndpointStatus st = r->GetStatus();
+      a.dds_lost += st.samples_lost;
+      a.dds_rejected += st.samples_rejected;
+    }
+  }
+
   Se2 PoseAt(int64_t t_ns) const {
     return scene->actors.at(o.id).track.PoseAt(SimTime::FromNanoseconds(t_ns));
   }
@@ -121,7 +143,10 @@ struct VehicleNode::Impl {
         // Under DDS Security the writer's partition is its authenticated identity (see
         // runtime/transport/security.h); in plain DDS it is empty and only the header counts.
         const std::optional<uint32_t> writer = VehicleOfPartition(r.info.writer_partition);
-        if (writer ? *writer == o.id : IsOwnSample(m)) continue;
+        if (writer ? *writer == o.id : IsOwnSample(m)) {
+          ++summary.accounting.own_samples;
+          continue;
+        }
         ++summary.received_samples;
         summary.received_bytes += WireBytes(m) - kHeaderBytes;
         RejectReason why = Validate(m, now);
@@ -219,6 +244,7 @@ struct VehicleNode::Impl {
         pending.erase(it);
         continue;
       }
+      ++summary.accounting.delivered;
       const FrameHeader& h = HeaderOf(it->second);
       summary.arrival_latency_ms.push_back(static_cast<double>(out.arrival_ns - (h.sweep_start_ns + kSweepPeriodNs)) * 1e-6);
       WindowEntry<AnyMessage> e;
@@ -352,6 +378,7 @@ StatusOr<NodeSummary> VehicleNode::Run() {
   m.summary.window = m.window.counters();
   m.summary.stage_cpu_ms = m.processor->StageCpuMs();
   m.summary.fuse_rejected = m.processor->Rejections();
+  m.Account();
   if (m.metrics.is_open()) {
     m.metrics << NodeSummaryToJson(m.summary) << "\n";
     m.metrics.flush();
@@ -390,6 +417,12 @@ std::string NodeSummaryToJson(const NodeSummary& s) {
   for (const auto& [name, n] : s.fuse_rejected) dropped[name] = n;
   j["stage_cpu_ms"] = stages;
   j["fuse_rejected"] = dropped;
+  const SampleAccounting& a = s.accounting;
+  j["accounting"] = {{"own_samples", a.own_samples}, {"received", a.received}, {"rejected", a.rejected},
+                     {"link_dropped", a.link_dropped}, {"in_link_at_end", a.in_link_at_end}, {"delivered", a.delivered},
+                     {"window_dropped", a.window_dropped}, {"replaced", a.replaced}, {"held_at_end", a.held_at_end},
+                     {"fused", a.fused}, {"fused_unused", a.fused_unused}, {"dds_lost", a.dds_lost},
+                     {"dds_rejected", a.dds_rejected}, {"balanced", a.Balanced()}};
   return j.dump();
 }
 

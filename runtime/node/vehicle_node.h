@@ -46,6 +46,25 @@ struct NodeOptions {
   std::string metrics_path;        // JSON lines; empty: none
 };
 
+// Every sample DDS handed the node, followed to where it ended. The stages add up:
+//   received  = rejected + link_dropped + in_link_at_end + delivered
+//   delivered = window_dropped + replaced + fused + held_at_end
+// and of the fused, `fused_unused` were dropped by the processor (fuse_rejected: did not
+// decode, no overlap, ...). DDS's own losses (a reader's history overwritten, resource
+// limits) happen before the node sees a sample and are reported beside.
+struct SampleAccounting {
+  uint64_t own_samples = 0;  // this node's own, handed back by DDS (not received)
+  uint64_t received = 0, rejected = 0;
+  uint64_t link_dropped = 0, in_link_at_end = 0, delivered = 0;
+  uint64_t window_dropped = 0;  // duplicate + out of order + stale (runtime/window/fusion_window.h)
+  uint64_t replaced = 0, held_at_end = 0, fused = 0, fused_unused = 0;
+  uint64_t dds_lost = 0, dds_rejected = 0;
+  bool Balanced() const {
+    return received == rejected + link_dropped + in_link_at_end + delivered &&
+           delivered == window_dropped + replaced + fused + held_at_end && fused_unused <= fused;
+  }
+};
+
 struct NodeSummary {
   uint32_t id = 0;
   int sweeps = 0;
@@ -62,6 +81,7 @@ struct NodeSummary {
   double cpu_ms_publish = 0, cpu_ms_receive = 0, cpu_ms_fuse = 0;  // publish/fuse include the processor
   std::vector<std::pair<std::string, double>> stage_cpu_ms;       // the processor's stages
   std::vector<std::pair<std::string, uint64_t>> fuse_rejected;    // inputs the processor dropped
+  SampleAccounting accounting;
   bool stopped_early = false;
 };
 

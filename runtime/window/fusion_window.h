@@ -96,6 +96,12 @@ class FusionWindow {
   }
 
   const WindowCounters& counters() const { return counters_; }
+  // Frames held now (accepted, not yet fused, replaced or aged out).
+  size_t HeldFrames() const {
+    size_t n = 0;
+    for (const auto& [id, s] : senders_) n += s.frames.size();
+    return n;
+  }
   const WindowOptions& options() const { return o_; }
 
  private:

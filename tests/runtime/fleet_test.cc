@@ -41,6 +41,9 @@ TEST(FleetTest, FourNodesExchangeAndFuseFramesWithBothVendors) {
   EXPECT_EQ(r["totals"]["sweeps"].get<int>(), 80);
   EXPECT_GT(r["totals"]["fused_per_sweep"].get<double>(), 0.5);
   EXPECT_TRUE(r["totals"]["rejected"].empty());
+  // Every sample each node received is accounted for, and own samples are not "received".
+  EXPECT_TRUE(r["totals"]["accounting_balanced"].get<bool>()) << r["totals"]["accounting"].dump();
+  EXPECT_GT(r["totals"]["accounting"]["fused"].get<uint64_t>(), 0u);
   for (const auto& n : r["nodes"]) {
     EXPECT_EQ(n["summary"]["sent_frames"].get<int>(), 20);
     for (double dt : n["summary"]["delta_t_ms"]) {
@@ -294,6 +297,13 @@ TEST(FleetTest, RogueFramesAreRejectedWithReasonsAndTheNodeKeepsRunning) {
   EXPECT_EQ(s["sweeps"].get<int>(), 40);
   for (auto& [name, mutate] : rogues) EXPECT_GE(s["rejected"].value(name, 0), 1) << name;
   EXPECT_GE(s["rejected"].value("duplicate", 0), 1);
+  // Every sample counted once, by where it ended.
+  const nlohmann::json& a = s["accounting"];
+  EXPECT_TRUE(a["balanced"].get<bool>()) << a.dump();
+  uint64_t by_reason = 0;
+  for (const auto& [why, count] : s["rejected"].items()) by_reason += count.get<uint64_t>();
+  EXPECT_EQ(a["rejected"].get<uint64_t>(), by_reason);
+  EXPECT_EQ(a["received"].get<uint64_t>(), s["received_samples"].get<uint64_t>());
   fs::remove_all(d);
 }
 
