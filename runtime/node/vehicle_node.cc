@@ -130,7 +130,15 @@ struct VehicleNode::Impl {
   // At most kMaxBatches takes per call, so that a flood cannot keep the node from its
   // next event: WaitUntil checks the clock between calls.
   static constexpr int kMaxBatches = 4;
-  void IngestFrom(Reader& reader) {
+  // The rate limiter's key for a sample: the DDS writer it came from (writer ids are per
+  // reader, so the reader's index goes in too); the claimed sender id only where a
+  // transport reports no writer.
+  static uint64_t SourceKey(int reader_index, const SampleInfo& info, uint32_t sender) {
+    if (info.writer_id == 0) return (uint64_t{1} << 63) | sender;
+    return (info.writer_id * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(reader_index)) & ~(uint64_t{1} << 63);
+  }
+
+  void IngestFrom(Reader& reader, int reader_index) {
     std::vector<Received> got;
     for (int batch = 0; batch < kMaxBatches; ++batch) {
       got.clear();
@@ -161,7 +169,8 @@ struct VehicleNode::Impl {
         // First wins: a replay or forged copy of a taken (sender, seq) never replaces it, and
         // costs neither the link model nor the sender's rate budget.
         if (why == RejectReason::kNone && !claims.Claim(h.sender_id, h.seq)) why = RejectReason::kDuplicate;
-        if (why == RejectReason::kNone && !limiter.Allow(h.sender_id, now)) why = RejectReason::kRateLimited;
+        if (why == RejectReason::kNone && !limiter.Allow(SourceKey(reader_index, r.info, h.sender_id), now))
+          why = RejectReason::kRateLimited;
         summary.rejects.Add(why);
         if (why != RejectReason::kNone) continue;
         Transmission t;
@@ -178,9 +187,9 @@ struct VehicleNode::Impl {
 
   void Ingest() {
     const double c0 = ThreadCpuMs();
-    IngestFrom(*feature_reader);
-    IngestFrom(*lidar_reader);
-    IngestFrom(*shared_reader);
+    IngestFrom(*feature_reader, 0);
+    IngestFrom(*lidar_reader, 1);
+    IngestFrom(*shared_reader, 2);
     summary.cpu_ms_receive += ThreadCpuMs() - c0;
   }
 
