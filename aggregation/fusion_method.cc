@@ -369,6 +369,22 @@ Receiver::Receiver(Receiver&&) noexcept = default;
 Method Receiver::method() const { return impl_->method; }
 const std::map<std::string, uint64_t>& Receiver::rejections() const { return impl_->rejected; }
 
+runtime::RejectReason Receiver::Admit(const runtime::AnyMessage& msg) const {
+  const auto* f = std::get_if<runtime::FeatureFrame>(&msg);
+  if (!f || !UsesV2VNet(impl_->method)) return runtime::RejectReason::kNone;
+  MethodModels::Impl& m = impl_->M();
+  if (f->channels != static_cast<uint32_t>(m.o.z_channels) || f->height != static_cast<uint32_t>(m.grid.OutRows()) ||
+      f->width != static_cast<uint32_t>(m.grid.OutCols()))
+    return runtime::RejectReason::kBadShape;
+  const compression::Shape3 shape{static_cast<uint16_t>(f->channels), static_cast<uint16_t>(f->height),
+                                  static_cast<uint16_t>(f->width)};
+  const compression::FeatureCodec* codec = nullptr;
+  if (f->codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior)) codec = m.codec.get();
+  if (f->codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd)) codec = m.quant8.get();
+  if (codec && f->bitstream.size() > codec->MaxBytes(shape)) return runtime::RejectReason::kTooLarge;
+  return runtime::RejectReason::kNone;
+}
+
 void Receiver::Remember(const runtime::FusedFrame& in) {
   if (const auto* l = in.message ? std::get_if<runtime::LidarFrame>(in.message) : nullptr) impl_->Hear(in.sender, *l);
 }

@@ -118,6 +118,10 @@ class Receiver {
   // of later sweeps without being fused now: how the offline evaluation, which scores
   // isolated frames, gives a receiver what a running one has already received.
   void Remember(const runtime::FusedFrame& lidar);
+  // A feature message this receiver could never fuse, before it is queued: kBadShape if its
+  // shape is not this receiver's z, kTooLarge if its bitstream is longer than the codec can
+  // produce for that shape (compression::FeatureCodec::MaxBytes); kNone otherwise.
+  runtime::RejectReason Admit(const runtime::AnyMessage& m) const;
   const std::map<std::string, uint64_t>& rejections() const;
 
  private:

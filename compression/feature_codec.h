@@ -5,7 +5,8 @@
 // Contract for every implementation (tests/compression/feature_codec_battery_test.cc runs the
 // same battery against each): Decode(Encode(m)) has m's shape; Decode of any byte string
 // returns a map or an error and never crashes; the output is bounded by the container's
-// tensor shape limit; Encode is deterministic.
+// tensor shape limit; Encode is deterministic; Encode never returns more than MaxBytes of the
+// map's shape, so a receiver rejects a larger message as too large before decoding it.
 #pragma once
 
 #include <cstdint>
@@ -36,6 +37,8 @@ class FeatureCodec {
   virtual CodecId id() const = 0;
   virtual StatusOr<std::vector<uint8_t>> Encode(const FeatureMap& map) const = 0;
   virtual StatusOr<FeatureMap> Decode(const uint8_t* data, size_t size) const = 0;
+  // The largest bitstream Encode can produce for a map of this shape (container included).
+  virtual size_t MaxBytes(Shape3 shape) const = 0;
 };
 
 std::unique_ptr<FeatureCodec> MakeRawCodec();

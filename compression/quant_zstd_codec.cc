@@ -39,6 +39,11 @@ class QuantZstdCodec final : public FeatureCodec {
     return WriteContainer(id(), m.Shape(), {}, {ranges, z});
   }
 
+  // Per-channel ranges, then at most zstd's bound on the 8-bit codes.
+  size_t MaxBytes(Shape3 s) const override {
+    return kContainerHeaderBytes + 8u * s.c + ZSTD_compressBound(static_cast<size_t>(s.Elements()));
+  }
+
   StatusOr<FeatureMap> Decode(const uint8_t* data, size_t size) const override {
     V2V_ASSIGN_OR_RETURN(const ContainerView c, ParseContainer(data, size));
     if (c.header.codec != id()) return InvalidArgumentError("not a quant8-zstd bitstream");

@@ -86,6 +86,13 @@ class RansDecoder {
   Status error_;
 };
 
+// The longest stream Finish() returns for `values` values that lie within 2^15 of their
+// table's range (the learned codec's latents, clamped to +-2^14): each costs at most 16 bits
+// of symbol (every frequency is >= 1 of 2^16), 4 of nibble count and 4 nibbles of escape,
+// 36 bits, plus the coder's rounding (< 1e-4 bits a value); 5 bytes a value, the 8-byte
+// state and one spare word. tests/compression/rans_coder_test.cc codes the worst case.
+inline constexpr size_t RansMaxStreamBytes(size_t values) { return 16 + 5 * values; }
+
 // Batch forms: value k is coded with tables[indexes[k]]. Index out of range is an error.
 StatusOr<std::vector<uint8_t>> EncodeWithIndexes(const std::vector<int32_t>& values, const std::vector<int32_t>& indexes,
                                                  const std::vector<CdfTable>& tables);

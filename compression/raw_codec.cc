@@ -18,6 +18,8 @@ class RawCodec final : public FeatureCodec {
     return WriteContainer(id(), m.Shape(), {}, {body});
   }
 
+  size_t MaxBytes(Shape3 s) const override { return kContainerHeaderBytes + static_cast<size_t>(s.Elements()) * 4; }
+
   StatusOr<FeatureMap> Decode(const uint8_t* data, size_t size) const override {
     V2V_ASSIGN_OR_RETURN(const ContainerView c, ParseContainer(data, size));
     if (c.header.codec != id()) return InvalidArgumentError("not a raw-float32 bitstream");

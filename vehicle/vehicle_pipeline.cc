@@ -119,6 +119,8 @@ std::vector<std::pair<std::string, double>> VehiclePipeline::StageCpuMs() const 
   return v;
 }
 
+runtime::RejectReason VehiclePipeline::Admit(const runtime::AnyMessage& m) const { return impl_->receiver->Admit(m); }
+
 std::vector<std::pair<std::string, uint64_t>> VehiclePipeline::StageRuns() const {
   std::vector<std::pair<std::string, uint64_t>> v;
   for (int s = 0; s < static_cast<int>(Stage::kCount); ++s) v.emplace_back(aggregation::kStageNames[s], impl_->times.runs[s]);

@@ -44,6 +44,7 @@ class VehiclePipeline final : public runtime::SweepProcessor {
   // sense, voxelize, backbone, encode, decode, aggregate, head (thread CPU ms, cumulative).
   std::vector<std::pair<std::string, double>> StageCpuMs() const override;
   std::vector<std::pair<std::string, uint64_t>> Rejections() const override;
+  runtime::RejectReason Admit(const runtime::AnyMessage& m) const override;
   // How often each stage ran (same names and order as StageCpuMs).
   std::vector<std::pair<std::string, uint64_t>> StageRuns() const;
 

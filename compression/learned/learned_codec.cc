@@ -78,7 +78,17 @@ class HyperpriorCodec final : public LearnedCodec {
     V2V_ASSIGN_OR_RETURN(Latents l, Analyse(m));
     V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> w_bytes, EncodeWithIndexes(l.w, l.w_index, w_tables_));
     V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> y_bytes, EncodeWithIndexes(l.y, l.y_index, y_tables_));
-    return WriteContainer(id(), m.Shape(), {l.y_shape, l.w_shape}, {w_bytes, y_bytes});
+    V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> out, WriteContainer(id(), m.Shape(), {l.y_shape, l.w_shape}, {w_bytes, y_bytes}));
+    if (out.size() > MaxBytes(m.Shape())) return InternalError("learned codec: message above its own size bound");
+    return out;
+  }
+
+  // The hyper-latent's and the latent's rANS streams at their longest (RansMaxStreamBytes);
+  // 0 for a shape this codec cannot code.
+  size_t MaxBytes(Shape3 z) const override {
+    if (!CheckZShape(z.c, z.h, z.w).ok()) return 0;
+    return kContainerHeaderBytes + RansMaxStreamBytes(static_cast<size_t>(WShape(z).Elements())) +
+           RansMaxStreamBytes(static_cast<size_t>(YShape(z).Elements()));
   }
 
   StatusOr<double> IdealBits(const FeatureMap& m) const override {

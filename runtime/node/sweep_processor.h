@@ -20,6 +20,7 @@
 
 #include "core/status.h"
 #include "runtime/messages.h"
+#include "runtime/validation.h"
 
 namespace v2v::runtime {
 
@@ -45,6 +46,10 @@ class SweepProcessor {
   virtual StatusOr<OutgoingMessage> Produce(int frame, int64_t sweep_start_ns) = 0;
   // At the deadline of sweep `frame`: this vehicle's detections from the window's frames.
   virtual StatusOr<DetectionFrame> Fuse(int frame, int64_t sweep_start_ns, const std::vector<FusedFrame>& inputs) = 0;
+  // Whether a received message that passed format validation is one this vehicle could fuse
+  // at all (its codec's size bound for the shape, the shape of its own features): checked
+  // before the link model, so a message it can never use takes no airtime or window slot.
+  virtual RejectReason Admit(const AnyMessage&) const { return RejectReason::kNone; }
   // Thread CPU milliseconds spent so far per named stage (reported in the node summary).
   virtual std::vector<std::pair<std::string, double>> StageCpuMs() const { return {}; }
   // Inputs dropped inside Fuse() so far, per reason (reported in the node summary).

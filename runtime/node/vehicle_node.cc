@@ -158,6 +158,7 @@ struct VehicleNode::Impl {
         ++summary.received_samples;
         summary.received_bytes += WireBytes(m) - kHeaderBytes;
         RejectReason why = Validate(m, now);
+        if (why == RejectReason::kNone) why = processor->Admit(m);
         // A vehicle cannot speak for another: checked first, so a spoofer cannot spend the
         // victim's rate budget or plausibility history.
         if (!WriterMayClaim(r.info.writer_partition, h.sender_id, secure)) why = RejectReason::kIdentityMismatch;

@@ -79,6 +79,19 @@ TEST_P(FeatureCodecBattery, CorruptedTruncatedAndForeignStreamsAreErrorsNotCrash
   EXPECT_FALSE(codec->Decode(other->data(), other->size()).ok());
 }
 
+TEST_P(FeatureCodecBattery, EncodeStaysWithinMaxBytes) {
+  auto codec = GetParam().make();
+  FeatureMap noise{6, 10, 14, std::vector<float>(6 * 10 * 14)};
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<float> u(-1e6f, 1e6f);
+  for (float& v : noise.data) v = u(rng);  // incompressible
+  for (const FeatureMap& m : {SparseMap(8, 20, 12, 3), noise}) {
+    auto bytes = codec->Encode(m);
+    ASSERT_TRUE(bytes.ok()) << bytes.status();
+    EXPECT_LE(bytes->size(), codec->MaxBytes(m.Shape()));
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Codecs, FeatureCodecBattery,
                          ::testing::Values(CodecCase{"raw", [] { return MakeRawCodec(); }, 0.0},
                                            CodecCase{"quantzstd", [] { return MakeQuantZstdCodec(3); }, 4.0 / 255 / 2 + 1e-5}),

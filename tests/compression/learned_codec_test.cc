@@ -236,6 +236,23 @@ TEST(HyperSynthesis, FastConvolutionGivesTheCanonicalOrdersFloatsExactly) {
   }
 }
 
+// A receiver rejects a learned-codec message above MaxBytes before decoding it: the shipped
+// codec stays far below it on real-looking maps and within it on absurd ones.
+TEST(ShippedCodecBound, EncodeStaysWithinMaxBytes) {
+  auto codec = LoadLearnedCodec(V2V_SOURCE_DIR "/deploy/models/codec_joint/model.pt");
+  ASSERT_TRUE(codec.ok()) << codec.status();
+  const FeatureMap real = SparseZ(3);
+  FeatureMap absurd = real;
+  for (size_t i = 0; i < absurd.data.size(); ++i) absurd.data[i] = (i % 7 == 0 ? 1e5f : -3e4f) * static_cast<float>(i % 5);
+  for (const FeatureMap& m : {real, absurd}) {
+    auto bytes = (*codec)->Encode(m);
+    ASSERT_TRUE(bytes.ok()) << bytes.status();
+    EXPECT_LE(bytes->size(), (*codec)->MaxBytes(m.Shape()));
+  }
+  EXPECT_LT((*codec)->Encode(real)->size() * 20, (*codec)->MaxBytes(real.Shape()));
+  EXPECT_EQ((*codec)->MaxBytes(Shape3{63, 100, 40}), 0u) << "a shape it cannot code";
+}
+
 TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) {
   at::set_num_threads(1);
   const std::string model = V2V_SOURCE_DIR "/deploy/models/codec/model.pt";  // the shipped one: must exist

@@ -107,6 +107,20 @@ TEST(Rans, EscapesCodeAnyInt32) {
   EXPECT_TRUE(d2.Finish().ok());
 }
 
+// The size bound a receiver rejects on (RansMaxStreamBytes) holds for the worst values a
+// learned-codec latent can take: every one an escape of the rarest kind, at +-2^14.
+TEST(Rans, TheWorstBoundedValuesStayWithinTheStreamBound) {
+  auto t = MakeCdfTable({0.5, 0.5}, 0);  // the escape gets a single count of 2^16
+  ASSERT_TRUE(t.ok());
+  for (size_t n : {size_t{1}, size_t{7}, size_t{1000}, size_t{64000}}) {
+    RansEncoder enc;
+    for (size_t k = 0; k < n; ++k) enc.Put(k % 2 ? 16384 : -16384, *t);
+    const size_t bytes = enc.Finish().size();
+    EXPECT_LE(bytes, RansMaxStreamBytes(n)) << n;
+    if (n >= 1000) EXPECT_GT(bytes, RansMaxStreamBytes(n) * 3 / 4) << n << ": the bound is not loose by much";
+  }
+}
+
 TEST(Rans, EmptyInputIsAnEightByteStream) {
   RansEncoder enc;
   const auto bytes = enc.Finish();

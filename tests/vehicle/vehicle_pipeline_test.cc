@@ -130,6 +130,27 @@ TEST_F(PipelineTest, ASweepIsPerceivedOnceWhenTheNextIsProducedBeforeItsDeadline
   }
 }
 
+// Before the link model: a feature message this receiver could never fuse is refused — one
+// of another shape, or longer than the learned codec can produce for its shape.
+TEST_F(PipelineTest, FeatureMessagesItCouldNeverFuseAreRefusedOnArrival) {
+  auto p = VehiclePipeline::Create(Options(Method::kV2VNetCodec), *scene_, perception::BevGrid(), scene_->recording_actor);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  auto out = (*p)->Produce(frame_, Start());
+  ASSERT_TRUE(out.ok());
+  runtime::FeatureFrame genuine = std::get<runtime::FeatureFrame>(*out);
+  EXPECT_EQ((*p)->Admit(runtime::AnyMessage(genuine)), runtime::RejectReason::kNone);
+  runtime::FeatureFrame big = genuine;
+  big.bitstream.assign(1'000'000, 0x5a);
+  EXPECT_EQ((*p)->Admit(runtime::AnyMessage(big)), runtime::RejectReason::kTooLarge);
+  runtime::FeatureFrame other_shape = genuine;
+  other_shape.height /= 2;
+  EXPECT_EQ((*p)->Admit(runtime::AnyMessage(other_shape)), runtime::RejectReason::kBadShape);
+  // Receivers that fuse no features leave feature messages to Fuse's counters.
+  auto output = VehiclePipeline::Create(Options(Method::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
+  ASSERT_TRUE(output.ok());
+  EXPECT_EQ((*output)->Admit(runtime::AnyMessage(big)), runtime::RejectReason::kNone);
+}
+
 TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
   struct Case {
     Method method;
