@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/host_json.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "perception/train/perception_bench.h"
@@ -71,6 +72,7 @@ void RunBenchSim(const GlobalOptions& g, const BenchSimArgs& a) {
     const double sec = Seconds(t0);
     j["index"] = {{"snippets", index.snippets}, {"samples", index.samples.size()}, {"seconds", sec}};
   }
+  j["host"] = HostJson();
   Check(WriteFileAtomically(a.out, j.dump(2) + "\n"));
   const auto& r1 = j["raycast_threads_1"];
   const auto& r2 = j["raycast_threads_2"];
@@ -117,6 +119,7 @@ void AddPerceptionBench(CLI::App* bench, const GlobalOptions& g) {
                        {"ratio_sparse_over_dense", r->ms_backbone_sparse / std::max(1e-9, r->ms_backbone_dense)},
                        {"ms_first_layer_dense", r->ms_first_layer_dense}, {"ms_first_layer_sparse", r->ms_first_layer_sparse},
                        {"max_abs_z_difference", r->max_abs_z_difference}}}};
+    j["host"] = HostJson();
     if (!out->empty()) Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
   });
 }

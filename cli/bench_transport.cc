@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "cli/commands.h"
+#include "cli/host_json.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "core/stats.h"
@@ -259,7 +260,7 @@ void RunBenchTransport(const BenchArgs& a) {
     }
   }
   bar.Finish();
-  nlohmann::json j{{"frames_per_run", a.frames}, {"rate_hz", 10}, {"qos", "best effort, keep last 64"}, {"results", results}};
+  nlohmann::json j{{"host", HostJson()}, {"frames_per_run", a.frames}, {"rate_hz", 10}, {"qos", "best effort, keep last 64"}, {"results", results}};
   Check(WriteFileAtomically(a.out, j.dump(2) + "\n"));
   std::printf("wrote %s\n", a.out.c_str());
 }
@@ -333,7 +334,7 @@ void RunBenchSecurity(const SecurityBenchArgs& a) {
     }
   }
   bar.Finish();
-  nlohmann::json j{{"frames_per_run", a.frames},
+  nlohmann::json j{{"host", HostJson()}, {"frames_per_run", a.frames},
                    {"repeats", a.repeats},
                    {"rate_hz", 10},
                    {"qos", "best effort, keep last 64"},

@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "cli/commands.h"
+#include "cli/host_json.h"
 #include "core/model_paths.h"
 #include "cli/progress_bar.h"
 #include "compression/bitstream_container.h"
@@ -259,6 +260,7 @@ void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
                                                   {"error_max_m", Quantile(err_max, 1.0)},
                                                   {"air_time_ms_at_link", 8 * mb / (a.link_mbps * 1e3)}};
   }
+  j["host"] = HostJson();
   Check(WriteFileAtomically(a.out, j.dump(1) + "\n"));
   std::printf("\nfeature codecs on %zu test frames (z %lld floats = %lld bytes), one core:\n", frames->size(),
               static_cast<long long>(elements), static_cast<long long>(4 * elements));

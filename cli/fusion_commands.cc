@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "aggregation/train/fusion_bench.h"
+#include "cli/host_json.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "perception/line_plot.h"
@@ -349,6 +350,7 @@ void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
         j["rows"].back()["ms_aggregation_compare"] = row.ms_aggregation_compare;
       }
     }
+    j["host"] = HostJson();
     if (!out->empty()) Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
   });
 }
