@@ -381,7 +381,11 @@ runtime::RejectReason Receiver::Admit(const runtime::AnyMessage& msg) const {
   const compression::FeatureCodec* codec = nullptr;
   if (f->codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior)) codec = m.codec.get();
   if (f->codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd)) codec = m.quant8.get();
-  if (codec && f->bitstream.size() > codec->MaxBytes(shape)) return runtime::RejectReason::kTooLarge;
+  if (codec) {
+    const size_t max_bytes = codec->MaxBytes(shape);
+    if (max_bytes == 0) return runtime::RejectReason::kBadShape;  // a shape this codec cannot code
+    if (f->bitstream.size() > max_bytes) return runtime::RejectReason::kTooLarge;
+  }
   return runtime::RejectReason::kNone;
 }
 

@@ -107,7 +107,9 @@ StatusOr<runtime::OutgoingMessage> VehiclePipeline::Produce(int frame, int64_t s
 StatusOr<runtime::DetectionFrame> VehiclePipeline::Fuse(int frame, int64_t start, const std::vector<runtime::FusedFrame>& in) {
   Impl& m = *impl_;
   V2V_ASSIGN_OR_RETURN(const std::vector<perception::ScoredDetection> dets, m.receiver->Fuse(m.Perceive(frame, start), in));
-  m.in_flight.erase(m.in_flight.begin(), m.in_flight.upper_bound(frame));
+  // Earlier sweeps are done; this one stays until the next Fuse, in case its Produce comes
+  // after its deadline (a window shorter than the sweep period).
+  m.in_flight.erase(m.in_flight.begin(), m.in_flight.lower_bound(frame));
   runtime::DetectionFrame out;
   for (const perception::ScoredDetection& d : dets) out.detections.push_back(aggregation::ToWire(d));
   return out;

@@ -31,7 +31,10 @@ StatusOr<std::vector<CdfTable>> ReadTables(torch::serialize::InputArchive& in, c
     if (n < 2 || p + n > flat.size(0)) return DataLossError("codec tables " + name + " are truncated");
     CdfTable t;
     const int64_t o = off[i].item<int64_t>();
-    if (o < INT32_MIN || o > INT32_MAX) return DataLossError("codec table offset out of range");
+    // Latents are clamped to +-kMaxLatentMagnitude; a table beyond that range would let an
+    // escape exceed the size bound a receiver checks (RansMaxStreamBytes).
+    if (o < -kMaxLatentMagnitude || o + len[i].item<int64_t>() > kMaxLatentMagnitude)
+      return DataLossError("codec table offset out of range");
     t.offset = static_cast<int32_t>(o);
     for (int64_t k = 0; k < n; ++k) {
       const int64_t v = flat[p + k].item<int64_t>();

@@ -2,9 +2,11 @@
 // (sender, seq) already taken — a replay of an old frame under its current header, a
 // forged copy, a DDS redelivery — is a duplicate and never replaces the first, so the frame
 // a receiver fuses is the one that arrived first, and the link model is charged once.
-// Remembers the last kHorizon sequence numbers per sender; one below that horizon is too
-// old to fuse anyway (the fusion window counts it out of order or stale). Header-only: a
-// set lookup per sample on the receive path.
+// Remembers the last kHorizon sequence numbers per sender; one below that horizon cannot be
+// told from a copy and could never be fused, so it is refused as too old. The node asks
+// Check() before its rate limiter and Claim()s only a sample it accepts, so a sample dropped
+// for another reason does not take the seq from the genuine one. Header-only: a set lookup
+// per sample on the receive path.
 #pragma once
 
 #include <cstdint>
@@ -16,12 +18,21 @@ namespace v2v::runtime {
 class SequenceClaims {
  public:
   static constexpr uint64_t kHorizon = 256;
+  enum class Verdict : uint8_t { kFree, kTaken, kBeyondHorizon };
 
-  // True the first time (sender, seq) is claimed; false for a duplicate.
+  Verdict Check(uint32_t sender, uint64_t seq) const {
+    auto it = claimed_.find(sender);
+    if (it == claimed_.end()) return Verdict::kFree;
+    const Claimed& c = it->second;
+    if (c.newest >= kHorizon && seq < c.newest - kHorizon) return Verdict::kBeyondHorizon;
+    return c.seqs.count(seq) ? Verdict::kTaken : Verdict::kFree;
+  }
+
+  // Takes (sender, seq); true if it was free (Check() == kFree).
   bool Claim(uint32_t sender, uint64_t seq) {
+    if (Check(sender, seq) != Verdict::kFree) return false;
     Claimed& c = claimed_[sender];
-    if (c.newest >= kHorizon && seq < c.newest - kHorizon) return true;  // below the horizon: the window's business
-    if (!c.seqs.insert(seq).second) return false;
+    c.seqs.insert(seq);
     if (seq > c.newest) c.newest = seq;
     while (!c.seqs.empty() && c.newest >= kHorizon && *c.seqs.begin() < c.newest - kHorizon) c.seqs.erase(c.seqs.begin());
     return true;

@@ -168,10 +168,16 @@ struct VehicleNode::Impl {
           if (p == Plausibility::kImplausibleMotion) why = RejectReason::kImplausibleMotion;
         }
         // First wins: a replay or forged copy of a taken (sender, seq) never replaces it, and
-        // costs neither the link model nor the sender's rate budget.
-        if (why == RejectReason::kNone && !claims.Claim(h.sender_id, h.seq)) why = RejectReason::kDuplicate;
+        // costs neither the link model nor the sender's rate budget; the seq is taken only
+        // by a sample that is accepted.
+        if (why == RejectReason::kNone) {
+          const SequenceClaims::Verdict c = claims.Check(h.sender_id, h.seq);
+          if (c == SequenceClaims::Verdict::kTaken || pending.count({h.sender_id, h.seq})) why = RejectReason::kDuplicate;
+          if (c == SequenceClaims::Verdict::kBeyondHorizon) why = RejectReason::kTooOld;
+        }
         if (why == RejectReason::kNone && !limiter.Allow(SourceKey(reader_index, r.info, h.sender_id), now))
           why = RejectReason::kRateLimited;
+        if (why == RejectReason::kNone) claims.Claim(h.sender_id, h.seq);
         summary.rejects.Add(why);
         if (why != RejectReason::kNone) continue;
         Transmission t;
@@ -232,8 +238,10 @@ struct VehicleNode::Impl {
       V2V_RETURN_IF_ERROR(shared_writer->Publish(*d));
     }
     sent_log[frame] = {last_crc, last_sent_bytes};
-    own_recent.emplace_back(h.seq, last_crc, last_sent_bytes);
-    if (own_recent.size() > 16) own_recent.pop_front();
+    if (out.index() != 0) {
+      own_recent.emplace_back(h.seq, last_crc, last_sent_bytes);
+      if (own_recent.size() > 16) own_recent.pop_front();
+    }
     if (out.index() != 0) {
       ++summary.sent_frames;
       summary.sent_bytes += last_sent_bytes;

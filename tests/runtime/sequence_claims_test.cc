@@ -25,13 +25,22 @@ TEST(SequenceClaimsTest, RemembersAHorizonOfSequenceNumbersPerSender) {
   const uint64_t newest = 3 * SequenceClaims::kHorizon - 1;
   EXPECT_FALSE(c.Claim(1, newest));
   EXPECT_FALSE(c.Claim(1, newest - SequenceClaims::kHorizon));  // the oldest still remembered
-  // Below the horizon nothing is remembered; the window drops such a frame as out of order.
-  EXPECT_TRUE(c.Claim(1, newest - SequenceClaims::kHorizon - 1));
+  // Below the horizon a copy cannot be told from the first: refused, never taken.
+  EXPECT_EQ(c.Check(1, newest - SequenceClaims::kHorizon - 1), SequenceClaims::Verdict::kBeyondHorizon);
+  EXPECT_FALSE(c.Claim(1, newest - SequenceClaims::kHorizon - 1));
   EXPECT_FALSE(c.Claim(1, newest));
   // A huge forged seq moves the horizon of its claimed sender only.
   EXPECT_TRUE(c.Claim(2, UINT64_MAX));
   EXPECT_FALSE(c.Claim(2, UINT64_MAX));
   EXPECT_TRUE(c.Claim(1, newest + 1));
+}
+
+TEST(SequenceClaimsTest, CheckingTakesNothing) {
+  SequenceClaims c;
+  EXPECT_EQ(c.Check(3, 1), SequenceClaims::Verdict::kFree);
+  EXPECT_EQ(c.Check(3, 1), SequenceClaims::Verdict::kFree);  // a sample dropped after Check leaves it free
+  EXPECT_TRUE(c.Claim(3, 1));
+  EXPECT_EQ(c.Check(3, 1), SequenceClaims::Verdict::kTaken);
 }
 
 }  // namespace
