@@ -55,6 +55,7 @@ add_subdirectory(idl)
 add_subdirectory(runtime)
 add_subdirectory(vehicle)
 add_subdirectory(cli)
+include(cmake/Package.cmake)
 
 if(V2V_BUILD_TESTS)
   enable_testing()

@@ -5,8 +5,3 @@ v2v_target_warnings(v2v)
 set_target_properties(v2v PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # Where `v2v fleet --secure` finds deploy/security/make_fleet_pki.sh.
 target_compile_definitions(v2v PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-include(GNUInstallDirs)
-install(TARGETS v2v RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# The shipped weights and their manifests, found by every command (core/model_paths.h).
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/deploy/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/v2v/models)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/deploy/configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/v2v/configs)

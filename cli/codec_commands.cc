@@ -15,7 +15,6 @@
 
 #include "cli/commands.h"
 #include "cli/host_json.h"
-#include "core/model_paths.h"
 #include "cli/progress_bar.h"
 #include "compression/bitstream_container.h"
 #include "compression/draco_lidar_codec.h"
@@ -23,6 +22,8 @@
 #include "compression/learned/learned_codec.h"
 #include "compression/rans_coder.h"
 #include "core/atomic_file.h"
+#include "core/crc32c.h"
+#include "core/model_paths.h"
 #include "core/stats.h"
 #include "perception/rate_plot.h"
 #include "perception/train/feature_maps.h"
@@ -48,7 +49,7 @@ void RunInspect(const std::string& path, const std::string& codec_weights) {
   if (!v.ok()) throw CommandError(path + ": " + v.status().message());
   std::printf("%s", compression::DescribeContainer(*v, b.size()).c_str());
   if (v->header.codec == compression::CodecId::kLearnedHyperprior && !codec_weights.empty()) {
-    auto codec = compression::LoadLearnedCodec(codec_weights);
+    auto codec = compression::LoadLearnedCodec(ResolveModelPath(codec_weights));
     Check(codec.status());
     auto m = (*codec)->Decode(b.data(), b.size());
     Check(m.status());
@@ -56,6 +57,8 @@ void RunInspect(const std::string& path, const std::string& codec_weights) {
     int64_t nonzero = 0;
     for (float x : m->data) sum += x, mx = std::max<double>(mx, x), nonzero += x != 0;
     std::printf("decoded    mean %.4f, max %.4f, %.1f %% non-zero\n", sum / m->data.size(), mx, 100.0 * nonzero / m->data.size());
+    // The decoded floats' digest: what outside decoders (tests/package/) must reproduce.
+    std::printf("decoded crc32c 0x%08x\n", Crc32c(reinterpret_cast<const uint8_t*>(m->data.data()), m->data.size() * sizeof(float)));
   }
 }
 
@@ -185,8 +188,8 @@ void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
   codecs.emplace_back("raw", compression::MakeRawCodec());
   codecs.emplace_back("quantzstd", compression::MakeQuantZstdCodec(3));
   const compression::LearnedCodec* learned = nullptr;
-  if (std::filesystem::exists(a.codec_weights)) {
-    auto c = compression::LoadLearnedCodec(a.codec_weights);
+  if (std::filesystem::exists(ResolveModelPath(a.codec_weights))) {
+    auto c = compression::LoadLearnedCodec(ResolveModelPath(a.codec_weights));
     Check(c.status());
     learned = c->get();
     codecs.emplace_back("learned", std::move(*c));

@@ -141,6 +141,7 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
   o.seed = a.seed;
   o.first_frame = a.first_frame;
   o.num_frames = a.frames;
+  o.sweep_period_ns = config.FramePeriodNs();
   o.time_scale = a.time_scale;
   // Real pipelines load three networks and a ray caster per process before the epoch.
   o.startup_s = a.startup_s > 0 ? a.startup_s

@@ -16,6 +16,7 @@
 #include "runtime/sim_clock.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
+#include "vehicle/sim_sensor_source.h"
 #include "vehicle/vehicle_pipeline.h"
 
 namespace v2v::cli {
@@ -77,8 +78,6 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   runtime::NodeOptions o;
   o.id = a.id;
   o.fleet = ParseIds(a.fleet);
-  o.first_frame = a.first_frame;
-  o.num_frames = a.frames;
   o.epoch_unix_ns = a.epoch_ns != 0 ? a.epoch_ns : runtime::SimClock::WallNowNs() + 1'000'000'000;
   o.time_scale = a.time_scale;
   auto vendor = runtime::ParseVendor(a.dds);
@@ -103,7 +102,10 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   if (a.link.fragment_loss >= 0) o.link.per_near = o.link.per_at_range = a.link.fragment_loss;
   if (a.link.jitter_ms >= 0) o.link.jitter_sigma_s = a.link.jitter_ms * 1e-3;
   o.window.window_ns = static_cast<int64_t>(a.link.window_ms * 1e6);
-  o.window.max_age_ns = std::max<int64_t>(o.window.max_age_ns, o.window.window_ns + 100'000'000);
+  auto sensor = vehicle::SimSensorSource::Create(scene, static_cast<int>(a.id), a.first_frame, a.frames,
+                                                a.pipeline.options.threads);
+  Check(sensor.status());
+  o.window.max_age_ns = std::max<int64_t>(o.window.max_age_ns, o.window.window_ns + (*sensor)->SweepPeriodNs());
   o.link.seed = a.seed;
   o.metrics_path = a.metrics;
   o.topic_suffix = a.topic_suffix;
@@ -117,11 +119,12 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
     auto method = aggregation::ParseMethod(a.pipeline.method);
     Check(method.status());
     po.method = *method;
-    auto pipeline = vehicle::VehiclePipeline::Create(po, scene, LoadGridOrThrow(g), static_cast<int>(a.id));
+    po.send_seed = scene.seed;
+    auto pipeline = vehicle::VehiclePipeline::Create(po, **sensor, LoadGridOrThrow(g), static_cast<int>(a.id));
     Check(pipeline.status());
     processor = std::move(*pipeline);
   }
-  auto node = runtime::VehicleNode::Create(o, scene, std::move(processor));
+  auto node = runtime::VehicleNode::Create(o, **sensor, std::move(processor));
   Check(node.status());
   g_node.store(node->get());
   InstallHandler(OnNodeSignal);

@@ -9,7 +9,7 @@ PACKAGES=(
   # the fuzz tier: clang with libFuzzer and its sanitizer runtimes
   clang libclang-rt-dev
   # core / sim
-  libeigen3-dev libpcl-dev libcairo2-dev libpng-dev
+  libeigen3-dev libpcl-dev libcairo2-dev
   # perception / compression / aggregation
   libtorch-dev libdraco-dev libzstd-dev
   # a tuned single-threaded BLAS behind libtorch's non-oneDNN layers (the codec's): Debian's
@@ -19,8 +19,8 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev fastddsgen
   # DDS Security: the fleet PKI script (deploy/security/make_fleet_pki.sh)
   openssl
-  # CLI, config, tests, benchmarks
-  libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # CLI, config, tests
+  libcli11-dev nlohmann-json3-dev libgtest-dev
   # CRC-32C (boost::crc_optimal)
   libboost-dev
 )

@@ -8,11 +8,16 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 
 add_library(v2v_runtime STATIC qos.cc pose6.cc validation.cc link/link_model.cc transport/transport.cc transport/security.cc)
 target_link_libraries(v2v_runtime PUBLIC v2v_core PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
+# Public headers: messages, validation, QoS, link model, window, transport (not the vendor paths).
+target_sources(v2v_runtime PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+  messages.h validation.h qos.h pose6.h sim_clock.h link/link_model.h window/fusion_window.h
+  transport/transport.h transport/security.h)
 v2v_target_warnings(v2v_runtime)
 
-# The vehicle node and the fleet launcher: the runtime's wiring (V2V-Sim is the sensor).
+# The vehicle node and the fleet launcher: the runtime's wiring. What senses is behind
+# node/sensor_source.h (V2V-Sim's implementation is vehicle/sim_sensor_source.h).
 add_library(v2v_node STATIC node/sweep_processor.cc node/vehicle_node.cc fleet/fleet_launcher.cc fleet/fleet_progress.cc)
-target_link_libraries(v2v_node PUBLIC v2v_runtime v2v_sim PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(v2v_node PUBLIC v2v_runtime PRIVATE nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_node)
 
 # Each vendor backend is its own library so vendor headers stay in one translation unit.

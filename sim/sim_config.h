@@ -86,6 +86,8 @@ struct SimConfig {
 
   int NumFrames() const { return static_cast<int>(snippet.duration_s * snippet.frame_rate_hz + 0.5); }
   double FramePeriodS() const { return 1.0 / snippet.frame_rate_hz; }
+  // The sweep period every consumer of a scenario uses (nodes, fleet, evaluation).
+  int64_t FramePeriodNs() const { return 1'000'000'000LL / snippet.frame_rate_hz; }
 };
 
 // Checks every range; returns the first violation.

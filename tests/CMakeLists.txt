@@ -21,6 +21,11 @@ function(v2v_add_gtest name)
   endif()
 endfunction()
 
+# Module arrows on the sources (runtime/ knows no simulator and no tensors).
+add_test(NAME ModuleArrows.RuntimeAndVehiclePipelineIncludeNoSimulator
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/module_arrows.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(ModuleArrows.RuntimeAndVehiclePipelineIncludeNoSimulator PROPERTIES LABELS unit)
+
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(cli)
@@ -30,3 +35,4 @@ add_subdirectory(compression)
 add_subdirectory(aggregation)
 add_subdirectory(vehicle)
 add_subdirectory(dds_stack)
+add_subdirectory(package)

@@ -35,7 +35,7 @@ StatusOr<std::map<FrameKey, ReferenceFrame>> OfflineReference(const PipelineOpti
                                        " has a trigger offset; run with sim.max_trigger_offset_s = 0");
   at::set_num_threads(o.threads);
   V2V_ASSIGN_OR_RETURN(std::shared_ptr<aggregation::MethodModels> models, aggregation::MethodModels::Load(o, g, {o.method}));
-  const int64_t period_ns = 1'000'000'000LL / scene.config.snippet.frame_rate_hz;
+  const int64_t period_ns = scene.config.FramePeriodNs();
   // One receiver per vehicle for the whole run: LiDAR senders' earlier sweeps are kept, as a node keeps them.
   std::vector<aggregation::Receiver> receivers;
   for (size_t i = 0; i < sdvs.size(); ++i) receivers.emplace_back(o.method, models, period_ns);

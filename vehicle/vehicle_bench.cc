@@ -85,7 +85,7 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
   for (int si = 0; si < n; ++si) {
     const sim::Scene scene = sim::GenerateScene(c, range.first_seed + static_cast<uint64_t>(si));
     const sim::RayCaster caster(scene);
-    const int64_t period_ns = 1'000'000'000LL / scene.config.snippet.frame_rate_hz;
+    const int64_t period_ns = scene.config.FramePeriodNs();
     std::vector<int> senders;
     const int frame = BusiestFrame(scene, c.dataset.first_frame, o.senders, &senders);
     const aggregation::FusionExample ex = aggregation::BuildFusionExample(

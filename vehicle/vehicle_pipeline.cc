@@ -6,8 +6,6 @@
 #include <optional>
 
 #include "aggregation/fusion_method.h"
-#include "sim/labels.h"
-#include "sim/lidar.h"
 
 namespace v2v::vehicle {
 namespace {
@@ -20,12 +18,11 @@ using aggregation::VehicleSweeps;
 
 struct VehiclePipeline::Impl {
   PipelineOptions o;
-  const sim::Scene* scene = nullptr;
+  runtime::SensorSource* sensor = nullptr;
   perception::BevGrid grid;
   int actor = 0;
   RotatedBox footprint;  // this vehicle's box in its own frame
-  int64_t period_ns = 100'000'000;
-  std::unique_ptr<sim::RayCaster> caster;
+  int64_t period_ns = 0;
   std::shared_ptr<aggregation::MethodModels> models;
   std::optional<aggregation::Receiver> receiver;
   aggregation::StageTimes times;
@@ -37,9 +34,10 @@ struct VehiclePipeline::Impl {
   // one is in flight; each is computed once.
   std::map<int, aggregation::Perception> in_flight;
 
-  // The sweeps start, start - period, ... of this vehicle, as aggregation::CastVehicle
-  // would cast them (the same ray caster calls, so the same points).
-  VehicleSweeps Sense(int64_t start_ns) {
+  // The sweeps start, start - period, ... of this vehicle (in emulation the same ray caster
+  // calls as aggregation::CastVehicle, so the same points). One the sensor no longer has
+  // (a live source at start-up) is empty, at the current pose.
+  StatusOr<VehicleSweeps> Sense(int64_t start_ns) {
     aggregation::StageTimer t(&times, Stage::kSense);
     VehicleSweeps v;
     v.actor = actor;
@@ -48,11 +46,14 @@ struct VehiclePipeline::Impl {
       const int64_t s = start_ns - period_ns * k;
       auto it = own_sweeps.find(s);
       if (it == own_sweeps.end()) {
-        const sim::LidarSweep sw = caster->Cast(actor, SimTime::FromNanoseconds(s), o.threads);
+        StatusOr<runtime::SensorSweep> sw = sensor->Sweep(s);
+        if (!sw.ok() && (k == 0 || sw.status().code() != StatusCode::kNotFound)) return sw.status();
         std::vector<perception::BevPoint> pts;
-        pts.reserve(sw.points.size());
-        for (const sim::LidarPoint& p : sw.points) pts.push_back({p.x, p.y, p.z, p.intensity});
-        it = own_sweeps.emplace(s, std::make_pair(std::move(pts), sw.pose.ToSe2())).first;
+        if (sw.ok()) {
+          pts.reserve(sw->points.size());
+          for (const runtime::SensorPoint& p : sw->points) pts.push_back({p.x, p.y, p.z, p.intensity});
+        }
+        it = own_sweeps.emplace(s, std::make_pair(std::move(pts), sw.ok() ? sw->pose : sensor->EgoPose(s))).first;
       }
       v.sweeps.push_back(it->second.first);
       v.sweep_poses.push_back(it->second.second);
@@ -62,33 +63,33 @@ struct VehiclePipeline::Impl {
     return v;
   }
 
-  aggregation::Perception& Perceive(int frame, int64_t start_ns) {
+  StatusOr<aggregation::Perception*> Perceive(int frame, int64_t start_ns) {
     auto it = in_flight.find(frame);
     if (it == in_flight.end()) {
       // A sweep whose deadline never came (a node stopped mid-run) is not kept forever.
       in_flight.erase(in_flight.begin(), in_flight.lower_bound(frame - kMaxInFlight));
-      it = in_flight.emplace(frame, aggregation::Perception(models, Sense(start_ns), footprint, &times)).first;
+      V2V_ASSIGN_OR_RETURN(VehicleSweeps sweeps, Sense(start_ns));
+      it = in_flight.emplace(frame, aggregation::Perception(models, std::move(sweeps), footprint, &times)).first;
     }
-    return it->second;
+    return &it->second;
   }
   static constexpr int kMaxInFlight = 8;
 };
 
-StatusOr<std::unique_ptr<VehiclePipeline>> VehiclePipeline::Create(const PipelineOptions& o, const sim::Scene& scene,
+StatusOr<std::unique_ptr<VehiclePipeline>> VehiclePipeline::Create(const PipelineOptions& o, runtime::SensorSource& sensor,
                                                                    const perception::BevGrid& grid, int actor) {
-  if (actor < 0 || static_cast<size_t>(actor) >= scene.actors.size())
-    return InvalidArgumentError("pipeline: vehicle " + std::to_string(actor) + " is not in the scene");
+  if (actor < 0) return InvalidArgumentError("pipeline: vehicle id " + std::to_string(actor) + " is negative");
+  if (sensor.SweepPeriodNs() <= 0) return InvalidArgumentError("pipeline: the sensor's sweep period must be > 0");
   if (o.threads < 1) return InvalidArgumentError("pipeline: threads must be >= 1");
   std::unique_ptr<VehiclePipeline> p(new VehiclePipeline());
   auto m = std::make_unique<Impl>();
   m->o = o;
-  m->scene = &scene;
+  m->sensor = &sensor;
   m->grid = grid;
   m->actor = actor;
-  m->footprint = sim::OwnFootprint(scene, actor);
-  m->period_ns = 1'000'000'000LL / scene.config.snippet.frame_rate_hz;
+  m->footprint = sensor.EgoFootprint();
+  m->period_ns = sensor.SweepPeriodNs();
   at::set_num_threads(o.threads);
-  m->caster = std::make_unique<sim::RayCaster>(scene);
   auto models = aggregation::MethodModels::Load(o, grid, {o.method});
   if (!models.ok()) return Status(models.status().code(), "pipeline: " + models.status().message());
   m->models = std::move(*models);
@@ -101,12 +102,14 @@ VehiclePipeline::~VehiclePipeline() = default;
 
 StatusOr<runtime::OutgoingMessage> VehiclePipeline::Produce(int frame, int64_t start) {
   Impl& m = *impl_;
-  return m.Perceive(frame, start).Publish(aggregation::SendKind(m.o.method, m.scene->seed, m.actor, frame));
+  V2V_ASSIGN_OR_RETURN(aggregation::Perception* p, m.Perceive(frame, start));
+  return p->Publish(aggregation::SendKind(m.o.method, m.o.send_seed, m.actor, frame));
 }
 
 StatusOr<runtime::DetectionFrame> VehiclePipeline::Fuse(int frame, int64_t start, const std::vector<runtime::FusedFrame>& in) {
   Impl& m = *impl_;
-  V2V_ASSIGN_OR_RETURN(const std::vector<perception::ScoredDetection> dets, m.receiver->Fuse(m.Perceive(frame, start), in));
+  V2V_ASSIGN_OR_RETURN(aggregation::Perception* p, m.Perceive(frame, start));
+  V2V_ASSIGN_OR_RETURN(const std::vector<perception::ScoredDetection> dets, m.receiver->Fuse(*p, in));
   // Earlier sweeps are done; this one stays until the next Fuse, in case its Produce comes
   // after its deadline (a window shorter than the sweep period).
   m.in_flight.erase(m.in_flight.begin(), m.in_flight.lower_bound(frame));

@@ -1,8 +1,8 @@
 // VehiclePipeline: the real perception stack of one SDV inside `v2v node`, behind the
 // runtime's SweepProcessor seam (torch-free header; libtorch stays in the .cc).
 //
-// Produce (sweep end): V2V-Sim ray-casts this vehicle's sweep (rolling shutter, its own
-// trigger time; the past sweeps are cached, not recast) -> BEV of the past 5 sweeps ->
+// Produce (sweep end): this vehicle's sweep from its SensorSource (V2V-Sim's ray caster in
+// emulation; the past sweeps are kept, not asked again) -> BEV of the past 5 sweeps ->
 // backbone -> z, then the message its method sends (aggregation/method.h lists them; the
 // sender side of aggregation/fusion_method.h makes them).
 // Fuse (deadline): the receiver of aggregation/fusion_method.h — exactly what `v2v eval`
@@ -19,22 +19,26 @@
 #include "aggregation/method.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
+#include "runtime/node/sensor_source.h"
 #include "runtime/node/sweep_processor.h"
-#include "sim/scene.h"
 
 namespace v2v::vehicle {
 
 // The method registry is aggregation/method.h; the models and settings are MethodOptions'.
 struct PipelineOptions : aggregation::MethodOptions {
   aggregation::Method method = aggregation::Method::kV2VNetCodec;
-  int threads = 1;  // libtorch and ray-casting threads of this process
+  int threads = 1;  // libtorch threads of this process
+  // The mixed method's per-sweep draw of what to send (aggregation::SendKind): the scene
+  // seed in emulation, so the fleet draws what `v2v eval` draws.
+  uint64_t send_seed = 0;
 };
 
 class VehiclePipeline final : public runtime::SweepProcessor {
  public:
   // Loads the models the method needs (clear error if a file is missing or does not match
-  // the grid). `scene` must outlive the pipeline; `actor` is this vehicle.
-  static StatusOr<std::unique_ptr<VehiclePipeline>> Create(const PipelineOptions& options, const sim::Scene& scene,
+  // the grid). `sensor` (this vehicle's) must outlive the pipeline; `actor` is its id.
+  static StatusOr<std::unique_ptr<VehiclePipeline>> Create(const PipelineOptions& options,
+                                                           runtime::SensorSource& sensor,
                                                            const perception::BevGrid& grid, int actor);
   ~VehiclePipeline() override;
 

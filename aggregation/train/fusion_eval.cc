@@ -71,7 +71,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
   for (int si = 0; si < n; ++si) {
     const sim::Scene scene = sim::GenerateScene(c, range.first_seed + static_cast<uint64_t>(si));
     const sim::RayCaster caster(scene);
-    const int64_t period_ns = 1'000'000'000LL / scene.config.snippet.frame_rate_hz;
+    const int64_t period_ns = scene.config.FramePeriodNs();
     for (int frame = c.dataset.first_frame; frame < scene.NumFrames(); frame += o.frame_stride) {
       const uint64_t key = sim::HashSeed(o.seed, {scene.seed, static_cast<uint64_t>(frame)});
       sim::Rng rng(key);

@@ -8,7 +8,7 @@ namespace v2v::aggregation {
 namespace {
 
 SimDuration SweepPeriod(const sim::Scene& scene) {
-  return SimDuration::Nanoseconds(1'000'000'000LL / scene.config.snippet.frame_rate_hz);
+  return SimDuration::Nanoseconds(scene.config.FramePeriodNs());
 }
 
 }  // namespace

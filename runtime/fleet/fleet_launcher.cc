@@ -64,6 +64,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                                const std::function<void(const FleetProgress&)>& progress) {
   namespace fs = std::filesystem;
   if (o.sdvs.empty()) return InvalidArgumentError("fleet: no SDVs");
+  if (o.sweep_period_ns <= 0) return InvalidArgumentError("fleet: the sweep period must be > 0");
   if (o.dds != "cyclone" && o.dds != "fastdds" && o.dds != "mixed")
     return InvalidArgumentError("fleet: --dds must be cyclone, fastdds or mixed");
   std::error_code ec;
@@ -71,7 +72,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   if (ec) return IoError("fleet: cannot create " + o.out_dir + ": " + ec.message());
 
   const int64_t epoch = SimClock::WallNowNs() + static_cast<int64_t>(o.startup_s * 1e9) -
-                        static_cast<int64_t>(o.first_frame * 100'000'000LL / o.time_scale);
+                        static_cast<int64_t>(static_cast<double>(o.first_frame * o.sweep_period_ns) / o.time_scale);
   std::string fleet_list;
   for (size_t i = 0; i < o.sdvs.size(); ++i) fleet_list += (i ? "," : "") + std::to_string(o.sdvs[i]);
 
@@ -101,7 +102,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   }
 
   const auto t0 = std::chrono::steady_clock::now();
-  const double run_s = o.startup_s + (o.num_frames * 0.1 + 0.5) / o.time_scale;
+  const double run_s = o.startup_s + (o.num_frames * static_cast<double>(o.sweep_period_ns) * 1e-9 + 0.5) / o.time_scale;
   double stalled_s = 0;
   for (const auto& st : o.stalls) stalled_s += st.for_s;
   const double timeout_s = run_s + 20.0 + stalled_s;
@@ -231,7 +232,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
     }
     nodes.push_back(n);
   }
-  const double sim_seconds = o.num_frames * 0.1;
+  const double sim_seconds = o.num_frames * static_cast<double>(o.sweep_period_ns) * 1e-9;
   nlohmann::json j;
   j["seed"] = o.seed;
   j["sdvs"] = o.sdvs;

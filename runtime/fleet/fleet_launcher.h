@@ -25,6 +25,7 @@ struct FleetOptions {
   std::vector<uint32_t> sdvs;      // vehicle ids (the first is the recording vehicle)
   int first_frame = 0;
   int num_frames = 50;
+  int64_t sweep_period_ns = 100'000'000;  // the scenario's (frame rate); the run's length and epoch
   double time_scale = 1.0;
   double startup_s = 3.0;          // wall time for processes to start and discover
   std::string dds = "cyclone";     // cyclone | fastdds | mixed (alternating per node)

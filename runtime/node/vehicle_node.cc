@@ -24,7 +24,6 @@
 namespace v2v::runtime {
 namespace {
 
-constexpr int64_t kSweepPeriodNs = 100'000'000;
 constexpr size_t kHeaderBytes = 120;  // FeatureFrame fields around the bitstream, on the wire
 
 double ThreadCpuMs() {
@@ -57,7 +56,8 @@ size_t WireBytes(const AnyMessage& m) {
 
 struct VehicleNode::Impl {
   NodeOptions o;
-  const sim::Scene* scene = nullptr;
+  SensorSource* sensor = nullptr;
+  int64_t period_ns = 0;  // the sensor's
   std::unique_ptr<SweepProcessor> processor;
   std::unique_ptr<Transport> transport;
   std::unique_ptr<Writer> feature_writer, lidar_writer, shared_writer, detection_writer;
@@ -97,10 +97,6 @@ struct VehicleNode::Impl {
       a.dds_lost += st.samples_lost;
       a.dds_rejected += st.samples_rejected;
     }
-  }
-
-  Se2 PoseAt(int64_t t_ns) const {
-    return scene->actors.at(o.id).track.PoseAt(SimTime::FromNanoseconds(t_ns));
   }
 
   // One of this node's own recent samples, handed back by DDS. Any other sample claiming our
@@ -183,7 +179,7 @@ struct VehicleNode::Impl {
         Transmission t;
         t.sender = h.sender_id;
         t.seq = h.seq;
-        t.ready_ns = h.sweep_start_ns + kSweepPeriodNs;
+        t.ready_ns = h.sweep_start_ns + period_ns;
         t.bytes = WireBytes(m);
         t.sender_position = Eigen::Vector2d(h.pose.x, h.pose.y);
         link->Submit(t);
@@ -219,7 +215,7 @@ struct VehicleNode::Impl {
     h.sender_id = o.id;
     h.seq = static_cast<uint64_t>(frame);
     h.sweep_start_ns = start_ns;
-    h.pose = ToPose6(PoseAt(start_ns));
+    h.pose = ToPose6(sensor->EgoPose(start_ns));
     uint32_t last_crc = 0;
     size_t last_sent_bytes = 0;
     if (auto* f = std::get_if<FeatureFrame>(&out)) {
@@ -241,8 +237,6 @@ struct VehicleNode::Impl {
     if (out.index() != 0) {
       own_recent.emplace_back(h.seq, last_crc, last_sent_bytes);
       if (own_recent.size() > 16) own_recent.pop_front();
-    }
-    if (out.index() != 0) {
       ++summary.sent_frames;
       summary.sent_bytes += last_sent_bytes;
     }
@@ -253,7 +247,8 @@ struct VehicleNode::Impl {
   Status Deadline(int frame, int64_t start_ns, int64_t lateness_ns) {
     const double c0 = ThreadCpuMs();
     const int64_t deadline = start_ns + o.window.window_ns;
-    link->SetReceiverPosition(PoseAt(start_ns).translation());
+    const Se2 receiver_pose = sensor->EgoPose(start_ns);
+    link->SetReceiverPosition(receiver_pose.translation());
     for (const LinkOutcome& out : link->Advance(deadline)) {
       auto it = pending.find({out.sender, out.seq});
       if (it == pending.end()) continue;
@@ -264,7 +259,7 @@ struct VehicleNode::Impl {
       }
       ++summary.accounting.delivered;
       const FrameHeader& h = HeaderOf(it->second);
-      summary.arrival_latency_ms.push_back(static_cast<double>(out.arrival_ns - (h.sweep_start_ns + kSweepPeriodNs)) * 1e-6);
+      summary.arrival_latency_ms.push_back(static_cast<double>(out.arrival_ns - (h.sweep_start_ns + period_ns)) * 1e-6);
       WindowEntry<AnyMessage> e;
       e.sender = out.sender;
       e.seq = out.seq;
@@ -275,7 +270,6 @@ struct VehicleNode::Impl {
       window.Insert(std::move(e), start_ns);
     }
     const auto set = window.Collect(start_ns);
-    const Se2 receiver_pose = PoseAt(start_ns);
     std::vector<FusedFrame> inputs;
     nlohmann::json senders = nlohmann::json::array(), dts = nlohmann::json::array();
     for (const auto& e : set) {
@@ -290,9 +284,9 @@ struct VehicleNode::Impl {
     det.header.sender_id = o.id;
     det.header.seq = static_cast<uint64_t>(frame);
     det.header.sweep_start_ns = start_ns;
-    det.header.pose = ToPose6(PoseAt(start_ns));
+    det.header.pose = ToPose6(receiver_pose);
     const Status st = detection_writer->Publish(det);
-    summary.e2e_latency_ms.push_back(static_cast<double>(clock.NowNs() - (start_ns + kSweepPeriodNs)) * 1e-6);
+    summary.e2e_latency_ms.push_back(static_cast<double>(clock.NowNs() - (start_ns + period_ns)) * 1e-6);
     summary.cpu_ms_fuse += ThreadCpuMs() - c0;
     ++summary.sweeps;
     const auto sent = sent_log[frame];
@@ -309,22 +303,20 @@ struct VehicleNode::Impl {
   }
 };
 
-StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& options, const sim::Scene& scene,
+StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& options, SensorSource& sensor,
                                                            std::unique_ptr<SweepProcessor> processor) {
   if (!processor) return InvalidArgumentError("node: no sweep processor");
-  if (options.id >= scene.actors.size()) return InvalidArgumentError("node: vehicle id " + std::to_string(options.id) + " is not in the scene");
-  if (scene.actors[options.id].parked) return InvalidArgumentError("node: vehicle " + std::to_string(options.id) + " is parked");
-  if (options.num_frames < 1 || options.first_frame < 0 || options.first_frame + options.num_frames > scene.NumFrames())
-    return InvalidArgumentError("node: frames [" + std::to_string(options.first_frame) + ", " +
-                                std::to_string(options.first_frame + options.num_frames) + ") are outside the snippet");
+  if (sensor.SweepPeriodNs() <= 0) return InvalidArgumentError("node: the sensor's sweep period must be > 0");
+  if (sensor.Schedule().empty()) return InvalidArgumentError("node: the sensor schedules no sweeps");
   if (options.time_scale <= 0) return InvalidArgumentError("node: time scale must be > 0");
   std::unique_ptr<VehicleNode> node(new VehicleNode());
   auto impl = std::make_unique<Impl>();
   impl->o = options;
   impl->o.limits.self_id = options.id;
   impl->o.limits.known_senders = std::set<uint32_t>(options.fleet.begin(), options.fleet.end());
-  impl->o.limits.max_age_ns = std::max(impl->o.limits.max_age_ns, options.window.max_age_ns + kSweepPeriodNs);
-  impl->scene = &scene;
+  impl->sensor = &sensor;
+  impl->period_ns = sensor.SweepPeriodNs();
+  impl->o.limits.max_age_ns = std::max(impl->o.limits.max_age_ns, options.window.max_age_ns + impl->period_ns);
   impl->processor = std::move(processor);
   impl->window = FusionWindow<AnyMessage>(options.window);
   impl->limiter = SenderRateLimiter(options.max_sender_rate_hz, options.max_sender_burst);
@@ -373,10 +365,9 @@ StatusOr<NodeSummary> VehicleNode::Run() {
     int64_t start;
   };
   std::vector<Event> events;
-  for (int k = m.o.first_frame; k < m.o.first_frame + m.o.num_frames; ++k) {
-    const int64_t start = m.scene->SweepStart(static_cast<int>(m.o.id), k).ns();
-    events.push_back({start + kSweepPeriodNs, 0, k, start});
-    events.push_back({start + m.o.window.window_ns, 1, k, start});
+  for (const SweepSlot& s : m.sensor->Schedule()) {
+    events.push_back({s.start_ns + m.period_ns, 0, s.frame, s.start_ns});
+    events.push_back({s.start_ns + m.o.window.window_ns, 1, s.frame, s.start_ns});
   }
   std::sort(events.begin(), events.end(),
             [](const Event& a, const Event& b) { return std::tie(a.t, a.kind, a.frame) < std::tie(b.t, b.kind, b.frame); });

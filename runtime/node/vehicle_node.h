@@ -1,4 +1,5 @@
-// VehicleNode: one SDV as one process. Per sweep of its own LiDAR (V2V-Sim trigger time):
+// VehicleNode: one SDV as one process. Per sweep of its own LiDAR (the times its
+// SensorSource schedules: V2V-Sim's trigger times in emulation):
 //   at sweep end       : processor->Produce -> FeatureFrame / LidarFrame / shared
 //                        DetectionFrame (pose, sweep start, CRC filled here) -> publish;
 //   continuously       : take frames of all three kinds from DDS -> validate (drop with a
@@ -19,19 +20,17 @@
 #include "core/status.h"
 #include "runtime/link/link_model.h"
 #include "runtime/messages.h"
+#include "runtime/node/sensor_source.h"
 #include "runtime/node/sweep_processor.h"
 #include "runtime/transport/transport.h"
 #include "runtime/validation.h"
 #include "runtime/window/fusion_window.h"
-#include "sim/scene.h"
 
 namespace v2v::runtime {
 
 struct NodeOptions {
-  uint32_t id = 0;                 // actor id of this SDV in the scene
+  uint32_t id = 0;                 // this SDV's id (the sender id of what it publishes)
   std::vector<uint32_t> fleet;     // all SDV ids (known senders); empty: any
-  int first_frame = 0;
-  int num_frames = 50;
   int64_t epoch_unix_ns = 0;       // wall time of sim time 0
   double time_scale = 1.0;
   Vendor vendor = Vendor::kCyclone;
@@ -87,8 +86,9 @@ struct NodeSummary {
 
 class VehicleNode {
  public:
-  // `scene` gives the node its poses and trigger times; it must outlive the node.
-  static StatusOr<std::unique_ptr<VehicleNode>> Create(const NodeOptions& options, const sim::Scene& scene,
+  // `sensor` gives the node its sweep times, period and poses (the processor reads its
+  // points); it must outlive the node. Runs the sweeps of sensor.Schedule().
+  static StatusOr<std::unique_ptr<VehicleNode>> Create(const NodeOptions& options, SensorSource& sensor,
                                                        std::unique_ptr<SweepProcessor> processor);
   ~VehicleNode();
 

@@ -13,6 +13,7 @@
 #include "perception/own_footprint.h"
 #include "sim/labels.h"
 #include "vehicle/fleet_scorer.h"
+#include "vehicle/sim_sensor_source.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
 #include "sim/sim_config.h"
@@ -42,13 +43,21 @@ uint64_t Count(const std::vector<std::pair<std::string, uint64_t>>& v, const std
 
 class PipelineTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { scene_ = new sim::Scene(sim::GenerateScene(sim::SimConfig(), 300000)); }
-  static void TearDownTestSuite() { delete scene_; }
+  static void SetUpTestSuite() {
+    scene_ = new sim::Scene(sim::GenerateScene(sim::SimConfig(), 300000));
+    sensor_ = SimSensorSource::Create(*scene_, scene_->recording_actor, 0, scene_->NumFrames())->release();
+  }
+  static void TearDownTestSuite() {
+    delete sensor_;
+    delete scene_;
+  }
   static sim::Scene* scene_;
+  static SimSensorSource* sensor_;  // the recording vehicle's
   const int frame_ = 6;
   int64_t Start() const { return scene_->SweepStart(scene_->recording_actor, frame_).ns(); }
 };
 sim::Scene* PipelineTest::scene_ = nullptr;
+SimSensorSource* PipelineTest::sensor_ = nullptr;
 
 TEST(FleetMethodTest, NamesRoundTripAndUnknownIsAnError) {
   for (size_t i = 0; i < std::size(aggregation::kMethods); ++i) {
@@ -96,7 +105,7 @@ TEST(FleetMethodTest, DetectionsSurviveTheWireFormat) {
 TEST_F(PipelineTest, MissingWeightsAreAClearError) {
   PipelineOptions o = Options(Method::kV2VNetCodec);
   o.codec_weights = "/nonexistent/codec.pt";
-  auto p = VehiclePipeline::Create(o, *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto p = VehiclePipeline::Create(o, *sensor_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.status().message().find("/nonexistent/codec.pt"), std::string::npos) << p.status().message();
 }
@@ -106,8 +115,8 @@ TEST_F(PipelineTest, MissingWeightsAreAClearError) {
 // what it would have fused in order.
 TEST_F(PipelineTest, ASweepIsPerceivedOnceWhenTheNextIsProducedBeforeItsDeadline) {
   const int64_t period = 100'000'000;
-  auto in_order = VehiclePipeline::Create(Options(Method::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
-  auto interleaved = VehiclePipeline::Create(Options(Method::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto in_order = VehiclePipeline::Create(Options(Method::kOutput), *sensor_, perception::BevGrid(), scene_->recording_actor);
+  auto interleaved = VehiclePipeline::Create(Options(Method::kOutput), *sensor_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_TRUE(in_order.ok() && interleaved.ok());
   std::vector<runtime::DetectionFrame> a, b;
   for (int k = frame_; k < frame_ + 3; ++k) {
@@ -133,7 +142,7 @@ TEST_F(PipelineTest, ASweepIsPerceivedOnceWhenTheNextIsProducedBeforeItsDeadline
 // Before the link model: a feature message this receiver could never fuse is refused — one
 // of another shape, or longer than the learned codec can produce for its shape.
 TEST_F(PipelineTest, FeatureMessagesItCouldNeverFuseAreRefusedOnArrival) {
-  auto p = VehiclePipeline::Create(Options(Method::kV2VNetCodec), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto p = VehiclePipeline::Create(Options(Method::kV2VNetCodec), *sensor_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_TRUE(p.ok()) << p.status().message();
   auto out = (*p)->Produce(frame_, Start());
   ASSERT_TRUE(out.ok());
@@ -146,7 +155,7 @@ TEST_F(PipelineTest, FeatureMessagesItCouldNeverFuseAreRefusedOnArrival) {
   other_shape.height /= 2;
   EXPECT_EQ((*p)->Admit(runtime::AnyMessage(other_shape)), runtime::RejectReason::kBadShape);
   // Receivers that fuse no features leave feature messages to Fuse's counters.
-  auto output = VehiclePipeline::Create(Options(Method::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto output = VehiclePipeline::Create(Options(Method::kOutput), *sensor_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_TRUE(output.ok());
   EXPECT_EQ((*output)->Admit(runtime::AnyMessage(big)), runtime::RejectReason::kNone);
 }
@@ -159,7 +168,7 @@ TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
   for (const Case& c : {Case{Method::kNoFusion, 0}, Case{Method::kOutput, 3}, Case{Method::kLidar, 2},
                         Case{Method::kV2VNet, 1}, Case{Method::kV2VNetCodec, 1},
                         Case{Method::kV2VNetQuant8, 1}}) {
-    auto p = VehiclePipeline::Create(Options(c.method), *scene_, perception::BevGrid(), scene_->recording_actor);
+    auto p = VehiclePipeline::Create(Options(c.method), *sensor_, perception::BevGrid(), scene_->recording_actor);
     ASSERT_TRUE(p.ok()) << p.status().message();
     auto out = (*p)->Produce(frame_, Start());
     ASSERT_TRUE(out.ok()) << out.status().message();
@@ -195,7 +204,7 @@ TEST_F(PipelineTest, EachMethodSendsItsMessageKind) {
 }
 
 TEST_F(PipelineTest, UndecodableInputsAreCountedAndDoNotChangeTheOutput) {
-  auto p = VehiclePipeline::Create(Options(Method::kMixed), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto p = VehiclePipeline::Create(Options(Method::kMixed), *sensor_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_TRUE(p.ok()) << p.status().message();
   ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
   auto clean = (*p)->Fuse(frame_, Start(), {});
@@ -248,7 +257,9 @@ TEST_F(PipelineTest, Quant8FeaturesOfAnotherVehicleAreFused) {
   const std::vector<int> near = sim::CandidatesAt(scene, frame_);  // moving, within 70 m of the ego
   ASSERT_FALSE(near.empty());
   const int other = near.front();
-  auto sender = VehiclePipeline::Create(Options(Method::kV2VNetQuant8), scene, perception::BevGrid(), other);
+  auto other_sensor = SimSensorSource::Create(scene, other, 0, scene.NumFrames());
+  ASSERT_TRUE(other_sensor.ok());
+  auto sender = VehiclePipeline::Create(Options(Method::kV2VNetQuant8), **other_sensor, perception::BevGrid(), other);
   ASSERT_TRUE(sender.ok()) << sender.status().message();
   const int64_t their_start = scene.SweepStart(other, frame_).ns();
   auto sent = (*sender)->Produce(frame_, their_start);
@@ -256,7 +267,7 @@ TEST_F(PipelineTest, Quant8FeaturesOfAnotherVehicleAreFused) {
   ASSERT_EQ(sent->index(), 1u);
   runtime::AnyMessage m = std::get<runtime::FeatureFrame>(*sent);
   for (Method receiver : {Method::kV2VNetQuant8, Method::kV2VNetCodec}) {
-    auto p = VehiclePipeline::Create(Options(receiver), scene, perception::BevGrid(), scene.recording_actor);
+    auto p = VehiclePipeline::Create(Options(receiver), *sensor_, perception::BevGrid(), scene.recording_actor);
     ASSERT_TRUE(p.ok());
     ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
     auto alone = (*p)->Fuse(frame_, Start(), {});
@@ -275,8 +286,53 @@ TEST_F(PipelineTest, Quant8FeaturesOfAnotherVehicleAreFused) {
   }
 }
 
+// The sensor seam carries everything the pipeline senses: the same sweeps replayed from
+// memory (as a live or recorded source would hand them over) give the same bitstreams and
+// the same detections, bit for bit.
+TEST_F(PipelineTest, ARecordedSensorGivesWhatTheSimulatorGives) {
+  const int64_t period = sensor_->SweepPeriodNs();
+  const int past = perception::BevGrid().past_sweeps;
+  std::vector<runtime::SweepSlot> slots;
+  std::vector<runtime::SensorSweep> sweeps;
+  for (int k = frame_; k < frame_ + 2; ++k) slots.push_back({k, Start() + (k - frame_) * period});
+  for (int64_t t = Start() - (past - 1) * period; t <= slots.back().start_ns; t += period) sweeps.push_back(*sensor_->Sweep(t));
+  runtime::RecordedSensorSource recorded(period, slots, sweeps, sensor_->EgoFootprint());
+  auto live = VehiclePipeline::Create(Options(Method::kV2VNetCodec), *sensor_, perception::BevGrid(), scene_->recording_actor);
+  auto replay = VehiclePipeline::Create(Options(Method::kV2VNetCodec), recorded, perception::BevGrid(), scene_->recording_actor);
+  ASSERT_TRUE(live.ok() && replay.ok());
+  for (const runtime::SweepSlot& slot : slots) {
+    auto a = (*live)->Produce(slot.frame, slot.start_ns);
+    auto b = (*replay)->Produce(slot.frame, slot.start_ns);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(std::get<runtime::FeatureFrame>(*a).bitstream, std::get<runtime::FeatureFrame>(*b).bitstream) << slot.frame;
+    auto da = (*live)->Fuse(slot.frame, slot.start_ns, {});
+    auto db = (*replay)->Fuse(slot.frame, slot.start_ns, {});
+    ASSERT_TRUE(da.ok() && db.ok());
+    ASSERT_EQ(da->detections.size(), db->detections.size());
+    ASSERT_FALSE(da->detections.empty());
+    for (size_t i = 0; i < da->detections.size(); ++i) {
+      EXPECT_EQ(da->detections[i].x, db->detections[i].x);
+      EXPECT_EQ(da->detections[i].score, db->detections[i].score);
+    }
+  }
+}
+
+// A live source at start-up has no past sweeps: they count as empty, not as an error; a
+// missing current sweep is an error the node reports.
+TEST_F(PipelineTest, MissingPastSweepsAreEmptyAndAMissingCurrentSweepIsAnError) {
+  const int64_t period = sensor_->SweepPeriodNs();
+  runtime::RecordedSensorSource only_now(period, {{frame_, Start()}}, {*sensor_->Sweep(Start())}, sensor_->EgoFootprint());
+  auto p = VehiclePipeline::Create(Options(Method::kV2VNetCodec), only_now, perception::BevGrid(), scene_->recording_actor);
+  ASSERT_TRUE(p.ok());
+  EXPECT_TRUE((*p)->Produce(frame_, Start()).ok());
+  EXPECT_TRUE((*p)->Fuse(frame_, Start(), {}).ok());
+  const auto later = (*p)->Produce(frame_ + 1, Start() + period);
+  ASSERT_FALSE(later.ok());
+  EXPECT_EQ(later.status().code(), StatusCode::kNotFound) << later.status().message();
+}
+
 TEST_F(PipelineTest, NoFusionIgnoresWhatItHears) {
-  auto p = VehiclePipeline::Create(Options(Method::kNoFusion), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto p = VehiclePipeline::Create(Options(Method::kNoFusion), *sensor_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_TRUE(p.ok());
   auto sent = (*p)->Produce(frame_, Start());
   ASSERT_TRUE(sent.ok());
@@ -292,7 +348,7 @@ TEST_F(PipelineTest, NoFusionIgnoresWhatItHears) {
 // published DetectionFrame never contains it, and the box the sender put 10 m beside the
 // receiver gets through.
 TEST_F(PipelineTest, ASendersBoxOnTheReceiverIsNeverPublished) {
-  auto p = VehiclePipeline::Create(Options(Method::kOutput), *scene_, perception::BevGrid(), scene_->recording_actor);
+  auto p = VehiclePipeline::Create(Options(Method::kOutput), *sensor_, perception::BevGrid(), scene_->recording_actor);
   ASSERT_TRUE(p.ok()) << p.status().message();
   ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
   const RotatedBox own = sim::OwnFootprint(*scene_, scene_->recording_actor);
