@@ -160,6 +160,7 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
   }
   o.out_dir = a.out;
   o.topic_suffix = a.topic_suffix;
+  o.ros2_objects = a.ros2_objects;
   o.netns_prefix = a.netns_prefix;
   if (!a.dds_config.empty()) o.node_args.insert(o.node_args.end(), {"--dds-config", a.dds_config});
   runtime::SecurityFiles observer;

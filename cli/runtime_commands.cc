@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -38,6 +39,26 @@ void InstallHandler(void (*fn)(int)) {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+// A ROS 2 topic name as rcl accepts it: "/" then "/"-separated tokens of [A-Za-z0-9_], not
+// starting with a digit, no empty token. Returns "" or the error (CLI11 validator).
+std::string Ros2TopicName(const std::string& name) {
+  const std::string bad = "not a ROS 2 topic name (want /a/b_c, tokens of letters, digits, _): " + name;
+  if (name.size() < 2 || name[0] != '/' || name.back() == '/') return bad;
+  bool token_start = true;
+  for (size_t i = 1; i < name.size(); ++i) {
+    const char c = name[i];
+    if (c == '/') {
+      if (token_start) return bad;
+      token_start = true;
+      continue;
+    }
+    const bool alnum = std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+    if (!alnum || (token_start && std::isdigit(static_cast<unsigned char>(c)))) return bad;
+    token_start = false;
+  }
+  return "";
+}
+
 std::vector<uint32_t> ParseIds(const std::string& s) {
   std::vector<uint32_t> ids;
   std::stringstream ss(s);
@@ -70,6 +91,7 @@ struct NodeArgs {
   std::string dds_config;
   std::string secure;  // fleet PKI directory (deploy/security/make_fleet_pki.sh)
   int domain = 0;
+  std::string ros2_objects;
 };
 
 void RunNode(const GlobalOptions& g, const NodeArgs& a) {
@@ -109,6 +131,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   o.link.seed = a.seed;
   o.metrics_path = a.metrics;
   o.topic_suffix = a.topic_suffix;
+  o.ros2_objects_topic = a.ros2_objects;
   std::unique_ptr<runtime::SweepProcessor> processor;
   if (a.pipeline.method == "synthetic") {
     auto synthetic = std::make_unique<runtime::SyntheticProcessor>(a.payload_bytes);
@@ -155,6 +178,9 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates runs)");
     cmd->add_option("--dds-config", a->dds_config, "vendor XML (default: the built-in loopback config, deploy/dds/)")->check(CLI::ExistingFile);
     cmd->add_option("--domain", a->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
+    cmd->add_option("--ros2-objects", a->ros2_objects, "also publish the fused objects as Autoware PredictedObjects on this ROS 2 "
+                                                        "topic (e.g. /perception/object_recognition/objects; DDS topic rt/...); docs/integration.md")
+        ->check(Ros2TopicName);
     cmd->add_option("--secure", a->secure, "DDS Security with identity vehicle_<id> from this fleet PKI directory "
                                            "(deploy/security/make_fleet_pki.sh); docs/security.md")->check(CLI::ExistingDirectory);
     cmd->callback([&g, a] { RunNode(g, *a); });
@@ -180,6 +206,8 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--skew", a->skews, "fault injection: SDV INDEX's clock runs MS sim milliseconds ahead (> 0) or behind (INDEX:MS, repeatable)");
     cmd->add_option("--kill", a->kills, "fault injection: SIGKILL SDV INDEX after SECONDS (INDEX:SECONDS, repeatable)");
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates concurrent fleets)");
+    cmd->add_flag("--ros2-objects", a->ros2_objects, "each vehicle also publishes Autoware PredictedObjects on "
+                                                     "/v2v<suffix>/vehicle_<id>/perception/object_recognition/objects (docs/integration.md)");
     cmd->add_option("--netns-prefix", a->netns_prefix, "run node i in network namespace PREFIXi (see deploy/netns/fleet_netns.sh)");
     cmd->add_option("--dds-config", a->dds_config, "vendor XML for every node (with --netns-prefix: the generated one)")->check(CLI::ExistingFile);
     cmd->add_option("--secure", a->secure_pki, "DDS Security (authenticated, access-controlled, encrypted) with the fleet PKI "

@@ -21,3 +21,4 @@ add_custom_command(
 add_library(v2v_idl_fastdds STATIC ${FASTDDS_GEN_SOURCES})
 target_include_directories(v2v_idl_fastdds SYSTEM PUBLIC $<BUILD_INTERFACE:${FASTDDS_GEN_DIR}>)
 target_link_libraries(v2v_idl_fastdds PUBLIC fastrtps fastcdr)
+add_subdirectory(ros2)

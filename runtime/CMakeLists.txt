@@ -6,11 +6,11 @@ configure_file(transport/builtin_configs.h.in ${CMAKE_CURRENT_BINARY_DIR}/genera
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml)
 
-add_library(v2v_runtime STATIC qos.cc pose6.cc validation.cc link/link_model.cc transport/transport.cc transport/security.cc)
+add_library(v2v_runtime STATIC qos.cc pose6.cc validation.cc predicted_objects.cc link/link_model.cc transport/transport.cc transport/security.cc)
 target_link_libraries(v2v_runtime PUBLIC v2v_core PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
 # Public headers: messages, validation, QoS, link model, window, transport (not the vendor paths).
 target_sources(v2v_runtime PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
-  messages.h validation.h qos.h pose6.h sim_clock.h link/link_model.h window/fusion_window.h
+  messages.h ros2_messages.h predicted_objects.h validation.h qos.h pose6.h sim_clock.h link/link_model.h window/fusion_window.h
   transport/transport.h transport/security.h)
 v2v_target_warnings(v2v_runtime)
 
@@ -21,8 +21,8 @@ target_link_libraries(v2v_node PUBLIC v2v_runtime PRIVATE nlohmann_json::nlohman
 v2v_target_warnings(v2v_node)
 
 # Each vendor backend is its own library so vendor headers stay in one translation unit.
-add_library(v2v_transport_cyclone STATIC transport/cyclone_transport.cc transport/cyclone_raw_path.cc)
-target_link_libraries(v2v_transport_cyclone PRIVATE v2v_core v2v_idl_cyclone)
+add_library(v2v_transport_cyclone STATIC transport/cyclone_transport.cc transport/cyclone_raw_path.cc transport/cyclone_ros2.cc)
+target_link_libraries(v2v_transport_cyclone PRIVATE v2v_core v2v_idl_cyclone v2v_ros2_idl_cyclone)
 target_include_directories(v2v_transport_cyclone PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 v2v_target_warnings(v2v_transport_cyclone)
 # Debian ships Cyclone's DDS Security plugins outside the loader's search path.
@@ -35,7 +35,7 @@ else()
 endif()
 target_compile_definitions(v2v_transport_cyclone PRIVATE V2V_CYCLONE_SECURITY_DIR="${V2V_CYCLONE_SECURITY_DIR}")
 
-add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc transport/fastdds_raw_path.cc)
-target_link_libraries(v2v_transport_fastdds PRIVATE v2v_core v2v_idl_fastdds)
+add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc transport/fastdds_raw_path.cc transport/fastdds_ros2.cc)
+target_link_libraries(v2v_transport_fastdds PRIVATE v2v_core v2v_idl_fastdds v2v_ros2_idl_fastdds)
 target_include_directories(v2v_transport_fastdds PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 v2v_target_warnings(v2v_transport_fastdds)

@@ -5,8 +5,11 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <variant>
 #include <vector>
+
+#include "runtime/ros2_messages.h"
 
 namespace v2v::runtime {
 
@@ -68,10 +71,16 @@ struct FleetControl {
   uint64_t run_id = 0;
 };
 
-// Topic kinds (frozen ids); each topic carries exactly one message type.
-enum class TopicKind : uint8_t { kFeatureFrame = 0, kLidarFrame = 1, kDetectionFrame = 2, kFleetControl = 3 };
+// Topic kinds (frozen ids); each topic carries exactly one message type. The ROS 2 kinds use
+// ROS 2's DDS type names (idl/ros2/), for vehicle stacks.
+enum class TopicKind : uint8_t {
+  kFeatureFrame = 0, kLidarFrame = 1, kDetectionFrame = 2, kFleetControl = 3, kRos2PredictedObjects = 4
+};
 
-using AnyMessage = std::variant<FeatureFrame, LidarFrame, DetectionFrame, FleetControl>;
+inline bool IsRos2Kind(TopicKind k) { return k == TopicKind::kRos2PredictedObjects; }
+
+// Alternatives in TopicKind order.
+using AnyMessage = std::variant<FeatureFrame, LidarFrame, DetectionFrame, FleetControl, ros2::PredictedObjects>;
 
 // The TopicKind a message alternative belongs to.
 inline TopicKind KindOf(const AnyMessage& m) { return static_cast<TopicKind>(m.index()); }
@@ -83,8 +92,14 @@ inline const char* DefaultTopicName(TopicKind k) {
     case TopicKind::kLidarFrame: return "v2v_lidar";
     case TopicKind::kDetectionFrame: return "v2v_detections";
     case TopicKind::kFleetControl: return "v2v_fleet_control";
+    case TopicKind::kRos2PredictedObjects: return "rt/perception/object_recognition/objects";  // Autoware's
   }
   return "v2v_unknown";
+}
+
+// The DDS topic of a ROS 2 topic name: "/a/b" -> "rt/a/b" (rmw's prefix for topics).
+inline std::string DdsTopicOfRos2(const std::string& ros_topic) {
+  return "rt" + (ros_topic.empty() || ros_topic[0] != '/' ? "/" + ros_topic : ros_topic);
 }
 
 }  // namespace v2v::runtime

@@ -22,16 +22,26 @@ QosProfile ControlQos() {
   return q;
 }
 
+QosProfile Ros2ObjectsQos() {
+  QosProfile q;
+  q.name = "ros2_objects";
+  q.reliability = Reliability::kReliable;
+  q.history_depth = 1;
+  q.max_samples = 1;
+  return q;
+}
+
 StatusOr<QosProfile> QosProfileByName(const std::string& name) {
   if (name == "sensor_stream") return SensorStreamQos();
   if (name == "control") return ControlQos();
+  if (name == "ros2_objects") return Ros2ObjectsQos();
   if (name == "reliable_stream") {
     QosProfile q = SensorStreamQos();
     q.name = name;
     q.reliability = Reliability::kReliable;
     return q;
   }
-  return NotFoundError("unknown QoS profile '" + name + "' (sensor_stream, control, reliable_stream)");
+  return NotFoundError("unknown QoS profile '" + name + "' (sensor_stream, control, reliable_stream, ros2_objects)");
 }
 
 }  // namespace v2v::runtime

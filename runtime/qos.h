@@ -33,8 +33,11 @@ struct QosProfile {
 //     the radio has no ACKs, so DDS reliability must not hide modelled loss.
 //  "control": fleet control — reliable, transient local, keep last 8.
 //  "reliable_stream": reliable variant of sensor_stream for loopback benchmarks.
+//  "ros2_objects": fused objects for a ROS 2 stack — reliable, volatile, keep last 1, as
+//     Autoware publishes PredictedObjects (idl/ros2/README.md).
 StatusOr<QosProfile> QosProfileByName(const std::string& name);
 QosProfile SensorStreamQos();
 QosProfile ControlQos();
+QosProfile Ros2ObjectsQos();
 
 }  // namespace v2v::runtime

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -60,6 +61,12 @@ int64_t SkewNs(const FleetOptions& o, size_t index) {
 
 }  // namespace
 
+std::string Ros2ObjectsTopic(const std::string& topic_suffix, uint32_t id) {
+  std::string ns = "/v2v";
+  for (char c : topic_suffix) ns += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return ns + "/vehicle_" + std::to_string(id) + "/perception/object_recognition/objects";
+}
+
 StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* interrupt,
                                const std::function<void(const FleetProgress&)>& progress) {
   namespace fs = std::filesystem;
@@ -92,6 +99,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                              std::to_string(o.rate_scale), "--metrics",
                              (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".jsonl")).string()});
     if (!o.topic_suffix.empty()) args.insert(args.end(), {"--topic-suffix", o.topic_suffix});
+    if (o.ros2_objects) args.insert(args.end(), {"--ros2-objects", Ros2ObjectsTopic(o.topic_suffix, id)});
     args.insert(args.end(), o.node_args.begin(), o.node_args.end());
     if (o.rate_mbps > 0) args.insert(args.end(), {"--rate-mbps", std::to_string(o.rate_mbps)});
     NodeResult r;

@@ -36,6 +36,8 @@ struct FleetOptions {
   double rate_scale = 1.0;
   double rate_mbps = 0.0;          // > 0: flat radio rate instead of the distance table
   std::string topic_suffix;        // isolates concurrent fleets
+  // Each node also publishes Autoware PredictedObjects on Ros2ObjectsTopic(topic_suffix, id).
+  bool ros2_objects = false;
   std::string netns_prefix;        // non-empty: node i runs in network namespace <prefix><i> (ip netns exec)
   std::string out_dir;             // node_<id>.jsonl, node_<id>.log, report.json
   std::vector<std::pair<size_t, double>> kill_after;  // (sdv index, wall seconds after start): SIGKILL
@@ -46,6 +48,11 @@ struct FleetOptions {
   std::vector<Stall> stalls;
   std::vector<std::pair<size_t, double>> clock_skew_ms;  // (sdv index, ms): that node's clock runs ahead (> 0) or behind
 };
+
+// The ROS 2 topic of vehicle `id`'s objects in a fleet: one ROS namespace per vehicle,
+// /v2v<suffix>/vehicle_<id>/perception/object_recognition/objects (suffix characters other
+// than letters, digits and _ become _).
+std::string Ros2ObjectsTopic(const std::string& topic_suffix, uint32_t id);
 
 struct NodeResult {
   uint32_t id = 0;

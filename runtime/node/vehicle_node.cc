@@ -16,6 +16,7 @@
 #include "core/se3.h"
 #include "core/crc32c.h"
 #include "runtime/pose6.h"
+#include "runtime/predicted_objects.h"
 #include "runtime/node/plausibility.h"
 #include "runtime/node/rate_limiter.h"
 #include "runtime/node/sequence_claims.h"
@@ -35,7 +36,8 @@ double ThreadCpuMs() {
 // The header of whichever message kind it is.
 FrameHeader& HeaderOf(AnyMessage& m) {
   return std::visit([](auto& x) -> FrameHeader& {
-    if constexpr (std::is_same_v<std::decay_t<decltype(x)>, FleetControl>) {
+    using T = std::decay_t<decltype(x)>;
+    if constexpr (std::is_same_v<T, FleetControl> || std::is_same_v<T, ros2::PredictedObjects>) {
       static FrameHeader none;
       return none;
     } else {
@@ -61,6 +63,7 @@ struct VehicleNode::Impl {
   std::unique_ptr<SweepProcessor> processor;
   std::unique_ptr<Transport> transport;
   std::unique_ptr<Writer> feature_writer, lidar_writer, shared_writer, detection_writer;
+  std::unique_ptr<Writer> ros2_objects_writer;  // null unless NodeOptions::ros2_objects_topic
   std::unique_ptr<Reader> feature_reader, lidar_reader, shared_reader;
   std::unique_ptr<LinkModel> link;
   FusionWindow<AnyMessage> window;
@@ -285,7 +288,8 @@ struct VehicleNode::Impl {
     det.header.seq = static_cast<uint64_t>(frame);
     det.header.sweep_start_ns = start_ns;
     det.header.pose = ToPose6(receiver_pose);
-    const Status st = detection_writer->Publish(det);
+    Status st = detection_writer->Publish(det);
+    if (st.ok() && ros2_objects_writer) st = ros2_objects_writer->Publish(ToPredictedObjects(det));
     summary.e2e_latency_ms.push_back(static_cast<double>(clock.NowNs() - (start_ns + period_ns)) * 1e-6);
     summary.cpu_ms_fuse += ThreadCpuMs() - c0;
     ++summary.sweeps;
@@ -346,6 +350,11 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
   V2V_ASSIGN_OR_RETURN(impl->shared_writer, tr.CreateWriter(TopicKind::kDetectionFrame, shared, wq));
   V2V_ASSIGN_OR_RETURN(impl->shared_reader, tr.CreateReader(TopicKind::kDetectionFrame, shared, rq));
   V2V_ASSIGN_OR_RETURN(impl->detection_writer, tr.CreateWriter(TopicKind::kDetectionFrame, detections, wq));
+  if (!options.ros2_objects_topic.empty()) {
+    V2V_ASSIGN_OR_RETURN(impl->ros2_objects_writer, tr.CreateWriter(TopicKind::kRos2PredictedObjects,
+                                                                    DdsTopicOfRos2(options.ros2_objects_topic),
+                                                                    Ros2ObjectsQos()));
+  }
   if (!options.metrics_path.empty()) {
     impl->metrics.open(options.metrics_path, std::ios::out | std::ios::trunc);
     if (!impl->metrics) return IoError("node: cannot write metrics file " + options.metrics_path);

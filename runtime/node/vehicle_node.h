@@ -4,7 +4,8 @@
 //                        DetectionFrame (pose, sweep start, CRC filled here) -> publish;
 //   continuously       : take frames of all three kinds from DDS -> validate (drop with a
 //                        counted reason) -> link model (this receiver's radio);
-//   at the deadline    : link outcomes -> fusion window -> processor->Fuse -> DetectionFrame.
+//   at the deadline    : link outcomes -> fusion window -> processor->Fuse -> DetectionFrame
+//                        (and, for a ROS 2 stack, the same as Autoware PredictedObjects).
 // Everything is scheduled on the sim clock, so results do not depend on host speed as long
 // as deadlines are met (misses are counted). Writes one JSON line per sweep and a summary
 // line at the end (docs/runtime.md lists the fields). Stop() (e.g. from SIGTERM) ends the
@@ -43,6 +44,9 @@ struct NodeOptions {
   double max_sender_burst = 5.0;
   int64_t miss_tolerance_ns = 20'000'000;  // lateness (sim) beyond which an event is a deadline miss
   std::string metrics_path;        // JSON lines; empty: none
+  // ROS 2 topic (e.g. /perception/object_recognition/objects) on which the fused detections
+  // also go as Autoware PredictedObjects (runtime/predicted_objects.h); empty: not published.
+  std::string ros2_objects_topic;
 };
 
 // Every sample DDS handed the node, followed to where it ended. The stages add up:

@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "runtime/transport/builtin_configs.h"
+#include "runtime/transport/cyclone_ros2.h"
 #include "runtime/transport/transport_internal.h"
 #include "v2v_messages.h"
 
@@ -28,12 +29,18 @@ const dds_topic_descriptor_t* Descriptor(TopicKind k) {
     case TopicKind::kLidarFrame: return &v2v_LidarFrame_desc;
     case TopicKind::kDetectionFrame: return &v2v_DetectionFrame_desc;
     case TopicKind::kFleetControl: return &v2v_FleetControl_desc;
+    case TopicKind::kRos2PredictedObjects: return CycloneRos2Descriptor(k);
   }
   return nullptr;
 }
 
-dds_qos_t* MakeQos(const QosProfile& q) {
+dds_qos_t* MakeQos(const QosProfile& q, TopicKind kind) {
   dds_qos_t* qos = dds_create_qos();
+  // ROS 2 types go as XCDR1, as rmw_cyclonedds sends them (idl/ros2/README.md).
+  if (IsRos2Kind(kind)) {
+    const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
+    dds_qset_data_representation(qos, 1, xcdr1);
+  }
   auto dur = [](int64_t ns) { return ns > 0 ? static_cast<dds_duration_t>(ns) : DDS_INFINITY; };
   dds_qset_reliability(qos, q.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
                        q.max_blocking_ns);
@@ -156,6 +163,7 @@ class CycloneWriter final : public Writer {
         rc = dds_write(writer_, &c);
         break;
       }
+      case TopicKind::kRos2PredictedObjects: rc = CycloneWriteRos2(writer_, m); break;
     }
     return rc == DDS_RETCODE_OK ? Status::Ok() : DdsError("write", rc);
   }
@@ -288,6 +296,7 @@ class CycloneReader final : public Reader {
         const auto* c = static_cast<const v2v_FleetControl*>(sample);
         return FleetControl{c->command, c->epoch_unix_ns, c->time_scale, c->run_id};
       }
+      case TopicKind::kRos2PredictedObjects: return CycloneRos2FromSample(kind_, sample);
     }
     return FleetControl{};
   }
@@ -336,7 +345,7 @@ class CycloneTransport final : public Transport {
   StatusOr<std::unique_ptr<Writer>> CreateWriter(TopicKind kind, const std::string& topic,
                                                  const QosProfile& q) override {
     V2V_ASSIGN_OR_RETURN(dds_entity_t t, Topic(kind, topic));
-    dds_qos_t* qos = MakeQos(q);
+    dds_qos_t* qos = MakeQos(q, kind);
     const dds_entity_t w = dds_create_writer(participant_, t, qos, nullptr);
     dds_delete_qos(qos);
     if (w < 0) return DdsError("create_writer", w);
@@ -346,7 +355,7 @@ class CycloneTransport final : public Transport {
   StatusOr<std::unique_ptr<Reader>> CreateReader(TopicKind kind, const std::string& topic,
                                                  const QosProfile& q) override {
     V2V_ASSIGN_OR_RETURN(dds_entity_t t, Topic(kind, topic));
-    dds_qos_t* qos = MakeQos(q);
+    dds_qos_t* qos = MakeQos(q, kind);
     const dds_entity_t r = dds_create_reader(participant_, t, qos, nullptr);
     dds_delete_qos(qos);
     if (r < 0) return DdsError("create_reader", r);

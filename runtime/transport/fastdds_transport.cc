@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "runtime/transport/builtin_configs.h"
+#include "runtime/transport/fastdds_ros2.h"
 #include "runtime/transport/transport_internal.h"
 #include "v2v_messagesPubSubTypes.h"
 
@@ -37,6 +38,7 @@ dds::TypeSupport MakeType(TopicKind k) {
     case TopicKind::kLidarFrame: return dds::TypeSupport(new ::v2v::LidarFramePubSubType());
     case TopicKind::kDetectionFrame: return dds::TypeSupport(new ::v2v::DetectionFramePubSubType());
     case TopicKind::kFleetControl: return dds::TypeSupport(new ::v2v::FleetControlPubSubType());
+    case TopicKind::kRos2PredictedObjects: return FastRos2Type(k);
   }
   return dds::TypeSupport(nullptr);
 }
@@ -169,6 +171,7 @@ class FastWriter final : public Writer {
         ok = writer_->write(&s);
         break;
       }
+      case TopicKind::kRos2PredictedObjects: ok = FastWriteRos2(writer_, m); break;
     }
     return ok ? Status::Ok() : FastError("write failed");
   }
@@ -247,6 +250,7 @@ class FastReader final : public Reader {
             r.message = FleetControl{s.command(), s.epoch_unix_ns(), s.time_scale(), s.run_id()};
           break;
         }
+        case TopicKind::kRos2PredictedObjects: rc = FastTakeRos2(reader_, kind_, &r.message, &info); break;
       }
       if (rc == ReturnCode_t::RETCODE_NO_DATA) break;
       if (rc != ReturnCode_t::RETCODE_OK) return FastError("take_next_sample failed");

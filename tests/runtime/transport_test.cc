@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <functional>
 #include <thread>
 
@@ -183,6 +185,76 @@ TEST_P(TransportTest, DetectionLidarAndControlMessagesRoundTrip) {
     EXPECT_EQ(c.time_scale, 0.5);
     EXPECT_EQ(c.run_id, 99u);
   }
+}
+
+// Every field of a ROS 2 message, exactly (hex floats), for comparing two of them.
+std::string Dump(const ros2::PredictedObjects& m) {
+  std::string s;
+  char b[64];
+  auto num = [&](double v) { std::snprintf(b, sizeof(b), "%a ", v), s += b; };
+  auto vec = [&](const ros2::Vector3& v) { num(v.x), num(v.y), num(v.z); };
+  auto pose = [&](const ros2::Pose& p) { vec(p.position), num(p.orientation.x), num(p.orientation.y), num(p.orientation.z), num(p.orientation.w); };
+  auto cov = [&](const ros2::Covariance& c) { for (double v : c) num(v); };
+  num(m.header.stamp.sec), num(m.header.stamp.nanosec), s += m.header.frame_id + "|";
+  for (const ros2::PredictedObject& o : m.objects) {
+    for (uint8_t u : o.object_id) num(u);
+    num(o.existence_probability);
+    for (const auto& c : o.classification) num(c.label), num(c.probability);
+    const ros2::PredictedObjectKinematics& k = o.kinematics;
+    pose(k.initial_pose), cov(k.initial_pose_covariance), vec(k.initial_twist_linear), vec(k.initial_twist_angular);
+    cov(k.initial_twist_covariance), vec(k.initial_acceleration_linear), vec(k.initial_acceleration_angular);
+    cov(k.initial_acceleration_covariance);
+    for (const auto& p : k.predicted_paths) {
+      for (const auto& q : p.path) pose(q);
+      num(p.time_step.sec), num(p.time_step.nanosec), num(p.confidence), s += "/";
+    }
+    num(o.shape.type);
+    for (const auto& pt : o.shape.footprint) num(pt.x), num(pt.y), num(pt.z);
+    vec(o.shape.dimensions), s += "|";
+  }
+  return s;
+}
+
+// Autoware's PredictedObjects under ROS 2's DDS type name, on an rt/ topic, with the QoS
+// Autoware publishes it with: every field arrives, in every vendor direction.
+TEST_P(TransportTest, Ros2PredictedObjectsRoundTripEveryField) {
+  Connect(TopicKind::kRos2PredictedObjects, DdsTopicOfRos2("/v2v_test" + Topic("") + "/objects"), Ros2ObjectsQos());
+  ros2::PredictedObjects sent;
+  sent.header.stamp = ros2::TimeFromNs(-1'500'000'001);
+  sent.header.frame_id = "base_link";
+  for (int i = 0; i < 3; ++i) {
+    ros2::PredictedObject o;
+    for (size_t b = 0; b < 16; ++b) o.object_id[b] = static_cast<uint8_t>(17 * i + static_cast<int>(b));
+    o.existence_probability = 0.25f * static_cast<float>(i + 1);
+    o.classification = {{ros2::kCar, 0.75f}, {ros2::kTruck, 0.25f}};
+    ros2::PredictedObjectKinematics& k = o.kinematics;
+    k.initial_pose = {{1.0 + i, -2.0, 0.8}, {0, 0, std::sin(0.15), std::cos(0.15)}};
+    for (size_t c = 0; c < 36; ++c) {
+      k.initial_pose_covariance[c] = 0.01 * static_cast<double>(c);
+      k.initial_twist_covariance[c] = -0.5 * static_cast<double>(c);
+      k.initial_acceleration_covariance[c] = 1e-9 * static_cast<double>(c + i);
+    }
+    k.initial_twist_linear = {3.5, -0.25, 0}, k.initial_twist_angular = {0, 0, 0.125};
+    k.initial_acceleration_linear = {0.5, 0, 0}, k.initial_acceleration_angular = {0, 0, -0.0625};
+    for (int p = 0; p < 2; ++p) {
+      ros2::PredictedPath path;
+      for (int q = 0; q < 7; ++q) path.path.push_back({{0.5 * q, 0.1 * p, 0.8}, {0, 0, 0.01 * q, 1}});
+      path.time_step = ros2::TimeFromNs(500'000'000);
+      path.confidence = p ? 0.3f : 0.7f;
+      k.predicted_paths.push_back(path);
+    }
+    o.shape.type = i == 2 ? ros2::kPolygon : ros2::kBoundingBox;
+    if (i == 2) o.shape.footprint = {{1, 1, 0}, {-1, 1, 0}, {-1, -1, 0}};
+    o.shape.dimensions = {4.5, 1.9, 1.6};
+    sent.objects.push_back(o);
+  }
+  ASSERT_TRUE(writer_->Publish(sent).ok());
+  const auto got = Receive(1);
+  ASSERT_EQ(got.size(), 1u);
+  const auto& r = std::get<ros2::PredictedObjects>(got[0].message);
+  EXPECT_EQ(r.header.stamp.sec, -2);
+  EXPECT_EQ(r.header.stamp.nanosec, 499'999'999u);
+  EXPECT_EQ(Dump(r), Dump(sent));
 }
 
 TEST_P(TransportTest, WrongMessageTypeIsRejectedAndNothingIsSent) {
