@@ -92,6 +92,7 @@ struct NodeArgs {
   std::string secure;  // fleet PKI directory (deploy/security/make_fleet_pki.sh)
   int domain = 0;
   std::string ros2_objects;
+  double ros2_min_score = 0;
 };
 
 void RunNode(const GlobalOptions& g, const NodeArgs& a) {
@@ -132,6 +133,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   o.metrics_path = a.metrics;
   o.topic_suffix = a.topic_suffix;
   o.ros2_objects_topic = a.ros2_objects;
+  o.ros2_min_score = a.ros2_min_score;
   std::unique_ptr<runtime::SweepProcessor> processor;
   if (a.pipeline.method == "synthetic") {
     auto synthetic = std::make_unique<runtime::SyntheticProcessor>(a.payload_bytes);
@@ -181,6 +183,8 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--ros2-objects", a->ros2_objects, "also publish the fused objects as Autoware PredictedObjects on this ROS 2 "
                                                         "topic (e.g. /perception/object_recognition/objects; DDS topic rt/...); docs/integration.md")
         ->check(Ros2TopicName);
+    cmd->add_option("--ros2-min-score", a->ros2_min_score, "leave boxes scored below this out of --ros2-objects (0: every box, "
+                                                            "as on v2v_detections)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--secure", a->secure, "DDS Security with identity vehicle_<id> from this fleet PKI directory "
                                            "(deploy/security/make_fleet_pki.sh); docs/security.md")->check(CLI::ExistingDirectory);
     cmd->callback([&g, a] { RunNode(g, *a); });

@@ -17,6 +17,7 @@ ros2::PredictedObjects ToPredictedObjects(const DetectionFrame& frame, const Pre
   const int64_t step_ns = static_cast<int64_t>(std::llround(o.waypoint_step_s * 1e9));
   for (size_t i = 0; i < frame.detections.size(); ++i) {
     const Detection& d = frame.detections[i];
+    if (d.score < o.min_score) continue;
     ros2::PredictedObject obj;
     for (int b = 0; b < 4; ++b) obj.object_id[static_cast<size_t>(b)] = static_cast<uint8_t>(frame.header.sender_id >> (8 * b));
     for (int b = 0; b < 8; ++b) obj.object_id[static_cast<size_t>(4 + b)] = static_cast<uint8_t>(frame.header.seq >> (8 * b));

@@ -25,6 +25,9 @@ struct PredictedObjectsOptions {
   std::string frame_id = "base_link";
   double object_height_m = 1.6;
   double waypoint_step_s = 0.5;  // Detection::waypoints spacing
+  // Boxes scored below this are left out. 0 publishes every box, as v2v_detections does
+  // (what AP is scored on); a planner wants an operating point chosen on val.
+  double min_score = 0;
 };
 
 ros2::PredictedObjects ToPredictedObjects(const DetectionFrame& frame, const PredictedObjectsOptions& options = {});

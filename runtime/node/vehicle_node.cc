@@ -289,7 +289,11 @@ struct VehicleNode::Impl {
     det.header.sweep_start_ns = start_ns;
     det.header.pose = ToPose6(receiver_pose);
     Status st = detection_writer->Publish(det);
-    if (st.ok() && ros2_objects_writer) st = ros2_objects_writer->Publish(ToPredictedObjects(det));
+    if (st.ok() && ros2_objects_writer) {
+      PredictedObjectsOptions po;
+      po.min_score = o.ros2_min_score;
+      st = ros2_objects_writer->Publish(ToPredictedObjects(det, po));
+    }
     summary.e2e_latency_ms.push_back(static_cast<double>(clock.NowNs() - (start_ns + period_ns)) * 1e-6);
     summary.cpu_ms_fuse += ThreadCpuMs() - c0;
     ++summary.sweeps;

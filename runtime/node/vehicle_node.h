@@ -47,6 +47,7 @@ struct NodeOptions {
   // ROS 2 topic (e.g. /perception/object_recognition/objects) on which the fused detections
   // also go as Autoware PredictedObjects (runtime/predicted_objects.h); empty: not published.
   std::string ros2_objects_topic;
+  double ros2_min_score = 0;  // PredictedObjectsOptions::min_score
 };
 
 // Every sample DDS handed the node, followed to where it ended. The stages add up:

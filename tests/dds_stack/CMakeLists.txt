@@ -1,5 +1,6 @@
 # Plain DDS programs built from the IDL alone (each vendor's code generator, no v2v
-# library), and a test in which they read DetectionFrames from a running fleet.
+# library), and tests in which they read a running fleet's DetectionFrames and, as a ROS 2
+# stack would, its Autoware PredictedObjects.
 set(V2V_IDL ${PROJECT_SOURCE_DIR}/idl/v2v_messages.idl)
 
 idlc_generate(TARGET idl_only_cyclone_types FILES ${V2V_IDL})
@@ -19,11 +20,18 @@ add_executable(idl_listener_fastdds idl_listener_fastdds.cpp ${IDL_ONLY_FASTDDS_
 target_include_directories(idl_listener_fastdds SYSTEM PRIVATE ${IDL_ONLY_FASTDDS_DIR})
 target_link_libraries(idl_listener_fastdds PRIVATE fastrtps fastcdr)
 
+# ROS 2 programs built from idl/ros2/ alone (the generated types of idl/ros2/CMakeLists.txt).
+add_executable(ros2_listener_cyclone ros2_listener_cyclone.c)
+target_link_libraries(ros2_listener_cyclone PRIVATE v2v_ros2_idl_cyclone CycloneDDS::ddsc m)
+add_executable(ros2_listener_fastdds ros2_listener_fastdds.cpp)
+target_link_libraries(ros2_listener_fastdds PRIVATE v2v_ros2_idl_fastdds)
+
 add_executable(dds_stack_test dds_stack_test.cc)
 target_link_libraries(dds_stack_test PRIVATE GTest::gtest_main)
 target_include_directories(dds_stack_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dds_stack_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}" V2V_BINARY="$<TARGET_FILE:v2v>"
-  CYCLONE_LISTENER="$<TARGET_FILE:idl_listener_cyclone>" FASTDDS_LISTENER="$<TARGET_FILE:idl_listener_fastdds>")
-add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds)
+  CYCLONE_LISTENER="$<TARGET_FILE:idl_listener_cyclone>" FASTDDS_LISTENER="$<TARGET_FILE:idl_listener_fastdds>"
+  ROS2_CYCLONE_LISTENER="$<TARGET_FILE:ros2_listener_cyclone>" ROS2_FASTDDS_LISTENER="$<TARGET_FILE:ros2_listener_fastdds>")
+add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds ros2_listener_cyclone ros2_listener_fastdds)
 v2v_target_warnings(dds_stack_test)
 gtest_discover_tests(dds_stack_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)

@@ -64,6 +64,16 @@ TEST(PredictedObjectsTest, BoxForecastAndScoreLandInAutowaresFields) {
   }
 }
 
+TEST(PredictedObjectsTest, BoxesBelowTheMinimumScoreAreLeftOut) {
+  DetectionFrame f = OneCarDrivingLeft();
+  f.detections[1].score = 0.3f;
+  PredictedObjectsOptions o;
+  o.min_score = 0.5;
+  const ros2::PredictedObjects m = ToPredictedObjects(f, o);
+  ASSERT_EQ(m.objects.size(), 1u);
+  EXPECT_FLOAT_EQ(m.objects[0].existence_probability, 0.8f);
+}
+
 TEST(PredictedObjectsTest, NegativeStampsNormaliseAsRos2Does) {
   EXPECT_EQ(ros2::TimeFromNs(-1).sec, -1);
   EXPECT_EQ(ros2::TimeFromNs(-1).nanosec, 999'999'999u);

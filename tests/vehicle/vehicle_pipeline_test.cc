@@ -125,7 +125,9 @@ TEST_F(PipelineTest, ASweepIsPerceivedOnceWhenTheNextIsProducedBeforeItsDeadline
   }
   ASSERT_TRUE((*interleaved)->Produce(frame_, Start()).ok());
   for (int k = frame_; k < frame_ + 3; ++k) {
-    if (k + 1 < frame_ + 3) ASSERT_TRUE((*interleaved)->Produce(k + 1, Start() + (k + 1 - frame_) * period).ok());
+    if (k + 1 < frame_ + 3) {
+      ASSERT_TRUE((*interleaved)->Produce(k + 1, Start() + (k + 1 - frame_) * period).ok());
+    }
     b.push_back(*(*interleaved)->Fuse(k, Start() + (k - frame_) * period, {}));
   }
   ASSERT_EQ(a.size(), b.size());
