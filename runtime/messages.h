@@ -74,13 +74,15 @@ struct FleetControl {
 // Topic kinds (frozen ids); each topic carries exactly one message type. The ROS 2 kinds use
 // ROS 2's DDS type names (idl/ros2/), for vehicle stacks.
 enum class TopicKind : uint8_t {
-  kFeatureFrame = 0, kLidarFrame = 1, kDetectionFrame = 2, kFleetControl = 3, kRos2PredictedObjects = 4
+  kFeatureFrame = 0, kLidarFrame = 1, kDetectionFrame = 2, kFleetControl = 3,
+  kRos2PredictedObjects = 4, kRos2PointCloud2 = 5, kRos2Odometry = 6
 };
 
-inline bool IsRos2Kind(TopicKind k) { return k == TopicKind::kRos2PredictedObjects; }
+inline bool IsRos2Kind(TopicKind k) { return k >= TopicKind::kRos2PredictedObjects; }
 
 // Alternatives in TopicKind order.
-using AnyMessage = std::variant<FeatureFrame, LidarFrame, DetectionFrame, FleetControl, ros2::PredictedObjects>;
+using AnyMessage = std::variant<FeatureFrame, LidarFrame, DetectionFrame, FleetControl, ros2::PredictedObjects,
+                                ros2::PointCloud2, ros2::Odometry>;
 
 // The TopicKind a message alternative belongs to.
 inline TopicKind KindOf(const AnyMessage& m) { return static_cast<TopicKind>(m.index()); }
@@ -92,7 +94,10 @@ inline const char* DefaultTopicName(TopicKind k) {
     case TopicKind::kLidarFrame: return "v2v_lidar";
     case TopicKind::kDetectionFrame: return "v2v_detections";
     case TopicKind::kFleetControl: return "v2v_fleet_control";
-    case TopicKind::kRos2PredictedObjects: return "rt/perception/object_recognition/objects";  // Autoware's
+    // Autoware's names
+    case TopicKind::kRos2PredictedObjects: return "rt/perception/object_recognition/objects";
+    case TopicKind::kRos2PointCloud2: return "rt/sensing/lidar/concatenated/pointcloud";
+    case TopicKind::kRos2Odometry: return "rt/localization/kinematic_state";
   }
   return "v2v_unknown";
 }

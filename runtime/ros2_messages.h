@@ -48,6 +48,39 @@ struct Point32 {
   float x = 0, y = 0, z = 0;
 };
 
+// sensor_msgs/msg/PointField datatypes (frozen upstream).
+enum PointDatatype : uint8_t {
+  kInt8 = 1, kUint8 = 2, kInt16 = 3, kUint16 = 4, kInt32 = 5, kUint32 = 6, kFloat32 = 7, kFloat64 = 8
+};
+struct PointField {
+  std::string name;
+  uint32_t offset = 0;
+  uint8_t datatype = kFloat32;
+  uint32_t count = 1;
+};
+
+// sensor_msgs/msg/PointCloud2: what a LiDAR driver publishes (Autoware:
+// /sensing/lidar/concatenated/pointcloud).
+struct PointCloud2 {
+  Header header;
+  uint32_t height = 1, width = 0;
+  std::vector<PointField> fields;
+  bool is_bigendian = false;
+  uint32_t point_step = 0, row_step = 0;
+  std::vector<uint8_t> data;
+  bool is_dense = true;
+};
+
+// nav_msgs/msg/Odometry: what a localiser publishes (Autoware: /localization/kinematic_state).
+struct Odometry {
+  Header header;
+  std::string child_frame_id;
+  Pose pose;
+  Covariance pose_covariance{};
+  Vector3 twist_linear, twist_angular;
+  Covariance twist_covariance{};
+};
+
 // autoware_perception_msgs/msg/ObjectClassification labels (frozen upstream).
 enum ObjectLabel : uint8_t {
   kUnknown = 0, kCar = 1, kTruck = 2, kBus = 3, kTrailer = 4, kMotorcycle = 5, kBicycle = 6, kPedestrian = 7

@@ -33,11 +33,15 @@ double ThreadCpuMs() {
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
-// The header of whichever message kind it is.
+template <typename T>
+constexpr bool IsRos2Message = std::is_same_v<T, ros2::PredictedObjects> || std::is_same_v<T, ros2::PointCloud2> ||
+                               std::is_same_v<T, ros2::Odometry>;
+
+// The header of whichever message kind it is (a static dummy for kinds without one).
 FrameHeader& HeaderOf(AnyMessage& m) {
   return std::visit([](auto& x) -> FrameHeader& {
     using T = std::decay_t<decltype(x)>;
-    if constexpr (std::is_same_v<T, FleetControl> || std::is_same_v<T, ros2::PredictedObjects>) {
+    if constexpr (std::is_same_v<T, FleetControl> || IsRos2Message<T>) {
       static FrameHeader none;
       return none;
     } else {

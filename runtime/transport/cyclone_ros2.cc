@@ -4,6 +4,8 @@
 #include <vector>
 
 #include "autoware_perception_msgs.h"
+#include "nav_msgs.h"
+#include "sensor_msgs.h"
 
 namespace v2v::runtime::internal {
 namespace {
@@ -114,17 +116,84 @@ ros2::PredictedObjects PredictedObjectsFromC(const autoware_perception_msgs_msg_
   return m;
 }
 
+void HeaderToC(const ros2::Header& h, std_msgs_msg_dds__Header_* c) {
+  c->stamp = {h.stamp.sec, h.stamp.nanosec};
+  c->frame_id = const_cast<char*>(h.frame_id.c_str());
+}
+ros2::Header HeaderFromC(const std_msgs_msg_dds__Header_& c) {
+  return {{c.stamp.sec, c.stamp.nanosec}, c.frame_id != nullptr ? c.frame_id : ""};
+}
+
+dds_return_t WritePointCloud2(dds_entity_t writer, const ros2::PointCloud2& m) {
+  std::vector<sensor_msgs_msg_dds__PointField_> fields;
+  for (const ros2::PointField& f : m.fields)
+    fields.push_back({const_cast<char*>(f.name.c_str()), f.offset, f.datatype, f.count});
+  sensor_msgs_msg_dds__PointCloud2_ c{};
+  HeaderToC(m.header, &c.header);
+  c.height = m.height, c.width = m.width;
+  Lend(&c.fields, fields);
+  c.is_bigendian = m.is_bigendian;
+  c.point_step = m.point_step, c.row_step = m.row_step;
+  c.data._maximum = c.data._length = static_cast<uint32_t>(m.data.size());
+  c.data._buffer = const_cast<uint8_t*>(m.data.data());
+  c.data._release = false;
+  c.is_dense = m.is_dense;
+  return dds_write(writer, &c);
+}
+
+ros2::PointCloud2 PointCloud2FromC(const sensor_msgs_msg_dds__PointCloud2_& c) {
+  ros2::PointCloud2 m;
+  m.header = HeaderFromC(c.header);
+  m.height = c.height, m.width = c.width;
+  for (uint32_t i = 0; i < c.fields._length; ++i) {
+    const auto& f = c.fields._buffer[i];
+    m.fields.push_back({f.name != nullptr ? f.name : "", f.offset, f.datatype, f.count});
+  }
+  m.is_bigendian = c.is_bigendian;
+  m.point_step = c.point_step, m.row_step = c.row_step;
+  m.data.assign(c.data._buffer, c.data._buffer + c.data._length);
+  m.is_dense = c.is_dense;
+  return m;
+}
+
+dds_return_t WriteOdometry(dds_entity_t writer, const ros2::Odometry& m) {
+  nav_msgs_msg_dds__Odometry_ c{};
+  HeaderToC(m.header, &c.header);
+  c.child_frame_id = const_cast<char*>(m.child_frame_id.c_str());
+  c.pose.pose = ToC(m.pose);
+  CopyCov(m.pose_covariance, c.pose.covariance);
+  c.twist.twist = {ToC(m.twist_linear), ToC(m.twist_angular)};
+  CopyCov(m.twist_covariance, c.twist.covariance);
+  return dds_write(writer, &c);
+}
+
+ros2::Odometry OdometryFromC(const nav_msgs_msg_dds__Odometry_& c) {
+  ros2::Odometry m;
+  m.header = HeaderFromC(c.header);
+  m.child_frame_id = c.child_frame_id != nullptr ? c.child_frame_id : "";
+  m.pose = FromC(c.pose.pose);
+  CopyCov(c.pose.covariance, &m.pose_covariance);
+  m.twist_linear = FromC(c.twist.twist.linear);
+  m.twist_angular = FromC(c.twist.twist.angular);
+  CopyCov(c.twist.covariance, &m.twist_covariance);
+  return m;
+}
+
 }  // namespace
 
 const dds_topic_descriptor_t* CycloneRos2Descriptor(TopicKind k) {
   switch (k) {
     case TopicKind::kRos2PredictedObjects: return &autoware_perception_msgs_msg_dds__PredictedObjects__desc;
+    case TopicKind::kRos2PointCloud2: return &sensor_msgs_msg_dds__PointCloud2__desc;
+    case TopicKind::kRos2Odometry: return &nav_msgs_msg_dds__Odometry__desc;
     default: return nullptr;
   }
 }
 
 dds_return_t CycloneWriteRos2(dds_entity_t writer, const AnyMessage& m) {
   if (const auto* o = std::get_if<ros2::PredictedObjects>(&m)) return WritePredictedObjects(writer, *o);
+  if (const auto* c = std::get_if<ros2::PointCloud2>(&m)) return WritePointCloud2(writer, *c);
+  if (const auto* d = std::get_if<ros2::Odometry>(&m)) return WriteOdometry(writer, *d);
   return DDS_RETCODE_BAD_PARAMETER;
 }
 
@@ -132,6 +201,9 @@ AnyMessage CycloneRos2FromSample(TopicKind k, const void* sample) {
   switch (k) {
     case TopicKind::kRos2PredictedObjects:
       return PredictedObjectsFromC(*static_cast<const autoware_perception_msgs_msg_dds__PredictedObjects_*>(sample));
+    case TopicKind::kRos2PointCloud2:
+      return PointCloud2FromC(*static_cast<const sensor_msgs_msg_dds__PointCloud2_*>(sample));
+    case TopicKind::kRos2Odometry: return OdometryFromC(*static_cast<const nav_msgs_msg_dds__Odometry_*>(sample));
     default: return FleetControl{};
   }
 }

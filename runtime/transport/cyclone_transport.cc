@@ -29,7 +29,9 @@ const dds_topic_descriptor_t* Descriptor(TopicKind k) {
     case TopicKind::kLidarFrame: return &v2v_LidarFrame_desc;
     case TopicKind::kDetectionFrame: return &v2v_DetectionFrame_desc;
     case TopicKind::kFleetControl: return &v2v_FleetControl_desc;
-    case TopicKind::kRos2PredictedObjects: return CycloneRos2Descriptor(k);
+    case TopicKind::kRos2PredictedObjects:
+    case TopicKind::kRos2PointCloud2:
+    case TopicKind::kRos2Odometry: return CycloneRos2Descriptor(k);
   }
   return nullptr;
 }
@@ -163,7 +165,9 @@ class CycloneWriter final : public Writer {
         rc = dds_write(writer_, &c);
         break;
       }
-      case TopicKind::kRos2PredictedObjects: rc = CycloneWriteRos2(writer_, m); break;
+      case TopicKind::kRos2PredictedObjects:
+      case TopicKind::kRos2PointCloud2:
+      case TopicKind::kRos2Odometry: rc = CycloneWriteRos2(writer_, m); break;
     }
     return rc == DDS_RETCODE_OK ? Status::Ok() : DdsError("write", rc);
   }
@@ -296,7 +300,9 @@ class CycloneReader final : public Reader {
         const auto* c = static_cast<const v2v_FleetControl*>(sample);
         return FleetControl{c->command, c->epoch_unix_ns, c->time_scale, c->run_id};
       }
-      case TopicKind::kRos2PredictedObjects: return CycloneRos2FromSample(kind_, sample);
+      case TopicKind::kRos2PredictedObjects:
+      case TopicKind::kRos2PointCloud2:
+      case TopicKind::kRos2Odometry: return CycloneRos2FromSample(kind_, sample);
     }
     return FleetControl{};
   }

@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include "autoware_perception_msgsPubSubTypes.h"
+#include "nav_msgsPubSubTypes.h"
+#include "sensor_msgsPubSubTypes.h"
 
 namespace v2v::runtime::internal {
 namespace {
@@ -105,11 +107,73 @@ ros2::PredictedObjects FromF(const aw::PredictedObjects_& f) {
   return m;
 }
 
+void HeaderToF(const ros2::Header& h, std_msgs::msg::dds_::Header_* f) {
+  f->stamp().sec(h.stamp.sec);
+  f->stamp().nanosec(h.stamp.nanosec);
+  f->frame_id(h.frame_id);
+}
+ros2::Header HeaderFromF(const std_msgs::msg::dds_::Header_& f) {
+  return {{f.stamp().sec(), f.stamp().nanosec()}, f.frame_id()};
+}
+
+sensor_msgs::msg::dds_::PointCloud2_ ToF(const ros2::PointCloud2& m) {
+  sensor_msgs::msg::dds_::PointCloud2_ f;
+  HeaderToF(m.header, &f.header());
+  f.height(m.height), f.width(m.width);
+  for (const ros2::PointField& p : m.fields) {
+    sensor_msgs::msg::dds_::PointField_ fp;
+    fp.name(p.name), fp.offset(p.offset), fp.datatype(p.datatype), fp.count(p.count);
+    f.fields().push_back(fp);
+  }
+  f.is_bigendian(m.is_bigendian), f.point_step(m.point_step), f.row_step(m.row_step);
+  f.data(m.data);
+  f.is_dense(m.is_dense);
+  return f;
+}
+
+ros2::PointCloud2 FromF(sensor_msgs::msg::dds_::PointCloud2_&& f) {
+  ros2::PointCloud2 m;
+  m.header = HeaderFromF(f.header());
+  m.height = f.height(), m.width = f.width();
+  for (const auto& p : f.fields()) m.fields.push_back({p.name(), p.offset(), p.datatype(), p.count()});
+  m.is_bigendian = f.is_bigendian(), m.point_step = f.point_step(), m.row_step = f.row_step();
+  m.data = std::move(f.data());
+  m.is_dense = f.is_dense();
+  return m;
+}
+
+nav_msgs::msg::dds_::Odometry_ ToF(const ros2::Odometry& m) {
+  nav_msgs::msg::dds_::Odometry_ f;
+  HeaderToF(m.header, &f.header());
+  f.child_frame_id(m.child_frame_id);
+  f.pose().pose(ToF(m.pose));
+  f.pose().covariance(m.pose_covariance);
+  f.twist().twist().linear(ToF(m.twist_linear));
+  f.twist().twist().angular(ToF(m.twist_angular));
+  f.twist().covariance(m.twist_covariance);
+  return f;
+}
+
+ros2::Odometry FromF(const nav_msgs::msg::dds_::Odometry_& f) {
+  ros2::Odometry m;
+  m.header = HeaderFromF(f.header());
+  m.child_frame_id = f.child_frame_id();
+  m.pose = FromF(f.pose().pose());
+  m.pose_covariance = f.pose().covariance();
+  m.twist_linear = FromF(f.twist().twist().linear());
+  m.twist_angular = FromF(f.twist().twist().angular());
+  m.twist_covariance = f.twist().covariance();
+  return m;
+}
+
 }  // namespace
 
 eprosima::fastdds::dds::TypeSupport FastRos2Type(TopicKind k) {
   switch (k) {
     case TopicKind::kRos2PredictedObjects: return eprosima::fastdds::dds::TypeSupport(new aw::PredictedObjects_PubSubType());
+    case TopicKind::kRos2PointCloud2:
+      return eprosima::fastdds::dds::TypeSupport(new sensor_msgs::msg::dds_::PointCloud2_PubSubType());
+    case TopicKind::kRos2Odometry: return eprosima::fastdds::dds::TypeSupport(new nav_msgs::msg::dds_::Odometry_PubSubType());
     default: return eprosima::fastdds::dds::TypeSupport(nullptr);
   }
 }
@@ -117,6 +181,14 @@ eprosima::fastdds::dds::TypeSupport FastRos2Type(TopicKind k) {
 bool FastWriteRos2(eprosima::fastdds::dds::DataWriter* writer, const AnyMessage& m) {
   if (const auto* o = std::get_if<ros2::PredictedObjects>(&m)) {
     aw::PredictedObjects_ f = ToF(*o);
+    return writer->write(&f);
+  }
+  if (const auto* c = std::get_if<ros2::PointCloud2>(&m)) {
+    sensor_msgs::msg::dds_::PointCloud2_ f = ToF(*c);
+    return writer->write(&f);
+  }
+  if (const auto* d = std::get_if<ros2::Odometry>(&m)) {
+    nav_msgs::msg::dds_::Odometry_ f = ToF(*d);
     return writer->write(&f);
   }
   return false;
@@ -128,6 +200,18 @@ eprosima::fastrtps::types::ReturnCode_t FastTakeRos2(eprosima::fastdds::dds::Dat
   switch (k) {
     case TopicKind::kRos2PredictedObjects: {
       aw::PredictedObjects_ s;
+      const ReturnCode_t rc = reader->take_next_sample(&s, info);
+      if (rc == ReturnCode_t::RETCODE_OK && info->valid_data) *out = FromF(s);
+      return rc;
+    }
+    case TopicKind::kRos2PointCloud2: {
+      sensor_msgs::msg::dds_::PointCloud2_ s;
+      const ReturnCode_t rc = reader->take_next_sample(&s, info);
+      if (rc == ReturnCode_t::RETCODE_OK && info->valid_data) *out = FromF(std::move(s));
+      return rc;
+    }
+    case TopicKind::kRos2Odometry: {
+      nav_msgs::msg::dds_::Odometry_ s;
       const ReturnCode_t rc = reader->take_next_sample(&s, info);
       if (rc == ReturnCode_t::RETCODE_OK && info->valid_data) *out = FromF(s);
       return rc;

@@ -38,7 +38,9 @@ dds::TypeSupport MakeType(TopicKind k) {
     case TopicKind::kLidarFrame: return dds::TypeSupport(new ::v2v::LidarFramePubSubType());
     case TopicKind::kDetectionFrame: return dds::TypeSupport(new ::v2v::DetectionFramePubSubType());
     case TopicKind::kFleetControl: return dds::TypeSupport(new ::v2v::FleetControlPubSubType());
-    case TopicKind::kRos2PredictedObjects: return FastRos2Type(k);
+    case TopicKind::kRos2PredictedObjects:
+    case TopicKind::kRos2PointCloud2:
+    case TopicKind::kRos2Odometry: return FastRos2Type(k);
   }
   return dds::TypeSupport(nullptr);
 }
@@ -171,7 +173,9 @@ class FastWriter final : public Writer {
         ok = writer_->write(&s);
         break;
       }
-      case TopicKind::kRos2PredictedObjects: ok = FastWriteRos2(writer_, m); break;
+      case TopicKind::kRos2PredictedObjects:
+      case TopicKind::kRos2PointCloud2:
+      case TopicKind::kRos2Odometry: ok = FastWriteRos2(writer_, m); break;
     }
     return ok ? Status::Ok() : FastError("write failed");
   }
@@ -250,7 +254,9 @@ class FastReader final : public Reader {
             r.message = FleetControl{s.command(), s.epoch_unix_ns(), s.time_scale(), s.run_id()};
           break;
         }
-        case TopicKind::kRos2PredictedObjects: rc = FastTakeRos2(reader_, kind_, &r.message, &info); break;
+        case TopicKind::kRos2PredictedObjects:
+        case TopicKind::kRos2PointCloud2:
+        case TopicKind::kRos2Odometry: rc = FastTakeRos2(reader_, kind_, &r.message, &info); break;
       }
       if (rc == ReturnCode_t::RETCODE_NO_DATA) break;
       if (rc != ReturnCode_t::RETCODE_OK) return FastError("take_next_sample failed");

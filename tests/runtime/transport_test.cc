@@ -257,6 +257,70 @@ TEST_P(TransportTest, Ros2PredictedObjectsRoundTripEveryField) {
   EXPECT_EQ(Dump(r), Dump(sent));
 }
 
+// A LiDAR driver's cloud and a localiser's odometry in ROS 2's layout (what a DDS-fed node
+// takes): every field and byte arrives, a full sweep's worth of points included.
+TEST_P(TransportTest, Ros2PointCloud2AndOdometryRoundTripEveryField) {
+  {
+    Connect(TopicKind::kRos2PointCloud2, DdsTopicOfRos2("/v2v_test" + Topic("") + "/points"),
+            QosProfileByName("reliable_stream").value());
+    ros2::PointCloud2 c;
+    c.header = {ros2::TimeFromNs(1'700'000'000'123'456'789), "lidar_top"};
+    c.width = 40'000;
+    c.fields = {{"x", 0, ros2::kFloat32, 1}, {"y", 4, ros2::kFloat32, 1}, {"z", 8, ros2::kFloat32, 1},
+                {"intensity", 12, ros2::kFloat32, 1}, {"time_stamp", 16, ros2::kFloat64, 1}};
+    c.point_step = 24, c.row_step = 24 * c.width;
+    c.data.resize(c.row_step);
+    for (size_t i = 0; i < c.data.size(); ++i) c.data[i] = static_cast<uint8_t>((i * 7919) >> 3);
+    c.is_dense = false;
+    // At 10 Hz, as a driver publishes (reliable Fast DDS -> Cyclone may lose the first large
+    // sample after matching: see Connect).
+    std::vector<Received> got;
+    for (int i = 0; i < 30 && got.empty(); ++i) {
+      ASSERT_TRUE(writer_->Publish(c).ok());
+      reader_->WaitForData(100'000'000);
+      ASSERT_TRUE(reader_->Take(&got, 1).ok());
+    }
+    ASSERT_GE(got.size(), 1u);
+    const auto& r = std::get<ros2::PointCloud2>(got[0].message);
+    EXPECT_EQ(r.header.stamp, c.header.stamp);
+    EXPECT_EQ(r.header.frame_id, "lidar_top");
+    EXPECT_EQ(r.height, 1u);
+    EXPECT_EQ(r.width, c.width);
+    ASSERT_EQ(r.fields.size(), 5u);
+    EXPECT_EQ(r.fields[4].name, "time_stamp");
+    EXPECT_EQ(r.fields[4].offset, 16u);
+    EXPECT_EQ(r.fields[4].datatype, ros2::kFloat64);
+    EXPECT_EQ(r.point_step, 24u);
+    EXPECT_EQ(r.row_step, c.row_step);
+    EXPECT_FALSE(r.is_dense);
+    EXPECT_FALSE(r.is_bigendian);
+    EXPECT_EQ(r.data, c.data);
+  }
+  {
+    Connect(TopicKind::kRos2Odometry, DdsTopicOfRos2("/v2v_test" + Topic("") + "/odom"), QosProfileByName("reliable_stream").value());
+    ros2::Odometry o;
+    o.header = {ros2::TimeFromNs(42'000'000'001), "map"};
+    o.child_frame_id = "base_link";
+    o.pose = {{100.25, -3.5, 0.125}, {0, 0, std::sin(0.4), std::cos(0.4)}};
+    for (size_t i = 0; i < 36; ++i) o.pose_covariance[i] = 0.5 * static_cast<double>(i), o.twist_covariance[i] = -1.0 * static_cast<double>(i);
+    o.twist_linear = {8.5, 0.25, 0}, o.twist_angular = {0, 0, 0.0625};
+    ASSERT_TRUE(writer_->Publish(o).ok());
+    const auto got = Receive(1);
+    ASSERT_EQ(got.size(), 1u);
+    const auto& r = std::get<ros2::Odometry>(got[0].message);
+    EXPECT_EQ(r.header.stamp, o.header.stamp);
+    EXPECT_EQ(r.header.frame_id, "map");
+    EXPECT_EQ(r.child_frame_id, "base_link");
+    EXPECT_EQ(r.pose.position.x, 100.25);
+    EXPECT_EQ(r.pose.orientation.z, std::sin(0.4));
+    EXPECT_EQ(r.pose.orientation.w, std::cos(0.4));
+    EXPECT_EQ(r.pose_covariance, o.pose_covariance);
+    EXPECT_EQ(r.twist_covariance, o.twist_covariance);
+    EXPECT_EQ(r.twist_linear.x, 8.5);
+    EXPECT_EQ(r.twist_angular.z, 0.0625);
+  }
+}
+
 TEST_P(TransportTest, WrongMessageTypeIsRejectedAndNothingIsSent) {
   Connect(TopicKind::kFeatureFrame, Topic("typed"), SensorStreamQos());
   const Status s = writer_->Publish(FleetControl{});
