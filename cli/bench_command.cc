@@ -11,12 +11,12 @@
 #include "cli/host_json.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
+#include "core/model_paths.h"
 #include "perception/train/perception_bench.h"
 #include "sim/dataset.h"
 #include "sim/lidar.h"
 #include "sim/scene.h"
 #include "vehicle/vehicle_bench.h"
-#include "core/model_paths.h"
 
 namespace v2v::cli {
 namespace {
@@ -171,7 +171,7 @@ void AddVehicleBench(CLI::App* bench, const GlobalOptions& g) {
     nlohmann::json stages;
     for (const auto& q : r->stages) stages[q.stage] = QuantilesJson(q);
     const nlohmann::json j{
-        {"method", r->method}, {"host", {{"cpu", r->host.model}, {"isa", r->host.isa}, {"logical_cpus", r->host.logical_cpus}}},
+        {"method", r->method}, {"host", HostJson(r->host)},
         {"pinned_to_one_cpu", r->pinned}, {"torch_threads", 1}, {"frames", r->frames}, {"reps", o->reps}, {"sweeps", r->sweeps},
         {"mean_senders", r->mean_senders}, {"total_ms_p50", r->total_cpu.p50}, {"total_ms_p95", r->total_cpu.p95},
         {"total_ms_mean", r->total_cpu.mean}, {"total_wall_ms", QuantilesJson(r->total_wall)}, {"stages", stages},

@@ -8,8 +8,8 @@
 
 namespace v2v::cli {
 
-inline nlohmann::json HostJson() {
-  const HostCpu h = DescribeHostCpu();
+// `h`: this host now, or one described earlier (before a benchmark pinned itself to one CPU).
+inline nlohmann::json HostJson(const HostCpu& h = DescribeHostCpu()) {
   return {{"cpu", h.model}, {"isa", h.isa}, {"logical_cpus", h.logical_cpus}};
 }
 

@@ -180,9 +180,6 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   std::map<std::string, uint64_t> rejected, link_drops, fuse_rejected;
   std::map<std::string, double> stage_ms;  // summed over nodes
   // Where every received sample ended, summed over nodes (SampleAccounting's fields).
-  static constexpr const char* kAccounting[] = {"received", "rejected", "link_dropped", "in_link_at_end", "delivered",
-                                                "window_dropped", "replaced", "held_at_end", "fused", "fused_unused",
-                                                "own_samples", "dds_lost", "dds_rejected"};
   std::map<std::string, uint64_t> accounting;
   bool balanced = true;
   report.all_ok = true;
@@ -215,7 +212,9 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
       if (s.contains("stage_cpu_ms"))
         for (auto it = s["stage_cpu_ms"].begin(); it != s["stage_cpu_ms"].end(); ++it) stage_ms[it.key()] += it->get<double>();
       if (s.contains("accounting") && s["accounting"].is_object()) {
-        for (const char* k : kAccounting) accounting[k] += s["accounting"].value(k, uint64_t{0});
+        // Every counter of the node's accounting (NodeSummaryToJson names them), summed.
+        for (auto it = s["accounting"].begin(); it != s["accounting"].end(); ++it)
+          if (it->is_number_unsigned()) accounting[it.key()] += it->get<uint64_t>();
         balanced = balanced && s["accounting"].value("balanced", false);
       } else {
         balanced = false;
