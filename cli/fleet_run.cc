@@ -164,6 +164,7 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
   o.netns_prefix = a.netns_prefix;
   if (!a.dds_config.empty()) o.node_args.insert(o.node_args.end(), {"--dds-config", a.dds_config});
   runtime::SecurityFiles observer;
+  if (!a.secure_pki.empty() && a.ros2_objects) throw CommandError("--ros2-objects and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");
   if (!a.secure_pki.empty()) {
     if (a.dds == "mixed")
       throw CommandError("--secure needs one vendor: Cyclone DDS 0.10 and Fast DDS 2.9 do not complete each other's "

@@ -108,6 +108,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   o.vendor = *vendor;
   o.transport.domain_id = a.domain;
   o.transport.config_file = a.dds_config;
+  if (!a.secure.empty() && !a.ros2_objects.empty()) throw CommandError("--ros2-objects and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");
   if (!a.secure.empty()) {
     auto files = runtime::FleetPkiIdentity(a.secure, "vehicle_" + std::to_string(a.id));
     Check(files.status());

@@ -32,7 +32,7 @@ float ReadFloat(const uint8_t* p) {
 
 const char* SensorInputRejectName(SensorInputReject r) {
   static const char* kNames[kNumSensorInputRejects] = {"none", "bad_fields", "bad_layout", "too_many_points",
-                                                       "non_finite_pose", "pose_out_of_bounds", "out_of_order"};
+                                                       "non_finite_pose", "pose_out_of_bounds", "out_of_order", "no_pose"};
   const size_t i = static_cast<size_t>(r);
   return i < kNumSensorInputRejects ? kNames[i] : "unknown";
 }

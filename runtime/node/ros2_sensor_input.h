@@ -28,8 +28,9 @@ enum class SensorInputReject : uint8_t {
   kNonFinitePose = 4,
   kPoseOutOfBounds = 5,  // |position| too large or quaternion not unit
   kOutOfOrder = 6,       // stamp not later than the stream's previous one
+  kNoPose = 7,           // a cloud no odometry arrived for (runtime/node/dds_sensor_source.h)
 };
-constexpr int kNumSensorInputRejects = 7;
+constexpr int kNumSensorInputRejects = 8;
 const char* SensorInputRejectName(SensorInputReject r);
 
 struct SensorInputLimits {

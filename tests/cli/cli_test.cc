@@ -196,6 +196,12 @@ TEST(CliTest, FleetAndStressOptionErrorsAreClear) {
   EXPECT_EQ(mixed.code, 1);
   EXPECT_NE(mixed.output.find("--secure needs one vendor"), std::string::npos) << mixed.output;
   EXPECT_FALSE(fs::exists(d / "pki")) << "refused before making a PKI";
+  const CliRun ros2_secure = V2v("fleet --method synthetic --ros2-objects --secure " + (d / "pki").string() + " --out " + (d / "o4").string());
+  EXPECT_EQ(ros2_secure.code, 1);
+  EXPECT_NE(ros2_secure.output.find("--ros2-objects and --secure"), std::string::npos) << ros2_secure.output;
+  const CliRun bad_topic = V2v("node --id 1 --ros2-objects perception/objects");
+  EXPECT_NE(bad_topic.code, 0);
+  EXPECT_NE(bad_topic.output.find("not a ROS 2 topic name"), std::string::npos) << bad_topic.output;
   fs::remove_all(d);
 }
 

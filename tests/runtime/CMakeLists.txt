@@ -37,5 +37,5 @@ add_dependencies(secure_fleet_test v2v)
 v2v_target_warnings(secure_fleet_test)
 gtest_discover_tests(secure_fleet_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
 
-v2v_add_gtest(ros2_sensor_input_test UNIT ros2_sensor_input_test.cc)
+v2v_add_gtest(ros2_sensor_input_test UNIT ros2_sensor_input_test.cc dds_sensor_source_test.cc)
 target_link_libraries(ros2_sensor_input_test PRIVATE v2v_node)

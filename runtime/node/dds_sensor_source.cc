@@ -1,0 +1,166 @@
+#include "runtime/node/dds_sensor_source.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <iterator>
+#include <map>
+
+#include "runtime/qos.h"
+
+namespace v2v::runtime {
+
+struct DdsSensorSource::Impl {
+  DdsSensorOptions o;
+  std::unique_ptr<Transport> transport;
+  std::unique_ptr<Reader> clouds, odometry;
+  StampOrder cloud_order, pose_order;
+  std::map<int64_t, Se2> poses;                        // by stamp
+  std::deque<std::pair<int64_t, std::vector<SensorPoint>>> pending;  // clouds waiting for a pose
+  std::map<int64_t, SensorSweep> sweeps;               // by start
+  std::vector<SweepSlot> schedule;
+  bool any_sweep = false;
+  int64_t first_start = 0;
+  Counters counters;
+
+  void Reject(SensorInputReject r) { ++counters.rejected[static_cast<size_t>(r)]; }
+
+  Se2 PoseAt(int64_t t) const {
+    if (poses.empty()) return Se2(0, 0, 0);
+    auto hi = poses.lower_bound(t);
+    if (hi == poses.end()) return std::prev(hi)->second;
+    if (hi->first == t || hi == poses.begin()) return hi->second;
+    auto lo = std::prev(hi);
+    const double u = static_cast<double>(t - lo->first) / static_cast<double>(hi->first - lo->first);
+    return Se2::Interpolate(lo->second, hi->second, u);
+  }
+
+  void TakePoses() {
+    std::vector<Received> got;
+    odometry->Take(&got, 256);
+    for (Received& r : got) {
+      const auto* m = std::get_if<ros2::Odometry>(&r.message);
+      if (m == nullptr) continue;
+      Se2 pose;
+      const SensorInputReject why = DecodeOdometry(*m, o.limits, &pose);
+      if (why != SensorInputReject::kNone) {
+        Reject(why);
+        continue;
+      }
+      const int64_t stamp = ros2::NsFromTime(m->header.stamp);
+      if (!pose_order.Accept(stamp)) {
+        Reject(SensorInputReject::kOutOfOrder);
+        continue;
+      }
+      poses[stamp] = pose;
+      ++counters.poses;
+    }
+    if (!poses.empty()) poses.erase(poses.begin(), poses.lower_bound(poses.rbegin()->first - o.pose_history_ns));
+  }
+
+  void TakeClouds() {
+    std::vector<Received> got;
+    clouds->Take(&got, 16);
+    for (Received& r : got) {
+      const auto* m = std::get_if<ros2::PointCloud2>(&r.message);
+      if (m == nullptr) continue;
+      std::vector<SensorPoint> pts;
+      const SensorInputReject why = DecodePointCloud2(*m, o.limits, &pts);
+      if (why != SensorInputReject::kNone) {
+        Reject(why);
+        continue;
+      }
+      const int64_t stamp = ros2::NsFromTime(m->header.stamp);
+      if (!cloud_order.Accept(stamp)) {
+        Reject(SensorInputReject::kOutOfOrder);
+        continue;
+      }
+      pending.emplace_back(stamp, std::move(pts));
+    }
+  }
+
+  // Pending clouds whose stamp the pose history now covers become sweeps.
+  std::vector<SweepSlot> Resolve() {
+    std::vector<SweepSlot> fresh;
+    while (!pending.empty()) {
+      auto& [stamp, pts] = pending.front();
+      if (poses.empty() || poses.rbegin()->first < stamp) {
+        if (pending.size() <= kMaxPendingClouds) break;
+        Reject(SensorInputReject::kNoPose);
+        pending.pop_front();
+        continue;
+      }
+      SweepSlot slot{0, stamp};
+      if (any_sweep) {
+        const int periods = static_cast<int>(std::llround(static_cast<double>(stamp - first_start) / static_cast<double>(o.period_ns)));
+        slot.frame = std::max(schedule.back().frame + 1, periods);
+      } else {
+        any_sweep = true;
+        first_start = stamp;
+      }
+      SensorSweep s{stamp, PoseAt(stamp), std::move(pts)};
+      sweeps[stamp] = std::move(s);
+      if (sweeps.size() > o.max_sweeps) sweeps.erase(sweeps.begin());
+      schedule.push_back(slot);
+      fresh.push_back(slot);
+      ++counters.clouds;
+      pending.pop_front();
+    }
+    return fresh;
+  }
+};
+
+StatusOr<std::unique_ptr<DdsSensorSource>> DdsSensorSource::Create(const DdsSensorOptions& options) {
+  if (options.period_ns <= 0) return InvalidArgumentError("dds sensor: the sweep period must be > 0");
+  if (options.cloud_topic.empty() || options.odometry_topic.empty())
+    return InvalidArgumentError("dds sensor: the cloud and odometry topics must be named");
+  std::unique_ptr<DdsSensorSource> s(new DdsSensorSource());
+  s->impl_ = std::make_unique<Impl>();
+  Impl& m = *s->impl_;
+  m.o = options;
+  V2V_ASSIGN_OR_RETURN(m.transport, CreateTransport(options.vendor, options.transport));
+  QosProfile q = SensorStreamQos();  // best effort
+  q.name = "ros2_sensor_data";
+  q.deadline_ns = 0;
+  q.history_depth = 5;  // rmw_qos_profile_sensor_data
+  q.max_samples = 8;
+  V2V_ASSIGN_OR_RETURN(m.clouds, m.transport->CreateReader(TopicKind::kRos2PointCloud2, DdsTopicOfRos2(options.cloud_topic), q));
+  q.history_depth = 64, q.max_samples = 64;  // odometry comes faster than sweeps
+  V2V_ASSIGN_OR_RETURN(m.odometry, m.transport->CreateReader(TopicKind::kRos2Odometry, DdsTopicOfRos2(options.odometry_topic), q));
+  return s;
+}
+
+DdsSensorSource::~DdsSensorSource() = default;
+
+StatusOr<std::vector<SweepSlot>> DdsSensorSource::Poll() {
+  impl_->TakePoses();
+  impl_->TakeClouds();
+  return impl_->Resolve();
+}
+
+bool DdsSensorSource::Matched() const {
+  return impl_->clouds->GetStatus().matched > 0 && impl_->odometry->GetStatus().matched > 0;
+}
+
+int64_t DdsSensorSource::SweepPeriodNs() const { return impl_->o.period_ns; }
+const std::vector<SweepSlot>& DdsSensorSource::Schedule() const { return impl_->schedule; }
+Se2 DdsSensorSource::EgoPose(int64_t t_ns) const { return impl_->PoseAt(t_ns); }
+
+StatusOr<SensorSweep> DdsSensorSource::Sweep(int64_t start_ns) {
+  auto it = impl_->sweeps.find(start_ns);
+  if (it == impl_->sweeps.end()) return NotFoundError("dds sensor: no sweep starts at " + std::to_string(start_ns) + " ns");
+  return it->second;
+}
+
+RotatedBox DdsSensorSource::EgoFootprint() const { return impl_->o.footprint; }
+const DdsSensorSource::Counters& DdsSensorSource::counters() const { return impl_->counters; }
+
+std::vector<std::pair<std::string, uint64_t>> DdsSensorSource::Rejections() const {
+  std::vector<std::pair<std::string, uint64_t>> v;
+  for (int r = 1; r < kNumSensorInputRejects; ++r)
+    if (const uint64_t n = impl_->counters.rejected[static_cast<size_t>(r)])
+      v.emplace_back(SensorInputRejectName(static_cast<SensorInputReject>(r)), n);
+  return v;
+}
+
+}  // namespace v2v::runtime
