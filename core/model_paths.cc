@@ -11,6 +11,18 @@
 #endif
 
 namespace v2v {
+namespace {
+
+// <dir of the running executable>/../share/v2v/models: an installed binary's own prefix,
+// wherever the tree was installed (cmake --install --prefix P, moved later or not).
+std::string ExecutableModelsDir() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec || exe.empty()) return "";
+  return (exe.parent_path().parent_path() / "share" / "v2v" / "models").string();
+}
+
+}  // namespace
 
 std::string ResolveModelPath(const std::string& path) {
   namespace fs = std::filesystem;
@@ -19,8 +31,10 @@ std::string ResolveModelPath(const std::string& path) {
   const std::string rest = path.substr(prefix.size());
   const char* env = std::getenv(kModelsDirEnv);
   std::error_code ec;
+  static const std::string exe_models = ExecutableModelsDir();
   for (const std::string& candidate :
        {env && *env ? (fs::path(env) / rest).string() : std::string(), path,
+        exe_models.empty() ? std::string() : (fs::path(exe_models) / rest).string(),
         *V2V_INSTALL_MODELS_DIR ? (fs::path(V2V_INSTALL_MODELS_DIR) / rest).string() : std::string(),
         *V2V_SOURCE_MODELS_DIR ? (fs::path(V2V_SOURCE_MODELS_DIR) / rest).string() : std::string()})
     if (!candidate.empty() && fs::exists(candidate, ec)) return candidate;

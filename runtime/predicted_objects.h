@@ -1,7 +1,11 @@
 // A vehicle's fused detections as Autoware PredictedObjects (autoware_msgs 1.12), what a ROS 2
-// stack's planning consumes. Per detection:
-//   pose         box centre in the vehicle frame (frame_id, default "base_link"), z at half
-//                the nominal height; orientation the box heading (yaw quaternion);
+// stack's planning consumes. Autoware publishes them in the map frame and its planners do
+// not transform them, so by default each box goes from the receiver's frame into the world
+// frame of its pose (header.pose of the DetectionFrame: the sensor's world / map frame;
+// frame_id "map"); with world_frame false they stay in the vehicle frame ("base_link").
+// Per detection:
+//   pose         box centre (z at half the nominal height); orientation the box heading as a
+//                yaw quaternion;
 //   shape        BOUNDING_BOX, dimensions length x width x nominal height (v2v's boxes are BEV);
 //   class        CAR, probability 1 (the detector finds vehicles only); existence_probability =
 //                the detection score;
@@ -22,7 +26,9 @@
 namespace v2v::runtime {
 
 struct PredictedObjectsOptions {
-  std::string frame_id = "base_link";
+  bool world_frame = true;          // map frame (Autoware's); false: the vehicle's own frame
+  std::string world_frame_id = "map";
+  std::string vehicle_frame_id = "base_link";
   double object_height_m = 1.6;
   double waypoint_step_s = 0.5;  // Detection::waypoints spacing
   // Boxes scored below this are left out. 0 publishes every box, as v2v_detections does

@@ -19,8 +19,9 @@ struct DdsSensorSource::Impl {
   std::deque<std::pair<int64_t, std::vector<SensorPoint>>> pending;  // clouds waiting for a pose
   std::map<int64_t, SensorSweep> sweeps;               // by start
   std::vector<SweepSlot> schedule;
-  bool any_sweep = false;
+  bool any_sweep = false;  // since the cloud stream's (re)start
   int64_t first_start = 0;
+  int first_frame = 0;
   Counters counters;
 
   void Reject(SensorInputReject r) { ++counters.rejected[static_cast<size_t>(r)]; }
@@ -35,9 +36,9 @@ struct DdsSensorSource::Impl {
     return Se2::Interpolate(lo->second, hi->second, u);
   }
 
-  void TakePoses() {
+  Status TakePoses() {
     std::vector<Received> got;
-    odometry->Take(&got, 256);
+    V2V_RETURN_IF_ERROR(odometry->Take(&got, 256).status());
     for (Received& r : got) {
       const auto* m = std::get_if<ros2::Odometry>(&r.message);
       if (m == nullptr) continue;
@@ -48,19 +49,22 @@ struct DdsSensorSource::Impl {
         continue;
       }
       const int64_t stamp = ros2::NsFromTime(m->header.stamp);
-      if (!pose_order.Accept(stamp)) {
+      const StampOrder::Verdict v = pose_order.Check(stamp);
+      if (v == StampOrder::Verdict::kOutOfOrder) {
         Reject(SensorInputReject::kOutOfOrder);
         continue;
       }
+      if (v == StampOrder::Verdict::kRestart) poses.clear(), ++counters.restarts;
       poses[stamp] = pose;
       ++counters.poses;
     }
     if (!poses.empty()) poses.erase(poses.begin(), poses.lower_bound(poses.rbegin()->first - o.pose_history_ns));
+    return Status::Ok();
   }
 
-  void TakeClouds() {
+  Status TakeClouds() {
     std::vector<Received> got;
-    clouds->Take(&got, 16);
+    V2V_RETURN_IF_ERROR(clouds->Take(&got, 16).status());
     for (Received& r : got) {
       const auto* m = std::get_if<ros2::PointCloud2>(&r.message);
       if (m == nullptr) continue;
@@ -71,12 +75,17 @@ struct DdsSensorSource::Impl {
         continue;
       }
       const int64_t stamp = ros2::NsFromTime(m->header.stamp);
-      if (!cloud_order.Accept(stamp)) {
+      const StampOrder::Verdict v = cloud_order.Check(stamp);
+      if (v == StampOrder::Verdict::kOutOfOrder) {
         Reject(SensorInputReject::kOutOfOrder);
         continue;
       }
+      if (v == StampOrder::Verdict::kRestart) {  // sweep indexes go on increasing
+        pending.clear(), sweeps.clear(), any_sweep = false, ++counters.restarts;
+      }
       pending.emplace_back(stamp, std::move(pts));
     }
+    return Status::Ok();
   }
 
   // Pending clouds whose stamp the pose history now covers become sweeps.
@@ -84,6 +93,13 @@ struct DdsSensorSource::Impl {
     std::vector<SweepSlot> fresh;
     while (!pending.empty()) {
       auto& [stamp, pts] = pending.front();
+      // A pose at or before the stamp and one at or after it: the sweep's pose is interpolated,
+      // never extrapolated. A cloud older than every pose will never have one.
+      if (!poses.empty() && poses.begin()->first > stamp) {
+        Reject(SensorInputReject::kNoPose);
+        pending.pop_front();
+        continue;
+      }
       if (poses.empty() || poses.rbegin()->first < stamp) {
         if (pending.size() <= kMaxPendingClouds) break;
         Reject(SensorInputReject::kNoPose);
@@ -91,12 +107,14 @@ struct DdsSensorSource::Impl {
         continue;
       }
       SweepSlot slot{0, stamp};
+      const int next = schedule.empty() ? 0 : schedule.back().frame + 1;
       if (any_sweep) {
         const int periods = static_cast<int>(std::llround(static_cast<double>(stamp - first_start) / static_cast<double>(o.period_ns)));
-        slot.frame = std::max(schedule.back().frame + 1, periods);
+        slot.frame = std::max(next, first_frame + periods);
       } else {
         any_sweep = true;
         first_start = stamp;
+        first_frame = slot.frame = next;
       }
       SensorSweep s{stamp, PoseAt(stamp), std::move(pts)};
       sweeps[stamp] = std::move(s);
@@ -133,8 +151,8 @@ StatusOr<std::unique_ptr<DdsSensorSource>> DdsSensorSource::Create(const DdsSens
 DdsSensorSource::~DdsSensorSource() = default;
 
 StatusOr<std::vector<SweepSlot>> DdsSensorSource::Poll() {
-  impl_->TakePoses();
-  impl_->TakeClouds();
+  V2V_RETURN_IF_ERROR(impl_->TakePoses());
+  V2V_RETURN_IF_ERROR(impl_->TakeClouds());
   return impl_->Resolve();
 }
 
@@ -147,9 +165,9 @@ const std::vector<SweepSlot>& DdsSensorSource::Schedule() const { return impl_->
 Se2 DdsSensorSource::EgoPose(int64_t t_ns) const { return impl_->PoseAt(t_ns); }
 
 StatusOr<SensorSweep> DdsSensorSource::Sweep(int64_t start_ns) {
-  auto it = impl_->sweeps.find(start_ns);
-  if (it == impl_->sweeps.end()) return NotFoundError("dds sensor: no sweep starts at " + std::to_string(start_ns) + " ns");
-  return it->second;
+  const SensorSweep* s = NearestSweep(impl_->sweeps, start_ns, impl_->o.period_ns);
+  if (s == nullptr) return NotFoundError("dds sensor: no sweep starts within half a period of " + std::to_string(start_ns) + " ns");
+  return *s;
 }
 
 RotatedBox DdsSensorSource::EgoFootprint() const { return impl_->o.footprint; }

@@ -6,8 +6,10 @@
 // (bounded in time). Then clouds: a cloud waits until a pose at or after its stamp has
 // arrived (localisers run faster than LiDARs), then becomes a sweep — its points, its start
 // (the stamp) and the pose interpolated at the stamp — and Poll() returns its slot. A cloud
-// still without a pose when kMaxPendingClouds newer ones wait is dropped as no_pose. Sweep
-// indexes count periods from the first sweep (strictly increasing).
+// still without a pose when kMaxPendingClouds newer ones wait, or older than every pose, is
+// dropped as no_pose. Sweep indexes count periods from the first sweep (strictly increasing,
+// also across a stream restart). Sweep(t) is the sweep starting nearest t within half a period
+// (LiDAR stamps jitter).
 //
 // Readers are best effort (SensorDataQoS: drivers publish best effort; a best-effort reader
 // matches reliable writers too), keep last 5. Not thread-safe: one caller (the node's loop).
@@ -60,6 +62,7 @@ class DdsSensorSource final : public SensorSource {
 
   struct Counters {
     uint64_t clouds = 0, poses = 0;  // accepted
+    uint64_t restarts = 0;           // a stream jumped back by more than StampOrder::kRestartNs
     std::array<uint64_t, kNumSensorInputRejects> rejected{};
   };
   const Counters& counters() const;

@@ -40,6 +40,7 @@ const char* SensorInputRejectName(SensorInputReject r) {
 SensorInputReject DecodePointCloud2(const ros2::PointCloud2& c, const SensorInputLimits& l, std::vector<SensorPoint>* out) {
   const uint64_t n = uint64_t{c.width} * c.height;
   if (n > l.max_points) return SensorInputReject::kTooManyPoints;
+  if (n == 0) return SensorInputReject::kBadLayout;  // no points (and no rows to walk)
   const Field x = Find(c, "x"), y = Find(c, "y"), z = Find(c, "z"), in = Find(c, "intensity");
   for (const Field* f : {&x, &y, &z})
     if (!f->found || f->datatype != ros2::kFloat32) return SensorInputReject::kBadFields;

@@ -23,7 +23,7 @@ namespace v2v::runtime {
 enum class SensorInputReject : uint8_t {
   kNone = 0,
   kBadFields = 1,      // x, y, z (float32) or intensity (float32 / uint8) missing or of another type
-  kBadLayout = 2,      // big-endian, point_step / row_step / data size inconsistent
+  kBadLayout = 2,      // empty, big-endian, point_step / row_step / data size inconsistent
   kTooManyPoints = 3,  // width x height above the limit (checked before anything is read)
   kNonFinitePose = 4,
   kPoseOutOfBounds = 5,  // |position| too large or quaternion not unit
@@ -42,13 +42,22 @@ SensorInputReject DecodePointCloud2(const ros2::PointCloud2& cloud, const Sensor
                                     std::vector<SensorPoint>* points);
 SensorInputReject DecodeOdometry(const ros2::Odometry& odometry, const SensorInputLimits& limits, Se2* pose);
 
-// Per stream: a stamp is accepted only if later than the last accepted one.
+// Per stream: a stamp is accepted only if later than the last accepted one. A stamp more
+// than kRestartNs before it restarts the stream instead (a driver restart, a replay looping,
+// or the true stream after one sample from the far future): the caller drops what it holds
+// of the stream and takes the sample.
 class StampOrder {
  public:
-  bool Accept(int64_t stamp_ns) {
-    if (any_ && stamp_ns <= last_) return false;
+  static constexpr int64_t kRestartNs = 1'000'000'000;
+  enum class Verdict : uint8_t { kAccept, kOutOfOrder, kRestart };
+  Verdict Check(int64_t stamp_ns) {
+    Verdict v = Verdict::kAccept;
+    if (any_ && stamp_ns <= last_) {
+      if (last_ - stamp_ns <= kRestartNs) return Verdict::kOutOfOrder;
+      v = Verdict::kRestart;
+    }
     any_ = true, last_ = stamp_ns;
-    return true;
+    return v;
   }
 
  private:

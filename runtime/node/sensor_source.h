@@ -7,13 +7,16 @@
 //
 // Contract: Schedule() is in increasing start order, one slot per sweep, start times on the
 // source's clock (sim time in emulation); SweepPeriodNs() > 0 is the nominal spacing, the one
-// place the node and the pipeline take the sweep rate from; Sweep() of a start the source
-// does not have is kNotFound (a live source keeps only recent sweeps); points are in the
+// place the node and the pipeline take the sweep rate from; Sweep(t) is the sweep starting at
+// t — for sources whose stamps jitter, the one starting nearest t within half a period — and
+// kNotFound if there is none (a live source keeps only recent sweeps); points are in the
 // vehicle's frame at that sweep's start.
 #pragma once
 
 #include <cstdint>
+#include <iterator>
 #include <map>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -49,6 +52,19 @@ class SensorSource {
   virtual RotatedBox EgoFootprint() const = 0;
 };
 
+// The sweep of `sweeps` (by start) starting nearest t, if within half a period; else null.
+inline const SensorSweep* NearestSweep(const std::map<int64_t, SensorSweep>& sweeps, int64_t t, int64_t period_ns) {
+  auto hi = sweeps.lower_bound(t);
+  const SensorSweep* best = nullptr;
+  int64_t best_d = period_ns / 2 + 1;
+  if (hi != sweeps.end() && hi->first - t < best_d) best = &hi->second, best_d = hi->first - t;
+  if (hi != sweeps.begin()) {
+    auto lo = std::prev(hi);
+    if (t - lo->first < best_d) best = &lo->second;
+  }
+  return best;
+}
+
 // Sweeps recorded earlier (from any source), replayed from memory: what a node got is enough
 // to run it again. EgoPose(t) is the pose of the latest recorded sweep starting at or before t
 // (the first one before any), as the node asks only at sweep starts.
@@ -68,9 +84,9 @@ class RecordedSensorSource final : public SensorSource {
     return it->second.pose;
   }
   StatusOr<SensorSweep> Sweep(int64_t start_ns) override {
-    auto it = sweeps_.find(start_ns);
-    if (it == sweeps_.end()) return NotFoundError("no recorded sweep starts at " + std::to_string(start_ns) + " ns");
-    return it->second;
+    const SensorSweep* s = NearestSweep(sweeps_, start_ns, period_ns_);
+    if (s == nullptr) return NotFoundError("no recorded sweep starts within half a period of " + std::to_string(start_ns) + " ns");
+    return *s;
   }
   RotatedBox EgoFootprint() const override { return footprint_; }
 

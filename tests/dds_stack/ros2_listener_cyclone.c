@@ -15,7 +15,7 @@
 #define MAX_TOPICS 16
 
 static int WellFormed(const autoware_perception_msgs_msg_dds__PredictedObjects_* m) {
-  if (m->header.frame_id == NULL || strcmp(m->header.frame_id, "base_link") != 0) return 0;
+  if (m->header.frame_id == NULL || strcmp(m->header.frame_id, "map") != 0) return 0;
   for (uint32_t i = 0; i < m->objects._length; ++i) {
     const autoware_perception_msgs_msg_dds__PredictedObject_* o = &m->objects._buffer[i];
     if (!(o->existence_probability > 0 && o->existence_probability <= 1)) return 0;

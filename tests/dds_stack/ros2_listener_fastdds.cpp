@@ -27,7 +27,7 @@ using namespace eprosima::fastdds::dds;
 namespace aw = autoware_perception_msgs::msg;
 
 static bool WellFormed(const aw::dds_::PredictedObjects_& m) {
-  if (m.header().frame_id() != "base_link") return false;
+  if (m.header().frame_id() != "map") return false;
   for (const aw::dds_::PredictedObject_& o : m.objects()) {
     if (!(o.existence_probability() > 0 && o.existence_probability() <= 1)) return false;
     if (o.classification().size() != 1 || o.classification()[0].label() != aw::ObjectClassification_Constants::CAR) return false;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The install + find_package(v2v) check (issue 26): install the build tree into a fresh
 # prefix, configure and build tests/package/consumer/ against that prefix alone, and run it
-# on a shipped coded message; its decode must equal what the build's own `v2v inspect` decodes.
+# on a shipped coded message; its decode must equal what the installed `v2v inspect` decodes.
 #
 # usage: install_and_consume.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
@@ -34,7 +34,10 @@ cmake --build "$work/consumer" -j2 > "$work/build.log" 2>&1 || { cat "$work/buil
 cd "$work"
 consumer_out=$("$work/consumer/receive_and_decode" "$message")
 echo "$consumer_out"
-inspect_out=$("$prefix/bin/v2v" inspect "$message" --codec-weights "$prefix/share/v2v/models/codec_joint/model.pt")
+# The installed binary finds weights under its own prefix (not the configured one, not this
+# tree): a model that exists only there, named the way every default weights path is.
+cp -r "$prefix/share/v2v/models/codec_joint" "$prefix/share/v2v/models/codec_only_installed"
+inspect_out=$(env -u V2V_MODELS_DIR "$prefix/bin/v2v" inspect "$message" --codec-weights deploy/models/codec_only_installed/model.pt)
 ours=$(grep '^decoded crc32c' <<< "$consumer_out")
 theirs=$(grep '^decoded crc32c' <<< "$inspect_out")
 echo "v2v inspect: $theirs"

@@ -120,7 +120,10 @@ TEST_P(DdsSensorSourceTest, CloudsAndPosesBecomeSweepsAndBadSamplesAreCounted) {
   EXPECT_NEAR(sweep->pose.x(), 1.25, 1e-9);
   EXPECT_NEAR(sweep->pose.heading(), 0.25, 1e-9);
   EXPECT_NEAR((*source)->EgoPose(s0).x(), 0.25, 1e-9);
-  EXPECT_FALSE((*source)->Sweep(s0 + 1).ok());
+  auto jittered = (*source)->Sweep(s1 + 3'000'000);  // a past-sweep query off by LiDAR jitter
+  ASSERT_TRUE(jittered.ok());
+  EXPECT_EQ(jittered->start_ns, s1);
+  EXPECT_FALSE((*source)->Sweep(s1 + 60'000'000).ok()) << "more than half a period from any sweep";
 
   const auto& c = (*source)->counters();
   EXPECT_EQ(c.clouds, 2u);

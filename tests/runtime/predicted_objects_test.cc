@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "runtime/pose6.h"
+
 namespace v2v::runtime {
 namespace {
 
@@ -28,7 +30,7 @@ DetectionFrame OneCarDrivingLeft() {
 
 TEST(PredictedObjectsTest, BoxForecastAndScoreLandInAutowaresFields) {
   const ros2::PredictedObjects m = ToPredictedObjects(OneCarDrivingLeft());
-  EXPECT_EQ(m.header.frame_id, "base_link");
+  EXPECT_EQ(m.header.frame_id, "map") << "Autoware's frame for objects (the receiver is at the origin here)";
   EXPECT_EQ(m.header.stamp.sec, 12);
   EXPECT_EQ(m.header.stamp.nanosec, 345'678'901u);
   ASSERT_EQ(m.objects.size(), 2u);
@@ -62,6 +64,27 @@ TEST(PredictedObjectsTest, BoxForecastAndScoreLandInAutowaresFields) {
   for (const ros2::Pose& q : m.objects[1].kinematics.predicted_paths[0].path) {
     EXPECT_TRUE(std::isfinite(q.position.x) && std::isfinite(Yaw(q.orientation)));
   }
+}
+
+TEST(PredictedObjectsTest, BoxesGoIntoTheMapFrameOfTheReceiversPoseOrStayInItsOwn) {
+  DetectionFrame f = OneCarDrivingLeft();
+  f.header.pose = ToPose6(Se2(100.0, 50.0, M_PI / 2));  // the receiver faces +y at (100, 50)
+  const ros2::PredictedObjects world = ToPredictedObjects(f);
+  EXPECT_EQ(world.header.frame_id, "map");
+  const ros2::PredictedObjectKinematics& k = world.objects[0].kinematics;
+  // Local (10, -4) heading +90 deg -> world (100 + 4, 50 + 10), heading 180 deg.
+  EXPECT_NEAR(k.initial_pose.position.x, 104.0, 1e-9);
+  EXPECT_NEAR(k.initial_pose.position.y, 60.0, 1e-9);
+  EXPECT_NEAR(std::abs(Yaw(k.initial_pose.orientation)), M_PI, 1e-6);
+  EXPECT_NEAR(k.initial_twist_linear.x, 4.0, 1e-5) << "twists stay in the object's frame";
+  const ros2::Pose& last = k.predicted_paths[0].path.back();  // local (10, 8) -> world (92, 60)
+  EXPECT_NEAR(last.position.x, 92.0, 1e-5);
+  EXPECT_NEAR(last.position.y, 60.0, 1e-5);
+  PredictedObjectsOptions own;
+  own.world_frame = false;
+  const ros2::PredictedObjects local = ToPredictedObjects(f, own);
+  EXPECT_EQ(local.header.frame_id, "base_link");
+  EXPECT_DOUBLE_EQ(local.objects[0].kinematics.initial_pose.position.x, 10.0);
 }
 
 TEST(PredictedObjectsTest, BoxesBelowTheMinimumScoreAreLeftOut) {

@@ -92,6 +92,11 @@ TEST(Ros2SensorInputTest, BadCloudsAreRefusedWithTheirReason) {
     EXPECT_EQ(refused(c), SensorInputReject::kBadLayout);
   }
   {
+    ros2::PointCloud2 c = Cloud({});
+    c.height = 4'000'000'000u;  // no points in billions of empty rows
+    EXPECT_EQ(refused(c), SensorInputReject::kBadLayout);
+  }
+  {
     ros2::PointCloud2 c = Cloud(kPoints);
     c.row_step = 8;  // rows overlapping points
     EXPECT_EQ(refused(c), SensorInputReject::kBadLayout);
@@ -127,13 +132,18 @@ TEST(Ros2SensorInputTest, OdometryGivesThePlanarPoseAndBadPosesAreRefused) {
   EXPECT_STREQ(SensorInputRejectName(SensorInputReject::kOutOfOrder), "out_of_order");
 }
 
-TEST(Ros2SensorInputTest, StampsMustIncreasePerStream) {
+TEST(Ros2SensorInputTest, StampsMustIncreasePerStreamAndAFarJumpBackRestartsIt) {
+  using V = StampOrder::Verdict;
   StampOrder order;
-  EXPECT_TRUE(order.Accept(100));
-  EXPECT_TRUE(order.Accept(200));
-  EXPECT_FALSE(order.Accept(200)) << "a repeat";
-  EXPECT_FALSE(order.Accept(150)) << "from the past";
-  EXPECT_TRUE(order.Accept(300));
+  EXPECT_EQ(order.Check(100), V::kAccept);
+  EXPECT_EQ(order.Check(200), V::kAccept);
+  EXPECT_EQ(order.Check(200), V::kOutOfOrder) << "a repeat";
+  EXPECT_EQ(order.Check(150), V::kOutOfOrder) << "from the past";
+  EXPECT_EQ(order.Check(300), V::kAccept);
+  // One sample from the far future must not blind the stream for good.
+  EXPECT_EQ(order.Check(300 + 3'600'000'000'000), V::kAccept);
+  EXPECT_EQ(order.Check(400), V::kRestart);
+  EXPECT_EQ(order.Check(500), V::kAccept);
 }
 
 }  // namespace
