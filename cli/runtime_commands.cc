@@ -8,16 +8,19 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
 #include "runtime/fleet/fleet_launcher.h"
+#include "runtime/node/dds_sensor_source.h"
 #include "runtime/node/vehicle_node.h"
 #include "runtime/sim_clock.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
 #include "vehicle/sim_sensor_source.h"
+#include "vehicle/sweep_recording.h"
 #include "vehicle/vehicle_pipeline.h"
 
 namespace v2v::cli {
@@ -93,11 +96,59 @@ struct NodeArgs {
   int domain = 0;
   std::string ros2_objects;
   double ros2_min_score = 0;
+  // Where the node senses: sim (V2V-Sim), dds (a vehicle stack's ROS 2 topics), recording (DIR).
+  std::string sensor = "sim";
+  std::string recording;
+  std::string cloud_topic = "/sensing/lidar/concatenated/pointcloud";
+  std::string odometry_topic = "/localization/kinematic_state";
+  std::string footprint = "4.8x2.0";
+  double sensor_period_ms = 100;
 };
 
-void RunNode(const GlobalOptions& g, const NodeArgs& a) {
-  const sim::SimConfig config = a.pipeline.Config(g);
-  const sim::Scene scene = sim::GenerateScene(config, a.seed);
+// "LxW" in metres, each in (0, 100).
+std::pair<double, double> ParseFootprint(const std::string& s) {
+  double l = 0, w = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%lf%c%lf%c", &l, &x, &w, &extra) != 3 || x != 'x' || !(l > 0 && w > 0 && l < 100 && w < 100))
+    throw CommandError("--footprint wants LENGTHxWIDTH in metres (e.g. 4.8x2.0), got '" + s + "'");
+  return {l, w};
+}
+
+// The node's sensor, by --sensor; sets the clock of `o` for it.
+std::unique_ptr<runtime::SensorSource> MakeSensor(const NodeArgs& a, CLI::App* cmd, const sim::Scene* scene,
+                                                  runtime::NodeOptions& o) {
+  if (a.sensor == "dds") {
+    if (!a.secure.empty()) throw CommandError("--sensor dds and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");
+    for (const char* opt : {"--epoch-ns", "--time-scale", "--first-frame", "--recording"})
+      if (cmd->count(opt) > 0) throw CommandError(std::string(opt) + " does not apply to --sensor dds (a live sensor runs on the wall clock)");
+    runtime::DdsSensorOptions d;
+    d.vendor = o.vendor;
+    d.transport = o.transport;
+    d.cloud_topic = a.cloud_topic;
+    d.odometry_topic = a.odometry_topic;
+    d.period_ns = static_cast<int64_t>(a.sensor_period_ms * 1e6);
+    const auto [l, w] = ParseFootprint(a.footprint);
+    d.footprint = RotatedBox{Eigen::Vector2d::Zero(), l, w, 0.0};
+    o.epoch_unix_ns = 0, o.time_scale = 1.0;
+    o.max_sweeps = cmd->count("--frames") > 0 ? a.frames : 0;
+    auto s = runtime::DdsSensorSource::Create(d);
+    Check(s.status());
+    return std::move(*s);
+  }
+  if (a.sensor == "recording") {
+    if (a.recording.empty()) throw CommandError("--sensor recording needs --recording DIR (`v2v sim record-sweeps` writes one)");
+    auto r = vehicle::ReadSweepRecording(a.recording);
+    Check(r.status());
+    return vehicle::ReplaySource(std::move(*r));
+  }
+  auto s = vehicle::SimSensorSource::Create(*scene, static_cast<int>(a.id), a.first_frame, a.frames, a.pipeline.options.threads);
+  Check(s.status());
+  return std::move(*s);
+}
+
+void RunNode(const GlobalOptions& g, const NodeArgs& a, CLI::App* cmd) {
+  std::optional<sim::Scene> scene;
+  if (a.sensor == "sim") scene = sim::GenerateScene(a.pipeline.Config(g), a.seed);
   runtime::NodeOptions o;
   o.id = a.id;
   o.fleet = ParseIds(a.fleet);
@@ -126,10 +177,8 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
   if (a.link.fragment_loss >= 0) o.link.per_near = o.link.per_at_range = a.link.fragment_loss;
   if (a.link.jitter_ms >= 0) o.link.jitter_sigma_s = a.link.jitter_ms * 1e-3;
   o.window.window_ns = static_cast<int64_t>(a.link.window_ms * 1e6);
-  auto sensor = vehicle::SimSensorSource::Create(scene, static_cast<int>(a.id), a.first_frame, a.frames,
-                                                a.pipeline.options.threads);
-  Check(sensor.status());
-  o.window.max_age_ns = std::max<int64_t>(o.window.max_age_ns, o.window.window_ns + (*sensor)->SweepPeriodNs());
+  std::unique_ptr<runtime::SensorSource> sensor = MakeSensor(a, cmd, scene ? &*scene : nullptr, o);
+  o.window.max_age_ns = std::max<int64_t>(o.window.max_age_ns, o.window.window_ns + sensor->SweepPeriodNs());
   o.link.seed = a.seed;
   o.metrics_path = a.metrics;
   o.topic_suffix = a.topic_suffix;
@@ -145,12 +194,12 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a) {
     auto method = aggregation::ParseMethod(a.pipeline.method);
     Check(method.status());
     po.method = *method;
-    po.send_seed = scene.seed;
-    auto pipeline = vehicle::VehiclePipeline::Create(po, **sensor, LoadGridOrThrow(g), static_cast<int>(a.id));
+    po.send_seed = a.seed;
+    auto pipeline = vehicle::VehiclePipeline::Create(po, *sensor, LoadGridOrThrow(g), static_cast<int>(a.id));
     Check(pipeline.status());
     processor = std::move(*pipeline);
   }
-  auto node = runtime::VehicleNode::Create(o, **sensor, std::move(processor));
+  auto node = runtime::VehicleNode::Create(o, *sensor, std::move(processor));
   Check(node.status());
   g_node.store(node->get());
   InstallHandler(OnNodeSignal);
@@ -171,7 +220,8 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--id", a->id, "this vehicle's actor id")->required();
     cmd->add_option("--fleet", a->fleet, "comma-separated ids of all SDVs (known senders)");
     cmd->add_option("--first-frame", a->first_frame, "first frame")->capture_default_str()->check(CLI::NonNegativeNumber);
-    cmd->add_option("--frames", a->frames, "number of sweeps")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--frames", a->frames, "number of sweeps (--sensor dds: end after this many; default: at SIGTERM)")
+        ->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--epoch-ns", a->epoch_ns, "unix ns of sim time 0 (default: now + 1 s)");
     cmd->add_option("--time-scale", a->time_scale, "sim seconds per wall second")->capture_default_str()->check(CLI::Range(0.01, 100.0));
     cmd->add_option("--dds", a->dds, "cyclone or fastdds")->capture_default_str()->check(CLI::IsMember({"cyclone", "fastdds"}));
@@ -188,7 +238,19 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
                                                             "as on v2v_detections)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--secure", a->secure, "DDS Security with identity vehicle_<id> from this fleet PKI directory "
                                            "(deploy/security/make_fleet_pki.sh); docs/security.md")->check(CLI::ExistingDirectory);
-    cmd->callback([&g, a] { RunNode(g, *a); });
+    cmd->add_option("--sensor", a->sensor, "where the vehicle senses: sim (V2V-Sim), dds (ROS 2 PointCloud2 + Odometry of a "
+                                           "vehicle stack; wall clock) or recording (--recording)")
+        ->capture_default_str()->check(CLI::IsMember({"sim", "dds", "recording"}));
+    cmd->add_option("--recording", a->recording, "sweep recording to replay (`v2v sim record-sweeps`)")->check(CLI::ExistingDirectory);
+    cmd->add_option("--cloud-topic", a->cloud_topic, "--sensor dds: the LiDAR's sensor_msgs/PointCloud2 ROS 2 topic")
+        ->capture_default_str()->check(Ros2TopicName);
+    cmd->add_option("--odometry-topic", a->odometry_topic, "--sensor dds: the localiser's nav_msgs/Odometry ROS 2 topic")
+        ->capture_default_str()->check(Ros2TopicName);
+    cmd->add_option("--footprint", a->footprint, "--sensor dds: the vehicle's own box, LENGTHxWIDTH metres (its fusion ignores it)")
+        ->capture_default_str();
+    cmd->add_option("--sensor-period-ms", a->sensor_period_ms, "--sensor dds: the LiDAR's sweep period")
+        ->capture_default_str()->check(CLI::Range(10.0, 1000.0));
+    cmd->callback([&g, a, cmd] { RunNode(g, *a, cmd); });
   }
   {
     auto* cmd = app.add_subcommand("fleet", "run N SDV processes on one host, score them online, and report");

@@ -19,6 +19,7 @@
 #include "sim/pcd_export.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
+#include "vehicle/sweep_recording.h"
 
 namespace v2v::cli {
 
@@ -140,6 +141,31 @@ void RunExport(const GlobalOptions& g, const SceneArgs& a, const std::string& ou
   std::printf("wrote %zu sweeps (PCD) and labels.json to %s\n", sweeps.size(), target.c_str());
 }
 
+struct RecordArgs {
+  uint64_t seed = 300000;
+  int id = -1;
+  int first_frame = 4;
+  int frames = 50;
+  int past = 4;
+  bool sync_triggers = false;
+  int threads = 2;
+  std::string out;
+};
+
+void RunRecordSweeps(const GlobalOptions& g, const RecordArgs& a) {
+  sim::SimConfig config = LoadSimConfigOrThrow(g);
+  if (a.sync_triggers) config.sdv.max_trigger_offset_s = 0;
+  const sim::Scene scene = sim::GenerateScene(config, a.seed);
+  ProgressBar bar("record vehicle " + std::to_string(a.id), a.frames + a.past);
+  auto r = vehicle::RecordSimSweeps(scene, a.id, a.first_frame, a.frames, a.past, a.threads,
+                                    [&](int done, int) { bar.Update(done); });
+  Check(r.status());
+  bar.Finish();
+  Check(vehicle::WriteSweepRecording(a.out, *r));
+  std::printf("wrote %zu sweeps of vehicle %d (frames %d..%d, scheduled from %d) to %s/sweeps.txt\n", r->sweeps.size(), a.id,
+              a.first_frame - a.past, a.first_frame + a.frames - 1, a.first_frame, a.out.c_str());
+}
+
 }  // namespace
 
 void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
@@ -208,6 +234,20 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     AddSceneArgs(cmd, *a);
     cmd->add_option("--out", *out, "directory to create (must not exist or be empty)")->required();
     cmd->callback([&g, a, out] { RunExport(g, *a, *out); });
+  }
+  {
+    auto* cmd = simcmd->add_subcommand("record-sweeps", "write one SDV's sweeps and poses as a sweep recording (PCD files + "
+                                                        "sweeps.txt) that `v2v node --sensor recording` replays or a DDS program publishes");
+    auto a = std::make_shared<RecordArgs>();
+    cmd->add_option("--seed", a->seed, "scenario (V2V-Sim snippet seed)")->capture_default_str();
+    cmd->add_option("--id", a->id, "the vehicle's actor id (as `v2v node --id`)")->required()->check(CLI::NonNegativeNumber);
+    cmd->add_option("--first-frame", a->first_frame, "first scheduled frame")->capture_default_str()->check(CLI::NonNegativeNumber);
+    cmd->add_option("--frames", a->frames, "scheduled sweeps")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--past", a->past, "earlier sweeps recorded as the first ones' history")->capture_default_str()->check(CLI::Range(0, 16));
+    cmd->add_flag("--sync-triggers", a->sync_triggers, "every SDV's LiDAR sweeps at the same instants (as `v2v fleet --sync-triggers`)");
+    cmd->add_option("--threads", a->threads, "ray-casting threads")->capture_default_str()->check(CLI::Range(1, 64));
+    cmd->add_option("--out", a->out, "directory to write (created; must not hold a recording)")->required();
+    cmd->callback([&g, a] { RunRecordSweeps(g, *a); });
   }
   {
     auto* cmd = simcmd->add_subcommand("config", "print the resolved config, sim and perception sections (defaults merged with --config)");

@@ -5,6 +5,10 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <cstdlib>
+#include <fstream>
+#include <map>
+
 #include "core/atomic_file.h"
 
 namespace v2v::sim {
@@ -53,7 +57,47 @@ Status WriteSweepPcd(const LidarSweep& sweep, const std::string& path) {
   });
 }
 
+namespace {
+
+// PCL's reader trusts the header (a file without FIELDS or with fewer bytes than it claims
+// crashes it), so the header is checked here first: exactly WriteSweepPcd's fields, counts that
+// agree, and for binary data at least the bytes the points need.
+Status CheckPcdHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return DataLossError("cannot read PCD file " + path);
+  std::map<std::string, std::string> h;
+  std::string line;
+  for (int n = 0; n < 32 && std::getline(in, line); ++n) {
+    if (line.empty() || line[0] == '#') continue;
+    const size_t sp = line.find(' ');
+    const std::string key = line.substr(0, sp), value = sp == std::string::npos ? "" : line.substr(sp + 1);
+    h[key] = value;
+    if (key == "DATA") break;
+  }
+  auto bad = [&](const std::string& why) { return DataLossError("not a v2v sweep PCD file " + path + ": " + why); };
+  if (!h.count("DATA")) return bad("no DATA line in the header");
+  if (h["FIELDS"] != "x y z intensity t hit" || h["SIZE"] != "4 4 4 4 4 4" || h["TYPE"] != "F F F F F I" ||
+      h["COUNT"] != "1 1 1 1 1 1")
+    return bad("fields must be x y z intensity t hit (float32 x5, int32)");
+  char* end = nullptr;
+  const unsigned long long width = std::strtoull(h["WIDTH"].c_str(), &end, 10);
+  const unsigned long long height = h.count("HEIGHT") ? std::strtoull(h["HEIGHT"].c_str(), nullptr, 10) : 1;
+  const unsigned long long points = std::strtoull(h["POINTS"].c_str(), nullptr, 10);
+  if (h["WIDTH"].empty() || width * height != points || points > 50'000'000ull) return bad("WIDTH x HEIGHT must equal POINTS (<= 50 M)");
+  const std::string data = h["DATA"];
+  if (data != "binary" && data != "ascii") return bad("DATA must be binary or ascii");
+  if (data == "binary") {
+    const std::streamoff at = in.tellg();
+    in.seekg(0, std::ios::end);
+    if (at < 0 || static_cast<unsigned long long>(in.tellg() - at) < points * 24) return bad("truncated: fewer bytes than its points");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 StatusOr<LidarSweep> ReadSweepPcd(const std::string& path) {
+  V2V_RETURN_IF_ERROR(CheckPcdHeader(path));
   pcl::PointCloud<PcdPoint> cloud;
   try {
     if (pcl::io::loadPCDFile(path, cloud) != 0) return DataLossError("cannot read PCD file " + path);

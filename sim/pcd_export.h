@@ -10,7 +10,8 @@
 namespace v2v::sim {
 
 Status WriteSweepPcd(const LidarSweep& sweep, const std::string& path);
-// Reads back a file written by WriteSweepPcd (for tests and tools).
+// Reads back a file written by WriteSweepPcd (for tests and tools). Anything else — another
+// field set, a header that disagrees with itself, a truncated file — is a DataLoss error.
 StatusOr<LidarSweep> ReadSweepPcd(const std::string& path);
 
 }  // namespace v2v::sim

@@ -25,6 +25,7 @@ struct DdsSensorSource::Impl {
   Counters counters;
 
   void Reject(SensorInputReject r) { ++counters.rejected[static_cast<size_t>(r)]; }
+  Status Subscribe();
 
   Se2 PoseAt(int64_t t) const {
     if (poses.empty()) return Se2(0, 0, 0);
@@ -137,27 +138,34 @@ StatusOr<std::unique_ptr<DdsSensorSource>> DdsSensorSource::Create(const DdsSens
   Impl& m = *s->impl_;
   m.o = options;
   V2V_ASSIGN_OR_RETURN(m.transport, CreateTransport(options.vendor, options.transport));
-  QosProfile q = SensorStreamQos();  // best effort
-  q.name = "ros2_sensor_data";
-  q.deadline_ns = 0;
-  q.history_depth = 5;  // rmw_qos_profile_sensor_data
-  q.max_samples = 8;
-  V2V_ASSIGN_OR_RETURN(m.clouds, m.transport->CreateReader(TopicKind::kRos2PointCloud2, DdsTopicOfRos2(options.cloud_topic), q));
-  q.history_depth = 64, q.max_samples = 64;  // odometry comes faster than sweeps
-  V2V_ASSIGN_OR_RETURN(m.odometry, m.transport->CreateReader(TopicKind::kRos2Odometry, DdsTopicOfRos2(options.odometry_topic), q));
   return s;
 }
 
 DdsSensorSource::~DdsSensorSource() = default;
 
+Status DdsSensorSource::Impl::Subscribe() {
+  QosProfile q = SensorStreamQos();  // best effort
+  q.name = "ros2_sensor_data";
+  q.deadline_ns = 0;
+  q.history_depth = 5;  // rmw_qos_profile_sensor_data
+  q.max_samples = 8;
+  V2V_ASSIGN_OR_RETURN(clouds, transport->CreateReader(TopicKind::kRos2PointCloud2, DdsTopicOfRos2(o.cloud_topic), q));
+  q.history_depth = 64, q.max_samples = 64;  // odometry comes faster than sweeps
+  V2V_ASSIGN_OR_RETURN(odometry, transport->CreateReader(TopicKind::kRos2Odometry, DdsTopicOfRos2(o.odometry_topic), q));
+  return Status::Ok();
+}
+
 StatusOr<std::vector<SweepSlot>> DdsSensorSource::Poll() {
+  if (!impl_->clouds) {
+    V2V_RETURN_IF_ERROR(impl_->Subscribe());
+  }
   V2V_RETURN_IF_ERROR(impl_->TakePoses());
   V2V_RETURN_IF_ERROR(impl_->TakeClouds());
   return impl_->Resolve();
 }
 
 bool DdsSensorSource::Matched() const {
-  return impl_->clouds->GetStatus().matched > 0 && impl_->odometry->GetStatus().matched > 0;
+  return impl_->clouds && impl_->clouds->GetStatus().matched > 0 && impl_->odometry->GetStatus().matched > 0;
 }
 
 int64_t DdsSensorSource::SweepPeriodNs() const { return impl_->o.period_ns; }

@@ -12,7 +12,10 @@
 // (LiDAR stamps jitter).
 //
 // Readers are best effort (SensorDataQoS: drivers publish best effort; a best-effort reader
-// matches reliable writers too), keep last 5. Not thread-safe: one caller (the node's loop).
+// matches reliable writers too), keep last 5, created at the first Poll(): a node subscribes
+// when it starts running, so nothing queued while its models load arrives stale (and a driver
+// that waits for a subscriber waits for a running node). Not thread-safe: one caller (the
+// node's loop).
 #pragma once
 
 #include <array>
@@ -48,9 +51,10 @@ class DdsSensorSource final : public SensorSource {
   static StatusOr<std::unique_ptr<DdsSensorSource>> Create(const DdsSensorOptions& options);
   ~DdsSensorSource() override;
 
+  bool IsLive() const override { return true; }
   // Takes the arrived samples; the sweeps that became available, in start order.
-  StatusOr<std::vector<SweepSlot>> Poll();
-  // Whether both readers see a writer.
+  StatusOr<std::vector<SweepSlot>> Poll() override;
+  // Whether both readers (subscribed by a Poll()) see a writer.
   bool Matched() const;
 
   int64_t SweepPeriodNs() const override;
@@ -67,7 +71,7 @@ class DdsSensorSource final : public SensorSource {
   };
   const Counters& counters() const;
   // Refusals by reason name, as node summaries report them.
-  std::vector<std::pair<std::string, uint64_t>> Rejections() const;
+  std::vector<std::pair<std::string, uint64_t>> Rejections() const override;
 
  private:
   DdsSensorSource() = default;

@@ -11,6 +11,11 @@
 // t — for sources whose stamps jitter, the one starting nearest t within half a period — and
 // kNotFound if there is none (a live source keeps only recent sweeps); points are in the
 // vehicle's frame at that sweep's start.
+//
+// A live source (a vehicle's driver and localiser on DDS: runtime/node/dds_sensor_source.h)
+// does not know its schedule up front: IsLive() is true, Schedule() is what has arrived so far,
+// Poll() takes new arrivals (their slots, in start order) and its clock is the wall clock (start
+// times are Unix ns). Simulated and recorded sources schedule everything at creation.
 #pragma once
 
 #include <cstdint>
@@ -50,6 +55,12 @@ class SensorSource {
   virtual StatusOr<SensorSweep> Sweep(int64_t start_ns) = 0;
   // The vehicle's own box in its own frame (its detections and the fusion ignore it).
   virtual RotatedBox EgoFootprint() const = 0;
+
+  virtual bool IsLive() const { return false; }
+  // Live sources: the sweeps that became available since the last call.
+  virtual StatusOr<std::vector<SweepSlot>> Poll() { return std::vector<SweepSlot>{}; }
+  // Input the source refused so far, by reason name (reported in the node summary).
+  virtual std::vector<std::pair<std::string, uint64_t>> Rejections() const { return {}; }
 };
 
 // The sweep of `sweeps` (by start) starting nearest t, if within half a period; else null.

@@ -6,8 +6,10 @@
 #include <chrono>
 #include <deque>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
+#include <queue>
 #include <thread>
 #include <tuple>
 #include <type_traits>
@@ -60,8 +62,21 @@ size_t WireBytes(const AnyMessage& m) {
 
 }  // namespace
 
+// A sweep's publish (kind 0, at its end or, live, at its arrival) or its fusion (kind 1, at its
+// deadline); run in (time, kind, frame) order.
+struct NodeEvent {
+  int64_t t;
+  int kind;
+  int frame;
+  int64_t start;
+  bool operator>(const NodeEvent& b) const { return std::tie(t, kind, frame) > std::tie(b.t, b.kind, b.frame); }
+};
+
 struct VehicleNode::Impl {
   NodeOptions o;
+  std::priority_queue<NodeEvent, std::vector<NodeEvent>, std::greater<NodeEvent>> events;
+  int live_sweeps = 0;  // a live sensor's sweeps taken so far
+  Status sensor_status;
   SensorSource* sensor = nullptr;
   int64_t period_ns = 0;  // the sensor's
   std::unique_ptr<SweepProcessor> processor;
@@ -203,9 +218,34 @@ struct VehicleNode::Impl {
     summary.cpu_ms_receive += ThreadCpuMs() - c0;
   }
 
-  void WaitUntil(int64_t sim_ns, const std::atomic<bool>& stop) {
-    while (!stop.load()) {
-      const int64_t wall_left = clock.WallFromSim(sim_ns) - SimClock::WallNowNs();
+  void Schedule(const SweepSlot& s, int64_t publish_at) {
+    events.push({publish_at, 0, s.frame, s.start_ns});
+    events.push({s.start_ns + o.window.window_ns, 1, s.frame, s.start_ns});
+  }
+  bool TakingLiveSweeps() const { return sensor->IsLive() && (o.max_sweeps == 0 || live_sweeps < o.max_sweeps); }
+
+  // A live sensor's new sweeps join the events, published now (they have ended).
+  void PollSensor() {
+    if (!TakingLiveSweeps() || !sensor_status.ok()) return;
+    StatusOr<std::vector<SweepSlot>> fresh = sensor->Poll();
+    if (!fresh.ok()) {
+      sensor_status = fresh.status();
+      return;
+    }
+    for (const SweepSlot& s : *fresh) {
+      if (!TakingLiveSweeps()) break;
+      Schedule(s, clock.NowNs());
+      ++live_sweeps;
+    }
+  }
+
+  // Receives (and polls a live sensor) until the first event is due; returns at once when there
+  // is none and none can come, or on stop.
+  void WaitForNextEvent(const std::atomic<bool>& stop) {
+    while (!stop.load() && sensor_status.ok()) {
+      PollSensor();
+      if (events.empty() && !TakingLiveSweeps()) break;
+      const int64_t wall_left = events.empty() ? 5'000'000 : clock.WallFromSim(events.top().t) - SimClock::WallNowNs();
       if (wall_left <= 0) break;
       feature_reader->WaitForData(std::min<int64_t>(wall_left, 5'000'000));
       Ingest();
@@ -319,8 +359,11 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
                                                            std::unique_ptr<SweepProcessor> processor) {
   if (!processor) return InvalidArgumentError("node: no sweep processor");
   if (sensor.SweepPeriodNs() <= 0) return InvalidArgumentError("node: the sensor's sweep period must be > 0");
-  if (sensor.Schedule().empty()) return InvalidArgumentError("node: the sensor schedules no sweeps");
+  if (sensor.Schedule().empty() && !sensor.IsLive()) return InvalidArgumentError("node: the sensor schedules no sweeps");
   if (options.time_scale <= 0) return InvalidArgumentError("node: time scale must be > 0");
+  if (sensor.IsLive() && (options.epoch_unix_ns != 0 || options.time_scale != 1.0))
+    return InvalidArgumentError("node: a live sensor runs on the wall clock (epoch 0, time scale 1)");
+  if (options.max_sweeps < 0) return InvalidArgumentError("node: max sweeps must be >= 0");
   std::unique_ptr<VehicleNode> node(new VehicleNode());
   auto impl = std::make_unique<Impl>();
   impl->o = options;
@@ -375,23 +418,15 @@ VehicleNode::~VehicleNode() = default;
 
 StatusOr<NodeSummary> VehicleNode::Run() {
   Impl& m = *impl_;
-  struct Event {
-    int64_t t;
-    int kind;  // 0 publish, 1 deadline
-    int frame;
-    int64_t start;
-  };
-  std::vector<Event> events;
-  for (const SweepSlot& s : m.sensor->Schedule()) {
-    events.push_back({s.start_ns + m.period_ns, 0, s.frame, s.start_ns});
-    events.push_back({s.start_ns + m.o.window.window_ns, 1, s.frame, s.start_ns});
-  }
-  std::sort(events.begin(), events.end(),
-            [](const Event& a, const Event& b) { return std::tie(a.t, a.kind, a.frame) < std::tie(b.t, b.kind, b.frame); });
-  for (const Event& e : events) {
+  for (const SweepSlot& s : m.sensor->Schedule()) m.Schedule(s, s.start_ns + m.period_ns);
+  if (m.sensor->IsLive()) m.live_sweeps = static_cast<int>(m.sensor->Schedule().size());
+  for (;;) {
     if (stop_.load()) break;
-    m.WaitUntil(e.t, stop_);
-    if (stop_.load()) break;
+    m.WaitForNextEvent(stop_);
+    if (!m.sensor_status.ok()) return m.sensor_status;
+    if (stop_.load() || m.events.empty()) break;
+    const NodeEvent e = m.events.top();
+    m.events.pop();
     const int64_t lateness = m.clock.NowNs() - e.t;
     if (lateness > m.o.miss_tolerance_ns) ++m.summary.deadline_misses;
     const Status s = e.kind == 0 ? m.Publish(e.frame, e.start) : m.Deadline(e.frame, e.start, lateness);
@@ -404,6 +439,7 @@ StatusOr<NodeSummary> VehicleNode::Run() {
   m.summary.window = m.window.counters();
   m.summary.stage_cpu_ms = m.processor->StageCpuMs();
   m.summary.fuse_rejected = m.processor->Rejections();
+  m.summary.sensor_rejected = m.sensor->Rejections();
   m.Account();
   if (m.metrics.is_open()) {
     m.metrics << NodeSummaryToJson(m.summary) << "\n";
@@ -443,6 +479,9 @@ std::string NodeSummaryToJson(const NodeSummary& s) {
   for (const auto& [name, n] : s.fuse_rejected) dropped[name] = n;
   j["stage_cpu_ms"] = stages;
   j["fuse_rejected"] = dropped;
+  nlohmann::json sensor = nlohmann::json::object();
+  for (const auto& [name, n] : s.sensor_rejected) sensor[name] = n;
+  j["sensor_rejected"] = sensor;
   const SampleAccounting& a = s.accounting;
   j["accounting"] = {{"own_samples", a.own_samples}, {"received", a.received}, {"rejected", a.rejected},
                      {"link_dropped", a.link_dropped}, {"in_link_at_end", a.in_link_at_end}, {"delivered", a.delivered},

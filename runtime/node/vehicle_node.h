@@ -7,7 +7,10 @@
 //   at the deadline    : link outcomes -> fusion window -> processor->Fuse -> DetectionFrame
 //                        (and, for a ROS 2 stack, the same as Autoware PredictedObjects).
 // Everything is scheduled on the sim clock, so results do not depend on host speed as long
-// as deadlines are met (misses are counted). Writes one JSON line per sweep and a summary
+// as deadlines are met (misses are counted). A live sensor (SensorSource::IsLive: a vehicle's
+// own LiDAR and localiser) runs the node on the wall clock instead: each sweep is published
+// when it arrives (its lateness counted from its arrival), fused at its start + the window,
+// and the run ends after NodeOptions::max_sweeps sweeps or at Stop(). Writes one JSON line per sweep and a summary
 // line at the end (docs/runtime.md lists the fields). Stop() (e.g. from SIGTERM) ends the
 // loop after the current event; DDS entities are deleted on destruction.
 #pragma once
@@ -48,6 +51,9 @@ struct NodeOptions {
   // also go as Autoware PredictedObjects (runtime/predicted_objects.h); empty: not published.
   std::string ros2_objects_topic;
   double ros2_min_score = 0;  // PredictedObjectsOptions::min_score
+  // A live sensor: end after this many sweeps (0: run until Stop()). Its clock is the wall
+  // clock, so epoch_unix_ns must be 0 and time_scale 1.
+  int max_sweeps = 0;
 };
 
 // Every sample DDS handed the node, followed to where it ended. The stages add up:
@@ -85,6 +91,7 @@ struct NodeSummary {
   double cpu_ms_publish = 0, cpu_ms_receive = 0, cpu_ms_fuse = 0;  // publish/fuse include the processor
   std::vector<std::pair<std::string, double>> stage_cpu_ms;       // the processor's stages
   std::vector<std::pair<std::string, uint64_t>> fuse_rejected;    // inputs the processor dropped
+  std::vector<std::pair<std::string, uint64_t>> sensor_rejected;  // own sensor input the source refused
   SampleAccounting accounting;
   bool stopped_early = false;
 };
@@ -92,7 +99,8 @@ struct NodeSummary {
 class VehicleNode {
  public:
   // `sensor` gives the node its sweep times, period and poses (the processor reads its
-  // points); it must outlive the node. Runs the sweeps of sensor.Schedule().
+  // points); it must outlive the node. Runs the sweeps of sensor.Schedule(), or a live
+  // sensor's as they arrive.
   static StatusOr<std::unique_ptr<VehicleNode>> Create(const NodeOptions& options, SensorSource& sensor,
                                                        std::unique_ptr<SweepProcessor> processor);
   ~VehicleNode();

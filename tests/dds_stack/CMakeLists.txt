@@ -1,6 +1,7 @@
 # Plain DDS programs built from the IDL alone (each vendor's code generator, no v2v
 # library), and tests in which they read a running fleet's DetectionFrames and, as a ROS 2
-# stack would, its Autoware PredictedObjects.
+# stack would, its Autoware PredictedObjects; and one that plays recorded sweeps as a LiDAR driver
+# and a localiser would, for nodes that sense over DDS.
 set(V2V_IDL ${PROJECT_SOURCE_DIR}/idl/v2v_messages.idl)
 
 idlc_generate(TARGET idl_only_cyclone_types FILES ${V2V_IDL})
@@ -23,6 +24,8 @@ target_link_libraries(idl_listener_fastdds PRIVATE fastrtps fastcdr)
 # ROS 2 programs built from idl/ros2/ alone (the generated types of idl/ros2/CMakeLists.txt).
 add_executable(ros2_listener_cyclone ros2_listener_cyclone.c)
 target_link_libraries(ros2_listener_cyclone PRIVATE v2v_ros2_idl_cyclone CycloneDDS::ddsc m)
+add_executable(ros2_sensor_player_cyclone ros2_sensor_player_cyclone.c)
+target_link_libraries(ros2_sensor_player_cyclone PRIVATE v2v_ros2_idl_cyclone CycloneDDS::ddsc m)
 add_executable(ros2_listener_fastdds ros2_listener_fastdds.cpp)
 target_link_libraries(ros2_listener_fastdds PRIVATE v2v_ros2_idl_fastdds)
 
@@ -31,7 +34,9 @@ target_link_libraries(dds_stack_test PRIVATE GTest::gtest_main)
 target_include_directories(dds_stack_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dds_stack_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}" V2V_BINARY="$<TARGET_FILE:v2v>"
   CYCLONE_LISTENER="$<TARGET_FILE:idl_listener_cyclone>" FASTDDS_LISTENER="$<TARGET_FILE:idl_listener_fastdds>"
-  ROS2_CYCLONE_LISTENER="$<TARGET_FILE:ros2_listener_cyclone>" ROS2_FASTDDS_LISTENER="$<TARGET_FILE:ros2_listener_fastdds>")
-add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds ros2_listener_cyclone ros2_listener_fastdds)
+  ROS2_CYCLONE_LISTENER="$<TARGET_FILE:ros2_listener_cyclone>" ROS2_FASTDDS_LISTENER="$<TARGET_FILE:ros2_listener_fastdds>"
+  ROS2_CYCLONE_PLAYER="$<TARGET_FILE:ros2_sensor_player_cyclone>")
+add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds ros2_listener_cyclone ros2_listener_fastdds
+  ros2_sensor_player_cyclone)
 v2v_target_warnings(dds_stack_test)
 gtest_discover_tests(dds_stack_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +13,7 @@
 #include <sstream>
 #include <regex>
 #include <string>
+#include <tuple>
 #include <thread>
 #include <vector>
 
@@ -154,6 +157,166 @@ TEST(DdsStackTest, SecureFleetIsReadableWithTheObserversXmlSecuritySectionOnly) 
   EXPECT_GE(secure.frames, 60) << "3 vehicles x 30 sweeps: " << secure.output;
   EXPECT_EQ(plain.frames, 0) << "a participant without credentials read a secure fleet: " << plain.output;
   std::system(("rm -rf " + pki + " /tmp/v2v_sidl_fleet" + suffix).c_str());
+}
+
+// The ids of a running fleet's vehicles: the launcher names each node's log as it spawns it.
+std::vector<std::string> FleetIds(const std::filesystem::path& out, size_t n) {
+  std::vector<std::string> ids;
+  for (int i = 0; i < 400 && ids.size() < n; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ids.clear();
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(out, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("node_", 0) == 0 && e.path().extension() == ".log") ids.push_back(name.substr(5, name.size() - 9));
+    }
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+struct HeardObject {
+  double x, y, yaw, length, width, p, end_x, end_y;
+};
+
+// PRINT_OBJECTS lines of the ROS 2 listener: (vehicle id, stamp - offset) -> its objects, by x.
+std::map<std::pair<std::string, long long>, std::vector<HeardObject>> ObjectsHeard(const std::string& output, long long offset) {
+  std::map<std::pair<std::string, long long>, std::vector<HeardObject>> by_sweep;
+  std::istringstream lines(output);
+  std::string line;
+  std::smatch m;
+  const std::regex sample(R"(sample rt/v2v\w+/vehicle_(\d+)/perception/object_recognition/objects (-?\d+) \d+ 1)");
+  const std::regex object(R"(object rt/v2v\w+/vehicle_(\d+)/perception/object_recognition/objects (-?\d+) (.*))");
+  while (std::getline(lines, line)) {
+    if (std::regex_match(line, m, sample)) by_sweep[{m[1], std::stoll(m[2]) - offset}];  // a sweep with no objects counts
+    if (!std::regex_match(line, m, object)) continue;
+    HeardObject o{};
+    std::istringstream f(m[3].str());
+    f >> o.x >> o.y >> o.yaw >> o.length >> o.width >> o.p >> o.end_x >> o.end_y;
+    by_sweep[{m[1], std::stoll(m[2]) - offset}].push_back(o);
+  }
+  for (auto& [key, objects] : by_sweep)
+    std::sort(objects.begin(), objects.end(), [](const HeardObject& a, const HeardObject& b) { return std::tie(a.x, a.y) < std::tie(b.x, b.y); });
+  return by_sweep;
+}
+
+// A vehicle stack's sensors feed the nodes: a program built from idl/ros2/ alone plays V2V-Sim
+// sweeps (recorded with `v2v sim record-sweeps`, 4 earlier ones as history) as PointCloud2 +
+// Odometry, the way a LiDAR driver and a localiser would, with some faulty samples among them;
+// two nodes sensing over DDS (one per vendor) exchange V2VNet messages, refuse the faulty input
+// with counted reasons, and the PredictedObjects they publish equal those of sim-fed nodes (the
+// launcher's) for the same sweeps.
+TEST(DdsStackTest, NodesSensingOverDdsPublishWhatSimFedNodesPublishForTheSameSweeps) {
+  namespace fs = std::filesystem;
+  const std::string suffix = "_sen" + std::to_string(::getpid());
+  const fs::path out = "/tmp/v2v_dds_sensor" + suffix;
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const std::string dds = std::string(V2V_SOURCE_DIR) + "/deploy/dds/";
+  const std::string listener = "PRINT_OBJECTS=1 CYCLONEDDS_URI=file://" + dds + "cyclonedds.xml " ROS2_CYCLONE_LISTENER " ";
+  // An ideal link and a window long enough that every message is in before the deadline even on
+  // a loaded host (the live nodes run on the wall clock): the fused inputs are the same in both.
+  const std::string common = "--method v2vnet+codec --link ideal --window-ms 700 ";
+  auto topic = [](const std::string& sfx, const std::string& id, const std::string& what) {
+    return "/v2v" + sfx + "/vehicle_" + id + "/" + what;
+  };
+  const std::string objects = "perception/object_recognition/objects";
+
+  // Sim-fed: frames 4..9 of the default scenario.
+  v2v::testing_support::CliRun fleet_run;
+  std::thread fleet([&] {
+    fleet_run = v2v::testing_support::V2v("fleet --ros2-objects --sdvs 2 --first-frame 4 --frames 6 --time-scale 0.5 --startup 15 "
+                                          "--no-score " + common + "--out " + (out / "fleet").string() + " --topic-suffix " + suffix + "s");
+  });
+  const std::vector<std::string> ids = FleetIds(out / "fleet", 2);
+  ASSERT_EQ(ids.size(), 2u);
+  Heard sim_heard;
+  std::thread l1([&] { sim_heard = Listen("EXPECT_SAMPLES=12 " + listener + "60 rt" + topic(suffix + "s", ids[0], objects) + " rt" + topic(suffix + "s", ids[1], objects)); });
+  fleet.join();
+  l1.join();
+  ASSERT_EQ(fleet_run.code, 0) << fleet_run.output;
+
+  // The same vehicles' sweeps 0..9 as recordings; their footprints for the DDS-fed nodes.
+  std::map<std::string, std::string> footprint;
+  for (const std::string& id : ids) {
+    const auto rec = v2v::testing_support::V2v("sim record-sweeps --id " + id + " --first-frame 4 --frames 6 --past 4 --out " +
+                                               (out / ("rec_" + id)).string());
+    ASSERT_EQ(rec.code, 0) << rec.output;
+    std::ifstream index(out / ("rec_" + id) / "sweeps.txt");
+    std::string key, l, w;
+    while (index >> key)
+      if (key == "footprint" && index >> l >> w) footprint[id] = l + "x" + w;
+    ASSERT_TRUE(footprint.count(id)) << "no footprint in the recording of vehicle " << id;
+  }
+
+  // DDS-fed: each node senses its own topics; 10 sweeps (the 4 history ones included), then ends.
+  const std::string sfx = suffix + "d";
+  Heard dds_heard, player;
+  std::vector<Heard> node_runs(2);
+  std::vector<std::thread> threads;
+  threads.emplace_back([&] { dds_heard = Listen("EXPECT_SAMPLES=20 " + listener + "60 rt" + topic(sfx, ids[0], objects) + " rt" + topic(sfx, ids[1], objects)); });
+  for (size_t i = 0; i < 2; ++i) {
+    threads.emplace_back([&, i] {
+      const std::string& id = ids[i];
+      // Bounded: a node that misses a sweep (best effort) would wait for it until SIGTERM.
+      node_runs[i] = Listen(
+          "(timeout -s TERM 90 " V2V_BINARY " node --sensor dds --dds " + std::string(i == 0 ? "cyclone" : "fastdds") + " --id " + id + " --fleet " + ids[0] + "," +
+          ids[1] + " --frames 10 " + common + "--footprint " + footprint[id] + " --topic-suffix " + sfx +
+          " --cloud-topic " + topic(sfx, id, "sensing/lidar/concatenated/pointcloud") + " --odometry-topic " +
+          topic(sfx, id, "localization/kinematic_state") + " --ros2-objects " + topic(sfx, id, objects) + " --metrics " +
+          (out / ("dds_" + id + ".jsonl")).string() + ") 2>&1; echo exit $?");
+    });
+  }
+  threads.emplace_back([&] {
+    player = Listen("BAD_INPUT=1 CYCLONEDDS_URI=file://" + dds + "cyclonedds.xml " ROS2_CYCLONE_PLAYER " 40 " + (out / ("rec_" + ids[0])).string() +
+                    " /v2v" + sfx + "/vehicle_" + ids[0] + " " + (out / ("rec_" + ids[1])).string() + " /v2v" + sfx + "/vehicle_" + ids[1]);
+  });
+  for (std::thread& t : threads) t.join();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(player.output, m, std::regex(R"(offset_ns (-?\d+))"))) << player.output;
+  const long long offset = std::stoll(m[1]);
+  EXPECT_NE(player.output.find("player: 20 clouds, 20 poses, 10 bad samples"), std::string::npos) << player.output;
+  for (size_t i = 0; i < 2; ++i) {
+    ASSERT_NE(node_runs[i].output.find("exit 0"), std::string::npos) << node_runs[i].output;
+    EXPECT_NE(node_runs[i].output.find("\"sweeps\":10"), std::string::npos) << node_runs[i].output;
+    // Each refused with its reason; nothing else changes (the objects below).
+    EXPECT_NE(node_runs[i].output.find("\"sensor_rejected\":{\"bad_fields\":1,\"non_finite_pose\":1,\"out_of_order\":2,"
+                                       "\"too_many_points\":1}"), std::string::npos) << node_runs[i].output;
+  }
+
+  const auto reference = ObjectsHeard(sim_heard.output, 0);
+  const auto live = ObjectsHeard(dds_heard.output, offset);
+  ASSERT_EQ(reference.size(), 12u) << "2 vehicles x 6 sweeps, reliable:\n" << sim_heard.output;
+  int compared_objects = 0;
+  for (const auto& [key, want] : reference) {
+    const auto it = live.find(key);
+    ASSERT_NE(it, live.end()) << "vehicle " << key.first << " sensing over DDS published nothing for the sweep at " << key.second;
+    const std::vector<HeardObject>& got = it->second;
+    ASSERT_EQ(got.size(), want.size()) << "vehicle " << key.first << ", sweep at " << key.second;
+    for (size_t k = 0; k < want.size(); ++k) {
+      // Equal up to the pose's trip through a quaternion (a last-bit heading difference).
+      EXPECT_NEAR(got[k].x, want[k].x, 1e-3);
+      EXPECT_NEAR(got[k].y, want[k].y, 1e-3);
+      EXPECT_NEAR(got[k].yaw, want[k].yaw, 1e-3);
+      EXPECT_NEAR(got[k].length, want[k].length, 1e-3);
+      EXPECT_NEAR(got[k].width, want[k].width, 1e-3);
+      EXPECT_NEAR(got[k].p, want[k].p, 1e-3);
+      EXPECT_NEAR(got[k].end_x, want[k].end_x, 1e-3);
+      EXPECT_NEAR(got[k].end_y, want[k].end_y, 1e-3);
+      ++compared_objects;
+    }
+  }
+  EXPECT_GT(compared_objects, 12) << "several cars per sweep";
+  // Both nodes fused the other's V2VNet message at every compared sweep.
+  for (const std::string& id : ids) {
+    std::ifstream in(out / ("dds_" + id + ".jsonl"));
+    std::string line;
+    int fused_two = 0;
+    while (std::getline(in, line))
+      if (std::regex_search(line, m, std::regex(R"("frame":(\d+),.*"fused":(\d+))")) && std::stoi(m[1]) >= 4 && m[2] == "1") ++fused_two;
+    EXPECT_EQ(fused_two, 6) << "vehicle " << id << " fused the other's message at each of frames 4..9";
+  }
+  fs::remove_all(out);
 }
 
 }  // namespace

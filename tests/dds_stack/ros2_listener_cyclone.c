@@ -2,7 +2,9 @@
  * idlc; no v2v library, no ROS 2): subscribes to Autoware PredictedObjects on the given DDS
  * topics (rt/<ROS topic>) as an Autoware planner would, checks each object's layout, and prints
  *   sample TOPIC STAMP_NS OBJECTS VALID       (VALID: 1 if every object is well formed)
- * per sample, then a summary line.
+ * per sample, then a summary line. With PRINT_OBJECTS=1 in the environment, also one line per object:
+ *   object TOPIC STAMP_NS X Y YAW LENGTH WIDTH PROBABILITY END_X END_Y   (END: the path's last pose)
+ * EXPECT_SAMPLES=N ends it after N samples (SECONDS is then the limit).
  *   usage: ros2_listener_cyclone SECONDS TOPIC...   (CYCLONEDDS_URI selects the XML config) */
 #include <math.h>
 #include <stdio.h>
@@ -57,8 +59,10 @@ int main(int argc, char** argv) {
     dds_delete_qos(qos);
     if (readers[t] < 0) return fprintf(stderr, "reader: %s\n", dds_strretcode(readers[t])), 1;
   }
+  const int print_objects = getenv("PRINT_OBJECTS") != NULL && strcmp(getenv("PRINT_OBJECTS"), "1") == 0;
   long samples = 0, objects = 0, invalid = 0;
-  while (dds_time() < end) {
+  const long expect = getenv("EXPECT_SAMPLES") != NULL ? atol(getenv("EXPECT_SAMPLES")) : 0;
+  while (dds_time() < end && (expect <= 0 || samples < expect)) {
     for (int t = 0; t < n_topics; ++t) {
       void* s[16] = {NULL};
       dds_sample_info_t infos[16];
@@ -69,6 +73,15 @@ int main(int argc, char** argv) {
         const int ok = WellFormed(m);
         const long long stamp = (long long)m->header.stamp.sec * 1000000000LL + m->header.stamp.nanosec;
         printf("sample %s %lld %u %d\n", argv[2 + t], stamp, m->objects._length, ok);
+        for (uint32_t k = 0; print_objects && ok && k < m->objects._length; ++k) {
+          const autoware_perception_msgs_msg_dds__PredictedObject_* o = &m->objects._buffer[k];
+          const geometry_msgs_msg_dds__Pose_* p = &o->kinematics.initial_pose_with_covariance.pose;
+          const autoware_perception_msgs_msg_dds__PredictedPath_* path = &o->kinematics.predicted_paths._buffer[0];
+          const geometry_msgs_msg_dds__Pose_* end = &path->path._buffer[path->path._length - 1];
+          const double yaw = 2 * atan2(p->orientation.z, p->orientation.w);
+          printf("object %s %lld %.4f %.4f %.5f %.4f %.4f %.5f %.4f %.4f\n", argv[2 + t], stamp, p->position.x, p->position.y,
+                 yaw, o->shape.dimensions.x, o->shape.dimensions.y, o->existence_probability, end->position.x, end->position.y);
+        }
         ++samples, objects += m->objects._length, invalid += !ok;
       }
       if (n > 0) dds_return_loan(readers[t], s, n);

@@ -74,6 +74,7 @@ TEST_P(DdsSensorSourceTest, CloudsAndPosesBecomeSweepsAndBadSamplesAreCounted) {
   auto clouds = (*t)->CreateWriter(TopicKind::kRos2PointCloud2, DdsTopicOfRos2(o.cloud_topic), q);
   auto odom = (*t)->CreateWriter(TopicKind::kRos2Odometry, DdsTopicOfRos2(o.odometry_topic), q);
   ASSERT_TRUE(clouds.ok() && odom.ok());
+  ASSERT_TRUE((*source)->Poll().ok());  // subscribes
   ASSERT_TRUE(WaitUntil([&] { return (*source)->Matched() && (*clouds)->GetStatus().matched > 0 && (*odom)->GetStatus().matched > 0; }));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // as in transport_test: let discovery settle
 
@@ -142,6 +143,7 @@ TEST(DdsSensorSourceBasicsTest, ACloudNoPoseCoversIsDroppedAsNoPose) {
   o.odometry_topic = ns + "/odom";
   auto source = DdsSensorSource::Create(o);
   ASSERT_TRUE(source.ok());
+  ASSERT_TRUE((*source)->Poll().ok());  // subscribes
   auto t = CreateTransport(Vendor::kCyclone);
   ASSERT_TRUE(t.ok());
   auto clouds = (*t)->CreateWriter(TopicKind::kRos2PointCloud2, DdsTopicOfRos2(o.cloud_topic), QosProfileByName("reliable_stream").value());

@@ -37,6 +37,27 @@ TEST(PcdExportTest, MissingOrCorruptFileIsAnError) {
   std::remove(path.c_str());
 }
 
+// PCL's own reader crashes on some of these; ReadSweepPcd refuses them first.
+TEST(PcdExportTest, GarbageTruncatedOrLyingFilesAreErrorsNotCrashes) {
+  const std::string path = ::testing::TempDir() + "bad_" + std::to_string(::getpid()) + ".pcd";
+  auto read_of = [&](const std::string& bytes) {
+    FILE* f = std::fopen(path.c_str(), "wb");
+    std::fwrite(bytes.data(), 1, bytes.size(), f);
+    std::fclose(f);
+    return ReadSweepPcd(path).status();
+  };
+  EXPECT_EQ(read_of("this is not a PCD file\n").code(), StatusCode::kDataLoss);
+  EXPECT_EQ(read_of("").code(), StatusCode::kDataLoss);
+  const std::string head = "VERSION 0.7\nFIELDS x y z intensity t hit\nSIZE 4 4 4 4 4 4\nTYPE F F F F F I\nCOUNT 1 1 1 1 1 1\n";
+  EXPECT_EQ(read_of(head + "WIDTH 1000\nHEIGHT 1\nPOINTS 1000\nDATA binary\n" + std::string(240, '\0')).code(), StatusCode::kDataLoss)
+      << "truncated";
+  EXPECT_EQ(read_of(head + "WIDTH 10\nHEIGHT 1\nPOINTS 99999999999\nDATA binary\n").code(), StatusCode::kDataLoss) << "lies";
+  EXPECT_EQ(read_of(head + "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n" + std::string(24, '\0')).code(), StatusCode::kDataLoss);
+  auto ok = read_of(head + "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n" + std::string(24, '\0'));
+  EXPECT_TRUE(ok.ok()) << ok.message();
+  std::remove(path.c_str());
+}
+
 TEST(PcdExportTest, UnwritablePathIsIoError) {
   LidarSweep empty;
   EXPECT_EQ(WriteSweepPcd(empty, "/nonexistent-dir/x.pcd").code(), StatusCode::kIoError);

@@ -10,3 +10,6 @@ target_compile_definitions(fleet_e2e_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOUR
 add_dependencies(fleet_e2e_test v2v)
 v2v_target_warnings(fleet_e2e_test)
 gtest_discover_tests(fleet_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL TRUE)
+
+v2v_add_gtest(sweep_recording_test sweep_recording_test.cc)
+target_link_libraries(sweep_recording_test PRIVATE v2v_vehicle)

@@ -1,0 +1,139 @@
+// VehicleNode with a live sensor (SensorSource::IsLive): sweeps join the run as they arrive, on
+// the wall clock; the run ends after max_sweeps or at Stop(); the source's refusals reach the
+// summary; a failing source ends the run with its error. (Simulated sensors: the fleet tests.)
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "runtime/node/vehicle_node.h"
+#include "runtime/sim_clock.h"
+
+namespace v2v::runtime {
+namespace {
+
+// Sweep k starts at t0 + k * period and arrives at its end (as a driver publishes it).
+class FakeLiveSource final : public SensorSource {
+ public:
+  FakeLiveSource(int64_t t0, int64_t period, int count) : t0_(t0), period_(period), count_(count) {}
+  bool IsLive() const override { return true; }
+  StatusOr<std::vector<SweepSlot>> Poll() override {
+    if (fail_after_ >= 0 && static_cast<int>(schedule_.size()) >= fail_after_) return DataLossError("driver gone");
+    std::vector<SweepSlot> fresh;
+    const int64_t now = SimClock::WallNowNs();
+    while (static_cast<int>(schedule_.size()) < count_) {
+      const int k = static_cast<int>(schedule_.size());
+      const int64_t start = t0_ + k * period_;
+      if (start + period_ > now) break;
+      schedule_.push_back({k, start});
+      fresh.push_back(schedule_.back());
+    }
+    return fresh;
+  }
+  int64_t SweepPeriodNs() const override { return period_; }
+  const std::vector<SweepSlot>& Schedule() const override { return schedule_; }
+  Se2 EgoPose(int64_t t) const override { return Se2(static_cast<double>(t - t0_) * 1e-9, 0, 0); }
+  StatusOr<SensorSweep> Sweep(int64_t start) override { return SensorSweep{start, EgoPose(start), {}}; }
+  RotatedBox EgoFootprint() const override { return {}; }
+  std::vector<std::pair<std::string, uint64_t>> Rejections() const override { return {{"no_pose", 2}}; }
+  void FailAfter(int sweeps) { fail_after_ = sweeps; }
+
+ private:
+  int64_t t0_, period_;
+  int count_;
+  int fail_after_ = -1;
+  std::vector<SweepSlot> schedule_;
+};
+
+NodeOptions LiveOptions(const std::string& name) {
+  NodeOptions o;
+  o.id = 7;
+  o.topic_suffix = "_" + name + std::to_string(::getpid());
+  o.link.policy = LinkPolicy::kIdeal;
+  o.window = {100'000'000, 300'000'000};
+  return o;
+}
+
+std::unique_ptr<SweepProcessor> Synthetic() {
+  auto p = std::make_unique<SyntheticProcessor>(1000);
+  p->set_sender(7);
+  return p;
+}
+
+TEST(VehicleNodeLiveTest, SweepsArePublishedAsTheyArriveAndTheRunEndsAfterMaxSweeps) {
+  const int64_t period = 50'000'000;
+  FakeLiveSource sensor(SimClock::WallNowNs() + 200'000'000, period, 100);
+  NodeOptions o = LiveOptions("live");
+  o.max_sweeps = 4;
+  o.metrics_path = "/tmp/v2v_live_node" + o.topic_suffix + ".jsonl";
+  auto node = VehicleNode::Create(o, sensor, Synthetic());
+  ASSERT_TRUE(node.ok()) << node.status().message();
+  const auto summary = (*node)->Run();
+  ASSERT_TRUE(summary.ok()) << summary.status().message();
+  EXPECT_EQ(summary->sweeps, 4);
+  EXPECT_EQ(summary->sent_frames, 4u);
+  EXPECT_FALSE(summary->stopped_early);
+  ASSERT_EQ(summary->sensor_rejected.size(), 1u);
+  EXPECT_EQ(summary->sensor_rejected[0].first, "no_pose");
+  EXPECT_NE(NodeSummaryToJson(*summary).find("\"sensor_rejected\":{\"no_pose\":2}"), std::string::npos);
+  // One line per sweep, frames 0..3 at the source's start times (wall-clock ns).
+  std::ifstream in(o.metrics_path);
+  std::string line;
+  std::vector<int64_t> starts;
+  std::smatch m;
+  while (std::getline(in, line))
+    if (std::regex_search(line, m, std::regex(R"("t_ns":(\d+))")) && line.find("\"sweep\"") != std::string::npos)
+      starts.push_back(std::stoll(m[1]));
+  ASSERT_EQ(starts.size(), 4u);
+  for (size_t k = 0; k < starts.size(); ++k) EXPECT_EQ(starts[k], sensor.Schedule()[k].start_ns);
+  std::remove(o.metrics_path.c_str());
+}
+
+TEST(VehicleNodeLiveTest, ASilentSensorWaitsUntilStop) {
+  FakeLiveSource sensor(SimClock::WallNowNs() + 3'600'000'000'000, 50'000'000, 10);  // nothing for an hour
+  auto node = VehicleNode::Create(LiveOptions("silent"), sensor, Synthetic());
+  ASSERT_TRUE(node.ok()) << node.status().message();
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    (*node)->Stop();
+  });
+  const auto summary = (*node)->Run();
+  stopper.join();
+  ASSERT_TRUE(summary.ok()) << summary.status().message();
+  EXPECT_EQ(summary->sweeps, 0);
+  EXPECT_TRUE(summary->stopped_early);
+}
+
+TEST(VehicleNodeLiveTest, AFailingSensorEndsTheRunWithItsError) {
+  FakeLiveSource sensor(SimClock::WallNowNs(), 50'000'000, 10);
+  sensor.FailAfter(2);
+  auto node = VehicleNode::Create(LiveOptions("fail"), sensor, Synthetic());
+  ASSERT_TRUE(node.ok()) << node.status().message();
+  const auto summary = (*node)->Run();
+  ASSERT_FALSE(summary.ok());
+  EXPECT_NE(summary.status().message().find("driver gone"), std::string::npos);
+}
+
+TEST(VehicleNodeLiveTest, ALiveSensorRunsOnTheWallClockOnly) {
+  FakeLiveSource sensor(0, 50'000'000, 10);
+  NodeOptions o = LiveOptions("clock");
+  o.time_scale = 0.5;
+  auto node = VehicleNode::Create(o, sensor, Synthetic());
+  ASSERT_FALSE(node.ok());
+  EXPECT_NE(node.status().message().find("wall clock"), std::string::npos);
+  o.time_scale = 1.0;
+  o.epoch_unix_ns = 123;
+  EXPECT_FALSE(VehicleNode::Create(o, sensor, Synthetic()).ok());
+  o.epoch_unix_ns = 0;
+  o.max_sweeps = -1;
+  EXPECT_FALSE(VehicleNode::Create(o, sensor, Synthetic()).ok());
+}
+
+}  // namespace
+}  // namespace v2v::runtime

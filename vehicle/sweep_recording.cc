@@ -1,0 +1,143 @@
+#include "vehicle/sweep_recording.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/se3.h"
+#include "sim/pcd_export.h"
+#include "vehicle/sim_sensor_source.h"
+
+namespace v2v::vehicle {
+namespace {
+
+constexpr const char* kIndex = "sweeps.txt";
+constexpr const char* kMagic = "v2v-sweeps";
+constexpr int32_t kHitUnknown = -3;  // a node's sweep carries no ground truth
+constexpr size_t kMaxSweeps = 100'000;
+
+std::string SweepFile(int frame) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "sweep_%06d.pcd", frame);
+  return name;
+}
+
+}  // namespace
+
+Status WriteSweepRecording(const std::string& dir, const SweepRecording& r) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return IoError("cannot create " + dir + ": " + ec.message());
+  if (fs::exists(fs::path(dir) / kIndex)) return FailedPreconditionError(dir + " already holds a sweep recording");
+  std::ostringstream index;
+  index.precision(17);
+  index << kMagic << " 1\nperiod_ns " << r.period_ns << "\nfootprint " << r.length << " " << r.width
+        << "\nschedule_from " << r.schedule_from << "\n";
+  for (const auto& [frame, s] : r.sweeps) {
+    sim::LidarSweep l;
+    l.start = SimTime::FromNanoseconds(s.start_ns);
+    l.pose = Se3::FromSe2(s.pose);
+    l.points.reserve(s.points.size());
+    for (const runtime::SensorPoint& p : s.points) l.points.push_back({p.x, p.y, p.z, p.intensity, 0.0f, kHitUnknown});
+    const std::string file = SweepFile(frame);
+    V2V_RETURN_IF_ERROR(sim::WriteSweepPcd(l, (fs::path(dir) / file).string()));
+    index << "sweep " << frame << " " << s.start_ns << " " << s.pose.x() << " " << s.pose.y() << " " << s.pose.heading()
+          << " " << file << "\n";
+  }
+  return WriteFileAtomically((fs::path(dir) / kIndex).string(), index.str());  // last: a partial recording has no index
+}
+
+StatusOr<SweepRecording> ReadSweepRecording(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::string index_path = (fs::path(dir) / kIndex).string();
+  V2V_ASSIGN_OR_RETURN(const std::string text, ReadFile(index_path));
+  SweepRecording r;
+  std::istringstream lines(text);
+  std::string line;
+  int n = 0;
+  bool magic = false, have_period = false, have_footprint = false;
+  auto bad = [&](const std::string& why) { return DataLossError(index_path + ":" + std::to_string(n) + ": " + why); };
+  while (std::getline(lines, line)) {
+    ++n;
+    std::istringstream in(line);
+    std::string key;
+    if (!(in >> key) || key[0] == '#') continue;
+    if (!magic) {
+      int version = 0;
+      if (key != kMagic || !(in >> version) || version != 1) return bad("not a v2v sweep recording (expected 'v2v-sweeps 1')");
+      magic = true;
+    } else if (key == "period_ns") {
+      if (!(in >> r.period_ns) || r.period_ns <= 0) return bad("period_ns must be a positive integer");
+      have_period = true;
+    } else if (key == "footprint") {
+      if (!(in >> r.length >> r.width) || !(r.length > 0 && r.width > 0 && r.length < 100 && r.width < 100))
+        return bad("footprint must be LENGTH WIDTH in metres, each in (0, 100)");
+      have_footprint = true;
+    } else if (key == "schedule_from") {
+      if (!(in >> r.schedule_from)) return bad("schedule_from must be a frame index");
+    } else if (key == "sweep") {
+      int frame = 0;
+      runtime::SensorSweep s;
+      double x = 0, y = 0, heading = 0;
+      std::string file;
+      if (!(in >> frame >> s.start_ns >> x >> y >> heading >> file))
+        return bad("expected 'sweep FRAME START_NS X Y HEADING FILE'");
+      if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(heading)) return bad("pose is not finite");
+      if (!r.sweeps.empty() && (frame <= r.sweeps.back().first || s.start_ns <= r.sweeps.back().second.start_ns))
+        return bad("sweeps must be in increasing frame and start order");
+      if (r.sweeps.size() >= kMaxSweeps) return bad("more than " + std::to_string(kMaxSweeps) + " sweeps");
+      if (file.find("..") != std::string::npos || file.front() == '/') return bad("sweep files must lie in the recording");
+      const StatusOr<sim::LidarSweep> pcd = sim::ReadSweepPcd((fs::path(dir) / file).string());
+      if (!pcd.ok()) return bad(pcd.status().message());
+      s.pose = Se2(x, y, heading);
+      s.points.reserve(pcd->points.size());
+      for (const sim::LidarPoint& p : pcd->points) {
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return bad(file + " holds a non-finite point");
+        s.points.push_back({p.x, p.y, p.z, p.intensity});
+      }
+      r.sweeps.emplace_back(frame, std::move(s));
+    } else {
+      return bad("unknown key '" + key + "'");
+    }
+  }
+  if (!magic) return DataLossError(index_path + ": empty");
+  if (!have_period || !have_footprint) return DataLossError(index_path + ": period_ns and footprint are required");
+  bool any_scheduled = false;
+  for (const auto& [frame, s] : r.sweeps) any_scheduled |= frame >= r.schedule_from;
+  if (!any_scheduled) return DataLossError(index_path + ": no sweep at or after schedule_from " + std::to_string(r.schedule_from));
+  return r;
+}
+
+StatusOr<SweepRecording> RecordSimSweeps(const sim::Scene& scene, int actor, int first_frame, int num_frames, int past,
+                                         int threads, const std::function<void(int, int)>& progress) {
+  if (past < 0 || past > first_frame)
+    return InvalidArgumentError("record: " + std::to_string(past) + " earlier sweeps do not fit before frame " +
+                                std::to_string(first_frame));
+  V2V_ASSIGN_OR_RETURN(auto source, SimSensorSource::Create(scene, actor, first_frame - past, num_frames + past, threads));
+  SweepRecording r;
+  r.period_ns = source->SweepPeriodNs();
+  const RotatedBox fp = source->EgoFootprint();
+  r.length = fp.length, r.width = fp.width;
+  r.schedule_from = first_frame;
+  for (const runtime::SweepSlot& slot : source->Schedule()) {
+    V2V_ASSIGN_OR_RETURN(runtime::SensorSweep s, source->Sweep(slot.start_ns));
+    r.sweeps.emplace_back(slot.frame, std::move(s));
+    if (progress) progress(static_cast<int>(r.sweeps.size()), num_frames + past);
+  }
+  return r;
+}
+
+std::unique_ptr<runtime::RecordedSensorSource> ReplaySource(SweepRecording r) {
+  std::vector<runtime::SweepSlot> schedule;
+  std::vector<runtime::SensorSweep> sweeps;
+  for (auto& [frame, s] : r.sweeps) {
+    if (frame >= r.schedule_from) schedule.push_back({frame, s.start_ns});
+    sweeps.push_back(std::move(s));
+  }
+  return std::make_unique<runtime::RecordedSensorSource>(r.period_ns, std::move(schedule), std::move(sweeps), r.Footprint());
+}
+
+}  // namespace v2v::vehicle
