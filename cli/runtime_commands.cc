@@ -99,6 +99,7 @@ struct NodeArgs {
   // Where the node senses: sim (V2V-Sim), dds (a vehicle stack's ROS 2 topics), recording (DIR).
   std::string sensor = "sim";
   std::string recording;
+  std::string record;  // write the sweeps the node senses as a recording here
   std::string cloud_topic = "/sensing/lidar/concatenated/pointcloud";
   std::string odometry_topic = "/localization/kinematic_state";
   std::string footprint = "4.8x2.0";
@@ -177,7 +178,18 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a, CLI::App* cmd) {
   if (a.link.fragment_loss >= 0) o.link.per_near = o.link.per_at_range = a.link.fragment_loss;
   if (a.link.jitter_ms >= 0) o.link.jitter_sigma_s = a.link.jitter_ms * 1e-3;
   o.window.window_ns = static_cast<int64_t>(a.link.window_ms * 1e6);
-  std::unique_ptr<runtime::SensorSource> sensor = MakeSensor(a, cmd, scene ? &*scene : nullptr, o);
+  std::unique_ptr<runtime::SensorSource> source = MakeSensor(a, cmd, scene ? &*scene : nullptr, o);
+  if (a.sensor == "recording" && a.epoch_ns == 0)  // its first sweep starts 1 s from now (a live run's stamps are Unix times)
+    o.epoch_unix_ns = runtime::SimClock::WallNowNs() + 1'000'000'000 -
+                      static_cast<int64_t>(static_cast<double>(source->Schedule().front().start_ns) / o.time_scale);
+  runtime::SensorSource* sensor = source.get();
+  std::unique_ptr<vehicle::RecordingSensorSource> recorder;
+  if (!a.record.empty()) {
+    auto r = vehicle::RecordingSensorSource::Create(*source, a.record);
+    Check(r.status());
+    recorder = std::move(*r);
+    sensor = recorder.get();
+  }
   o.window.max_age_ns = std::max<int64_t>(o.window.max_age_ns, o.window.window_ns + sensor->SweepPeriodNs());
   o.link.seed = a.seed;
   o.metrics_path = a.metrics;
@@ -241,7 +253,10 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--sensor", a->sensor, "where the vehicle senses: sim (V2V-Sim), dds (ROS 2 PointCloud2 + Odometry of a "
                                            "vehicle stack; wall clock) or recording (--recording)")
         ->capture_default_str()->check(CLI::IsMember({"sim", "dds", "recording"}));
-    cmd->add_option("--recording", a->recording, "sweep recording to replay (`v2v sim record-sweeps`)")->check(CLI::ExistingDirectory);
+    cmd->add_option("--recording", a->recording, "sweep recording to replay (`v2v sim record-sweeps`, `--record`); its first "
+                                                 "sweep starts 1 s from now unless --epoch-ns")->check(CLI::ExistingDirectory);
+    cmd->add_option("--record", a->record, "also write the sweeps the node senses (any --sensor) as a sweep recording into this "
+                                           "new directory, for `--sensor recording` (~2 MB per sweep)");
     cmd->add_option("--cloud-topic", a->cloud_topic, "--sensor dds: the LiDAR's sensor_msgs/PointCloud2 ROS 2 topic")
         ->capture_default_str()->check(Ros2TopicName);
     cmd->add_option("--odometry-topic", a->odometry_topic, "--sensor dds: the localiser's nav_msgs/Odometry ROS 2 topic")

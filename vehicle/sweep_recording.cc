@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -26,28 +27,47 @@ std::string SweepFile(int frame) {
 
 }  // namespace
 
-Status WriteSweepRecording(const std::string& dir, const SweepRecording& r) {
+StatusOr<std::unique_ptr<SweepRecordingWriter>> SweepRecordingWriter::Create(const std::string& dir, int64_t period_ns,
+                                                                             double length, double width) {
   namespace fs = std::filesystem;
+  if (period_ns <= 0) return InvalidArgumentError("recording: the sweep period must be > 0");
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return IoError("cannot create " + dir + ": " + ec.message());
   if (fs::exists(fs::path(dir) / kIndex)) return FailedPreconditionError(dir + " already holds a sweep recording");
+  std::unique_ptr<SweepRecordingWriter> w(new SweepRecordingWriter());
+  w->dir_ = dir, w->period_ns_ = period_ns, w->length_ = length, w->width_ = width;
+  return w;
+}
+
+Status SweepRecordingWriter::Add(int frame, const runtime::SensorSweep& s, bool scheduled) {
+  namespace fs = std::filesystem;
+  if (lines_.size() >= kMaxSweeps) return OutOfRangeError("recording: more than " + std::to_string(kMaxSweeps) + " sweeps");
+  sim::LidarSweep l;
+  l.start = SimTime::FromNanoseconds(s.start_ns);
+  l.pose = Se3::FromSe2(s.pose);
+  l.points.reserve(s.points.size());
+  for (const runtime::SensorPoint& p : s.points) l.points.push_back({p.x, p.y, p.z, p.intensity, 0.0f, kHitUnknown});
+  const std::string file = SweepFile(frame);
+  V2V_RETURN_IF_ERROR(sim::WriteSweepPcd(l, (fs::path(dir_) / file).string()));
+  std::ostringstream line;
+  line.precision(17);
+  line << "sweep " << frame << " " << s.start_ns << " " << s.pose.x() << " " << s.pose.y() << " " << s.pose.heading() << " "
+       << file << "\n";
+  lines_[frame] = line.str();
+  if (scheduled && (!any_scheduled_ || frame < schedule_from_)) schedule_from_ = frame, any_scheduled_ = true;
   std::ostringstream index;
   index.precision(17);
-  index << kMagic << " 1\nperiod_ns " << r.period_ns << "\nfootprint " << r.length << " " << r.width
-        << "\nschedule_from " << r.schedule_from << "\n";
-  for (const auto& [frame, s] : r.sweeps) {
-    sim::LidarSweep l;
-    l.start = SimTime::FromNanoseconds(s.start_ns);
-    l.pose = Se3::FromSe2(s.pose);
-    l.points.reserve(s.points.size());
-    for (const runtime::SensorPoint& p : s.points) l.points.push_back({p.x, p.y, p.z, p.intensity, 0.0f, kHitUnknown});
-    const std::string file = SweepFile(frame);
-    V2V_RETURN_IF_ERROR(sim::WriteSweepPcd(l, (fs::path(dir) / file).string()));
-    index << "sweep " << frame << " " << s.start_ns << " " << s.pose.x() << " " << s.pose.y() << " " << s.pose.heading()
-          << " " << file << "\n";
-  }
-  return WriteFileAtomically((fs::path(dir) / kIndex).string(), index.str());  // last: a partial recording has no index
+  index << kMagic << " 1\nperiod_ns " << period_ns_ << "\nfootprint " << length_ << " " << width_ << "\nschedule_from "
+        << schedule_from_ << "\n";
+  for (const auto& [f, text] : lines_) index << text;
+  return WriteFileAtomically((fs::path(dir_) / kIndex).string(), index.str());
+}
+
+Status WriteSweepRecording(const std::string& dir, const SweepRecording& r) {
+  V2V_ASSIGN_OR_RETURN(auto w, SweepRecordingWriter::Create(dir, r.period_ns, r.length, r.width));
+  for (const auto& [frame, s] : r.sweeps) V2V_RETURN_IF_ERROR(w->Add(frame, s, frame >= r.schedule_from));
+  return Status::Ok();
 }
 
 StatusOr<SweepRecording> ReadSweepRecording(const std::string& dir) {
@@ -138,6 +158,43 @@ std::unique_ptr<runtime::RecordedSensorSource> ReplaySource(SweepRecording r) {
     sweeps.push_back(std::move(s));
   }
   return std::make_unique<runtime::RecordedSensorSource>(r.period_ns, std::move(schedule), std::move(sweeps), r.Footprint());
+}
+
+
+StatusOr<std::unique_ptr<RecordingSensorSource>> RecordingSensorSource::Create(runtime::SensorSource& inner,
+                                                                               const std::string& dir) {
+  const RotatedBox fp = inner.EgoFootprint();
+  std::unique_ptr<RecordingSensorSource> r(new RecordingSensorSource());
+  r->inner_ = &inner;
+  V2V_ASSIGN_OR_RETURN(r->writer_, SweepRecordingWriter::Create(dir, inner.SweepPeriodNs(), fp.length, fp.width));
+  return r;
+}
+
+StatusOr<runtime::SensorSweep> RecordingSensorSource::Sweep(int64_t start_ns) {
+  StatusOr<runtime::SensorSweep> s = inner_->Sweep(start_ns);
+  if (!s.ok() || !status_.ok()) return s;
+  // Its frame: the nearest slot's, moved by the periods between them (the latest slots first).
+  const std::vector<runtime::SweepSlot>& slots = inner_->Schedule();
+  const int64_t period = inner_->SweepPeriodNs();
+  int frame = 0;
+  bool scheduled = false;
+  int64_t best = -1;
+  for (auto it = slots.rbegin(); it != slots.rend(); ++it) {
+    const int64_t d = std::llabs(it->start_ns - s->start_ns);
+    if (best >= 0 && d > best) break;  // starts increase: moving away
+    best = d;
+    frame = it->frame + static_cast<int>(std::llround(static_cast<double>(s->start_ns - it->start_ns) / static_cast<double>(period)));
+    scheduled = d <= period / 2;
+  }
+  if (best < 0) return s;  // nothing scheduled yet: no frame to give it
+  status_ = writer_->Add(frame, *s, scheduled);
+  return s;
+}
+
+std::vector<std::pair<std::string, uint64_t>> RecordingSensorSource::Rejections() const {
+  std::vector<std::pair<std::string, uint64_t>> v = inner_->Rejections();
+  if (!status_.ok()) v.emplace_back("record_failed", 1);
+  return v;
 }
 
 }  // namespace v2v::vehicle

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -37,7 +38,28 @@ struct SweepRecording {
   RotatedBox Footprint() const { return RotatedBox{Eigen::Vector2d::Zero(), length, width, 0.0}; }
 };
 
-// Writes `dir` (created; must not hold an index already).
+// Writes a recording sweep by sweep: each Add() writes its PCD file and rewrites the index
+// (atomically, lines in frame order), so a run stopped at any moment leaves a readable recording.
+class SweepRecordingWriter {
+ public:
+  // `dir` is created; it must not hold a recording already.
+  static StatusOr<std::unique_ptr<SweepRecordingWriter>> Create(const std::string& dir, int64_t period_ns, double length,
+                                                                double width);
+  // `scheduled`: a sweep of the node's schedule (else history only, before schedule_from).
+  Status Add(int frame, const runtime::SensorSweep& sweep, bool scheduled);
+  size_t sweeps() const { return lines_.size(); }
+
+ private:
+  SweepRecordingWriter() = default;
+  std::string dir_;
+  int64_t period_ns_ = 0;
+  double length_ = 0, width_ = 0;
+  int schedule_from_ = 0;
+  bool any_scheduled_ = false;
+  std::map<int, std::string> lines_;  // by frame
+};
+
+// Writes `r` into `dir` (created; must not hold a recording already).
 Status WriteSweepRecording(const std::string& dir, const SweepRecording& r);
 // Reads and checks a recording: a malformed index, a missing or unreadable PCD file, frames or
 // starts out of order, a non-finite pose are errors naming the file and line.
@@ -52,5 +74,30 @@ StatusOr<SweepRecording> RecordSimSweeps(const sim::Scene& scene, int actor, int
 // A node's sensor replaying `r`: the sweeps from schedule_from on are its schedule; the earlier
 // ones are their history.
 std::unique_ptr<runtime::RecordedSensorSource> ReplaySource(SweepRecording r);
+
+// A sensor that records what it gives the node (`v2v node --record DIR`): every call goes to
+// `inner`; each sweep the node reads is also added to a recording in `dir`, framed by the
+// inner schedule (a sweep read only as history gets the frame its start implies). A write
+// error stops the recording — counted in Rejections() as record_failed — never the node.
+class RecordingSensorSource final : public runtime::SensorSource {
+ public:
+  static StatusOr<std::unique_ptr<RecordingSensorSource>> Create(runtime::SensorSource& inner, const std::string& dir);
+
+  int64_t SweepPeriodNs() const override { return inner_->SweepPeriodNs(); }
+  const std::vector<runtime::SweepSlot>& Schedule() const override { return inner_->Schedule(); }
+  Se2 EgoPose(int64_t t_ns) const override { return inner_->EgoPose(t_ns); }
+  StatusOr<runtime::SensorSweep> Sweep(int64_t start_ns) override;
+  RotatedBox EgoFootprint() const override { return inner_->EgoFootprint(); }
+  bool IsLive() const override { return inner_->IsLive(); }
+  StatusOr<std::vector<runtime::SweepSlot>> Poll() override { return inner_->Poll(); }
+  std::vector<std::pair<std::string, uint64_t>> Rejections() const override;
+  const Status& record_status() const { return status_; }
+
+ private:
+  RecordingSensorSource() = default;
+  runtime::SensorSource* inner_ = nullptr;
+  std::unique_ptr<SweepRecordingWriter> writer_;
+  Status status_;
+};
 
 }  // namespace v2v::vehicle

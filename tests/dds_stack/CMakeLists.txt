@@ -26,6 +26,8 @@ add_executable(ros2_listener_cyclone ros2_listener_cyclone.c)
 target_link_libraries(ros2_listener_cyclone PRIVATE v2v_ros2_idl_cyclone CycloneDDS::ddsc m)
 add_executable(ros2_sensor_player_cyclone ros2_sensor_player_cyclone.c)
 target_link_libraries(ros2_sensor_player_cyclone PRIVATE v2v_ros2_idl_cyclone CycloneDDS::ddsc m)
+add_executable(ros2_sensor_player_fastdds ros2_sensor_player_fastdds.cpp)
+target_link_libraries(ros2_sensor_player_fastdds PRIVATE v2v_ros2_idl_fastdds)
 add_executable(ros2_listener_fastdds ros2_listener_fastdds.cpp)
 target_link_libraries(ros2_listener_fastdds PRIVATE v2v_ros2_idl_fastdds)
 
@@ -35,8 +37,8 @@ target_include_directories(dds_stack_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dds_stack_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}" V2V_BINARY="$<TARGET_FILE:v2v>"
   CYCLONE_LISTENER="$<TARGET_FILE:idl_listener_cyclone>" FASTDDS_LISTENER="$<TARGET_FILE:idl_listener_fastdds>"
   ROS2_CYCLONE_LISTENER="$<TARGET_FILE:ros2_listener_cyclone>" ROS2_FASTDDS_LISTENER="$<TARGET_FILE:ros2_listener_fastdds>"
-  ROS2_CYCLONE_PLAYER="$<TARGET_FILE:ros2_sensor_player_cyclone>")
+  ROS2_CYCLONE_PLAYER="$<TARGET_FILE:ros2_sensor_player_cyclone>" ROS2_FASTDDS_PLAYER="$<TARGET_FILE:ros2_sensor_player_fastdds>")
 add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds ros2_listener_cyclone ros2_listener_fastdds
-  ros2_sensor_player_cyclone)
+  ros2_sensor_player_cyclone ros2_sensor_player_fastdds)
 v2v_target_warnings(dds_stack_test)
 gtest_discover_tests(dds_stack_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)

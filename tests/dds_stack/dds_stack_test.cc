@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <regex>
@@ -216,7 +217,8 @@ std::map<std::pair<std::string, long long>, std::vector<HeardObject>> ObjectsHea
 
 // A vehicle stack's sensors feed the nodes: a program built from idl/ros2/ alone plays V2V-Sim
 // sweeps (recorded with `v2v sim record-sweeps`, 4 earlier ones as history) as PointCloud2 +
-// Odometry, the way a LiDAR driver and a localiser would, with some faulty samples among them;
+// Odometry, the way a LiDAR driver and a localiser would (one Cyclone program, one Fast DDS
+// program), with some faulty samples among them;
 // two nodes sensing over DDS (one per vendor) exchange V2VNet messages, refuse the faulty input
 // with counted reasons, and the PredictedObjects they publish equal those of sim-fed nodes (the
 // launcher's) for the same sweeps.
@@ -245,7 +247,7 @@ TEST(DdsStackTest, NodesSensingOverDdsPublishWhatSimFedNodesPublishForTheSameSwe
   const std::vector<std::string> ids = FleetIds(out / "fleet", 2);
   ASSERT_EQ(ids.size(), 2u);
   Heard sim_heard;
-  std::thread l1([&] { sim_heard = Listen("EXPECT_SAMPLES=12 " + listener + "60 rt" + topic(suffix + "s", ids[0], objects) + " rt" + topic(suffix + "s", ids[1], objects)); });
+  std::thread l1([&] { sim_heard = Listen("EXPECT_SAMPLES=12 IDLE_EXIT_S=8 " + listener + "60 rt" + topic(suffix + "s", ids[0], objects) + " rt" + topic(suffix + "s", ids[1], objects)); });
   fleet.join();
   l1.join();
   ASSERT_EQ(fleet_run.code, 0) << fleet_run.output;
@@ -265,37 +267,103 @@ TEST(DdsStackTest, NodesSensingOverDdsPublishWhatSimFedNodesPublishForTheSameSwe
 
   // DDS-fed: each node senses its own topics; 10 sweeps (the 4 history ones included), then ends.
   const std::string sfx = suffix + "d";
-  Heard dds_heard, player;
+  Heard dds_heard, player;  // player: the Cyclone one
   std::vector<Heard> node_runs(2);
   std::vector<std::thread> threads;
-  threads.emplace_back([&] { dds_heard = Listen("EXPECT_SAMPLES=20 " + listener + "60 rt" + topic(sfx, ids[0], objects) + " rt" + topic(sfx, ids[1], objects)); });
+  threads.emplace_back([&] { dds_heard = Listen("EXPECT_SAMPLES=20 IDLE_EXIT_S=8 " + listener + "60 rt" + topic(sfx, ids[0], objects) + " rt" + topic(sfx, ids[1], objects)); });
   for (size_t i = 0; i < 2; ++i) {
     threads.emplace_back([&, i] {
       const std::string& id = ids[i];
       // Bounded: a node that misses a sweep (best effort) would wait for it until SIGTERM.
       node_runs[i] = Listen(
-          "(timeout -s TERM 90 " V2V_BINARY " node --sensor dds --dds " + std::string(i == 0 ? "cyclone" : "fastdds") + " --id " + id + " --fleet " + ids[0] + "," +
+          "(timeout -s TERM 90 " V2V_BINARY " node --sensor dds --dds " + std::string(i == 0 ? "fastdds" : "cyclone") + " --id " + id + " --fleet " + ids[0] + "," +
           ids[1] + " --frames 10 " + common + "--footprint " + footprint[id] + " --topic-suffix " + sfx +
           " --cloud-topic " + topic(sfx, id, "sensing/lidar/concatenated/pointcloud") + " --odometry-topic " +
           topic(sfx, id, "localization/kinematic_state") + " --ros2-objects " + topic(sfx, id, objects) + " --metrics " +
-          (out / ("dds_" + id + ".jsonl")).string() + ") 2>&1; echo exit $?");
+          (out / ("dds_" + id + ".jsonl")).string() + " --record " + (out / ("live_" + id)).string() + ") 2>&1; echo exit $?");
     });
   }
-  threads.emplace_back([&] {
-    player = Listen("BAD_INPUT=1 CYCLONEDDS_URI=file://" + dds + "cyclonedds.xml " ROS2_CYCLONE_PLAYER " 40 " + (out / ("rec_" + ids[0])).string() +
-                    " /v2v" + sfx + "/vehicle_" + ids[0] + " " + (out / ("rec_" + ids[1])).string() + " /v2v" + sfx + "/vehicle_" + ids[1]);
-  });
+  // One player per vendor, each feeding the node of the other vendor (a Cyclone driver for the
+  // Fast DDS node, a Fast DDS one for the Cyclone node), sharing one stamp offset via SYNC_DIR.
+  fs::create_directories(out / "sync");
+  const std::string sync = "BAD_INPUT=1 SYNC_PLAYERS=2 SYNC_DIR=" + (out / "sync").string() + " ";
+  auto plays = [&](size_t i) { return " " + (out / ("rec_" + ids[i])).string() + " /v2v" + sfx + "/vehicle_" + ids[i]; };
+  Heard fastdds_player;
+  threads.emplace_back([&] { player = Listen(sync + "CYCLONEDDS_URI=file://" + dds + "cyclonedds.xml " ROS2_CYCLONE_PLAYER " 60" + plays(0)); });
+  threads.emplace_back([&] { fastdds_player = Listen(sync + ROS2_FASTDDS_PLAYER " " + dds + "fastdds.xml 60" + plays(1)); });
   for (std::thread& t : threads) t.join();
   std::smatch m;
   ASSERT_TRUE(std::regex_search(player.output, m, std::regex(R"(offset_ns (-?\d+))"))) << player.output;
   const long long offset = std::stoll(m[1]);
-  EXPECT_NE(player.output.find("player: 20 clouds, 20 poses, 10 bad samples"), std::string::npos) << player.output;
+  EXPECT_NE(fastdds_player.output.find("offset_ns " + std::to_string(offset)), std::string::npos) << fastdds_player.output;
+  for (const Heard* p : {&player, &fastdds_player})
+    EXPECT_NE(p->output.find("player: 10 clouds, 10 poses, 5 bad samples"), std::string::npos) << p->output;
   for (size_t i = 0; i < 2; ++i) {
     ASSERT_NE(node_runs[i].output.find("exit 0"), std::string::npos) << node_runs[i].output;
     EXPECT_NE(node_runs[i].output.find("\"sweeps\":10"), std::string::npos) << node_runs[i].output;
     // Each refused with its reason; nothing else changes (the objects below).
     EXPECT_NE(node_runs[i].output.find("\"sensor_rejected\":{\"bad_fields\":1,\"non_finite_pose\":1,\"out_of_order\":2,"
                                        "\"too_many_points\":1}"), std::string::npos) << node_runs[i].output;
+  }
+
+  // What each DDS-fed node sensed, recorded (--record): the player's sweeps, stamps moved by the
+  // offset, the same points byte for byte; and a node replays it (--sensor recording) to the same
+  // detections wherever the live run fused nothing but its own.
+  for (const std::string& id : ids) {
+    auto lines = [](const fs::path& index) {
+      std::vector<std::vector<std::string>> sweeps;
+      std::ifstream in(index);
+      std::string line;
+      while (std::getline(in, line)) {
+        std::istringstream f(line);
+        std::vector<std::string> fields;
+        for (std::string w; f >> w;) fields.push_back(w);
+        if (!fields.empty() && fields[0] == "sweep") sweeps.push_back(fields);
+      }
+      return sweeps;
+    };
+    const auto played = lines(out / ("rec_" + id) / "sweeps.txt");
+    const auto sensed = lines(out / ("live_" + id) / "sweeps.txt");
+    ASSERT_EQ(sensed.size(), played.size()) << "vehicle " << id;
+    for (size_t k = 0; k < played.size(); ++k) {
+      EXPECT_EQ(sensed[k][1], played[k][1]) << "frame";
+      EXPECT_EQ(std::stoll(sensed[k][2]), std::stoll(played[k][2]) + offset) << "stamp";
+      EXPECT_EQ(sensed[k][3], played[k][3]) << "x";
+      EXPECT_EQ(sensed[k][4], played[k][4]) << "y";
+      EXPECT_NEAR(std::stod(sensed[k][5]), std::stod(played[k][5]), 1e-12) << "heading, through a quaternion";
+      auto data = [](const fs::path& pcd) {
+        std::ifstream in(pcd, std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const size_t at = bytes.find("DATA binary\n");
+        return at == std::string::npos ? std::string() : bytes.substr(at);
+      };
+      const std::string a = data(out / ("live_" + id) / sensed[k][6]), b = data(out / ("rec_" + id) / played[k][6]);
+      EXPECT_FALSE(a.empty());
+      EXPECT_TRUE(a == b) << "vehicle " << id << ": the points of " << sensed[k][6] << " differ from what was played";
+    }
+    const auto replay = v2v::testing_support::V2v("node --sensor recording --recording " + (out / ("live_" + id)).string() +
+                                                  " --id " + id + " --fleet " + ids[0] + "," + ids[1] + " " + common +
+                                                  "--topic-suffix " + suffix + "r --metrics " + (out / ("replay_" + id + ".jsonl")).string());
+    ASSERT_EQ(replay.code, 0) << replay.output;
+    EXPECT_NE(replay.output.find("\"sweeps\":10"), std::string::npos) << replay.output;
+    auto detections = [](const fs::path& metrics) {
+      std::map<int, std::pair<std::string, std::string>> by_frame;  // frame -> (senders, detections)
+      std::ifstream in(metrics);
+      std::string line;
+      std::smatch d, f, s;
+      while (std::getline(in, line))
+        if (std::regex_search(line, d, std::regex(R"("detections":(\d+))")) && std::regex_search(line, f, std::regex(R"("frame":(\d+))")) &&
+            std::regex_search(line, s, std::regex(R"("senders":\[([^\]]*)\])")))
+          by_frame[std::stoi(f[1])] = {s[1], d[1]};
+      return by_frame;
+    };
+    const auto live_dets = detections(out / ("dds_" + id + ".jsonl"));
+    const auto replay_dets = detections(out / ("replay_" + id + ".jsonl"));
+    for (const auto& [frame, got] : live_dets) {
+      if (got.first.empty() && replay_dets.count(frame)) {
+        EXPECT_EQ(replay_dets.at(frame).second, got.second) << "vehicle " << id << ", frame " << frame;
+      }
+    }
   }
 
   const auto reference = ObjectsHeard(sim_heard.output, 0);

@@ -4,7 +4,8 @@
  *   sample TOPIC STAMP_NS OBJECTS VALID       (VALID: 1 if every object is well formed)
  * per sample, then a summary line. With PRINT_OBJECTS=1 in the environment, also one line per object:
  *   object TOPIC STAMP_NS X Y YAW LENGTH WIDTH PROBABILITY END_X END_Y   (END: the path's last pose)
- * EXPECT_SAMPLES=N ends it after N samples (SECONDS is then the limit).
+ * EXPECT_SAMPLES=N ends it after N samples, IDLE_EXIT_S=S after S seconds without a sample once
+ * one came (a keep-last-1 writer may overwrite one in a burst); SECONDS stays the limit.
  *   usage: ros2_listener_cyclone SECONDS TOPIC...   (CYCLONEDDS_URI selects the XML config) */
 #include <math.h>
 #include <stdio.h>
@@ -62,7 +63,10 @@ int main(int argc, char** argv) {
   const int print_objects = getenv("PRINT_OBJECTS") != NULL && strcmp(getenv("PRINT_OBJECTS"), "1") == 0;
   long samples = 0, objects = 0, invalid = 0;
   const long expect = getenv("EXPECT_SAMPLES") != NULL ? atol(getenv("EXPECT_SAMPLES")) : 0;
-  while (dds_time() < end && (expect <= 0 || samples < expect)) {
+  const double idle_exit_s = getenv("IDLE_EXIT_S") != NULL ? atof(getenv("IDLE_EXIT_S")) : 0;
+  dds_time_t last_sample = 0;
+  while (dds_time() < end && (expect <= 0 || samples < expect) &&
+         !(idle_exit_s > 0 && last_sample > 0 && dds_time() - last_sample > (dds_time_t)(idle_exit_s * 1e9))) {
     for (int t = 0; t < n_topics; ++t) {
       void* s[16] = {NULL};
       dds_sample_info_t infos[16];
@@ -83,6 +87,7 @@ int main(int argc, char** argv) {
                  yaw, o->shape.dimensions.x, o->shape.dimensions.y, o->existence_probability, end->position.x, end->position.y);
         }
         ++samples, objects += m->objects._length, invalid += !ok;
+        last_sample = dds_time();
       }
       if (n > 0) dds_return_loan(readers[t], s, n);
     }

@@ -3,8 +3,10 @@
  * driver and a localiser would — per sweep, at its end on the wall clock, a nav_msgs/Odometry
  * with the vehicle's pose at the sweep's start and a sensor_msgs/PointCloud2 (x y z intensity,
  * float32, frame base_link) stamped with the sweep's start; best effort, keep last 5 (ROS 2's
- * sensor-data QoS). Stamps are the recording's starts + one offset, chosen so that the first
- * sweep ends one second after every writer has a reader; printed as `offset_ns OFFSET`.
+ * sensor-data QoS). Stamps are the recording's starts + one offset, a whole second 1-2 s after
+ * every writer has a reader; printed as `offset_ns OFFSET`. Several players (one per vendor) of
+ * one run share the offset: with SYNC_DIR=DIR SYNC_PLAYERS=N each announces its readiness in
+ * DIR and all take the offset from the latest of the N announcements.
  *   usage: ros2_sensor_player_cyclone WAIT_S RECORDING_DIR ROS_PREFIX [RECORDING_DIR ROS_PREFIX]...
  * publishes on rt/ROS_PREFIX/sensing/lidar/concatenated/pointcloud and
  * rt/ROS_PREFIX/localization/kinematic_state (CYCLONEDDS_URI selects the XML config); exits 1 if
@@ -12,10 +14,12 @@
  * each vehicle's sixth sweep it also publishes what a faulty driver or localiser might: an
  * Odometry with a NaN position, one stamped 200 ms back, a cloud without x/y/z fields, one
  * stamped 200 ms back, and one whose header claims 10 M points. */
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "dds/dds.h"
 #include "nav_msgs.h"
@@ -111,6 +115,43 @@ static int ReadRecording(const char* dir, Vehicle* v) {
   return 0;
 }
 
+/* The stamp offset: the whole second after (the latest player's) readiness, + 1 s. */
+static long long SyncedOffset(void) {
+  const char* dir = getenv("SYNC_DIR");
+  const int players = getenv("SYNC_PLAYERS") != NULL ? atoi(getenv("SYNC_PLAYERS")) : 1;
+  const long long ready = (long long)dds_time();
+  if (dir == NULL) return (ready / 1000000000LL + 2) * 1000000000LL;
+  char mine[4096], tmp[4200];
+  snprintf(mine, sizeof mine, "%s/ready_cyclone_%d", dir, (int)getpid());
+  snprintf(tmp, sizeof tmp, "%s.tmp", mine);
+  FILE* f = fopen(tmp, "w");
+  if (!f) return -1;
+  fprintf(f, "%lld\n", ready);
+  fclose(f);
+  rename(tmp, mine);
+  for (int tries = 0; tries < 6000; ++tries) {
+    long long latest = 0;
+    int seen = 0;
+    DIR* d = opendir(dir);
+    if (d) {
+      struct dirent* e;
+      while ((e = readdir(d)) != NULL) {
+        if (strncmp(e->d_name, "ready_", 6) != 0 || strstr(e->d_name, ".tmp") != NULL) continue;
+        char path[8192];
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        FILE* r = fopen(path, "r");
+        long long t = 0;
+        if (r && fscanf(r, "%lld", &t) == 1) ++seen, latest = t > latest ? t : latest;
+        if (r) fclose(r);
+      }
+      closedir(d);
+    }
+    if (seen >= players) return (latest / 1000000000LL + 2) * 1000000000LL;
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return -1;
+}
+
 static builtin_interfaces_msg_dds__Time_ Stamp(long long ns) {
   builtin_interfaces_msg_dds__Time_ t;
   t.sec = (int32_t)(ns / 1000000000LL);
@@ -147,7 +188,6 @@ int main(int argc, char** argv) {
   static Vehicle vehicles[MAX_VEHICLES];
   const dds_entity_t participant = dds_create_participant(DDS_DOMAIN_DEFAULT, NULL, NULL);
   if (participant < 0) return fprintf(stderr, "participant: %s\n", dds_strretcode(participant)), 1;
-  long long first_start = 0;
   for (int v = 0; v < n_vehicles; ++v) {
     Vehicle* veh = &vehicles[v];
     if (ReadRecording(argv[2 + 2 * v], veh) != 0) return 1;
@@ -155,7 +195,6 @@ int main(int argc, char** argv) {
     veh->cloud_writer = Writer(participant, &sensor_msgs_msg_dds__PointCloud2__desc, prefix, "sensing/lidar/concatenated/pointcloud");
     veh->odometry_writer = Writer(participant, &nav_msgs_msg_dds__Odometry__desc, prefix, "localization/kinematic_state");
     if (veh->cloud_writer < 0 || veh->odometry_writer < 0) return fprintf(stderr, "writer for %s failed\n", prefix), 1;
-    if (v == 0 || veh->sweeps[0].start_ns < first_start) first_start = veh->sweeps[0].start_ns;
   }
   const dds_time_t wait_end = dds_time() + (dds_time_t)(atof(argv[1]) * 1e9);
   for (;;) {
@@ -166,7 +205,8 @@ int main(int argc, char** argv) {
     dds_sleepfor(DDS_MSECS(50));
   }
   /* The readers' side of discovery settles too before the first sample (best effort: no resend). */
-  const long long offset = (long long)dds_time() + 1000000000LL - first_start - vehicles[0].period_ns;
+  const long long offset = SyncedOffset();
+  if (offset < 0) return fprintf(stderr, "player: the other players never got ready\n"), 1;
   printf("offset_ns %lld\n", offset);
   fflush(stdout);
   int next[MAX_VEHICLES] = {0};

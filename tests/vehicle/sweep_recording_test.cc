@@ -71,6 +71,34 @@ TEST_F(SweepRecordingTest, RecordedSimSweepsReplayExactlyAsTheSimSensorGivesThem
   EXPECT_EQ(replay->EgoPose(replay->Schedule()[1].start_ns).x(), (*sim)->EgoPose((*sim)->Schedule()[3].start_ns).x());
 }
 
+// What a node senses, recorded as it reads it (history sweeps first read out of order), replays
+// as the same sweeps with the same schedule.
+TEST_F(SweepRecordingTest, ARecordingSensorWritesWhatTheNodeReadsForReplay) {
+  const sim::Scene scene = sim::GenerateScene(sim::SimConfig(), 300000);
+  auto sim = SimSensorSource::Create(scene, scene.recording_actor, 2, 2, 1);
+  ASSERT_TRUE(sim.ok());
+  auto recorder = RecordingSensorSource::Create(**sim, dir_.string());
+  ASSERT_TRUE(recorder.ok()) << recorder.status().message();
+  const int64_t period = (*sim)->SweepPeriodNs();
+  const int64_t s2 = (*sim)->Schedule()[0].start_ns, s3 = (*sim)->Schedule()[1].start_ns;
+  for (int64_t t : {s2, s2 - period, s3}) ASSERT_TRUE((*recorder)->Sweep(t).ok());  // as a pipeline reads: now, then history
+  EXPECT_TRUE((*recorder)->record_status().ok());
+  EXPECT_TRUE((*recorder)->Rejections().empty());
+  EXPECT_FALSE(RecordingSensorSource::Create(**sim, dir_.string()).ok()) << "never over an existing recording";
+  auto read = ReadSweepRecording(dir_.string());
+  ASSERT_TRUE(read.ok()) << read.status().message();
+  EXPECT_EQ(read->schedule_from, 2);
+  ASSERT_EQ(read->sweeps.size(), 3u);
+  EXPECT_EQ(read->sweeps[0].first, 1) << "the history sweep: the frame its start implies";
+  EXPECT_EQ(read->sweeps[2].first, 3);
+  EXPECT_EQ(read->sweeps[0].second.start_ns, s2 - period);
+  auto want = (*sim)->Sweep(s3);
+  ASSERT_TRUE(want.ok());
+  ASSERT_EQ(read->sweeps[2].second.points.size(), want->points.size());
+  EXPECT_EQ(std::memcmp(read->sweeps[2].second.points.data(), want->points.data(), want->points.size() * sizeof(runtime::SensorPoint)), 0);
+  EXPECT_EQ(ReplaySource(std::move(*read))->Schedule().size(), 2u);
+}
+
 TEST_F(SweepRecordingTest, MalformedRecordingsAreClearErrors) {
   auto expect_error = [&](const std::string& index, const std::string& what) {
     WriteIndex(index);
