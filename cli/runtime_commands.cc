@@ -119,7 +119,6 @@ std::pair<double, double> ParseFootprint(const std::string& s) {
 std::unique_ptr<runtime::SensorSource> MakeSensor(const NodeArgs& a, CLI::App* cmd, const sim::Scene* scene,
                                                   runtime::NodeOptions& o) {
   if (a.sensor == "dds") {
-    if (!a.secure.empty()) throw CommandError("--sensor dds and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");
     for (const char* opt : {"--epoch-ns", "--time-scale", "--first-frame", "--recording"})
       if (cmd->count(opt) > 0) throw CommandError(std::string(opt) + " does not apply to --sensor dds (a live sensor runs on the wall clock)");
     runtime::DdsSensorOptions d;
@@ -160,6 +159,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a, CLI::App* cmd) {
   o.vendor = *vendor;
   o.transport.domain_id = a.domain;
   o.transport.config_file = a.dds_config;
+  if (!a.secure.empty() && a.sensor == "dds") throw CommandError("--sensor dds and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");
   if (!a.secure.empty() && !a.ros2_objects.empty()) throw CommandError("--ros2-objects and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");
   if (!a.secure.empty()) {
     auto files = runtime::FleetPkiIdentity(a.secure, "vehicle_" + std::to_string(a.id));

@@ -205,6 +205,29 @@ TEST(CliTest, FleetAndStressOptionErrorsAreClear) {
   fs::remove_all(d);
 }
 
+// A node's sensor options: each misuse is a one-line error before anything starts.
+TEST(CliTest, NodeSensorMisuseIsAClearError) {
+  const fs::path d = TempDir("sensor");
+  const std::pair<std::string, std::string> cases[] = {
+      {"node --id 1 --sensor dds --epoch-ns 5", "does not apply to --sensor dds"},
+      {"node --id 1 --sensor dds --time-scale 0.5", "does not apply to --sensor dds"},
+      {"node --id 1 --sensor dds --footprint 4x", "--footprint wants LENGTHxWIDTH"},
+      {"node --id 1 --sensor dds --cloud-topic points", "not a ROS 2 topic name"},
+      {"node --id 1 --sensor dds --secure " + d.string(), "--sensor dds and --secure"},
+      {"node --id 1 --sensor recording", "needs --recording DIR"},
+      {"node --id 1 --sensor recording --recording " + d.string(), "sweeps.txt"},
+      {"node --id 1 --sensor lidar", "--sensor"},
+      {"sim record-sweeps --id 1 --first-frame 2 --past 4 --out " + (d / "r").string(), "do not fit before frame 2"},
+  };
+  for (const auto& [args, message] : cases) {
+    const CliRun r = V2v(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_NE(r.output.find(message), std::string::npos) << args << ": " << r.output;
+    EXPECT_EQ(r.output.find("terminate"), std::string::npos) << args << ": " << r.output;
+  }
+  fs::remove_all(d);
+}
+
 TEST(CliTest, RenderWritesAPng) {
   const fs::path d = TempDir("render");
   const CliRun r = V2v("sim render --sdvs 2 --frame 20 --out " + (d / "bev.png").string());
