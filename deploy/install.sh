@@ -21,8 +21,11 @@ PACKAGES=(
   openssl
   # CLI, config, tests
   libcli11-dev nlohmann-json3-dev libgtest-dev
-  # CRC-32C (boost::crc_optimal)
-  libboost-dev
+  # CRC-32C (boost::crc_optimal); CRC-32 of MCAP recordings (zlib)
+  libboost-dev zlib1g-dev
+  # JavaScript test tools from the npm registry (Foxglove's MCAP reader: tests/mcap/js/); npm
+  # below (Debian's nodejs comes without it; other builds bundle it)
+  nodejs
 )
 
 if [ "$(id -u)" -ne 0 ]; then
@@ -37,10 +40,17 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install.sh: all ${#PACKAGES[@]} packages already installed"
-  exit 0
+else
+  echo "install.sh: installing ${#missing[@]} packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "install.sh: installing ${#missing[@]} packages: ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-apt-get update -qq
-apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The npm test tools at the versions package-lock.json pins (skipped when already there).
+command -v npm >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends npm; }
+js="$(cd "$(dirname "$0")/.." && pwd)/tests/mcap/js"
+if [ ! -d "$js/node_modules/@mcap/core" ] || [ "$js/package-lock.json" -nt "$js/node_modules" ]; then
+  echo "install.sh: npm ci in tests/mcap/js"
+  (cd "$js" && npm ci --no-audit --no-fund --loglevel=error)
+fi

@@ -15,6 +15,18 @@ foreach(t ${V2V_FUZZ_TARGETS})
   v2v_target_warnings(${t})
 endforeach()
 
+# The MCAP reader (recordings on disk).
+if(V2V_FUZZ)
+  add_executable(fuzz_mcap fuzz_mcap.cc)
+  target_link_options(fuzz_mcap PRIVATE -fsanitize=fuzzer)
+else()
+  add_executable(fuzz_mcap fuzz_mcap.cc standalone_driver.cc)
+  add_test(NAME fuzz_mcap_smoke COMMAND fuzz_mcap ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_mcap --mutations 5000)
+  set_tests_properties(fuzz_mcap_smoke PROPERTIES LABELS fuzz TIMEOUT 300)
+endif()
+target_link_libraries(fuzz_mcap PRIVATE v2v_mcap)
+v2v_target_warnings(fuzz_mcap)
+
 # The learned codec's decoder (libtorch) with the shipped model.
 if(V2V_FUZZ)
   add_executable(fuzz_learned fuzz_learned.cc)
@@ -30,6 +42,6 @@ v2v_target_warnings(fuzz_learned)
 
 if(NOT V2V_FUZZ)
   add_executable(make_seed_corpus make_seed_corpus.cc)
-  target_link_libraries(make_seed_corpus PRIVATE v2v_compression)
+  target_link_libraries(make_seed_corpus PRIVATE v2v_compression v2v_mcap)
   v2v_target_warnings(make_seed_corpus)
 endif()

@@ -11,6 +11,7 @@
 #include "compression/draco_lidar_codec.h"
 #include "compression/feature_codec.h"
 #include "compression/rans_coder.h"
+#include "mcap/mcap_writer.h"
 
 namespace fs = std::filesystem;
 using namespace v2v::compression;
@@ -58,6 +59,22 @@ int main(int argc, char** argv) {
   // Raw Draco buffer (section 1 of the container) for 17 points: prefix byte 1 -> 1 + (1 << 4).
   const std::vector<uint8_t> buffer(draco.begin() + 52 + 6, draco.end());
   Write(out / "fuzz_draco", "buffer", 0, buffer, 2, 1);
+  // MCAP recordings: stored and zstd chunks, several chunks each (messages of every channel).
+  fs::create_directories(out / "fuzz_mcap");
+  for (const auto& [name, compression] : {std::pair{"stored", v2v::mcap::Compression::kNone}, std::pair{"zstd", v2v::mcap::Compression::kZstd}}) {
+    v2v::mcap::WriterOptions o;
+    o.compression = compression;
+    o.chunk_bytes = 256;
+    auto w = v2v::mcap::McapWriter::Open((out / "fuzz_mcap" / name).string(), o).value();
+    const uint16_t schema = w->AddSchema("v2v::DetectionFrame", "omgidl", "module v2v { struct D { long a; }; };").value();
+    const uint16_t a = w->AddChannel(schema, "v2v_detections", "cdr", {{"k", "v"}}).value();
+    const uint16_t b = w->AddChannel(0, "status", "json").value();
+    for (uint32_t i = 0; i < 12; ++i) {
+      const std::string payload(20 + i * 7, static_cast<char>('a' + i));
+      (void)w->Write(i % 2 ? a : b, i, 1000 + i * 100, 1000 + i * 100, payload.data(), payload.size());
+    }
+    (void)w->Close();
+  }
   std::printf("seed corpora written to %s\n", out.c_str());
   return 0;
 }

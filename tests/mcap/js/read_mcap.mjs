@@ -1,0 +1,76 @@
+// Reads an MCAP file with Foxglove's own reader (@mcap/core; zstd chunks through fzstd), twice:
+// linearly with every CRC checked (McapStreamReader, validateCrcs) and through the summary's
+// indexes (McapIndexedReader), and prints what it found as one JSON line:
+//   {"profile", "library", "schemas": [{id, name, encoding}], "channels": [{id, topic, schema_id,
+//    message_encoding, metadata}], "stream": {messages, bytes, sum, per_channel},
+//    "indexed": {messages, bytes, sum, per_channel}, "statistics": {...}, "chunks"}
+// where `sum` is the sum of every message byte (a cheap content check). A malformed file makes
+// it print {"error": "..."} and exit 1.
+//   usage: node read_mcap.mjs FILE.mcap
+import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+import { decompress } from "fzstd";
+import { open, readFile } from "node:fs/promises";
+
+const decompressHandlers = { zstd: (buffer, size) => decompress(buffer, new Uint8Array(Number(size))) };
+
+function tally(t, m) {
+  t.messages += 1;
+  t.bytes += m.data.byteLength;
+  for (const b of m.data) t.sum += b;
+  t.per_channel[m.channelId] = (t.per_channel[m.channelId] ?? 0) + 1;
+}
+
+async function main(path) {
+  const out = { schemas: [], channels: [], stream: { messages: 0, bytes: 0, sum: 0, per_channel: {} } };
+  const reader = new McapStreamReader({ decompressHandlers, validateCrcs: true });
+  reader.append(await readFile(path));
+  let sawFooter = false;
+  const schemas = new Map(), channels = new Map();
+  for (let r; (r = reader.nextRecord()) !== undefined; ) {
+    if (r.type === "Header") Object.assign(out, { profile: r.profile, library: r.library });
+    // (the summary repeats the data section's schemas and channels: one entry per id)
+    if (r.type === "Schema") schemas.set(r.id, { id: r.id, name: r.name, encoding: r.encoding });
+    if (r.type === "Channel")
+      channels.set(r.id, { id: r.id, topic: r.topic, schema_id: r.schemaId, message_encoding: r.messageEncoding,
+                           metadata: Object.fromEntries(r.metadata) });
+    if (r.type === "Message") tally(out.stream, r);
+    if (r.type === "Footer") sawFooter = true;
+  }
+  if (!sawFooter || !reader.done()) throw new Error("the stream reader did not reach the footer");
+  out.schemas = [...schemas.values()];
+  out.channels = [...channels.values()];
+
+  const handle = await open(path, "r");
+  const readable = {
+    size: async () => BigInt((await handle.stat()).size),
+    read: async (offset, size) => {
+      const buf = new Uint8Array(Number(size));
+      await handle.read(buf, 0, Number(size), Number(offset));
+      return buf;
+    },
+  };
+  const indexed = await McapIndexedReader.Initialize({ readable, decompressHandlers });
+  out.indexed = { messages: 0, bytes: 0, sum: 0, per_channel: {} };
+  let last = -1n;
+  for await (const m of indexed.readMessages({ validateCrcs: true })) {
+    if (m.logTime < last) throw new Error("the index returned messages out of log-time order");
+    last = m.logTime;
+    tally(out.indexed, m);
+  }
+  const s = indexed.statistics;
+  out.statistics = s && { message_count: Number(s.messageCount), chunk_count: s.chunkCount, channel_count: s.channelCount,
+                          schema_count: s.schemaCount,
+                          channel_message_counts: Object.fromEntries([...s.channelMessageCounts].map(([k, v]) => [k, Number(v)])) };
+  out.chunks = indexed.chunkIndexes.length;
+  out.indexed_channels = indexed.channelsById.size;
+  await handle.close();
+  return out;
+}
+
+main(process.argv[2]).then(
+  (out) => console.log(JSON.stringify(out)),
+  (e) => {
+    console.log(JSON.stringify({ error: String(e && e.message ? e.message : e) }));
+    process.exit(1);
+  },
+);

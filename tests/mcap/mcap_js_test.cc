@@ -1,0 +1,93 @@
+// A reader no one here wrote: Foxglove's @mcap/core (installed by deploy/install.sh into
+// tests/mcap/js/) reads files of v2v's MCAP writer, linearly with every CRC checked and through
+// the summary's indexes, and finds what v2v's own reader finds; a flipped bit inside a chunk
+// makes it fail too (the CRCs are the ones it checks).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "mcap/mcap_reader.h"
+#include "tests/mcap/sample_recording.h"
+
+namespace v2v::mcap {
+namespace {
+
+struct NodeRun {
+  int code = -1;
+  std::string out;
+};
+
+NodeRun ReadWithMcapCore(const std::string& path) {
+  const std::string cmd = "node " V2V_SOURCE_DIR "/tests/mcap/js/read_mcap.mjs " + path + " 2>&1";
+  NodeRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(McapJsTest, FoxglovesReaderFindsWhatOursFinds) {
+  for (Compression c : {Compression::kZstd, Compression::kNone}) {
+    const std::string path = ::testing::TempDir() + "v2v_mcap_js_" + std::to_string(::getpid()) + ".mcap";
+    WriterOptions o;
+    o.compression = c;
+    o.chunk_bytes = 16 << 10;
+    WriteSample(path, o, 500);
+    auto ours = ReadMcap(path);
+    ASSERT_TRUE(ours.ok()) << ours.status().message();
+    const NodeRun r = ReadWithMcapCore(path);
+    ASSERT_EQ(r.code, 0) << "node tests/mcap/js/read_mcap.mjs (npm packages from deploy/install.sh):\n" << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["library"], "v2v");
+    ASSERT_EQ(j["schemas"].size(), ours->schemas.size());
+    for (const auto& s : j["schemas"]) EXPECT_EQ(s["encoding"], ours->schemas.at(s["id"].get<uint16_t>()).encoding);
+    ASSERT_EQ(j["channels"].size(), ours->channels.size());
+    for (const auto& ch : j["channels"]) {
+      const Channel& mine = ours->channels.at(ch["id"].get<uint16_t>());
+      EXPECT_EQ(ch["topic"], mine.topic);
+      EXPECT_EQ(ch["schema_id"], mine.schema_id);
+      EXPECT_EQ(ch["message_encoding"], mine.message_encoding);
+      EXPECT_EQ(ch["metadata"].size(), mine.metadata.size());
+    }
+    uint64_t bytes = 0, sum = 0;
+    std::map<std::string, uint64_t> per_channel;
+    for (const Message& m : ours->messages) {
+      bytes += m.data.size();
+      for (unsigned char b : m.data) sum += b;
+      ++per_channel[std::to_string(m.channel_id)];
+    }
+    for (const char* how : {"stream", "indexed"}) {
+      EXPECT_EQ(j[how]["messages"], ours->messages.size()) << how;
+      EXPECT_EQ(j[how]["bytes"], bytes) << how;
+      EXPECT_EQ(j[how]["sum"], sum) << how;
+      for (const auto& [ch, n] : per_channel) EXPECT_EQ(j[how]["per_channel"][ch], n) << how << " channel " << ch;
+    }
+    EXPECT_EQ(j["statistics"]["message_count"], ours->statistics.message_count);
+    EXPECT_EQ(j["statistics"]["chunk_count"], ours->chunks);
+    EXPECT_EQ(j["chunks"], ours->chunks) << "one chunk index per chunk";
+    EXPECT_EQ(j["indexed_channels"], ours->channels.size());
+
+    // A flipped bit in the middle of the file (inside a chunk): Foxglove's reader refuses it too.
+    std::ifstream in(path, std::ios::binary);
+    std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    in.close();
+    b[b.size() / 3] = static_cast<char>(b[b.size() / 3] ^ 0x10);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << b;
+    EXPECT_FALSE(ReadMcap(path).ok());
+    const NodeRun flipped = ReadWithMcapCore(path);
+    EXPECT_EQ(flipped.code, 1) << flipped.out;
+    EXPECT_NE(flipped.out.find("\"error\""), std::string::npos) << flipped.out;
+    std::remove(path.c_str());
+  }
+}
+
+}  // namespace
+}  // namespace v2v::mcap
