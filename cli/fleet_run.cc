@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <filesystem>
 #include <cstdlib>
 #include <cmath>
 #include <cstdio>
@@ -161,6 +162,12 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
   o.out_dir = a.out;
   o.topic_suffix = a.topic_suffix;
   o.ros2_objects = a.ros2_objects;
+  if (!a.record_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.record_dir, ec);
+    if (ec) throw CommandError("--record: cannot create " + a.record_dir + ": " + ec.message());
+    o.record_dir = std::filesystem::absolute(a.record_dir).string();
+  }
   o.netns_prefix = a.netns_prefix;
   if (!a.dds_config.empty()) o.node_args.insert(o.node_args.end(), {"--dds-config", a.dds_config});
   runtime::SecurityFiles observer;

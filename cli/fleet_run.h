@@ -57,6 +57,7 @@ struct FleetArgs {
   std::vector<std::string> skews;   // INDEX:MS
   std::string topic_suffix;
   bool ros2_objects = false;
+  std::string record_dir;
   std::string netns_prefix;  // node i in network namespace <prefix><i> (deploy/netns/fleet_netns.sh)
   std::string dds_config;    // vendor XML for every node (default: the built-in loopback config)
   std::string secure_pki;    // DDS Security with this fleet PKI directory ("" = plain DDS)

@@ -100,6 +100,7 @@ struct NodeArgs {
   std::string sensor = "sim";
   std::string recording;
   std::string record;  // write the sweeps the node senses as a recording here
+  std::string mcap;    // record the run as MCAP here
   std::string cloud_topic = "/sensing/lidar/concatenated/pointcloud";
   std::string odometry_topic = "/localization/kinematic_state";
   std::string footprint = "4.8x2.0";
@@ -195,6 +196,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a, CLI::App* cmd) {
   o.metrics_path = a.metrics;
   o.topic_suffix = a.topic_suffix;
   o.ros2_objects_topic = a.ros2_objects;
+  o.mcap_path = a.mcap;
   o.ros2_min_score = a.ros2_min_score;
   std::unique_ptr<runtime::SweepProcessor> processor;
   if (a.pipeline.method == "synthetic") {
@@ -255,6 +257,8 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
         ->capture_default_str()->check(CLI::IsMember({"sim", "dds", "recording"}));
     cmd->add_option("--recording", a->recording, "sweep recording to replay (`v2v sim record-sweeps`, `--record`); its first "
                                                  "sweep starts 1 s from now unless --epoch-ns")->check(CLI::ExistingDirectory);
+    cmd->add_option("--mcap", a->mcap, "record the run as an MCAP file Foxglove opens (per sweep: status, fused objects, "
+                                       "transform; docs/recording.md)");
     cmd->add_option("--record", a->record, "also write the sweeps the node senses (any --sensor) as a sweep recording into this "
                                            "new directory, for `--sensor recording` (~2 MB per sweep)");
     cmd->add_option("--cloud-topic", a->cloud_topic, "--sensor dds: the LiDAR's sensor_msgs/PointCloud2 ROS 2 topic")
@@ -288,6 +292,8 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--skew", a->skews, "fault injection: SDV INDEX's clock runs MS sim milliseconds ahead (> 0) or behind (INDEX:MS, repeatable)");
     cmd->add_option("--kill", a->kills, "fault injection: SIGKILL SDV INDEX after SECONDS (INDEX:SECONDS, repeatable)");
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates concurrent fleets)");
+    cmd->add_option("--record", a->record_dir, "each vehicle records its run as DIR/vehicle_<id>.mcap (status, fused "
+                                               "objects, transforms; Foxglove opens it: docs/recording.md)");
     cmd->add_flag("--ros2-objects", a->ros2_objects, "each vehicle also publishes Autoware PredictedObjects on "
                                                      "/v2v<suffix>/vehicle_<id>/perception/object_recognition/objects (docs/integration.md)");
     cmd->add_option("--netns-prefix", a->netns_prefix, "run node i in network namespace PREFIXi (see deploy/netns/fleet_netns.sh)");

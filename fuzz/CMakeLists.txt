@@ -1,44 +1,28 @@
 # Fuzz targets for everything that parses bytes from the network or from files.
 #   V2V_FUZZ=ON (clang): real libFuzzer binaries, run by deploy/fuzz.sh.
 #   otherwise: the same targets with a standalone driver, run as a short ctest smoke.
-set(V2V_FUZZ_TARGETS fuzz_container fuzz_rans fuzz_draco)
-foreach(t ${V2V_FUZZ_TARGETS})
+# v2v_fuzz_target(name mutations libs...): the target, and without V2V_FUZZ its smoke test of
+# `mutations` mutations of its committed corpus.
+function(v2v_fuzz_target name mutations)
   if(V2V_FUZZ)
-    add_executable(${t} ${t}.cc)
-    target_link_options(${t} PRIVATE -fsanitize=fuzzer)
+    add_executable(${name} ${name}.cc)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   else()
-    add_executable(${t} ${t}.cc standalone_driver.cc)
-    add_test(NAME ${t}_smoke COMMAND ${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t} --mutations 5000)
-    set_tests_properties(${t}_smoke PROPERTIES LABELS fuzz TIMEOUT 300)
+    add_executable(${name} ${name}.cc standalone_driver.cc)
+    add_test(NAME ${name}_smoke COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} --mutations ${mutations})
+    set_tests_properties(${name}_smoke PROPERTIES LABELS fuzz TIMEOUT 300)
   endif()
-  target_link_libraries(${t} PRIVATE v2v_compression)
-  v2v_target_warnings(${t})
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  v2v_target_warnings(${name})
+endfunction()
+
+foreach(t fuzz_container fuzz_rans fuzz_draco)
+  v2v_fuzz_target(${t} 5000 v2v_compression)
 endforeach()
-
-# The MCAP reader (recordings on disk).
-if(V2V_FUZZ)
-  add_executable(fuzz_mcap fuzz_mcap.cc)
-  target_link_options(fuzz_mcap PRIVATE -fsanitize=fuzzer)
-else()
-  add_executable(fuzz_mcap fuzz_mcap.cc standalone_driver.cc)
-  add_test(NAME fuzz_mcap_smoke COMMAND fuzz_mcap ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_mcap --mutations 5000)
-  set_tests_properties(fuzz_mcap_smoke PROPERTIES LABELS fuzz TIMEOUT 300)
-endif()
-target_link_libraries(fuzz_mcap PRIVATE v2v_mcap)
-v2v_target_warnings(fuzz_mcap)
-
+v2v_fuzz_target(fuzz_mcap 5000 v2v_mcap)  # the MCAP reader (recordings on disk)
 # The learned codec's decoder (libtorch) with the shipped model.
-if(V2V_FUZZ)
-  add_executable(fuzz_learned fuzz_learned.cc)
-  target_link_options(fuzz_learned PRIVATE -fsanitize=fuzzer)
-else()
-  add_executable(fuzz_learned fuzz_learned.cc standalone_driver.cc)
-  add_test(NAME fuzz_learned_smoke COMMAND fuzz_learned ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_learned --mutations 300)
-  set_tests_properties(fuzz_learned_smoke PROPERTIES LABELS fuzz TIMEOUT 300)
-endif()
-target_link_libraries(fuzz_learned PRIVATE v2v_learned_codec)
+v2v_fuzz_target(fuzz_learned 300 v2v_learned_codec)
 target_compile_definitions(fuzz_learned PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-v2v_target_warnings(fuzz_learned)
 
 if(NOT V2V_FUZZ)
   add_executable(make_seed_corpus make_seed_corpus.cc)

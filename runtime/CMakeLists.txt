@@ -14,10 +14,11 @@ target_sources(v2v_runtime PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DI
   transport/transport.h transport/security.h)
 v2v_target_warnings(v2v_runtime)
 
-# The vehicle node and the fleet launcher: the runtime's wiring. What senses is behind
+# The vehicle node, its MCAP recorder and the fleet launcher: the runtime's wiring. What senses is behind
 # node/sensor_source.h (V2V-Sim's implementation is vehicle/sim_sensor_source.h).
-add_library(v2v_node STATIC node/sweep_processor.cc node/ros2_sensor_input.cc node/dds_sensor_source.cc node/vehicle_node.cc fleet/fleet_launcher.cc fleet/fleet_progress.cc)
-target_link_libraries(v2v_node PUBLIC v2v_runtime PRIVATE nlohmann_json::nlohmann_json)
+add_library(v2v_node STATIC node/sweep_processor.cc node/ros2_sensor_input.cc node/dds_sensor_source.cc node/vehicle_node.cc
+  record/foxglove_scene.cc record/node_recorder.cc fleet/fleet_launcher.cc fleet/fleet_progress.cc)
+target_link_libraries(v2v_node PUBLIC v2v_runtime PRIVATE v2v_mcap nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_node)
 
 # Each vendor backend is its own library so vendor headers stay in one translation unit.

@@ -100,6 +100,8 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                              (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".jsonl")).string()});
     if (!o.topic_suffix.empty()) args.insert(args.end(), {"--topic-suffix", o.topic_suffix});
     if (o.ros2_objects) args.insert(args.end(), {"--ros2-objects", Ros2ObjectsTopic(o.topic_suffix, id)});
+    if (!o.record_dir.empty())
+      args.insert(args.end(), {"--mcap", (fs::path(o.record_dir) / ("vehicle_" + std::to_string(id) + ".mcap")).string()});
     args.insert(args.end(), o.node_args.begin(), o.node_args.end());
     if (o.rate_mbps > 0) args.insert(args.end(), {"--rate-mbps", std::to_string(o.rate_mbps)});
     NodeResult r;

@@ -38,6 +38,7 @@ struct FleetOptions {
   std::string topic_suffix;        // isolates concurrent fleets
   // Each node also publishes Autoware PredictedObjects on Ros2ObjectsTopic(topic_suffix, id).
   bool ros2_objects = false;
+  std::string record_dir;          // non-empty: each node records <record_dir>/vehicle_<id>.mcap (--mcap)
   std::string netns_prefix;        // non-empty: node i runs in network namespace <prefix><i> (ip netns exec)
   std::string out_dir;             // node_<id>.jsonl, node_<id>.log, report.json
   std::vector<std::pair<size_t, double>> kill_after;  // (sdv index, wall seconds after start): SIGKILL

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <fstream>
 #include <functional>
@@ -19,6 +20,7 @@
 #include "core/crc32c.h"
 #include "runtime/pose6.h"
 #include "runtime/predicted_objects.h"
+#include "runtime/record/node_recorder.h"
 #include "runtime/node/plausibility.h"
 #include "runtime/node/rate_limiter.h"
 #include "runtime/node/sequence_claims.h"
@@ -83,6 +85,7 @@ struct VehicleNode::Impl {
   std::unique_ptr<Transport> transport;
   std::unique_ptr<Writer> feature_writer, lidar_writer, shared_writer, detection_writer;
   std::unique_ptr<Writer> ros2_objects_writer;  // null unless NodeOptions::ros2_objects_topic
+  std::unique_ptr<NodeRecorder> recorder;        // null unless NodeOptions::mcap_path
   std::unique_ptr<Reader> feature_reader, lidar_reader, shared_reader;
   std::unique_ptr<LinkModel> link;
   FusionWindow<AnyMessage> window;
@@ -333,23 +336,37 @@ struct VehicleNode::Impl {
     det.header.sweep_start_ns = start_ns;
     det.header.pose = ToPose6(receiver_pose);
     Status st = detection_writer->Publish(det);
-    if (st.ok() && ros2_objects_writer) {
+    ros2::PredictedObjects objects;
+    if (ros2_objects_writer || recorder) {
       PredictedObjectsOptions po;
       po.min_score = o.ros2_min_score;
-      st = ros2_objects_writer->Publish(ToPredictedObjects(det, po));
+      objects = ToPredictedObjects(det, po);
     }
+    if (st.ok() && ros2_objects_writer) st = ros2_objects_writer->Publish(objects);
     summary.e2e_latency_ms.push_back(static_cast<double>(clock.NowNs() - (start_ns + period_ns)) * 1e-6);
     summary.cpu_ms_fuse += ThreadCpuMs() - c0;
     ++summary.sweeps;
     const auto sent = sent_log[frame];
     sent_log.erase(sent_log.begin(), sent_log.upper_bound(frame));
-    if (metrics.is_open()) {
+    if (metrics.is_open() || recorder) {
       nlohmann::json j{{"type", "sweep"}, {"id", o.id}, {"frame", frame}, {"t_ns", start_ns},
                        {"sent_bytes", sent.second}, {"crc32c", sent.first},
                        {"fused", inputs.size()}, {"senders", senders}, {"delta_t_ms", dts},
                        {"lateness_ms", static_cast<double>(lateness_ns) * 1e-6}, {"detections", det.detections.size()}};
-      metrics << j.dump() << "\n";
-      metrics.flush();  // one write a sweep: the launcher's live progress reads these lines as they come
+      const std::string line = j.dump();
+      if (metrics.is_open()) {
+        metrics << line << "\n";
+        metrics.flush();  // one write a sweep: the launcher's live progress reads these lines as they come
+      }
+      // A recording that fails (disk full) stops; the node goes on.
+      if (recorder) {
+        const Status r = recorder->Sweep(clock.NowNs(), start_ns, receiver_pose, objects, line);
+        if (!r.ok()) {
+          std::fprintf(stderr, "node %u: MCAP recording stopped: %s\n", o.id, r.message().c_str());
+          summary.record_error = r.message();
+          recorder.reset();
+        }
+      }
     }
     return st;
   }
@@ -406,6 +423,9 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
                                                                     DdsTopicOfRos2(options.ros2_objects_topic),
                                                                     Ros2ObjectsQos()));
   }
+  if (!options.mcap_path.empty()) {
+    V2V_ASSIGN_OR_RETURN(impl->recorder, NodeRecorder::Open(options.mcap_path, options.id));
+  }
   if (!options.metrics_path.empty()) {
     impl->metrics.open(options.metrics_path, std::ios::out | std::ios::trunc);
     if (!impl->metrics) return IoError("node: cannot write metrics file " + options.metrics_path);
@@ -440,6 +460,10 @@ StatusOr<NodeSummary> VehicleNode::Run() {
   m.summary.stage_cpu_ms = m.processor->StageCpuMs();
   m.summary.fuse_rejected = m.processor->Rejections();
   m.summary.sensor_rejected = m.sensor->Rejections();
+  if (m.recorder) {
+    const Status r = m.recorder->Close();
+    if (!r.ok()) m.summary.record_error = r.message();
+  }
   m.Account();
   if (m.metrics.is_open()) {
     m.metrics << NodeSummaryToJson(m.summary) << "\n";
@@ -482,6 +506,7 @@ std::string NodeSummaryToJson(const NodeSummary& s) {
   nlohmann::json sensor = nlohmann::json::object();
   for (const auto& [name, n] : s.sensor_rejected) sensor[name] = n;
   j["sensor_rejected"] = sensor;
+  if (!s.record_error.empty()) j["record_error"] = s.record_error;
   const SampleAccounting& a = s.accounting;
   j["accounting"] = {{"own_samples", a.own_samples}, {"received", a.received}, {"rejected", a.rejected},
                      {"link_dropped", a.link_dropped}, {"in_link_at_end", a.in_link_at_end}, {"delivered", a.delivered},

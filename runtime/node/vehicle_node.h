@@ -54,6 +54,8 @@ struct NodeOptions {
   // A live sensor: end after this many sweeps (0: run until Stop()). Its clock is the wall
   // clock, so epoch_unix_ns must be 0 and time_scale 1.
   int max_sweeps = 0;
+  // An MCAP recording of the run (runtime/record/node_recorder.h); empty: none.
+  std::string mcap_path;
 };
 
 // Every sample DDS handed the node, followed to where it ended. The stages add up:
@@ -92,6 +94,7 @@ struct NodeSummary {
   std::vector<std::pair<std::string, double>> stage_cpu_ms;       // the processor's stages
   std::vector<std::pair<std::string, uint64_t>> fuse_rejected;    // inputs the processor dropped
   std::vector<std::pair<std::string, uint64_t>> sensor_rejected;  // own sensor input the source refused
+  std::string record_error;  // why the MCAP recording stopped, if it did
   SampleAccounting accounting;
   bool stopped_early = false;
 };

@@ -1,11 +1,13 @@
 // A reader no one here wrote: Foxglove's @mcap/core (installed by deploy/install.sh into
 // tests/mcap/js/) reads files of v2v's MCAP writer, linearly with every CRC checked and through
 // the summary's indexes, and finds what v2v's own reader finds; a flipped bit inside a chunk
-// makes it fail too (the CRCs are the ones it checks).
+// makes it fail too (the CRCs are the ones it checks); a fleet's recordings hold one message per
+// channel and sweep, valid against Foxglove's JSON schemas (@foxglove/schemas).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -87,6 +89,54 @@ TEST(McapJsTest, FoxglovesReaderFindsWhatOursFinds) {
     EXPECT_NE(flipped.out.find("\"error\""), std::string::npos) << flipped.out;
     std::remove(path.c_str());
   }
+}
+
+// `v2v fleet --record DIR`: each vehicle's run as an MCAP file that Foxglove's reader opens,
+// one status, one scene update and one transform per sweep the vehicle reported, every scene
+// update and transform valid against Foxglove's own JSON schemas.
+TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::path(::testing::TempDir()) / ("v2v_mcap_fleet_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  const std::string cmd = std::string(V2V_BINARY) + " fleet --method nofusion --sdvs 3 --frames 12 --time-scale 0.5 --startup 10 --no-score "
+                          "--record " + (d / "rec").string() + " --out " + (d / "out").string() + " --topic-suffix _mcap" +
+                          std::to_string(::getpid()) + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  ASSERT_EQ(pclose(p), 0) << out;
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(d / "out")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("node_", 0) != 0 || e.path().extension() != ".jsonl") continue;
+    const std::string id = name.substr(5, name.size() - 11);
+    // The vehicle's own count of sweeps (its summary line).
+    std::ifstream metrics(e.path());
+    std::string line, summary;
+    while (std::getline(metrics, line))
+      if (line.find("\"summary\"") != std::string::npos) summary = line;
+    ASSERT_FALSE(summary.empty()) << name;
+    const int sweeps = nlohmann::json::parse(summary)["sweeps"];
+    EXPECT_GE(sweeps, 10) << "vehicle " << id;
+    const std::string file = (d / "rec" / ("vehicle_" + id + ".mcap")).string();
+    auto ours = ReadMcap(file);
+    ASSERT_TRUE(ours.ok()) << ours.status().message();
+    EXPECT_FALSE(ours->truncated) << ours->truncation;
+    EXPECT_EQ(ours->messages.size(), static_cast<size_t>(3 * sweeps));
+    const NodeRun r = ReadWithMcapCore(file);
+    ASSERT_EQ(r.code, 0) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    for (const char* topic : {"status", "objects", "tf"})
+      EXPECT_EQ(j["topics"]["/vehicle_" + id + "/" + topic], sweeps) << "vehicle " << id << " " << topic;
+    EXPECT_EQ(j["foxglove"]["invalid"], 0) << j["foxglove"]["first_error"];
+    EXPECT_EQ(j["foxglove"]["valid"], 2 * sweeps);
+    EXPECT_EQ(j["indexed"]["messages"], 3 * sweeps);
+    ++files;
+  }
+  EXPECT_EQ(files, 3);
+  fs::remove_all(d);
 }
 
 }  // namespace

@@ -41,4 +41,4 @@ v2v_add_gtest(ros2_sensor_input_test UNIT ros2_sensor_input_test.cc dds_sensor_s
 target_link_libraries(ros2_sensor_input_test PRIVATE v2v_node)
 
 v2v_add_gtest(vehicle_node_test UNIT vehicle_node_test.cc)
-target_link_libraries(vehicle_node_test PRIVATE v2v_node)
+target_link_libraries(vehicle_node_test PRIVATE v2v_node v2v_mcap)

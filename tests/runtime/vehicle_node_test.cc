@@ -1,6 +1,7 @@
 // VehicleNode with a live sensor (SensorSource::IsLive): sweeps join the run as they arrive, on
 // the wall clock; the run ends after max_sweeps or at Stop(); the source's refusals reach the
-// summary; a failing source ends the run with its error. (Simulated sensors: the fleet tests.)
+// summary; a failing source ends the run with its error; --mcap records each sweep. (Simulated
+// sensors: the fleet tests.)
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -12,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "mcap/mcap_reader.h"
 #include "runtime/node/vehicle_node.h"
 #include "runtime/sim_clock.h"
 
@@ -72,6 +74,7 @@ TEST(VehicleNodeLiveTest, SweepsArePublishedAsTheyArriveAndTheRunEndsAfterMaxSwe
   NodeOptions o = LiveOptions("live");
   o.max_sweeps = 4;
   o.metrics_path = "/tmp/v2v_live_node" + o.topic_suffix + ".jsonl";
+  o.mcap_path = "/tmp/v2v_live_node" + o.topic_suffix + ".mcap";
   auto node = VehicleNode::Create(o, sensor, Synthetic());
   ASSERT_TRUE(node.ok()) << node.status().message();
   const auto summary = (*node)->Run();
@@ -93,6 +96,15 @@ TEST(VehicleNodeLiveTest, SweepsArePublishedAsTheyArriveAndTheRunEndsAfterMaxSwe
   ASSERT_EQ(starts.size(), 4u);
   for (size_t k = 0; k < starts.size(); ++k) EXPECT_EQ(starts[k], sensor.Schedule()[k].start_ns);
   std::remove(o.metrics_path.c_str());
+  // The MCAP recording: a status, a scene update and a transform per sweep, in order.
+  auto rec = mcap::ReadMcap(o.mcap_path);
+  ASSERT_TRUE(rec.ok()) << rec.status().message();
+  EXPECT_FALSE(rec->truncated) << rec->truncation;
+  ASSERT_EQ(rec->messages.size(), 12u);
+  EXPECT_EQ(rec->channels.at(rec->messages[1].channel_id).topic, "/vehicle_7/objects");
+  EXPECT_EQ(rec->messages[1].publish_time, static_cast<uint64_t>(starts[0]));
+  EXPECT_NE(rec->messages[2].data.find("\"frame\":0"), std::string::npos) << rec->messages[2].data;
+  std::remove(o.mcap_path.c_str());
 }
 
 TEST(VehicleNodeLiveTest, ASilentSensorWaitsUntilStop) {

@@ -4,12 +4,18 @@
 //   {"profile", "library", "schemas": [{id, name, encoding}], "channels": [{id, topic, schema_id,
 //    message_encoding, metadata}], "stream": {messages, bytes, sum, per_channel},
 //    "indexed": {messages, bytes, sum, per_channel}, "statistics": {...}, "chunks"}
-// where `sum` is the sum of every message byte (a cheap content check). A malformed file makes
-// it print {"error": "..."} and exit 1.
+// where `sum` is the sum of every message byte (a cheap content check), plus "topics" (messages
+// per topic) and "foxglove": {valid, invalid, first_error} — every JSON message on a channel
+// whose schema is a foxglove.* one, validated (ajv) against Foxglove's own JSON schema of that
+// name (@foxglove/schemas). A malformed file makes it print {"error": "..."} and exit 1.
 //   usage: node read_mcap.mjs FILE.mcap
+import foxgloveSchemasModule from "@foxglove/schemas/jsonschema.js";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+import Ajv from "ajv";
 import { decompress } from "fzstd";
 import { open, readFile } from "node:fs/promises";
+
+const foxgloveSchemas = foxgloveSchemasModule;  // CommonJS: its exports are the default import
 
 const decompressHandlers = { zstd: (buffer, size) => decompress(buffer, new Uint8Array(Number(size))) };
 
@@ -21,7 +27,26 @@ function tally(t, m) {
 }
 
 async function main(path) {
-  const out = { schemas: [], channels: [], stream: { messages: 0, bytes: 0, sum: 0, per_channel: {} } };
+  const out = { schemas: [], channels: [], stream: { messages: 0, bytes: 0, sum: 0, per_channel: {} }, topics: {},
+                foxglove: { valid: 0, invalid: 0, first_error: null } };
+  const ajv = new Ajv({ strict: false, allErrors: false });
+  const validators = new Map();
+  const check = (name, data) => {
+    const key = name.slice("foxglove.".length);
+    if (!validators.has(key)) validators.set(key, foxgloveSchemas[key] ? ajv.compile(foxgloveSchemas[key]) : null);
+    const validate = validators.get(key);
+    let ok = false;
+    try {
+      ok = validate !== null && validate(JSON.parse(new TextDecoder().decode(data)));
+    } catch (e) {
+      ok = false;
+    }
+    if (ok) out.foxglove.valid += 1;
+    else {
+      out.foxglove.invalid += 1;
+      out.foxglove.first_error ??= `${name}: ${validate ? JSON.stringify(validate.errors) : "no such Foxglove schema"}`;
+    }
+  };
   const reader = new McapStreamReader({ decompressHandlers, validateCrcs: true });
   reader.append(await readFile(path));
   let sawFooter = false;
@@ -33,7 +58,13 @@ async function main(path) {
     if (r.type === "Channel")
       channels.set(r.id, { id: r.id, topic: r.topic, schema_id: r.schemaId, message_encoding: r.messageEncoding,
                            metadata: Object.fromEntries(r.metadata) });
-    if (r.type === "Message") tally(out.stream, r);
+    if (r.type === "Message") {
+      tally(out.stream, r);
+      const ch = channels.get(r.channelId);
+      out.topics[ch.topic] = (out.topics[ch.topic] ?? 0) + 1;
+      const schema = schemas.get(ch.schema_id);
+      if (schema && schema.name.startsWith("foxglove.") && ch.message_encoding === "json") check(schema.name, r.data);
+    }
     if (r.type === "Footer") sawFooter = true;
   }
   if (!sawFooter || !reader.done()) throw new Error("the stream reader did not reach the footer");

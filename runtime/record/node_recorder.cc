@@ -1,0 +1,52 @@
+#include "runtime/record/node_recorder.h"
+
+#include <algorithm>
+
+#include "mcap/mcap_writer.h"
+#include "runtime/record/foxglove_scene.h"
+
+namespace v2v::runtime {
+namespace {
+
+constexpr const char* kStatusSchema =
+    R"json({"title":"v2v.SweepStatus","description":"one sweep of a v2v node (docs/runtime.md)","type":"object",)json"
+    R"json("properties":{"frame":{"type":"integer"},"t_ns":{"type":"integer"},"fused":{"type":"integer"},)json"
+    R"json("senders":{"type":"array"},"delta_t_ms":{"type":"array"},"lateness_ms":{"type":"number"},)json"
+    R"json("detections":{"type":"integer"},"sent_bytes":{"type":"integer"}}})json";
+
+}  // namespace
+
+NodeRecorder::~NodeRecorder() = default;
+
+StatusOr<std::unique_ptr<NodeRecorder>> NodeRecorder::Open(const std::string& path, uint32_t vehicle_id) {
+  std::unique_ptr<NodeRecorder> r(new NodeRecorder());
+  r->id_ = vehicle_id;
+  mcap::WriterOptions o;
+  o.library = "v2v node";
+  V2V_ASSIGN_OR_RETURN(r->writer_, mcap::McapWriter::Open(path, o));
+  const std::string ns = "/vehicle_" + std::to_string(vehicle_id) + "/";
+  V2V_ASSIGN_OR_RETURN(const uint16_t status, r->writer_->AddSchema("v2v.SweepStatus", "jsonschema", kStatusSchema));
+  V2V_ASSIGN_OR_RETURN(const uint16_t scene, r->writer_->AddSchema("foxglove.SceneUpdate", "jsonschema", kSceneUpdateSchema));
+  V2V_ASSIGN_OR_RETURN(const uint16_t tf, r->writer_->AddSchema("foxglove.FrameTransform", "jsonschema", kFrameTransformSchema));
+  V2V_ASSIGN_OR_RETURN(r->status_, r->writer_->AddChannel(status, ns + "status", "json"));
+  V2V_ASSIGN_OR_RETURN(r->objects_, r->writer_->AddChannel(scene, ns + "objects", "json"));
+  V2V_ASSIGN_OR_RETURN(r->tf_, r->writer_->AddChannel(tf, ns + "tf", "json"));
+  return r;
+}
+
+Status NodeRecorder::Sweep(int64_t log_time_ns, int64_t sweep_start_ns, const Se2& pose, const ros2::PredictedObjects& objects,
+                           const std::string& status_json) {
+  const uint64_t log = static_cast<uint64_t>(std::max<int64_t>(log_time_ns, 0));
+  const uint64_t pub = static_cast<uint64_t>(std::max<int64_t>(sweep_start_ns, 0));
+  const std::string scene = SceneUpdateJson(objects, "vehicle_" + std::to_string(id_) + "/fused");
+  const std::string tf = FrameTransformJson(sweep_start_ns, "map", "vehicle_" + std::to_string(id_), pose);
+  V2V_RETURN_IF_ERROR(writer_->Write(tf_, sequence_, log, pub, tf.data(), tf.size()));
+  V2V_RETURN_IF_ERROR(writer_->Write(objects_, sequence_, log, pub, scene.data(), scene.size()));
+  V2V_RETURN_IF_ERROR(writer_->Write(status_, sequence_, log, pub, status_json.data(), status_json.size()));
+  ++sequence_;
+  return Status::Ok();
+}
+
+Status NodeRecorder::Close() { return writer_->Close(); }
+
+}  // namespace v2v::runtime

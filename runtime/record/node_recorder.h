@@ -1,0 +1,46 @@
+// One vehicle's run as an MCAP file (mcap/mcap_writer.h) that Foxglove opens: at each sweep's
+// deadline the node records, under /vehicle_<id>/,
+//   status   json, v2v.SweepStatus: the sweep's metrics line (frame, senders fused, their Δt,
+//            lateness, detections, bytes sent; docs/runtime.md);
+//   objects  json, foxglove.SceneUpdate: the fused objects in the map frame (cubes coloured by
+//            score, 3 s forecasts as lines; runtime/record/foxglove_scene.h);
+//   tf       json, foxglove.FrameTransform: map -> vehicle_<id> at the sweep start;
+// with log time = the node's clock when it recorded (sim time in emulation; ns, clamped at 0)
+// and publish time = the sweep start. A node stopped mid-run leaves the whole chunks written
+// so far (a reader reports the cut). Not thread-safe: the node's loop only.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "core/se2.h"
+#include "core/status.h"
+#include "runtime/messages.h"
+#include "runtime/ros2_messages.h"
+
+namespace v2v::mcap {
+class McapWriter;
+}
+
+namespace v2v::runtime {
+
+class NodeRecorder {
+ public:
+  static StatusOr<std::unique_ptr<NodeRecorder>> Open(const std::string& path, uint32_t vehicle_id);
+  ~NodeRecorder();
+
+  // `objects`: the sweep's fused detections as published (map frame); `status_json`: its metrics line.
+  Status Sweep(int64_t log_time_ns, int64_t sweep_start_ns, const Se2& pose, const ros2::PredictedObjects& objects,
+               const std::string& status_json);
+  Status Close();
+
+ private:
+  NodeRecorder() = default;
+  std::unique_ptr<mcap::McapWriter> writer_;
+  uint32_t id_ = 0;
+  uint16_t status_ = 0, objects_ = 0, tf_ = 0;
+  uint32_t sequence_ = 0;
+};
+
+}  // namespace v2v::runtime
