@@ -34,6 +34,25 @@ std::map<vehicle::FrameKey, std::pair<uint32_t, size_t>> SentFrames(const std::s
 
 }  // namespace
 
+std::string FleetAccuracyJson(const vehicle::FleetScore& score) {
+  nlohmann::json acc = MetricsJson(score.all);
+  acc["frames_scored"] = score.frames_scored;
+  acc["frames_missing"] = score.frames_missing;
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [v, m] : score.per_vehicle) per[std::to_string(v)] = MetricsJson(m);
+  acc["per_vehicle"] = per;
+  return acc.dump();
+}
+
+std::string FleetScoreLine(const std::string& what, const vehicle::FleetScore& score) {
+  char line[512];
+  std::snprintf(line, sizeof(line),
+                "%s, %d vehicle-frames, %d missing): AP@0.5 %.1f  AP@0.7 %.1f  l2 1/2/3 s %.2f/%.2f/%.2f m  TCR %.2f %%\n", what.c_str(),
+                score.frames_scored, score.frames_missing, score.all.ap50.ap * 100, score.all.ap70.ap * 100,
+                score.all.forecast.l2_1s, score.all.forecast.l2_2s, score.all.forecast.l2_3s, score.all.forecast.tcr_percent);
+  return line;
+}
+
 StatusOr<FleetResults> AddFleetResults(const FleetResultsOptions& o, const sim::Scene& scene, const std::vector<uint32_t>& sdvs,
                                        int first_frame, int num_frames, const vehicle::FleetScorer& scorer,
                                        std::string* report_json) {
@@ -43,23 +62,12 @@ StatusOr<FleetResults> AddFleetResults(const FleetResultsOptions& o, const sim::
   const vehicle::FleetScore score = vehicle::ScoreFleet(scene, sdvs, first_frame, num_frames, frames);
   FleetResults r;
   std::ostringstream t;
-  nlohmann::json acc = MetricsJson(score.all);
+  nlohmann::json acc = nlohmann::json::parse(FleetAccuracyJson(score));
   acc["method"] = aggregation::MethodName(o.pipeline.method);
-  acc["frames_scored"] = score.frames_scored;
-  acc["frames_missing"] = score.frames_missing;
   acc["scorer_rejected"] = scorer.Rejected().Rejected();
-  nlohmann::json per = nlohmann::json::object();
-  for (const auto& [v, m] : score.per_vehicle) per[std::to_string(v)] = MetricsJson(m);
-  acc["per_vehicle"] = per;
   report["accuracy"] = acc;
   char line[512];
-  std::snprintf(line, sizeof(line),
-                "\nonline score (%s, %d vehicle-frames, %d missing): AP@0.5 %.1f  AP@0.7 %.1f  l2 1/2/3 s %.2f/%.2f/%.2f m  "
-                "TCR %.2f %%\n",
-                aggregation::MethodName(o.pipeline.method), score.frames_scored, score.frames_missing,
-                score.all.ap50.ap * 100, score.all.ap70.ap * 100, score.all.forecast.l2_1s, score.all.forecast.l2_2s,
-                score.all.forecast.l2_3s, score.all.forecast.tcr_percent);
-  t << line;
+  t << "\n" << FleetScoreLine(std::string("online score (") + aggregation::MethodName(o.pipeline.method), score);
   // The picture: the first vehicle's last frame, every SDV's sweep, its fused detections.
   if (!sdvs.empty()) {
     const int last = first_frame + num_frames - 1;

@@ -13,6 +13,13 @@
 
 namespace v2v::cli {
 
+// The "accuracy" section of a fleet report: all frames, per vehicle, frames scored and missing
+// (perception::MetricsToJson without the PR curves); `v2v score --mcap` prints the same.
+std::string FleetAccuracyJson(const vehicle::FleetScore& score);
+// The one-line summary of it: "<what>, N vehicle-frames, M missing): AP@0.5 ..." (`what` opens
+// the parenthesis, e.g. "online score (v2vnet").
+std::string FleetScoreLine(const std::string& what, const vehicle::FleetScore& score);
+
 struct FleetResultsOptions {
   std::string out_dir;  // holds node_<id>.jsonl and report.json
   bool verify = false;

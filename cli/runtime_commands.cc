@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
@@ -197,6 +198,12 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a, CLI::App* cmd) {
   o.topic_suffix = a.topic_suffix;
   o.ros2_objects_topic = a.ros2_objects;
   o.mcap_path = a.mcap;
+  if (!a.mcap.empty()) {  // what `v2v score --mcap` needs to rebuild the scenario and its ground truth
+    nlohmann::json run{{"id", a.id}, {"seed", a.seed}, {"fleet", o.fleet}, {"first_frame", a.first_frame}, {"frames", a.frames},
+                       {"method", a.pipeline.method}, {"sensor", a.sensor}, {"config", g.config_path},
+                       {"sync_triggers", a.pipeline.sync_triggers}};
+    o.mcap_run_json = run.dump();
+  }
   o.ros2_min_score = a.ros2_min_score;
   std::unique_ptr<runtime::SweepProcessor> processor;
   if (a.pipeline.method == "synthetic") {

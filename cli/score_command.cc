@@ -3,28 +3,58 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "cli/commands.h"
+#include "cli/fleet_results.h"
 #include "core/atomic_file.h"
 #include "perception/metrics.h"
 #include "perception/pr_plot.h"
+#include "sim/scene.h"
+#include "vehicle/recorded_run.h"
 
 namespace v2v::cli {
+namespace {
+
+// `--mcap`: the recorded fused frames of a fleet, scored with the fleet's own scorer.
+void ScoreRecordings(const std::vector<std::string>& files, const std::string& json_path, double min_score) {
+  if (min_score > 0) throw CommandError("score --mcap scores every box, as the fleet does (--min-score does not apply)");
+  auto run = vehicle::ReadRecordedRun(files);
+  Check(run.status());
+  for (const std::string& w : run->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  sim::SimConfig config = LoadSimConfigOrThrow(GlobalOptions{run->config_path});
+  if (run->sync_triggers) config.sdv.max_trigger_offset_s = 0;
+  const sim::Scene scene = sim::GenerateScene(config, run->seed);
+  const vehicle::FleetScore score = vehicle::ScoreFleet(scene, run->fleet, run->first_frame, run->num_frames, run->frames);
+  std::cout << FleetScoreLine("recorded score (" + std::to_string(files.size()) + " recordings", score);
+  if (!json_path.empty()) Check(WriteFileAtomically(json_path, FleetAccuracyJson(score) + "\n"));
+}
+
+}  // namespace
 
 void AddScoreCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("score", "score detections against ground truth: AP@0.5/0.7, l2 at 1/2/3 s, TCR");
   struct Args {
     std::string gt, det, json, plot;
+    std::vector<std::string> mcap;
     double min_score = 0.0;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("--gt", a->gt, "ground-truth file (JSON)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--det", a->det, "detections file (JSON)")->required()->check(CLI::ExistingFile);
+  auto* gt = cmd->add_option("--gt", a->gt, "ground-truth file (JSON)")->check(CLI::ExistingFile);
+  auto* det = cmd->add_option("--det", a->det, "detections file (JSON)")->check(CLI::ExistingFile);
+  auto* mcap = cmd->add_option("--mcap", a->mcap, "instead: a fleet's recordings (`v2v fleet --record DIR`: DIR/*.mcap), scored "
+                                                  "against the scenario they name, as the fleet's online scorer does")
+                   ->check(CLI::ExistingFile);
+  gt->excludes(mcap);
+  det->excludes(mcap);
   cmd->add_option("--json", a->json, "also write the metrics and PR curves as JSON");
   cmd->add_option("--plot", a->plot, "also write the precision-recall curves as PNG");
   cmd->add_option("--min-score", a->min_score, "drop detections scoring below this first (score at a fixed threshold)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->callback([a] {
+    if (!a->mcap.empty()) return ScoreRecordings(a->mcap, a->json, a->min_score);
+    if (a->gt.empty() || a->det.empty()) throw CommandError("score: give --gt and --det, or --mcap");
     auto frames = perception::LoadScoringFiles(a->gt, a->det);
     Check(frames.status());
     const perception::Metrics m = perception::Evaluate(perception::DropBelowScore(*std::move(frames), a->min_score));

@@ -156,6 +156,8 @@ Status McapWriter::FlushChunk() {
   V2V_RETURN_IF_ERROR(Emit(indexes));
   chunk_indexes_.push_back(std::move(e));
   ++stats_.chunk_count;
+  // Whole chunks reach the file as they are made: a process killed later leaves them readable.
+  if (std::fflush(file_) != 0) return IoError("mcap: write to " + path_ + " failed");
   chunk_.clear();
   chunk_index_.clear();
   chunk_has_messages_ = false;

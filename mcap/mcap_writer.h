@@ -42,6 +42,8 @@ class McapWriter {
                                 const std::map<std::string, std::string>& metadata = {});
   Status Write(uint16_t channel_id, uint32_t sequence, uint64_t log_time, uint64_t publish_time, const void* data, size_t size);
   Status Write(const Message& m) { return Write(m.channel_id, m.sequence, m.log_time, m.publish_time, m.data.data(), m.data.size()); }
+  // Ends the open chunk now (a record that must reach the disk, e.g. a run's description).
+  Status Flush() { return FlushChunk(); }
   Status Close();
 
   const Statistics& statistics() const { return stats_; }

@@ -360,7 +360,7 @@ struct VehicleNode::Impl {
       }
       // A recording that fails (disk full) stops; the node goes on.
       if (recorder) {
-        const Status r = recorder->Sweep(clock.NowNs(), start_ns, receiver_pose, objects, line);
+        const Status r = recorder->Sweep(clock.NowNs(), det, receiver_pose, objects, line);
         if (!r.ok()) {
           std::fprintf(stderr, "node %u: MCAP recording stopped: %s\n", o.id, r.message().c_str());
           summary.record_error = r.message();
@@ -424,7 +424,7 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
                                                                     Ros2ObjectsQos()));
   }
   if (!options.mcap_path.empty()) {
-    V2V_ASSIGN_OR_RETURN(impl->recorder, NodeRecorder::Open(options.mcap_path, options.id));
+    V2V_ASSIGN_OR_RETURN(impl->recorder, NodeRecorder::Open(options.mcap_path, options.id, options.mcap_run_json));
   }
   if (!options.metrics_path.empty()) {
     impl->metrics.open(options.metrics_path, std::ios::out | std::ios::trunc);

@@ -54,8 +54,10 @@ struct NodeOptions {
   // A live sensor: end after this many sweeps (0: run until Stop()). Its clock is the wall
   // clock, so epoch_unix_ns must be 0 and time_scale 1.
   int max_sweeps = 0;
-  // An MCAP recording of the run (runtime/record/node_recorder.h); empty: none.
+  // An MCAP recording of the run (runtime/record/node_recorder.h); empty: none. mcap_run_json
+  // (a JSON object: what the run is) goes on its /run channel.
   std::string mcap_path;
+  std::string mcap_run_json = "{}";
 };
 
 // Every sample DDS handed the node, followed to where it ended. The stages add up:

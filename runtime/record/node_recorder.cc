@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "mcap/mcap_writer.h"
+#include "runtime/record/detection_json.h"
 #include "runtime/record/foxglove_scene.h"
 
 namespace v2v::runtime {
@@ -14,15 +15,20 @@ constexpr const char* kStatusSchema =
     R"json("senders":{"type":"array"},"delta_t_ms":{"type":"array"},"lateness_ms":{"type":"number"},)json"
     R"json("detections":{"type":"integer"},"sent_bytes":{"type":"integer"}}})json";
 
+constexpr const char* kRunSchema =
+    R"json({"title":"v2v.Run","description":"what the run was: scenario seed, fleet, frames, method, config",)json"
+    R"json("type":"object"})json";
+
 }  // namespace
 
 NodeRecorder::~NodeRecorder() = default;
 
-StatusOr<std::unique_ptr<NodeRecorder>> NodeRecorder::Open(const std::string& path, uint32_t vehicle_id) {
+StatusOr<std::unique_ptr<NodeRecorder>> NodeRecorder::Open(const std::string& path, uint32_t vehicle_id, const std::string& run_json) {
   std::unique_ptr<NodeRecorder> r(new NodeRecorder());
   r->id_ = vehicle_id;
   mcap::WriterOptions o;
   o.library = "v2v node";
+  o.chunk_bytes = 256 << 10;  // ~1 s of sweeps: what a node killed mid-run can lose
   V2V_ASSIGN_OR_RETURN(r->writer_, mcap::McapWriter::Open(path, o));
   const std::string ns = "/vehicle_" + std::to_string(vehicle_id) + "/";
   V2V_ASSIGN_OR_RETURN(const uint16_t status, r->writer_->AddSchema("v2v.SweepStatus", "jsonschema", kStatusSchema));
@@ -31,11 +37,18 @@ StatusOr<std::unique_ptr<NodeRecorder>> NodeRecorder::Open(const std::string& pa
   V2V_ASSIGN_OR_RETURN(r->status_, r->writer_->AddChannel(status, ns + "status", "json"));
   V2V_ASSIGN_OR_RETURN(r->objects_, r->writer_->AddChannel(scene, ns + "objects", "json"));
   V2V_ASSIGN_OR_RETURN(r->tf_, r->writer_->AddChannel(tf, ns + "tf", "json"));
+  V2V_ASSIGN_OR_RETURN(const uint16_t det, r->writer_->AddSchema("v2v.DetectionFrame", "jsonschema", kDetectionFrameSchema));
+  V2V_ASSIGN_OR_RETURN(r->detections_, r->writer_->AddChannel(det, ns + "detections", "json"));
+  V2V_ASSIGN_OR_RETURN(const uint16_t run_schema, r->writer_->AddSchema("v2v.Run", "jsonschema", kRunSchema));
+  V2V_ASSIGN_OR_RETURN(const uint16_t run, r->writer_->AddChannel(run_schema, "/run", "json"));
+  V2V_RETURN_IF_ERROR(r->writer_->Write(run, 0, 0, 0, run_json.data(), run_json.size()));
+  V2V_RETURN_IF_ERROR(r->writer_->Flush());  // the run's description is on disk before any sweep
   return r;
 }
 
-Status NodeRecorder::Sweep(int64_t log_time_ns, int64_t sweep_start_ns, const Se2& pose, const ros2::PredictedObjects& objects,
+Status NodeRecorder::Sweep(int64_t log_time_ns, const DetectionFrame& fused, const Se2& pose, const ros2::PredictedObjects& objects,
                            const std::string& status_json) {
+  const int64_t sweep_start_ns = fused.header.sweep_start_ns;
   const uint64_t log = static_cast<uint64_t>(std::max<int64_t>(log_time_ns, 0));
   const uint64_t pub = static_cast<uint64_t>(std::max<int64_t>(sweep_start_ns, 0));
   const std::string scene = SceneUpdateJson(objects, "vehicle_" + std::to_string(id_) + "/fused");
@@ -43,6 +56,8 @@ Status NodeRecorder::Sweep(int64_t log_time_ns, int64_t sweep_start_ns, const Se
   V2V_RETURN_IF_ERROR(writer_->Write(tf_, sequence_, log, pub, tf.data(), tf.size()));
   V2V_RETURN_IF_ERROR(writer_->Write(objects_, sequence_, log, pub, scene.data(), scene.size()));
   V2V_RETURN_IF_ERROR(writer_->Write(status_, sequence_, log, pub, status_json.data(), status_json.size()));
+  const std::string det = DetectionFrameToJson(fused);
+  V2V_RETURN_IF_ERROR(writer_->Write(detections_, sequence_, log, pub, det.data(), det.size()));
   ++sequence_;
   return Status::Ok();
 }

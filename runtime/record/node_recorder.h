@@ -5,6 +5,10 @@
 //   objects  json, foxglove.SceneUpdate: the fused objects in the map frame (cubes coloured by
 //            score, 3 s forecasts as lines; runtime/record/foxglove_scene.h);
 //   tf       json, foxglove.FrameTransform: map -> vehicle_<id> at the sweep start;
+//   detections  json, v2v.DetectionFrame: the fused frame exactly as published (receiver
+//            frame; runtime/record/detection_json.h), what `v2v score --mcap` rescores;
+// and once, at the start, /run (json, v2v.Run): what the caller says the run is (the scenario,
+// the fleet, the frames; `v2v node` writes its options),
 // with log time = the node's clock when it recorded (sim time in emulation; ns, clamped at 0)
 // and publish time = the sweep start. A node stopped mid-run leaves the whole chunks written
 // so far (a reader reports the cut). Not thread-safe: the node's loop only.
@@ -27,11 +31,13 @@ namespace v2v::runtime {
 
 class NodeRecorder {
  public:
-  static StatusOr<std::unique_ptr<NodeRecorder>> Open(const std::string& path, uint32_t vehicle_id);
+  // `run_json`: a JSON object describing the run (recorded on /run).
+  static StatusOr<std::unique_ptr<NodeRecorder>> Open(const std::string& path, uint32_t vehicle_id, const std::string& run_json);
   ~NodeRecorder();
 
-  // `objects`: the sweep's fused detections as published (map frame); `status_json`: its metrics line.
-  Status Sweep(int64_t log_time_ns, int64_t sweep_start_ns, const Se2& pose, const ros2::PredictedObjects& objects,
+  // `fused`: the sweep's DetectionFrame as published; `objects`: the same as PredictedObjects
+  // (map frame); `status_json`: its metrics line.
+  Status Sweep(int64_t log_time_ns, const DetectionFrame& fused, const Se2& pose, const ros2::PredictedObjects& objects,
                const std::string& status_json);
   Status Close();
 
@@ -39,7 +45,7 @@ class NodeRecorder {
   NodeRecorder() = default;
   std::unique_ptr<mcap::McapWriter> writer_;
   uint32_t id_ = 0;
-  uint16_t status_ = 0, objects_ = 0, tf_ = 0;
+  uint16_t status_ = 0, objects_ = 0, tf_ = 0, detections_ = 0;
   uint32_t sequence_ = 0;
 };
 

@@ -4,6 +4,7 @@
 // makes it fail too (the CRCs are the ones it checks); a fleet's recordings hold one message per
 // channel and sweep, valid against Foxglove's JSON schemas (@foxglove/schemas).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -12,6 +13,8 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "mcap/mcap_reader.h"
 #include "tests/mcap/sample_recording.h"
@@ -92,13 +95,14 @@ TEST(McapJsTest, FoxglovesReaderFindsWhatOursFinds) {
 }
 
 // `v2v fleet --record DIR`: each vehicle's run as an MCAP file that Foxglove's reader opens,
-// one status, one scene update and one transform per sweep the vehicle reported, every scene
-// update and transform valid against Foxglove's own JSON schemas.
+// one status, scene update, transform and fused frame per sweep the vehicle reported, every
+// scene update and transform valid against Foxglove's own JSON schemas; `v2v score --mcap`
+// rescores the recordings to the fleet's online score.
 TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
   namespace fs = std::filesystem;
   const fs::path d = fs::path(::testing::TempDir()) / ("v2v_mcap_fleet_" + std::to_string(::getpid()));
   fs::remove_all(d);
-  const std::string cmd = std::string(V2V_BINARY) + " fleet --method nofusion --sdvs 3 --frames 12 --time-scale 0.5 --startup 10 --no-score "
+  const std::string cmd = std::string(V2V_BINARY) + " fleet --method nofusion --sdvs 3 --frames 12 --time-scale 0.5 --startup 10 "
                           "--record " + (d / "rec").string() + " --out " + (d / "out").string() + " --topic-suffix _mcap" +
                           std::to_string(::getpid()) + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -124,18 +128,66 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
     auto ours = ReadMcap(file);
     ASSERT_TRUE(ours.ok()) << ours.status().message();
     EXPECT_FALSE(ours->truncated) << ours->truncation;
-    EXPECT_EQ(ours->messages.size(), static_cast<size_t>(3 * sweeps));
+    EXPECT_EQ(ours->messages.size(), static_cast<size_t>(4 * sweeps + 1)) << "the run, then 4 per sweep";
     const NodeRun r = ReadWithMcapCore(file);
     ASSERT_EQ(r.code, 0) << r.out;
     const nlohmann::json j = nlohmann::json::parse(r.out);
-    for (const char* topic : {"status", "objects", "tf"})
+    for (const char* topic : {"status", "objects", "tf", "detections"})
       EXPECT_EQ(j["topics"]["/vehicle_" + id + "/" + topic], sweeps) << "vehicle " << id << " " << topic;
     EXPECT_EQ(j["foxglove"]["invalid"], 0) << j["foxglove"]["first_error"];
     EXPECT_EQ(j["foxglove"]["valid"], 2 * sweeps);
-    EXPECT_EQ(j["indexed"]["messages"], 3 * sweeps);
+    EXPECT_EQ(j["indexed"]["messages"], 4 * sweeps + 1);
     ++files;
   }
   EXPECT_EQ(files, 3);
+
+  // Rescored offline from the recordings: the fleet's online score, where the online scorer
+  // missed no frame (it listens best effort; the recordings hold every frame).
+  std::vector<std::string> recordings;
+  for (const auto& e : fs::directory_iterator(d / "rec")) recordings.push_back(e.path().string());
+  std::string files_arg;
+  for (const std::string& f : recordings) files_arg += " " + f;
+  auto v2v = [](const std::string& args) {
+    FILE* q = popen((std::string(V2V_BINARY) + " " + args + " 2>&1").c_str(), "r");
+    std::string text;
+    char b[4096];
+    size_t k;
+    while ((k = fread(b, 1, sizeof(b), q)) > 0) text.append(b, k);
+    const int st = pclose(q);
+    return std::make_pair(WIFEXITED(st) ? WEXITSTATUS(st) : -1, text);
+  };
+  const auto [code, text] = v2v("score --mcap" + files_arg + " --json " + (d / "offline.json").string());
+  ASSERT_EQ(code, 0) << text;
+  EXPECT_NE(text.find("recorded score (3 recordings"), std::string::npos) << text;
+  std::ifstream report_in(d / "out" / "report.json"), offline_in(d / "offline.json");
+  const nlohmann::json online = nlohmann::json::parse(report_in)["accuracy"], offline = nlohmann::json::parse(offline_in);
+  EXPECT_EQ(offline["frames_missing"], 0);
+  std::printf("online: %s frames scored, %s missing, AP@0.7 %s; from the recordings: %s frames, AP@0.7 %s\n",
+              online["frames_scored"].dump().c_str(), online["frames_missing"].dump().c_str(), online["ap70"].dump().c_str(),
+              offline["frames_scored"].dump().c_str(), offline["ap70"].dump().c_str());
+  if (online["frames_missing"] == 0) {
+    EXPECT_EQ(offline["frames_scored"], online["frames_scored"]);
+    for (const char* k : {"ap50", "ap70", "num_detections", "num_ground_truth", "l2_1s", "l2_2s", "l2_3s", "tcr_percent"})
+      EXPECT_EQ(offline[k], online[k]) << k << "\n" << offline.dump() << "\n" << online.dump();
+  } else {
+    EXPECT_GT(offline["frames_scored"].get<int>(), online["frames_scored"].get<int>());
+  }
+  // A cut recording is scored with a warning (its whole chunks); a flipped bit is an error.
+  {
+    std::ifstream in(recordings[0], std::ios::binary);
+    std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    in.close();
+    std::ofstream(d / "cut.mcap", std::ios::binary) << b.substr(0, b.size() / 2);
+    b[b.size() / 2] = static_cast<char>(b[b.size() / 2] ^ 4);
+    std::ofstream(d / "flipped.mcap", std::ios::binary) << b;
+  }
+  const auto cut = v2v("score --mcap " + (d / "cut.mcap").string());
+  EXPECT_EQ(cut.first, 0) << cut.second;
+  EXPECT_NE(cut.second.find("truncated at byte"), std::string::npos) << cut.second;
+  const auto flipped = v2v("score --mcap " + (d / "flipped.mcap").string());
+  EXPECT_EQ(flipped.first, 1) << flipped.second;
+  EXPECT_NE(flipped.second.find("flipped.mcap: mcap: malformed"), std::string::npos) << flipped.second;
+  EXPECT_EQ(flipped.second.find("terminate"), std::string::npos) << flipped.second;
   fs::remove_all(d);
 }
 

@@ -15,6 +15,7 @@
 
 #include "mcap/mcap_reader.h"
 #include "runtime/node/vehicle_node.h"
+#include "runtime/record/detection_json.h"
 #include "runtime/sim_clock.h"
 
 namespace v2v::runtime {
@@ -75,6 +76,7 @@ TEST(VehicleNodeLiveTest, SweepsArePublishedAsTheyArriveAndTheRunEndsAfterMaxSwe
   o.max_sweeps = 4;
   o.metrics_path = "/tmp/v2v_live_node" + o.topic_suffix + ".jsonl";
   o.mcap_path = "/tmp/v2v_live_node" + o.topic_suffix + ".mcap";
+  o.mcap_run_json = "{\"test\":1}";
   auto node = VehicleNode::Create(o, sensor, Synthetic());
   ASSERT_TRUE(node.ok()) << node.status().message();
   const auto summary = (*node)->Run();
@@ -96,14 +98,21 @@ TEST(VehicleNodeLiveTest, SweepsArePublishedAsTheyArriveAndTheRunEndsAfterMaxSwe
   ASSERT_EQ(starts.size(), 4u);
   for (size_t k = 0; k < starts.size(); ++k) EXPECT_EQ(starts[k], sensor.Schedule()[k].start_ns);
   std::remove(o.metrics_path.c_str());
-  // The MCAP recording: a status, a scene update and a transform per sweep, in order.
+  // The MCAP recording: the run, then per sweep a transform, a scene update, a status and the
+  // fused frame, in order.
   auto rec = mcap::ReadMcap(o.mcap_path);
   ASSERT_TRUE(rec.ok()) << rec.status().message();
   EXPECT_FALSE(rec->truncated) << rec->truncation;
-  ASSERT_EQ(rec->messages.size(), 12u);
-  EXPECT_EQ(rec->channels.at(rec->messages[1].channel_id).topic, "/vehicle_7/objects");
-  EXPECT_EQ(rec->messages[1].publish_time, static_cast<uint64_t>(starts[0]));
-  EXPECT_NE(rec->messages[2].data.find("\"frame\":0"), std::string::npos) << rec->messages[2].data;
+  ASSERT_EQ(rec->messages.size(), 17u);
+  EXPECT_EQ(rec->channels.at(rec->messages[0].channel_id).topic, "/run");
+  EXPECT_EQ(rec->messages[0].data, "{\"test\":1}");
+  EXPECT_EQ(rec->channels.at(rec->messages[2].channel_id).topic, "/vehicle_7/objects");
+  EXPECT_EQ(rec->messages[2].publish_time, static_cast<uint64_t>(starts[0]));
+  EXPECT_NE(rec->messages[3].data.find("\"frame\":0"), std::string::npos) << rec->messages[3].data;
+  auto fused = DetectionFrameFromJson(rec->messages[4].data);
+  ASSERT_TRUE(fused.ok()) << fused.status().message();
+  EXPECT_EQ(fused->header.sender_id, 7u);
+  EXPECT_EQ(fused->header.sweep_start_ns, starts[0]);
   std::remove(o.mcap_path.c_str());
 }
 
