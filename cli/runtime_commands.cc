@@ -266,7 +266,7 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
                                                  "sweep starts 1 s from now unless --epoch-ns")->check(CLI::ExistingDirectory);
     cmd->add_option("--mcap", a->mcap, "record the run as an MCAP file Foxglove opens (per sweep: status, fused objects, "
                                        "transform; docs/recording.md)");
-    cmd->add_option("--record", a->record, "also write the sweeps the node senses (any --sensor) as a sweep recording into this "
+    cmd->add_option("--record-sweeps", a->record, "also write the sweeps the node senses (any --sensor) as a sweep recording into this "
                                            "new directory, for `--sensor recording` (~2 MB per sweep)");
     cmd->add_option("--cloud-topic", a->cloud_topic, "--sensor dds: the LiDAR's sensor_msgs/PointCloud2 ROS 2 topic")
         ->capture_default_str()->check(Ros2TopicName);

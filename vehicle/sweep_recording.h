@@ -75,7 +75,7 @@ StatusOr<SweepRecording> RecordSimSweeps(const sim::Scene& scene, int actor, int
 // ones are their history.
 std::unique_ptr<runtime::RecordedSensorSource> ReplaySource(SweepRecording r);
 
-// A sensor that records what it gives the node (`v2v node --record DIR`): every call goes to
+// A sensor that records what it gives the node (`v2v node --record-sweeps DIR`): every call goes to
 // `inner`; each sweep the node reads is also added to a recording in `dir`, framed by the
 // inner schedule (a sweep read only as history gets the frame its start implies). A write
 // error stops the recording — counted in Rejections() as record_failed — never the node.

@@ -280,7 +280,7 @@ TEST(DdsStackTest, NodesSensingOverDdsPublishWhatSimFedNodesPublishForTheSameSwe
           ids[1] + " --frames 10 " + common + "--footprint " + footprint[id] + " --topic-suffix " + sfx +
           " --cloud-topic " + topic(sfx, id, "sensing/lidar/concatenated/pointcloud") + " --odometry-topic " +
           topic(sfx, id, "localization/kinematic_state") + " --ros2-objects " + topic(sfx, id, objects) + " --metrics " +
-          (out / ("dds_" + id + ".jsonl")).string() + " --record " + (out / ("live_" + id)).string() + ") 2>&1; echo exit $?");
+          (out / ("dds_" + id + ".jsonl")).string() + " --record-sweeps " + (out / ("live_" + id)).string() + ") 2>&1; echo exit $?");
     });
   }
   // One player per vendor, each feeding the node of the other vendor (a Cyclone driver for the
