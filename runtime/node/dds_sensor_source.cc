@@ -147,8 +147,10 @@ Status DdsSensorSource::Impl::Subscribe() {
   QosProfile q = SensorStreamQos();  // best effort
   q.name = "ros2_sensor_data";
   q.deadline_ns = 0;
-  q.history_depth = 5;  // rmw_qos_profile_sensor_data
-  q.max_samples = 8;
+  // Deeper than rmw_qos_profile_sensor_data's 5 (depth is not matched between endpoints): a
+  // node busy with a sweep for longer than half a second must not lose the clouds that came.
+  q.history_depth = 10;
+  q.max_samples = 12;
   V2V_ASSIGN_OR_RETURN(clouds, transport->CreateReader(TopicKind::kRos2PointCloud2, DdsTopicOfRos2(o.cloud_topic), q));
   q.history_depth = 64, q.max_samples = 64;  // odometry comes faster than sweeps
   V2V_ASSIGN_OR_RETURN(odometry, transport->CreateReader(TopicKind::kRos2Odometry, DdsTopicOfRos2(o.odometry_topic), q));

@@ -12,7 +12,7 @@
 // (LiDAR stamps jitter).
 //
 // Readers are best effort (SensorDataQoS: drivers publish best effort; a best-effort reader
-// matches reliable writers too), keep last 5, created at the first Poll(): a node subscribes
+// matches reliable writers too), keep last 10 (1 s of a 10 Hz LiDAR), created at the first Poll(): a node subscribes
 // when it starts running, so nothing queued while its models load arrives stale (and a driver
 // that waits for a subscriber waits for a running node). Not thread-safe: one caller (the
 // node's loop).

@@ -230,9 +230,14 @@ TEST(DdsStackTest, NodesSensingOverDdsPublishWhatSimFedNodesPublishForTheSameSwe
   fs::create_directories(out);
   const std::string dds = std::string(V2V_SOURCE_DIR) + "/deploy/dds/";
   const std::string listener = "PRINT_OBJECTS=1 CYCLONEDDS_URI=file://" + dds + "cyclonedds.xml " ROS2_CYCLONE_LISTENER " ";
-  // An ideal link and a window long enough that every message is in before the deadline even on
-  // a loaded host (the live nodes run on the wall clock): the fused inputs are the same in both.
-  const std::string common = "--method v2vnet+codec --link ideal --window-ms 700 ";
+  // The live nodes run on the wall clock, two V2VNet nodes on a 2-core host that may be busy
+  // with other tests: a 5 Hz LiDAR (the scenario's frame rate, in a config) and the longest
+  // window (1 s) keep every message in before its deadline, so the fused inputs are the same in
+  // both runs. An ideal link: nothing lost on purpose.
+  const fs::path config = out / "lidar_5hz.json";
+  std::ofstream(config) << R"({"sim": {"snippet": {"frame_rate_hz": 5}}})";
+  const std::string global = "--config " + config.string() + " ";
+  const std::string common = "--method v2vnet+codec --link ideal --window-ms 1000 ";
   auto topic = [](const std::string& sfx, const std::string& id, const std::string& what) {
     return "/v2v" + sfx + "/vehicle_" + id + "/" + what;
   };
@@ -241,11 +246,14 @@ TEST(DdsStackTest, NodesSensingOverDdsPublishWhatSimFedNodesPublishForTheSameSwe
   // Sim-fed: frames 4..9 of the default scenario.
   v2v::testing_support::CliRun fleet_run;
   std::thread fleet([&] {
-    fleet_run = v2v::testing_support::V2v("fleet --ros2-objects --sdvs 2 --first-frame 4 --frames 6 --time-scale 0.5 --startup 15 "
+    fleet_run = v2v::testing_support::V2v(global + "fleet --ros2-objects --sdvs 2 --first-frame 4 --frames 6 --time-scale 0.5 --startup 15 "
                                           "--no-score " + common + "--out " + (out / "fleet").string() + " --topic-suffix " + suffix + "s");
   });
   const std::vector<std::string> ids = FleetIds(out / "fleet", 2);
-  ASSERT_EQ(ids.size(), 2u);
+  if (ids.size() != 2u) {
+    fleet.join();
+    FAIL() << "the fleet started no 2 vehicles:\n" << fleet_run.output;
+  }
   Heard sim_heard;
   std::thread l1([&] { sim_heard = Listen("EXPECT_SAMPLES=12 IDLE_EXIT_S=8 " + listener + "60 rt" + topic(suffix + "s", ids[0], objects) + " rt" + topic(suffix + "s", ids[1], objects)); });
   fleet.join();
@@ -255,7 +263,7 @@ TEST(DdsStackTest, NodesSensingOverDdsPublishWhatSimFedNodesPublishForTheSameSwe
   // The same vehicles' sweeps 0..9 as recordings; their footprints for the DDS-fed nodes.
   std::map<std::string, std::string> footprint;
   for (const std::string& id : ids) {
-    const auto rec = v2v::testing_support::V2v("sim record-sweeps --id " + id + " --first-frame 4 --frames 6 --past 4 --out " +
+    const auto rec = v2v::testing_support::V2v(global + "sim record-sweeps --id " + id + " --first-frame 4 --frames 6 --past 4 --out " +
                                                (out / ("rec_" + id)).string());
     ASSERT_EQ(rec.code, 0) << rec.output;
     std::ifstream index(out / ("rec_" + id) / "sweeps.txt");
@@ -276,7 +284,7 @@ TEST(DdsStackTest, NodesSensingOverDdsPublishWhatSimFedNodesPublishForTheSameSwe
       const std::string& id = ids[i];
       // Bounded: a node that misses a sweep (best effort) would wait for it until SIGTERM.
       node_runs[i] = Listen(
-          "(timeout -s TERM 90 " V2V_BINARY " node --sensor dds --dds " + std::string(i == 0 ? "fastdds" : "cyclone") + " --id " + id + " --fleet " + ids[0] + "," +
+          "(timeout -s TERM 90 " V2V_BINARY " " + global + "node --sensor dds --sensor-period-ms 200 --dds " + std::string(i == 0 ? "fastdds" : "cyclone") + " --id " + id + " --fleet " + ids[0] + "," +
           ids[1] + " --frames 10 " + common + "--footprint " + footprint[id] + " --topic-suffix " + sfx +
           " --cloud-topic " + topic(sfx, id, "sensing/lidar/concatenated/pointcloud") + " --odometry-topic " +
           topic(sfx, id, "localization/kinematic_state") + " --ros2-objects " + topic(sfx, id, objects) + " --metrics " +
@@ -341,7 +349,7 @@ TEST(DdsStackTest, NodesSensingOverDdsPublishWhatSimFedNodesPublishForTheSameSwe
       EXPECT_FALSE(a.empty());
       EXPECT_TRUE(a == b) << "vehicle " << id << ": the points of " << sensed[k][6] << " differ from what was played";
     }
-    const auto replay = v2v::testing_support::V2v("node --sensor recording --recording " + (out / ("live_" + id)).string() +
+    const auto replay = v2v::testing_support::V2v(global + "node --sensor recording --recording " + (out / ("live_" + id)).string() +
                                                   " --id " + id + " --fleet " + ids[0] + "," + ids[1] + " " + common +
                                                   "--topic-suffix " + suffix + "r --metrics " + (out / ("replay_" + id + ".jsonl")).string());
     ASSERT_EQ(replay.code, 0) << replay.output;

@@ -10,7 +10,7 @@
  *   usage: ros2_sensor_player_cyclone WAIT_S RECORDING_DIR ROS_PREFIX [RECORDING_DIR ROS_PREFIX]...
  * publishes on rt/ROS_PREFIX/sensing/lidar/concatenated/pointcloud and
  * rt/ROS_PREFIX/localization/kinematic_state (CYCLONEDDS_URI selects the XML config); exits 1 if
- * a writer has no reader after WAIT_S seconds. With BAD_INPUT=1 in the environment, right after
+ * a writer has no reader after WAIT_S seconds. With BAD_INPUT=1 in the environment, half a period after
  * each vehicle's sixth sweep it also publishes what a faulty driver or localiser might: an
  * Odometry with a NaN position, one stamped 200 ms back, a cloud without x/y/z fields, one
  * stamped 200 ms back, and one whose header claims 10 M points. */
@@ -263,6 +263,7 @@ int main(int argc, char** argv) {
     if (dds_write(veh->cloud_writer, &cloud) < 0) return fprintf(stderr, "cloud write failed\n"), 1;
     ++clouds;
     if (bad_input && next[v_next] == 6) {
+      dds_sleepfor(veh->period_ns / 2); /* between two sweeps, as a faulty driver would */
       odo.pose.pose.position.x = NAN;
       odo.header.stamp = Stamp(stamp + veh->period_ns / 2);
       dds_write(veh->odometry_writer, &odo);

@@ -249,6 +249,7 @@ int main(int argc, char** argv) {
     if (!veh.clouds->write(&cloud)) return std::fprintf(stderr, "cloud write failed\n"), 1;
     ++clouds;
     if (bad_input && next[static_cast<size_t>(vn)] == 6) {
+      std::this_thread::sleep_for(std::chrono::nanoseconds(veh.period_ns / 2));  // between two sweeps
       odo.pose().pose().position().x(std::numeric_limits<double>::quiet_NaN());
       odo.header().stamp(Stamp(stamp + veh.period_ns / 2));
       veh.odometry->write(&odo);
