@@ -42,6 +42,8 @@ void AddBenchTransportCommands(CLI::App* bench);
 // `v2v inspect` and `v2v bench codec`.
 void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g);
 void AddScoreCommand(CLI::App& app);
+// `v2v replay` (cli/replay_command.cc).
+void AddReplayCommand(CLI::App& app);
 void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g);
 // `v2v bench fusion`.
 void AddFusionBench(CLI::App* bench, const GlobalOptions& g);

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   v2v::cli::AddRuntimeCommands(app, global);
   v2v::cli::AddStressCommand(app, global);
   v2v::cli::AddScoreCommand(app);
+  v2v::cli::AddReplayCommand(app);
   v2v::cli::AddPerceptionCommands(app, global);
   v2v::cli::AddBenchCommand(app, global);
   try {

@@ -12,6 +12,7 @@
 #include "compression/feature_codec.h"
 #include "compression/rans_coder.h"
 #include "mcap/mcap_writer.h"
+#include "runtime/transport/cdr.h"
 
 namespace fs = std::filesystem;
 using namespace v2v::compression;
@@ -74,6 +75,23 @@ int main(int argc, char** argv) {
       (void)w->Write(i % 2 ? a : b, i, 1000 + i * 100, 1000 + i * 100, payload.data(), payload.size());
     }
     (void)w->Close();
+  }
+  // CDR samples of each v2v kind (first byte: the kind).
+  {
+    namespace rt = v2v::runtime;
+    rt::FrameHeader h;
+    h.sender_id = 3, h.seq = 9, h.sweep_start_ns = 123456789;
+    rt::FeatureFrame f;
+    f.header = h, f.codec_id = 1, f.channels = 3, f.height = 4, f.width = 4, f.bitstream = qz;
+    rt::LidarFrame l;
+    l.header = h, l.num_points = 2, l.payload = std::vector<uint8_t>(32, 7);
+    rt::DetectionFrame d;
+    d.header = h, d.detections.resize(2);
+    d.detections[1].score = 0.5f;
+    const rt::FleetControl c{0, 1000, 1.0, 5};
+    const std::pair<const char*, rt::AnyMessage> samples[] = {{"features", f}, {"lidar", l}, {"detections", d}, {"control", c}};
+    for (const auto& [name, sample] : samples)
+      Write(out / "fuzz_cdr", name, static_cast<uint8_t>(sample.index()), rt::EncodeCdr(sample).value());
   }
   std::printf("seed corpora written to %s\n", out.c_str());
   return 0;

@@ -2,22 +2,24 @@
 # fusion window, validation, node and fleet. Knows nothing of tensors.
 file(READ ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml V2V_CYCLONE_XML)
 file(READ ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml V2V_FASTDDS_XML)
+file(READ ${PROJECT_SOURCE_DIR}/idl/v2v_messages.idl V2V_MESSAGES_IDL)
 configure_file(transport/builtin_configs.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/runtime/transport/builtin_configs.h @ONLY)
+configure_file(transport/v2v_messages_idl.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/runtime/transport/v2v_messages_idl.h @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml)
+  ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml ${PROJECT_SOURCE_DIR}/idl/v2v_messages.idl)
 
 add_library(v2v_runtime STATIC qos.cc pose6.cc validation.cc predicted_objects.cc link/link_model.cc transport/transport.cc transport/security.cc)
 target_link_libraries(v2v_runtime PUBLIC v2v_core PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
 # Public headers: messages, validation, QoS, link model, window, transport (not the vendor paths).
 target_sources(v2v_runtime PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
   messages.h ros2_messages.h predicted_objects.h validation.h qos.h pose6.h sim_clock.h link/link_model.h window/fusion_window.h
-  transport/transport.h transport/security.h)
+  transport/transport.h transport/security.h transport/cdr.h)
 v2v_target_warnings(v2v_runtime)
 
 # The vehicle node, its MCAP recorder and the fleet launcher: the runtime's wiring. What senses is behind
 # node/sensor_source.h (V2V-Sim's implementation is vehicle/sim_sensor_source.h).
 add_library(v2v_node STATIC node/sweep_processor.cc node/ros2_sensor_input.cc node/dds_sensor_source.cc node/vehicle_node.cc
-  record/foxglove_scene.cc record/detection_json.cc record/node_recorder.cc fleet/fleet_launcher.cc fleet/fleet_progress.cc)
+  record/foxglove_scene.cc record/detection_json.cc record/node_recorder.cc record/dds_replay.cc fleet/fleet_launcher.cc fleet/fleet_progress.cc)
 target_link_libraries(v2v_node PUBLIC v2v_runtime PRIVATE v2v_mcap nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_node)
 
@@ -36,7 +38,8 @@ else()
 endif()
 target_compile_definitions(v2v_transport_cyclone PRIVATE V2V_CYCLONE_SECURITY_DIR="${V2V_CYCLONE_SECURITY_DIR}")
 
-add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc transport/fastdds_raw_path.cc transport/fastdds_ros2.cc)
+add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc transport/fastdds_v2v_types.cc transport/fastdds_cdr.cc
+  transport/fastdds_raw_path.cc transport/fastdds_ros2.cc)
 target_link_libraries(v2v_transport_fastdds PRIVATE v2v_core v2v_idl_fastdds v2v_ros2_idl_fastdds)
 target_include_directories(v2v_transport_fastdds PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 v2v_target_warnings(v2v_transport_fastdds)

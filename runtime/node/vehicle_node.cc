@@ -87,6 +87,8 @@ struct VehicleNode::Impl {
   std::unique_ptr<Writer> ros2_objects_writer;  // null unless NodeOptions::ros2_objects_topic
   std::unique_ptr<NodeRecorder> recorder;        // null unless NodeOptions::mcap_path
   std::unique_ptr<Reader> feature_reader, lidar_reader, shared_reader;
+  std::string reader_topics[3];  // features, lidar, shared outputs: written and read by every node
+  std::string detections_topic;
   std::unique_ptr<LinkModel> link;
   FusionWindow<AnyMessage> window;
   SenderRateLimiter limiter;
@@ -178,6 +180,7 @@ struct VehicleNode::Impl {
         }
         ++summary.received_samples;
         summary.received_bytes += WireBytes(m) - kHeaderBytes;
+        if (recorder) RecordSample(false, reader_topics[reader_index], m);
         RejectReason why = Validate(m, now);
         if (why == RejectReason::kNone) why = processor->Admit(m);
         // A vehicle cannot speak for another: checked first, so a spoofer cannot spend the
@@ -211,6 +214,17 @@ struct VehicleNode::Impl {
         pending[{t.sender, t.seq}] = std::move(m);
       }
     }
+  }
+
+  // A recording that fails (disk full) stops; the node goes on.
+  void KeepRecording(const Status& r) {
+    if (r.ok() || !recorder) return;
+    std::fprintf(stderr, "node %u: MCAP recording stopped: %s\n", o.id, r.message().c_str());
+    summary.record_error = r.message();
+    recorder.reset();
+  }
+  void RecordSample(bool sent, const std::string& topic, const AnyMessage& m) {
+    if (recorder) KeepRecording(recorder->Sample(sent, topic, clock.NowNs(), m));
   }
 
   void Ingest() {
@@ -273,15 +287,18 @@ struct VehicleNode::Impl {
       f->crc32c = last_crc = Crc32c(f->bitstream.data(), f->bitstream.size());
       last_sent_bytes = f->bitstream.size();
       V2V_RETURN_IF_ERROR(feature_writer->Publish(*f));
+      if (recorder) RecordSample(true, reader_topics[0], *f);
     } else if (auto* l = std::get_if<LidarFrame>(&out)) {
       l->header = h;
       l->crc32c = last_crc = Crc32c(l->payload.data(), l->payload.size());
       last_sent_bytes = l->payload.size();
       V2V_RETURN_IF_ERROR(lidar_writer->Publish(*l));
+      if (recorder) RecordSample(true, reader_topics[1], *l);
     } else if (auto* d = std::get_if<DetectionFrame>(&out)) {
       d->header = h;
       last_sent_bytes = d->detections.size() * sizeof(Detection);
       V2V_RETURN_IF_ERROR(shared_writer->Publish(*d));
+      if (recorder) RecordSample(true, reader_topics[2], *d);
     }
     sent_log[frame] = {last_crc, last_sent_bytes};
     if (out.index() != 0) {
@@ -336,6 +353,7 @@ struct VehicleNode::Impl {
     det.header.sweep_start_ns = start_ns;
     det.header.pose = ToPose6(receiver_pose);
     Status st = detection_writer->Publish(det);
+    if (st.ok() && recorder) RecordSample(true, detections_topic, det);
     ros2::PredictedObjects objects;
     if (ros2_objects_writer || recorder) {
       PredictedObjectsOptions po;
@@ -358,15 +376,7 @@ struct VehicleNode::Impl {
         metrics << line << "\n";
         metrics.flush();  // one write a sweep: the launcher's live progress reads these lines as they come
       }
-      // A recording that fails (disk full) stops; the node goes on.
-      if (recorder) {
-        const Status r = recorder->Sweep(clock.NowNs(), det, receiver_pose, objects, line);
-        if (!r.ok()) {
-          std::fprintf(stderr, "node %u: MCAP recording stopped: %s\n", o.id, r.message().c_str());
-          summary.record_error = r.message();
-          recorder.reset();
-        }
-      }
+      if (recorder) KeepRecording(recorder->Sweep(clock.NowNs(), det, receiver_pose, objects, line));
     }
     return st;
   }
@@ -401,6 +411,8 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
   const std::string lidar = topic(DefaultTopicName(TopicKind::kLidarFrame));
   const std::string shared = topic(kSharedOutputsTopic);
   const std::string detections = topic(DefaultTopicName(TopicKind::kDetectionFrame));
+  impl->reader_topics[0] = features, impl->reader_topics[1] = lidar, impl->reader_topics[2] = shared;
+  impl->detections_topic = detections;
   impl->secure = options.transport.security.enabled();
   QosProfile wq = SensorStreamQos();
   QosProfile rq = SensorStreamQos();

@@ -5,6 +5,7 @@
 #include "mcap/mcap_writer.h"
 #include "runtime/record/detection_json.h"
 #include "runtime/record/foxglove_scene.h"
+#include "runtime/transport/cdr.h"
 
 namespace v2v::runtime {
 namespace {
@@ -59,6 +60,30 @@ Status NodeRecorder::Sweep(int64_t log_time_ns, const DetectionFrame& fused, con
   const std::string det = DetectionFrameToJson(fused);
   V2V_RETURN_IF_ERROR(writer_->Write(detections_, sequence_, log, pub, det.data(), det.size()));
   ++sequence_;
+  return Status::Ok();
+}
+
+Status NodeRecorder::Sample(bool sent, const std::string& dds_topic, int64_t log_time_ns, const AnyMessage& m) {
+  const TopicKind kind = KindOf(m);
+  if (!HasV2vCdr(kind)) return InvalidArgumentError("record: only v2v kinds are recorded as CDR");
+  auto schema = cdr_schemas_.find(kind);
+  if (schema == cdr_schemas_.end()) {
+    V2V_ASSIGN_OR_RETURN(const uint16_t sid, writer_->AddSchema(V2vIdlTypeName(kind), "omgidl", V2vMessagesIdl()));
+    schema = cdr_schemas_.emplace(kind, sid).first;
+  }
+  auto channel = sample_channels_.find({sent, dds_topic});
+  if (channel == sample_channels_.end()) {
+    const std::string direction = sent ? "sent" : "received";
+    const std::string topic = "/vehicle_" + std::to_string(id_) + "/dds/" + direction + "/" + dds_topic;
+    SampleChannel c;
+    V2V_ASSIGN_OR_RETURN(c.id, writer_->AddChannel(schema->second, topic, "cdr",
+                                                   {{"dds_topic", dds_topic}, {"direction", direction},
+                                                    {"vehicle", std::to_string(id_)}}));
+    channel = sample_channels_.emplace(std::make_pair(sent, dds_topic), c).first;
+  }
+  V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, EncodeCdr(m));
+  const uint64_t log = static_cast<uint64_t>(std::max<int64_t>(log_time_ns, 0));
+  V2V_RETURN_IF_ERROR(writer_->Write(channel->second.id, channel->second.sequence++, log, log, bytes.data(), bytes.size()));
   return Status::Ok();
 }
 

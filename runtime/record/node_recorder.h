@@ -7,6 +7,10 @@
 //   tf       json, foxglove.FrameTransform: map -> vehicle_<id> at the sweep start;
 //   detections  json, v2v.DetectionFrame: the fused frame exactly as published (receiver
 //            frame; runtime/record/detection_json.h), what `v2v score --mcap` rescores;
+//   dds/sent/<topic>, dds/received/<topic>  cdr, omgidl schema of its v2v type (the IDL text):
+//            every DDS sample the node wrote or took on a v2v topic (its own echoes left out),
+//            byte for byte what DDS carries (runtime/transport/cdr.h); channel metadata
+//            dds_topic, direction, vehicle; what `v2v replay` republishes;
 // and once, at the start, /run (json, v2v.Run): what the caller says the run is (the scenario,
 // the fleet, the frames; `v2v node` writes its options),
 // with log time = the node's clock when it recorded (sim time in emulation; ns, clamped at 0)
@@ -15,8 +19,10 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "core/se2.h"
 #include "core/status.h"
@@ -39,6 +45,8 @@ class NodeRecorder {
   // (map frame); `status_json`: its metrics line.
   Status Sweep(int64_t log_time_ns, const DetectionFrame& fused, const Se2& pose, const ros2::PredictedObjects& objects,
                const std::string& status_json);
+  // A DDS sample written (`sent`) or taken on DDS topic `dds_topic`; v2v kinds only.
+  Status Sample(bool sent, const std::string& dds_topic, int64_t log_time_ns, const AnyMessage& message);
   Status Close();
 
  private:
@@ -47,6 +55,12 @@ class NodeRecorder {
   uint32_t id_ = 0;
   uint16_t status_ = 0, objects_ = 0, tf_ = 0, detections_ = 0;
   uint32_t sequence_ = 0;
+  std::map<TopicKind, uint16_t> cdr_schemas_;
+  struct SampleChannel {
+    uint16_t id = 0;
+    uint32_t sequence = 0;
+  };
+  std::map<std::pair<bool, std::string>, SampleChannel> sample_channels_;
 };
 
 }  // namespace v2v::runtime

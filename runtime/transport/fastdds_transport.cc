@@ -19,6 +19,7 @@
 
 #include "runtime/transport/builtin_configs.h"
 #include "runtime/transport/fastdds_ros2.h"
+#include "runtime/transport/fastdds_v2v_types.h"
 #include "runtime/transport/transport_internal.h"
 #include "v2v_messagesPubSubTypes.h"
 
@@ -72,29 +73,6 @@ void ApplyCommon(const QosProfile& q, Qos* qos) {
   qos->endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
 }
 
-void ToF(const FrameHeader& h, ::v2v::FrameHeader* f) {
-  f->sender_id(h.sender_id);
-  f->seq(h.seq);
-  f->sweep_start_ns(h.sweep_start_ns);
-  ::v2v::Pose6 p;
-  p.x(h.pose.x), p.y(h.pose.y), p.z(h.pose.z), p.qw(h.pose.qw), p.qx(h.pose.qx), p.qy(h.pose.qy), p.qz(h.pose.qz);
-  f->pose(p);
-  f->version_major(h.version_major);
-  f->version_minor(h.version_minor);
-}
-
-FrameHeader FromF(const ::v2v::FrameHeader& f) {
-  FrameHeader h;
-  h.sender_id = f.sender_id();
-  h.seq = f.seq();
-  h.sweep_start_ns = f.sweep_start_ns();
-  const ::v2v::Pose6& p = f.pose();
-  h.pose = {p.x(), p.y(), p.z(), p.qw(), p.qx(), p.qy(), p.qz()};
-  h.version_major = f.version_major();
-  h.version_minor = f.version_minor();
-  return h;
-}
-
 std::string GuidKey(const eprosima::fastrtps::rtps::GUID_t& guid) {
   std::string key(reinterpret_cast<const char*>(guid.guidPrefix.value), sizeof(guid.guidPrefix.value));
   key.append(reinterpret_cast<const char*>(guid.entityId.value), sizeof(guid.entityId.value));
@@ -136,40 +114,22 @@ class FastWriter final : public Writer {
     bool ok = false;
     switch (kind_) {
       case TopicKind::kFeatureFrame: {
-        const auto& f = std::get<FeatureFrame>(m);
-        ::v2v::FeatureFrame s;
-        ToF(f.header, &s.header());
-        s.codec_id(f.codec_id), s.codec_version(f.codec_version), s.channels(f.channels), s.height(f.height),
-            s.width(f.width), s.crc32c(f.crc32c), s.bitstream(f.bitstream);
+        ::v2v::FeatureFrame s = ToFast(std::get<FeatureFrame>(m));
         ok = writer_->write(&s);
         break;
       }
       case TopicKind::kLidarFrame: {
-        const auto& f = std::get<LidarFrame>(m);
-        ::v2v::LidarFrame s;
-        ToF(f.header, &s.header());
-        s.codec_id(f.codec_id), s.codec_version(f.codec_version), s.num_points(f.num_points), s.crc32c(f.crc32c),
-            s.payload(f.payload);
+        ::v2v::LidarFrame s = ToFast(std::get<LidarFrame>(m));
         ok = writer_->write(&s);
         break;
       }
       case TopicKind::kDetectionFrame: {
-        const auto& f = std::get<DetectionFrame>(m);
-        ::v2v::DetectionFrame s;
-        ToF(f.header, &s.header());
-        for (const Detection& d : f.detections) {
-          ::v2v::Detection o;
-          o.x(d.x), o.y(d.y), o.length(d.length), o.width(d.width), o.heading(d.heading), o.score(d.score),
-              o.waypoints(d.waypoints);
-          s.detections().push_back(o);
-        }
+        ::v2v::DetectionFrame s = ToFast(std::get<DetectionFrame>(m));
         ok = writer_->write(&s);
         break;
       }
       case TopicKind::kFleetControl: {
-        const auto& f = std::get<FleetControl>(m);
-        ::v2v::FleetControl s;
-        s.command(f.command), s.epoch_unix_ns(f.epoch_unix_ns), s.time_scale(f.time_scale), s.run_id(f.run_id);
+        ::v2v::FleetControl s = ToFast(std::get<FleetControl>(m));
         ok = writer_->write(&s);
         break;
       }
@@ -209,51 +169,10 @@ class FastReader final : public Reader {
       Received r;
       ReturnCode_t rc = ReturnCode_t::RETCODE_NO_DATA;
       switch (kind_) {
-        case TopicKind::kFeatureFrame: {
-          ::v2v::FeatureFrame s;
-          rc = reader_->take_next_sample(&s, &info);
-          if (rc == ReturnCode_t::RETCODE_OK && info.valid_data) {
-            FeatureFrame f;
-            f.header = FromF(s.header());
-            f.codec_id = s.codec_id(), f.codec_version = s.codec_version(), f.channels = s.channels();
-            f.height = s.height(), f.width = s.width(), f.crc32c = s.crc32c();
-            f.bitstream = std::move(s.bitstream());
-            r.message = std::move(f);
-          }
-          break;
-        }
-        case TopicKind::kLidarFrame: {
-          ::v2v::LidarFrame s;
-          rc = reader_->take_next_sample(&s, &info);
-          if (rc == ReturnCode_t::RETCODE_OK && info.valid_data) {
-            LidarFrame f;
-            f.header = FromF(s.header());
-            f.codec_id = s.codec_id(), f.codec_version = s.codec_version(), f.num_points = s.num_points();
-            f.crc32c = s.crc32c();
-            f.payload = std::move(s.payload());
-            r.message = std::move(f);
-          }
-          break;
-        }
-        case TopicKind::kDetectionFrame: {
-          ::v2v::DetectionFrame s;
-          rc = reader_->take_next_sample(&s, &info);
-          if (rc == ReturnCode_t::RETCODE_OK && info.valid_data) {
-            DetectionFrame f;
-            f.header = FromF(s.header());
-            for (const ::v2v::Detection& d : s.detections())
-              f.detections.push_back({d.x(), d.y(), d.length(), d.width(), d.heading(), d.score(), d.waypoints()});
-            r.message = std::move(f);
-          }
-          break;
-        }
-        case TopicKind::kFleetControl: {
-          ::v2v::FleetControl s;
-          rc = reader_->take_next_sample(&s, &info);
-          if (rc == ReturnCode_t::RETCODE_OK && info.valid_data)
-            r.message = FleetControl{s.command(), s.epoch_unix_ns(), s.time_scale(), s.run_id()};
-          break;
-        }
+        case TopicKind::kFeatureFrame: rc = TakeV2v<::v2v::FeatureFrame>(&r.message, &info); break;
+        case TopicKind::kLidarFrame: rc = TakeV2v<::v2v::LidarFrame>(&r.message, &info); break;
+        case TopicKind::kDetectionFrame: rc = TakeV2v<::v2v::DetectionFrame>(&r.message, &info); break;
+        case TopicKind::kFleetControl: rc = TakeV2v<::v2v::FleetControl>(&r.message, &info); break;
         case TopicKind::kRos2PredictedObjects:
         case TopicKind::kRos2PointCloud2:
         case TopicKind::kRos2Odometry: rc = FastTakeRos2(reader_, kind_, &r.message, &info); break;
@@ -292,6 +211,15 @@ class FastReader final : public Reader {
   }
 
  private:
+  // take_next_sample of a v2v kind; on OK with valid data, *out holds the converted sample.
+  template <typename FastType>
+  ReturnCode_t TakeV2v(AnyMessage* out, dds::SampleInfo* info) {
+    FastType s;
+    const ReturnCode_t rc = reader_->take_next_sample(&s, info);
+    if (rc == ReturnCode_t::RETCODE_OK && info->valid_data) *out = FromFast(std::move(s));
+    return rc;
+  }
+
   dds::Subscriber* sub_;
   dds::DataReader* reader_;
   TopicKind kind_;

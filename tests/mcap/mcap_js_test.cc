@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -102,9 +103,10 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
   namespace fs = std::filesystem;
   const fs::path d = fs::path(::testing::TempDir()) / ("v2v_mcap_fleet_" + std::to_string(::getpid()));
   fs::remove_all(d);
-  const std::string cmd = std::string(V2V_BINARY) + " fleet --method nofusion --sdvs 3 --frames 12 --time-scale 0.5 --startup 10 "
-                          "--record " + (d / "rec").string() + " --out " + (d / "out").string() + " --topic-suffix _mcap" +
-                          std::to_string(::getpid()) + " 2>&1";
+  const std::string suffix = "_mcap" + std::to_string(::getpid());
+  const std::string cmd = std::string(V2V_BINARY) + " fleet --method v2vnet+codec --sdvs 3 --frames 12 --time-scale 0.5 --startup 10 "
+                          "--record " + (d / "rec").string() + " --out " + (d / "out").string() + " --topic-suffix " + suffix +
+                          " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -122,13 +124,18 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
     while (std::getline(metrics, line))
       if (line.find("\"summary\"") != std::string::npos) summary = line;
     ASSERT_FALSE(summary.empty()) << name;
-    const int sweeps = nlohmann::json::parse(summary)["sweeps"];
+    const nlohmann::json sj = nlohmann::json::parse(summary);
+    const int sweeps = sj["sweeps"];
     EXPECT_GE(sweeps, 10) << "vehicle " << id;
+    const int sent = sj["sent_frames"], received = sj["received_samples"];
+    EXPECT_EQ(sent, sweeps);
     const std::string file = (d / "rec" / ("vehicle_" + id + ".mcap")).string();
     auto ours = ReadMcap(file);
     ASSERT_TRUE(ours.ok()) << ours.status().message();
     EXPECT_FALSE(ours->truncated) << ours->truncation;
-    EXPECT_EQ(ours->messages.size(), static_cast<size_t>(4 * sweeps + 1)) << "the run, then 4 per sweep";
+    // The run, 4 JSON messages per sweep, and the DDS samples: a FeatureFrame and the fused
+    // DetectionFrame sent per sweep, and every sample received.
+    EXPECT_EQ(ours->messages.size(), static_cast<size_t>(4 * sweeps + 1 + sent + sweeps + received));
     const NodeRun r = ReadWithMcapCore(file);
     ASSERT_EQ(r.code, 0) << r.out;
     const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -136,7 +143,21 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
       EXPECT_EQ(j["topics"]["/vehicle_" + id + "/" + topic], sweeps) << "vehicle " << id << " " << topic;
     EXPECT_EQ(j["foxglove"]["invalid"], 0) << j["foxglove"]["first_error"];
     EXPECT_EQ(j["foxglove"]["valid"], 2 * sweeps);
-    EXPECT_EQ(j["indexed"]["messages"], 4 * sweeps + 1);
+    EXPECT_EQ(j["indexed"]["messages"], 4 * sweeps + 1 + sent + sweeps + received);
+    // Every DDS sample decodes with Foxglove's IDL parser and CDR reader from the recorded IDL:
+    // the sent frames are this vehicle's, as many and as large as its summary says.
+    EXPECT_EQ(j["cdr"]["failed"], 0) << j["cdr"]["first_error"];
+    const nlohmann::json& cdr = j["cdr"]["per_topic"];
+    const std::string dds = "/vehicle_" + id + "/dds/";
+    ASSERT_TRUE(cdr.contains(dds + "sent/v2v_features" + suffix)) << cdr.dump();
+    EXPECT_EQ(cdr[dds + "sent/v2v_features" + suffix]["messages"], sent);
+    EXPECT_EQ(cdr[dds + "sent/v2v_features" + suffix]["payload_bytes"], sj["sent_bytes"]);
+    EXPECT_EQ(cdr[dds + "sent/v2v_features" + suffix]["senders"], nlohmann::json::array({std::stoi(id)}));
+    EXPECT_EQ(cdr[dds + "sent/v2v_detections" + suffix]["messages"], sweeps);
+    ASSERT_TRUE(cdr.contains(dds + "received/v2v_features" + suffix)) << cdr.dump();
+    EXPECT_EQ(cdr[dds + "received/v2v_features" + suffix]["messages"], received);
+    EXPECT_EQ(cdr[dds + "received/v2v_features" + suffix]["senders"].size(), 2u);
+    EXPECT_EQ(cdr[dds + "received/v2v_features" + suffix]["payload_bytes"], sj["received_bytes"]);
     ++files;
   }
   EXPECT_EQ(files, 3);
@@ -172,7 +193,67 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
   } else {
     EXPECT_GT(offline["frames_scored"].get<int>(), online["frames_scored"].get<int>());
   }
-  // A cut recording is scored with a warning (its whole chunks); a flipped bit is an error.
+  // Replayed onto DDS: the other vehicles' recorded frames reach a fresh node for the first
+  // vehicle (the same scenario and options), which fuses them as that vehicle did in the fleet —
+  // the same bytes in the same window give the same detections, where they arrive in time.
+  {
+    auto first = ReadMcap(recordings[0]);
+    ASSERT_TRUE(first.ok());
+    const nlohmann::json run = nlohmann::json::parse(first->messages[0].data);
+    const uint32_t receiver = run["fleet"][0];
+    std::string fleet;
+    for (const auto& v : run["fleet"]) fleet += (fleet.empty() ? "" : ",") + std::to_string(v.get<uint32_t>());
+    const long long epoch = static_cast<long long>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count() +
+        10'000'000'000LL);
+    const std::string replay_cmd = std::string(V2V_BINARY) + " replay" + files_arg + " --exclude " + std::to_string(receiver) +
+                                   " --epoch-ns " + std::to_string(epoch) + " --time-scale 0.5 2>&1";
+    FILE* replay = popen(replay_cmd.c_str(), "r");
+    const auto fresh = v2v("node --seed " + run["seed"].dump() + " --id " + std::to_string(receiver) + " --fleet " + fleet +
+                           " --first-frame " + run["first_frame"].dump() + " --frames " + run["frames"].dump() +
+                           " --method " + run["method"].get<std::string>() + " --time-scale 0.5 --epoch-ns " +
+                           std::to_string(epoch) + " --topic-suffix " + suffix + " --mcap " + (d / "fresh.mcap").string());
+    std::string replay_out;
+    while ((n = fread(buf, 1, sizeof(buf), replay)) > 0) replay_out.append(buf, n);
+    ASSERT_EQ(pclose(replay), 0) << replay_out;
+    ASSERT_EQ(fresh.first, 0) << fresh.second;
+    const size_t report_at = replay_out.rfind("\n{");  // its report, the last line
+    ASSERT_NE(report_at, std::string::npos) << replay_out;
+    const nlohmann::json rj = nlohmann::json::parse(replay_out.substr(report_at + 1));
+    EXPECT_EQ(rj["undecodable"], 0);
+    EXPECT_EQ(rj["publish_errors"], 0);
+    EXPECT_EQ(rj["published"], rj["samples"]);
+    EXPECT_GT(rj["per_topic"]["v2v_features" + suffix].get<int>(), 0) << rj.dump();
+    // The fused frames, sweep by sweep, against the recorded ones of the same vehicle.
+    auto topic_messages = [](const McapFile& f, const std::string& topic) {
+      std::vector<std::string> data;
+      for (const Message& m : f.messages)
+        if (f.channels.at(m.channel_id).topic == topic) data.push_back(m.data);
+      return data;
+    };
+    auto again = ReadMcap((d / "fresh.mcap").string());
+    ASSERT_TRUE(again.ok()) << again.status().message();
+    auto recorded = ReadMcap((d / "rec" / ("vehicle_" + std::to_string(receiver) + ".mcap")).string());
+    ASSERT_TRUE(recorded.ok());
+    const std::string ns = "/vehicle_" + std::to_string(receiver) + "/";
+    const auto then = topic_messages(*recorded, ns + "detections"), now = topic_messages(*again, ns + "detections");
+    const auto then_status = topic_messages(*recorded, ns + "status"), now_status = topic_messages(*again, ns + "status");
+    ASSERT_EQ(now.size(), then.size());
+    int same = 0, fused_now = 0, fused_then = 0;
+    for (size_t k = 0; k < now.size(); ++k) {
+      same += now[k] == then[k];
+      fused_now += nlohmann::json::parse(now_status[k])["fused"].get<int>();
+      fused_then += nlohmann::json::parse(then_status[k])["fused"].get<int>();
+    }
+    std::printf("replay: %s samples published, max lateness %s ms; fresh node fused %d frames (fleet: %d), %d of %zu sweeps "
+                "with identical detections\n", rj["published"].dump().c_str(), rj["max_lateness_ms"].dump().c_str(), fused_now,
+                fused_then, same, now.size());
+    EXPECT_GT(fused_now, 0);
+    EXPECT_GE(fused_now, fused_then - 2);
+    EXPECT_GE(same, static_cast<int>(now.size()) - 2);
+  }
+  // A cut recording is scored and replayed with a warning (its whole chunks); a flipped bit is
+  // an error to both.
   {
     std::ifstream in(recordings[0], std::ios::binary);
     std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -188,6 +269,12 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
   EXPECT_EQ(flipped.first, 1) << flipped.second;
   EXPECT_NE(flipped.second.find("flipped.mcap: mcap: malformed"), std::string::npos) << flipped.second;
   EXPECT_EQ(flipped.second.find("terminate"), std::string::npos) << flipped.second;
+  const auto cut_replay = v2v("replay --dry-run " + (d / "cut.mcap").string());
+  EXPECT_EQ(cut_replay.first, 0) << cut_replay.second;
+  EXPECT_NE(cut_replay.second.find("truncated at byte"), std::string::npos) << cut_replay.second;
+  const auto flipped_replay = v2v("replay --dry-run " + (d / "flipped.mcap").string());
+  EXPECT_EQ(flipped_replay.first, 1) << flipped_replay.second;
+  EXPECT_NE(flipped_replay.second.find("flipped.mcap: mcap: malformed"), std::string::npos) << flipped_replay.second;
   fs::remove_all(d);
 }
 

@@ -1,7 +1,7 @@
 // VehicleNode with a live sensor (SensorSource::IsLive): sweeps join the run as they arrive, on
 // the wall clock; the run ends after max_sweeps or at Stop(); the source's refusals reach the
-// summary; a failing source ends the run with its error; --mcap records each sweep. (Simulated
-// sensors: the fleet tests.)
+// summary; a failing source ends the run with its error; --mcap records each sweep and each DDS
+// sample written. (Simulated sensors: the fleet tests.)
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -17,6 +17,7 @@
 #include "runtime/node/vehicle_node.h"
 #include "runtime/record/detection_json.h"
 #include "runtime/sim_clock.h"
+#include "runtime/transport/cdr.h"
 
 namespace v2v::runtime {
 namespace {
@@ -99,20 +100,52 @@ TEST(VehicleNodeLiveTest, SweepsArePublishedAsTheyArriveAndTheRunEndsAfterMaxSwe
   for (size_t k = 0; k < starts.size(); ++k) EXPECT_EQ(starts[k], sensor.Schedule()[k].start_ns);
   std::remove(o.metrics_path.c_str());
   // The MCAP recording: the run, then per sweep a transform, a scene update, a status and the
-  // fused frame, in order.
+  // fused frame, in order; and as CDR (omgidl schema: the IDL) every DDS sample the node wrote.
   auto rec = mcap::ReadMcap(o.mcap_path);
   ASSERT_TRUE(rec.ok()) << rec.status().message();
   EXPECT_FALSE(rec->truncated) << rec->truncation;
-  ASSERT_EQ(rec->messages.size(), 17u);
-  EXPECT_EQ(rec->channels.at(rec->messages[0].channel_id).topic, "/run");
-  EXPECT_EQ(rec->messages[0].data, "{\"test\":1}");
-  EXPECT_EQ(rec->channels.at(rec->messages[2].channel_id).topic, "/vehicle_7/objects");
-  EXPECT_EQ(rec->messages[2].publish_time, static_cast<uint64_t>(starts[0]));
-  EXPECT_NE(rec->messages[3].data.find("\"frame\":0"), std::string::npos) << rec->messages[3].data;
-  auto fused = DetectionFrameFromJson(rec->messages[4].data);
+  std::vector<const mcap::Message*> json, sent_features, sent_detections;
+  for (const mcap::Message& msg : rec->messages) {
+    const mcap::Channel& ch = rec->channels.at(msg.channel_id);
+    if (ch.message_encoding == "json") json.push_back(&msg);
+    if (ch.topic == "/vehicle_7/dds/sent/v2v_features" + o.topic_suffix) sent_features.push_back(&msg);
+    if (ch.topic == "/vehicle_7/dds/sent/v2v_detections" + o.topic_suffix) sent_detections.push_back(&msg);
+  }
+  ASSERT_EQ(json.size(), 17u);
+  EXPECT_EQ(rec->messages.size(), 17u + 8u) << "and a FeatureFrame and a DetectionFrame sent per sweep, nothing received";
+  EXPECT_EQ(rec->channels.at(json[0]->channel_id).topic, "/run");
+  EXPECT_EQ(json[0]->data, "{\"test\":1}");
+  EXPECT_EQ(rec->channels.at(json[2]->channel_id).topic, "/vehicle_7/objects");
+  EXPECT_EQ(json[2]->publish_time, static_cast<uint64_t>(starts[0]));
+  EXPECT_NE(json[3]->data.find("\"frame\":0"), std::string::npos) << json[3]->data;
+  auto fused = DetectionFrameFromJson(json[4]->data);
   ASSERT_TRUE(fused.ok()) << fused.status().message();
   EXPECT_EQ(fused->header.sender_id, 7u);
   EXPECT_EQ(fused->header.sweep_start_ns, starts[0]);
+  ASSERT_EQ(sent_features.size(), 4u);
+  ASSERT_EQ(sent_detections.size(), 4u);
+  const mcap::Channel& fch = rec->channels.at(sent_features[0]->channel_id);
+  EXPECT_EQ(fch.message_encoding, "cdr");
+  EXPECT_EQ(fch.metadata.at("dds_topic"), "v2v_features" + o.topic_suffix);
+  EXPECT_EQ(fch.metadata.at("direction"), "sent");
+  EXPECT_EQ(fch.metadata.at("vehicle"), "7");
+  EXPECT_EQ(rec->schemas.at(fch.schema_id).name, "v2v::FeatureFrame");
+  EXPECT_EQ(rec->schemas.at(fch.schema_id).encoding, "omgidl");
+  EXPECT_NE(rec->schemas.at(fch.schema_id).data.find("struct FeatureFrame"), std::string::npos);
+  for (size_t k = 0; k < 4; ++k) {
+    const std::string& b = sent_features[k]->data;
+    auto f = DecodeCdr(TopicKind::kFeatureFrame, reinterpret_cast<const uint8_t*>(b.data()), b.size());
+    ASSERT_TRUE(f.ok()) << f.status().message();
+    const FeatureFrame& ff = std::get<FeatureFrame>(*f);
+    EXPECT_EQ(ff.header.sender_id, 7u);
+    EXPECT_EQ(ff.header.seq, k);
+    EXPECT_EQ(ff.header.sweep_start_ns, starts[k]);
+    EXPECT_EQ(ff.bitstream.size(), 1000u);
+    const std::string& d = sent_detections[k]->data;
+    auto det = DecodeCdr(TopicKind::kDetectionFrame, reinterpret_cast<const uint8_t*>(d.data()), d.size());
+    ASSERT_TRUE(det.ok()) << det.status().message();
+    EXPECT_EQ(std::get<DetectionFrame>(*det).header.sweep_start_ns, starts[k]);
+  }
   std::remove(o.mcap_path.c_str());
 }
 
