@@ -17,7 +17,7 @@ endif()
 option(V2V_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(V2V_TSAN "Build with ThreadSanitizer (the threaded unit tests; deploy/sanitizers/run_tier.sh tsan)" OFF)
 option(V2V_BUILD_TESTS "Build the GoogleTest suite" ON)
-# Fuzzing build (clang only): core, compression and the libFuzzer targets; see deploy/fuzz.sh.
+# Fuzzing build (clang only): the libFuzzer targets and the libraries they link; see deploy/fuzz.sh.
 option(V2V_FUZZ "Build only the libFuzzer targets (clang, -fsanitize=fuzzer)" OFF)
 
 include(cmake/Dependencies.cmake)
@@ -43,6 +43,8 @@ if(V2V_FUZZ)
   add_subdirectory(core)
   add_subdirectory(compression)
   add_subdirectory(mcap)
+  add_subdirectory(idl)
+  add_subdirectory(runtime)  # for v2v_cdr (fuzz_cdr); only what a fuzz target links is built
   add_subdirectory(fuzz)
   return()
 endif()

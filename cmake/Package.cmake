@@ -14,7 +14,7 @@ include(CMakePackageConfigHelpers)
 set(V2V_EXPORTED_TARGETS
   v2v_core v2v_compression v2v_hyper_synthesis v2v_learned_codec v2v_runtime
   # linked by v2v_runtime's static archive: a consumer's link needs them too
-  v2v_transport_cyclone v2v_transport_fastdds v2v_idl_cyclone v2v_idl_fastdds v2v_ros2_idl_cyclone v2v_ros2_idl_fastdds)
+  v2v_cdr v2v_transport_cyclone v2v_transport_fastdds v2v_idl_cyclone v2v_idl_fastdds v2v_ros2_idl_cyclone v2v_ros2_idl_fastdds)
 foreach(t IN LISTS V2V_EXPORTED_TARGETS)
   string(REGEX REPLACE "^v2v_" "" name ${t})
   set_target_properties(${t} PROPERTIES EXPORT_NAME ${name})

@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-600}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(fuzz_container fuzz_rans fuzz_draco fuzz_mcap fuzz_learned)
+[ ${#targets[@]} -eq 0 ] && targets=(fuzz_container fuzz_rans fuzz_draco fuzz_mcap fuzz_cdr fuzz_learned)
 command -v clang++ >/dev/null || { echo "clang is missing: apt-get install clang" >&2; exit 1; }
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DV2V_FUZZ=ON >/dev/null

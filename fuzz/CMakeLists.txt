@@ -20,13 +20,13 @@ foreach(t fuzz_container fuzz_rans fuzz_draco)
   v2v_fuzz_target(${t} 5000 v2v_compression)
 endforeach()
 v2v_fuzz_target(fuzz_mcap 5000 v2v_mcap)  # the MCAP reader (recordings on disk)
-v2v_fuzz_target(fuzz_cdr 5000 v2v_runtime)  # the recorded DDS samples `v2v replay` decodes
+v2v_fuzz_target(fuzz_cdr 5000 v2v_cdr)  # the recorded DDS samples `v2v replay` decodes
 # The learned codec's decoder (libtorch) with the shipped model.
 v2v_fuzz_target(fuzz_learned 300 v2v_learned_codec)
 target_compile_definitions(fuzz_learned PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(NOT V2V_FUZZ)
   add_executable(make_seed_corpus make_seed_corpus.cc)
-  target_link_libraries(make_seed_corpus PRIVATE v2v_compression v2v_mcap v2v_runtime)
+  target_link_libraries(make_seed_corpus PRIVATE v2v_compression v2v_mcap v2v_cdr)
   v2v_target_warnings(make_seed_corpus)
 endif()

@@ -9,7 +9,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml ${PROJECT_SOURCE_DIR}/idl/v2v_messages.idl)
 
 add_library(v2v_runtime STATIC qos.cc pose6.cc validation.cc predicted_objects.cc link/link_model.cc transport/transport.cc transport/security.cc)
-target_link_libraries(v2v_runtime PUBLIC v2v_core PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
+target_link_libraries(v2v_runtime PUBLIC v2v_core v2v_cdr PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
 # Public headers: messages, validation, QoS, link model, window, transport (not the vendor paths).
 target_sources(v2v_runtime PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
   messages.h ros2_messages.h predicted_objects.h validation.h qos.h pose6.h sim_clock.h link/link_model.h window/fusion_window.h
@@ -38,8 +38,14 @@ else()
 endif()
 target_compile_definitions(v2v_transport_cyclone PRIVATE V2V_CYCLONE_SECURITY_DIR="${V2V_CYCLONE_SECURITY_DIR}")
 
-add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc transport/fastdds_v2v_types.cc transport/fastdds_cdr.cc
-  transport/fastdds_raw_path.cc transport/fastdds_ros2.cc)
-target_link_libraries(v2v_transport_fastdds PRIVATE v2v_core v2v_idl_fastdds v2v_ros2_idl_fastdds)
+# The v2v messages as CDR (transport/cdr.h) through Fast DDS's generated types: its own library
+# so that the fuzz target of the decoder builds without the transports.
+add_library(v2v_cdr STATIC transport/fastdds_v2v_types.cc transport/fastdds_cdr.cc)
+target_link_libraries(v2v_cdr PUBLIC v2v_core PRIVATE v2v_idl_fastdds)
+target_include_directories(v2v_cdr PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+v2v_target_warnings(v2v_cdr)
+
+add_library(v2v_transport_fastdds STATIC transport/fastdds_transport.cc transport/fastdds_raw_path.cc transport/fastdds_ros2.cc)
+target_link_libraries(v2v_transport_fastdds PRIVATE v2v_core v2v_cdr v2v_idl_fastdds v2v_ros2_idl_fastdds)
 target_include_directories(v2v_transport_fastdds PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 v2v_target_warnings(v2v_transport_fastdds)

@@ -228,6 +228,33 @@ TEST(CliTest, NodeSensorMisuseIsAClearError) {
   fs::remove_all(d);
 }
 
+// `v2v replay` on what it cannot replay: clear errors, never a crash; --dry-run reports what it would send.
+TEST(CliTest, ReplayMisuseIsAClearError) {
+  const fs::path d = TempDir("replay");
+  std::ofstream(d / "garbage.mcap") << "not an mcap file at all";
+  const CliRun rec = V2v("node --id 3 --method synthetic --payload-bytes 500 --frames 2 --epoch-ns 1 --mcap " +
+                         (d / "one.mcap").string() + " --topic-suffix _replaycli" + std::to_string(::getpid()));
+  ASSERT_EQ(rec.code, 0) << rec.output;
+  const std::pair<std::string, std::string> cases[] = {
+      {"replay " + (d / "garbage.mcap").string(), "garbage.mcap: mcap:"},
+      {"replay " + (d / "missing.mcap").string(), "File does not exist"},
+      {"replay --direction sideways " + (d / "one.mcap").string(), "--direction"},
+      {"replay --direction received " + (d / "one.mcap").string(), "no received v2v DDS samples"},
+      {"replay --time-scale 0 " + (d / "one.mcap").string(), "--time-scale"},
+  };
+  for (const auto& [args, message] : cases) {
+    const CliRun r = V2v(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_NE(r.output.find(message), std::string::npos) << args << ": " << r.output;
+    EXPECT_EQ(r.output.find("terminate"), std::string::npos) << args << ": " << r.output;
+  }
+  // The node sent a FeatureFrame and its fused DetectionFrame per sweep.
+  const CliRun dry = V2v("replay --dry-run " + (d / "one.mcap").string());
+  ASSERT_EQ(dry.code, 0) << dry.output;
+  EXPECT_NE(dry.output.find("\"samples\":4"), std::string::npos) << dry.output;
+  fs::remove_all(d);
+}
+
 TEST(CliTest, RenderWritesAPng) {
   const fs::path d = TempDir("render");
   const CliRun r = V2v("sim render --sdvs 2 --frame 20 --out " + (d / "bev.png").string());
