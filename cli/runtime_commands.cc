@@ -18,6 +18,7 @@
 #include "runtime/node/dds_sensor_source.h"
 #include "runtime/node/vehicle_node.h"
 #include "runtime/sim_clock.h"
+#include "sim/labels.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
 #include "vehicle/sim_sensor_source.h"
@@ -203,6 +204,16 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a, CLI::App* cmd) {
                        {"method", a.pipeline.method}, {"sensor", a.sensor}, {"config", g.config_path},
                        {"sync_triggers", a.pipeline.sync_triggers}};
     o.mcap_run_json = run.dump();
+  }
+  if (!a.mcap.empty() && scene) {  // the simulator knows the truth: the recording draws it
+    const sim::Scene* sc = &*scene;
+    const int ego = static_cast<int>(a.id);
+    const std::vector<int> sdvs(o.fleet.begin(), o.fleet.end());
+    o.ground_truth = [sc, ego, sdvs](int frame) {
+      std::vector<runtime::GroundTruthBox> boxes;
+      for (const sim::ObjectLabel& l : sim::LabelFrame(*sc, frame, ego, sdvs).objects) boxes.push_back({l.box, l.height, l.is_sdv});
+      return boxes;
+    };
   }
   o.ros2_min_score = a.ros2_min_score;
   std::unique_ptr<runtime::SweepProcessor> processor;

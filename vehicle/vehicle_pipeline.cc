@@ -132,6 +132,15 @@ std::vector<std::pair<std::string, uint64_t>> VehiclePipeline::StageRuns() const
   return v;
 }
 
+std::vector<runtime::SensorPoint> VehiclePipeline::SensedPoints(int64_t sweep_start_ns) const {
+  std::vector<runtime::SensorPoint> out;
+  auto it = impl_->own_sweeps.find(sweep_start_ns);
+  if (it == impl_->own_sweeps.end()) return out;
+  out.reserve(it->second.first.size());
+  for (const perception::BevPoint& p : it->second.first) out.push_back({p.x, p.y, p.z, p.intensity});
+  return out;
+}
+
 std::vector<std::pair<std::string, uint64_t>> VehiclePipeline::Rejections() const {
   const auto& r = impl_->receiver->rejections();
   return {r.begin(), r.end()};

@@ -49,6 +49,7 @@ class VehiclePipeline final : public runtime::SweepProcessor {
   std::vector<std::pair<std::string, double>> StageCpuMs() const override;
   std::vector<std::pair<std::string, uint64_t>> Rejections() const override;
   runtime::RejectReason Admit(const runtime::AnyMessage& m) const override;
+  std::vector<runtime::SensorPoint> SensedPoints(int64_t sweep_start_ns) const override;
   // How often each stage ran (same names and order as StageCpuMs).
   std::vector<std::pair<std::string, uint64_t>> StageRuns() const;
 

@@ -20,6 +20,7 @@
 
 #include "core/status.h"
 #include "runtime/messages.h"
+#include "runtime/node/sensor_source.h"
 #include "runtime/validation.h"
 
 namespace v2v::runtime {
@@ -54,6 +55,10 @@ class SweepProcessor {
   virtual std::vector<std::pair<std::string, double>> StageCpuMs() const { return {}; }
   // Inputs dropped inside Fuse() so far, per reason (reported in the node summary).
   virtual std::vector<std::pair<std::string, uint64_t>> Rejections() const { return {}; }
+  // The points this vehicle sensed for the sweep starting at sweep_start_ns (its frame), while
+  // the processor still holds them (at least until that sweep's Fuse() returns); empty if it
+  // keeps none. For recordings.
+  virtual std::vector<SensorPoint> SensedPoints(int64_t /*sweep_start_ns*/) const { return {}; }
 };
 
 // Transport tests: a FeatureFrame of deterministic incompressible bytes of the given size

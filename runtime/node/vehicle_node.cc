@@ -378,6 +378,11 @@ struct VehicleNode::Impl {
       }
       if (recorder) KeepRecording(recorder->Sweep(clock.NowNs(), det, receiver_pose, objects, line));
     }
+    if (recorder) {
+      const std::vector<SensorPoint> points = processor->SensedPoints(start_ns);
+      if (!points.empty()) KeepRecording(recorder->Points(clock.NowNs(), start_ns, points, o.mcap_max_points));
+    }
+    if (recorder && o.ground_truth) KeepRecording(recorder->GroundTruth(clock.NowNs(), start_ns, o.ground_truth(frame)));
     return st;
   }
 };

@@ -17,6 +17,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +27,7 @@
 #include "runtime/messages.h"
 #include "runtime/node/sensor_source.h"
 #include "runtime/node/sweep_processor.h"
+#include "runtime/record/foxglove_scene.h"
 #include "runtime/transport/transport.h"
 #include "runtime/validation.h"
 #include "runtime/window/fusion_window.h"
@@ -58,6 +60,10 @@ struct NodeOptions {
   // (a JSON object: what the run is) goes on its /run channel.
   std::string mcap_path;
   std::string mcap_run_json = "{}";
+  size_t mcap_max_points = 8192;  // of each recorded sweep (every k-th point)
+  // What the recording draws as ground truth for sweep `frame`, in the vehicle's frame at its
+  // start; unset: none (only a simulated sensor knows it). Called at the sweep's deadline.
+  std::function<std::vector<GroundTruthBox>(int frame)> ground_truth;
 };
 
 // Every sample DDS handed the node, followed to where it ended. The stages add up:

@@ -37,6 +37,7 @@ StatusOr<std::unique_ptr<NodeRecorder>> NodeRecorder::Open(const std::string& pa
   V2V_ASSIGN_OR_RETURN(const uint16_t tf, r->writer_->AddSchema("foxglove.FrameTransform", "jsonschema", kFrameTransformSchema));
   V2V_ASSIGN_OR_RETURN(r->status_, r->writer_->AddChannel(status, ns + "status", "json"));
   V2V_ASSIGN_OR_RETURN(r->objects_, r->writer_->AddChannel(scene, ns + "objects", "json"));
+  r->scene_schema_ = scene;
   V2V_ASSIGN_OR_RETURN(r->tf_, r->writer_->AddChannel(tf, ns + "tf", "json"));
   V2V_ASSIGN_OR_RETURN(const uint16_t det, r->writer_->AddSchema("v2v.DetectionFrame", "jsonschema", kDetectionFrameSchema));
   V2V_ASSIGN_OR_RETURN(r->detections_, r->writer_->AddChannel(det, ns + "detections", "json"));
@@ -61,6 +62,30 @@ Status NodeRecorder::Sweep(int64_t log_time_ns, const DetectionFrame& fused, con
   V2V_RETURN_IF_ERROR(writer_->Write(detections_, sequence_, log, pub, det.data(), det.size()));
   ++sequence_;
   return Status::Ok();
+}
+
+Status NodeRecorder::Points(int64_t log_time_ns, int64_t sweep_start_ns, const std::vector<SensorPoint>& points,
+                            size_t max_points) {
+  const std::string frame = "vehicle_" + std::to_string(id_);
+  if (!points_) {
+    V2V_ASSIGN_OR_RETURN(const uint16_t schema, writer_->AddSchema("foxglove.PointCloud", "jsonschema", kPointCloudSchema));
+    V2V_ASSIGN_OR_RETURN(points_, writer_->AddChannel(schema, "/" + frame + "/points", "json"));
+  }
+  const std::string cloud = PointCloudJson(sweep_start_ns, frame, points, max_points);
+  const uint64_t log = static_cast<uint64_t>(std::max<int64_t>(log_time_ns, 0));
+  const uint64_t pub = static_cast<uint64_t>(std::max<int64_t>(sweep_start_ns, 0));
+  return writer_->Write(*points_, points_sequence_++, log, pub, cloud.data(), cloud.size());
+}
+
+Status NodeRecorder::GroundTruth(int64_t log_time_ns, int64_t sweep_start_ns, const std::vector<GroundTruthBox>& boxes) {
+  const std::string frame = "vehicle_" + std::to_string(id_);
+  if (!truth_) {
+    V2V_ASSIGN_OR_RETURN(truth_, writer_->AddChannel(scene_schema_, "/" + frame + "/ground_truth", "json"));
+  }
+  const std::string scene = GroundTruthSceneJson(sweep_start_ns, frame, boxes, frame + "/ground_truth");
+  const uint64_t log = static_cast<uint64_t>(std::max<int64_t>(log_time_ns, 0));
+  const uint64_t pub = static_cast<uint64_t>(std::max<int64_t>(sweep_start_ns, 0));
+  return writer_->Write(*truth_, truth_sequence_++, log, pub, scene.data(), scene.size());
 }
 
 Status NodeRecorder::Sample(bool sent, const std::string& dds_topic, int64_t log_time_ns, const AnyMessage& m) {

@@ -2,7 +2,8 @@
 // tests/mcap/js/) reads files of v2v's MCAP writer, linearly with every CRC checked and through
 // the summary's indexes, and finds what v2v's own reader finds; a flipped bit inside a chunk
 // makes it fail too (the CRCs are the ones it checks); a fleet's recordings hold one message per
-// channel and sweep, valid against Foxglove's JSON schemas (@foxglove/schemas).
+// channel and sweep, valid against Foxglove's JSON schemas (@foxglove/schemas), and their DDS
+// samples decode with Foxglove's omgidl reader; replayed, they feed a fresh node.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -135,15 +136,16 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
     EXPECT_FALSE(ours->truncated) << ours->truncation;
     // The run, 4 JSON messages per sweep, and the DDS samples: a FeatureFrame and the fused
     // DetectionFrame sent per sweep, and every sample received.
-    EXPECT_EQ(ours->messages.size(), static_cast<size_t>(4 * sweeps + 1 + sent + sweeps + received));
+    // (plus the sweep's points and ground truth: 6 JSON messages per sweep.)
+    EXPECT_EQ(ours->messages.size(), static_cast<size_t>(6 * sweeps + 1 + sent + sweeps + received));
     const NodeRun r = ReadWithMcapCore(file);
     ASSERT_EQ(r.code, 0) << r.out;
     const nlohmann::json j = nlohmann::json::parse(r.out);
-    for (const char* topic : {"status", "objects", "tf", "detections"})
+    for (const char* topic : {"status", "objects", "tf", "detections", "points", "ground_truth"})
       EXPECT_EQ(j["topics"]["/vehicle_" + id + "/" + topic], sweeps) << "vehicle " << id << " " << topic;
     EXPECT_EQ(j["foxglove"]["invalid"], 0) << j["foxglove"]["first_error"];
-    EXPECT_EQ(j["foxglove"]["valid"], 2 * sweeps);
-    EXPECT_EQ(j["indexed"]["messages"], 4 * sweeps + 1 + sent + sweeps + received);
+    EXPECT_EQ(j["foxglove"]["valid"], 4 * sweeps) << "scene updates of objects and truth, transforms, point clouds";
+    EXPECT_EQ(j["indexed"]["messages"], 6 * sweeps + 1 + sent + sweeps + received);
     // Every DDS sample decodes with Foxglove's IDL parser and CDR reader from the recorded IDL:
     // the sent frames are this vehicle's, as many and as large as its summary says.
     EXPECT_EQ(j["cdr"]["failed"], 0) << j["cdr"]["first_error"];

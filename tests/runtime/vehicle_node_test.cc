@@ -78,6 +78,11 @@ TEST(VehicleNodeLiveTest, SweepsArePublishedAsTheyArriveAndTheRunEndsAfterMaxSwe
   o.metrics_path = "/tmp/v2v_live_node" + o.topic_suffix + ".jsonl";
   o.mcap_path = "/tmp/v2v_live_node" + o.topic_suffix + ".mcap";
   o.mcap_run_json = "{\"test\":1}";
+  std::vector<int> truth_frames;
+  o.ground_truth = [&truth_frames](int frame) {
+    truth_frames.push_back(frame);
+    return std::vector<GroundTruthBox>{{RotatedBox{Eigen::Vector2d(10, -2), 4.5, 1.9, 0.3}, 1.5, false}};
+  };
   auto node = VehicleNode::Create(o, sensor, Synthetic());
   ASSERT_TRUE(node.ok()) << node.status().message();
   const auto summary = (*node)->Run();
@@ -104,15 +109,27 @@ TEST(VehicleNodeLiveTest, SweepsArePublishedAsTheyArriveAndTheRunEndsAfterMaxSwe
   auto rec = mcap::ReadMcap(o.mcap_path);
   ASSERT_TRUE(rec.ok()) << rec.status().message();
   EXPECT_FALSE(rec->truncated) << rec->truncation;
-  std::vector<const mcap::Message*> json, sent_features, sent_detections;
+  std::vector<const mcap::Message*> json, sent_features, sent_detections, truth;
   for (const mcap::Message& msg : rec->messages) {
     const mcap::Channel& ch = rec->channels.at(msg.channel_id);
+    if (ch.topic == "/vehicle_7/ground_truth") {
+      truth.push_back(&msg);
+      continue;
+    }
     if (ch.message_encoding == "json") json.push_back(&msg);
     if (ch.topic == "/vehicle_7/dds/sent/v2v_features" + o.topic_suffix) sent_features.push_back(&msg);
     if (ch.topic == "/vehicle_7/dds/sent/v2v_detections" + o.topic_suffix) sent_detections.push_back(&msg);
   }
   ASSERT_EQ(json.size(), 17u);
-  EXPECT_EQ(rec->messages.size(), 17u + 8u) << "and a FeatureFrame and a DetectionFrame sent per sweep, nothing received";
+  EXPECT_EQ(rec->messages.size(), 17u + 8u + 4u)
+      << "and a FeatureFrame and a DetectionFrame sent per sweep, nothing received, the truth per sweep";
+  // The ground truth the caller gave, one scene per sweep, in the vehicle's frame (the synthetic
+  // processor senses no points: no point cloud).
+  EXPECT_EQ(truth_frames, (std::vector<int>{0, 1, 2, 3}));
+  ASSERT_EQ(truth.size(), 4u);
+  EXPECT_NE(truth[0]->data.find("\"frame_id\":\"vehicle_7\""), std::string::npos) << truth[0]->data;
+  EXPECT_NE(truth[0]->data.find("\"size\":{\"x\":4.5,\"y\":1.9,\"z\":1.5}"), std::string::npos) << truth[0]->data;
+  for (const auto& [id, ch] : rec->channels) EXPECT_NE(ch.topic, "/vehicle_7/points");
   EXPECT_EQ(rec->channels.at(json[0]->channel_id).topic, "/run");
   EXPECT_EQ(json[0]->data, "{\"test\":1}");
   EXPECT_EQ(rec->channels.at(json[2]->channel_id).topic, "/vehicle_7/objects");
