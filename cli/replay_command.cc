@@ -68,8 +68,10 @@ void RunReplay(const ReplayArgs& a, CLI::App* cmd) {
   std::fprintf(stderr, "replay: %zu samples from %zu recordings over %.1f s, epoch %lld (pass --epoch-ns %lld to a `v2v node` "
                "that should receive them in step)\n", load->samples.size(), a.files.size(), span_s,
                static_cast<long long>(o.epoch_unix_ns), static_cast<long long>(o.epoch_unix_ns));
-  if (a.dry_run) {
-    std::printf("%s\n", runtime::ReplayReportToJson(*load, runtime::ReplayReport{}).c_str());
+  if (a.dry_run) {  // what would go out, per topic
+    runtime::ReplayReport plan;
+    for (const runtime::ReplaySample& s : load->samples) ++plan.per_topic[s.dds_topic];
+    std::printf("%s\n", runtime::ReplayReportToJson(*load, plan).c_str());
     return;
   }
   struct sigaction sa {};

@@ -103,6 +103,10 @@ struct VehicleNode::Impl {
   std::ofstream metrics;
   SimClock clock{0, 1.0};
   std::map<int, std::pair<uint32_t, size_t>> sent_log;  // frame -> (CRC-32C, bytes) until its metrics line
+  struct {
+    RejectCounters rejects;
+    std::array<uint64_t, 4> link_drops{};
+  } reported;  // the counters at the last metrics line
 
   // The end of the run's accounting (SampleAccounting), from the counters kept on the way.
   void Account() {
@@ -367,10 +371,22 @@ struct VehicleNode::Impl {
     const auto sent = sent_log[frame];
     sent_log.erase(sent_log.begin(), sent_log.upper_bound(frame));
     if (metrics.is_open() || recorder) {
+      // Since the previous sweep's line: samples rejected and link drops, by reason.
+      nlohmann::json rejected = nlohmann::json::object(), drops = nlohmann::json::object();
+      for (int r = 1; r < kNumRejectReasons; ++r) {
+        const uint64_t n = summary.rejects.by_reason[static_cast<size_t>(r)] - reported.rejects.by_reason[static_cast<size_t>(r)];
+        if (n) rejected[RejectReasonName(static_cast<RejectReason>(r))] = n;
+      }
+      for (size_t d = 1; d < summary.link_drops.size(); ++d)
+        if (summary.link_drops[d] > reported.link_drops[d])
+          drops[LinkDropName(static_cast<LinkDrop>(d))] = summary.link_drops[d] - reported.link_drops[d];
+      reported.rejects = summary.rejects;
+      reported.link_drops = summary.link_drops;
       nlohmann::json j{{"type", "sweep"}, {"id", o.id}, {"frame", frame}, {"t_ns", start_ns},
                        {"sent_bytes", sent.second}, {"crc32c", sent.first},
                        {"fused", inputs.size()}, {"senders", senders}, {"delta_t_ms", dts},
-                       {"lateness_ms", static_cast<double>(lateness_ns) * 1e-6}, {"detections", det.detections.size()}};
+                       {"lateness_ms", static_cast<double>(lateness_ns) * 1e-6}, {"detections", det.detections.size()},
+                       {"rejected", rejected}, {"link_drops", drops}};
       const std::string line = j.dump();
       if (metrics.is_open()) {
         metrics << line << "\n";

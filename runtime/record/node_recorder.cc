@@ -14,7 +14,9 @@ constexpr const char* kStatusSchema =
     R"json({"title":"v2v.SweepStatus","description":"one sweep of a v2v node (docs/runtime.md)","type":"object",)json"
     R"json("properties":{"frame":{"type":"integer"},"t_ns":{"type":"integer"},"fused":{"type":"integer"},)json"
     R"json("senders":{"type":"array"},"delta_t_ms":{"type":"array"},"lateness_ms":{"type":"number"},)json"
-    R"json("detections":{"type":"integer"},"sent_bytes":{"type":"integer"}}})json";
+    R"json("detections":{"type":"integer"},"sent_bytes":{"type":"integer"},)json"
+    R"json("rejected":{"type":"object","description":"samples rejected since the last sweep, by reason"},)json"
+    R"json("link_drops":{"type":"object","description":"frames the link model dropped since the last sweep, by reason"}}})json";
 
 constexpr const char* kRunSchema =
     R"json({"title":"v2v.Run","description":"what the run was: scenario seed, fleet, frames, method, config",)json"

@@ -304,6 +304,18 @@ TEST(FleetTest, RogueFramesAreRejectedWithReasonsAndTheNodeKeepsRunning) {
   for (const auto& [why, count] : s["rejected"].items()) by_reason += count.get<uint64_t>();
   EXPECT_EQ(a["rejected"].get<uint64_t>(), by_reason);
   EXPECT_EQ(a["received"].get<uint64_t>(), s["received_samples"].get<uint64_t>());
+  // Each sweep's line says what was rejected since the one before: over the run (the rogues
+  // came in its first half), the summary's counts.
+  std::map<std::string, uint64_t> per_sweep;
+  std::ifstream lines(d / "node.jsonl");
+  for (std::string line; std::getline(lines, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    if (j["type"] != "sweep") continue;
+    for (const auto& [why, count] : j["rejected"].items()) per_sweep[why] += count.get<uint64_t>();
+    EXPECT_TRUE(j["link_drops"].empty()) << "--link ideal drops nothing";
+  }
+  for (const auto& [why, count] : s["rejected"].items()) EXPECT_EQ(per_sweep[why], count.get<uint64_t>()) << why;
+  EXPECT_EQ(per_sweep.size(), s["rejected"].size());
   fs::remove_all(d);
 }
 
