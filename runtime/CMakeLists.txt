@@ -8,7 +8,8 @@ configure_file(transport/v2v_messages_idl.h.in ${CMAKE_CURRENT_BINARY_DIR}/gener
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/deploy/dds/cyclonedds.xml ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds.xml ${PROJECT_SOURCE_DIR}/idl/v2v_messages.idl)
 
-add_library(v2v_runtime STATIC qos.cc pose6.cc validation.cc predicted_objects.cc link/link_model.cc transport/transport.cc transport/security.cc)
+add_library(v2v_runtime STATIC qos.cc pose6.cc validation.cc predicted_objects.cc link/link_model.cc transport/transport.cc transport/security.cc
+  transport/inprocess_transport.cc)
 target_link_libraries(v2v_runtime PUBLIC v2v_core v2v_cdr PRIVATE v2v_transport_cyclone v2v_transport_fastdds)
 # Public headers: messages, validation, QoS, link model, window, transport (not the vendor paths).
 target_sources(v2v_runtime PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES

@@ -5,23 +5,39 @@
 
 namespace v2v::runtime {
 
-const char* VendorName(Vendor v) { return v == Vendor::kCyclone ? "cyclone" : "fastdds"; }
+const char* VendorName(Vendor v) {
+  switch (v) {
+    case Vendor::kCyclone: return "cyclone";
+    case Vendor::kFastDds: return "fastdds";
+    case Vendor::kInProcess: return "inprocess";
+  }
+  return "unknown";
+}
 
 StatusOr<Vendor> ParseVendor(const std::string& name) {
   if (name == "cyclone") return Vendor::kCyclone;
   if (name == "fastdds") return Vendor::kFastDds;
+  if (name == "inprocess") return Vendor::kInProcess;
   return InvalidArgumentError("unknown DDS vendor '" + name + "' (expected cyclone or fastdds)");
 }
 
 StatusOr<std::unique_ptr<Transport>> CreateTransport(Vendor vendor, const TransportOptions& options) {
-  return vendor == Vendor::kCyclone ? internal::CreateCycloneTransport(options)
-                                    : internal::CreateFastDdsTransport(options);
+  switch (vendor) {
+    case Vendor::kCyclone: return internal::CreateCycloneTransport(options);
+    case Vendor::kFastDds: return internal::CreateFastDdsTransport(options);
+    case Vendor::kInProcess: return internal::CreateInProcessTransport(options);
+  }
+  return InvalidArgumentError("unknown transport vendor");
 }
 
 StatusOr<std::unique_ptr<RawFeaturePath>> CreateRawFeaturePath(Vendor vendor, bool writer, const std::string& topic,
                                                                const QosProfile& qos) {
-  return vendor == Vendor::kCyclone ? internal::CreateCycloneRaw(writer, topic, qos)
-                                    : internal::CreateFastDdsRaw(writer, topic, qos);
+  switch (vendor) {
+    case Vendor::kCyclone: return internal::CreateCycloneRaw(writer, topic, qos);
+    case Vendor::kFastDds: return internal::CreateFastDdsRaw(writer, topic, qos);
+    case Vendor::kInProcess: break;
+  }
+  return InvalidArgumentError("no raw vendor path for the in-process transport");
 }
 
 }  // namespace v2v::runtime

@@ -20,9 +20,13 @@
 
 namespace v2v::runtime {
 
-enum class Vendor : uint8_t { kCyclone = 0, kFastDds = 1 };
+// kInProcess: no DDS — a bus inside this process (runtime/transport/inprocess_transport.cc) for
+// unit tests of what sits on the Transport: synchronous delivery in write order to the readers
+// of the same domain, topic and partition; KEEP_LAST histories (an overwritten sample counts as
+// lost); injectable loss and delay (TransportOptions::in_process); no security, no raw path.
+enum class Vendor : uint8_t { kCyclone = 0, kFastDds = 1, kInProcess = 2 };
 const char* VendorName(Vendor v);
-StatusOr<Vendor> ParseVendor(const std::string& name);  // "cyclone" | "fastdds"
+StatusOr<Vendor> ParseVendor(const std::string& name);  // "cyclone" | "fastdds" | "inprocess"
 
 struct SampleInfo {
   int64_t source_timestamp_ns = 0;  // writer's clock (unix ns), from DDS
@@ -63,6 +67,14 @@ class Reader {
   virtual EndpointStatus GetStatus() = 0;
 };
 
+// Vendor::kInProcess only: every sample to every reader is dropped with probability `loss` (a
+// writer's own seeded RNG) and becomes visible `delay_ns` after it is written.
+struct InProcessFaults {
+  double loss = 0;
+  int64_t delay_ns = 0;
+  uint64_t seed = 1;
+};
+
 struct TransportOptions {
   int domain_id = 0;
   // Vendor XML (deploy/dds/cyclonedds.xml or fastdds.xml). Empty: the built-in copy of
@@ -71,6 +83,7 @@ struct TransportOptions {
   // DDS Security: set to authenticate, access-control and encrypt (both vendors read the same
   // files). Not enabled: plain DDS.
   SecurityFiles security;
+  InProcessFaults in_process;
 };
 
 class Transport {

@@ -11,6 +11,7 @@ namespace v2v::runtime::internal {
 
 StatusOr<std::unique_ptr<Transport>> CreateCycloneTransport(const TransportOptions& options);
 StatusOr<std::unique_ptr<Transport>> CreateFastDdsTransport(const TransportOptions& options);
+StatusOr<std::unique_ptr<Transport>> CreateInProcessTransport(const TransportOptions& options);
 
 StatusOr<std::unique_ptr<RawFeaturePath>> CreateCycloneRaw(bool writer, const std::string& topic, const QosProfile& q);
 StatusOr<std::unique_ptr<RawFeaturePath>> CreateFastDdsRaw(bool writer, const std::string& topic, const QosProfile& q);

@@ -1,4 +1,4 @@
-v2v_add_gtest(transport_test UNIT transport_test.cc cdr_test.cc)
+v2v_add_gtest(transport_test UNIT transport_test.cc cdr_test.cc inprocess_transport_test.cc)
 target_link_libraries(transport_test PRIVATE v2v_runtime)
 
 v2v_add_gtest(runtime_logic_test UNIT predicted_objects_test.cc link_model_test.cc fusion_window_test.cc validation_test.cc rate_limiter_test.cc plausibility_test.cc sequence_claims_test.cc)
@@ -40,5 +40,5 @@ gtest_discover_tests(secure_fleet_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS in
 v2v_add_gtest(ros2_sensor_input_test UNIT ros2_sensor_input_test.cc dds_sensor_source_test.cc)
 target_link_libraries(ros2_sensor_input_test PRIVATE v2v_node)
 
-v2v_add_gtest(vehicle_node_test UNIT vehicle_node_test.cc foxglove_scene_test.cc)
+v2v_add_gtest(vehicle_node_test UNIT vehicle_node_test.cc vehicle_node_inprocess_test.cc foxglove_scene_test.cc)
 target_link_libraries(vehicle_node_test PRIVATE v2v_node v2v_mcap OpenSSL::Crypto nlohmann_json::nlohmann_json)
