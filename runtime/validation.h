@@ -34,8 +34,9 @@ enum class RejectReason : uint8_t {
   kImplausibleMotion = 15, // the sender moved faster than a vehicle can (runtime/node/plausibility.h)
   kIdentityMismatch = 16,  // the writer's DDS identity (partition sdv_<k>) is not the header's sender
   kDuplicate = 17,         // a (sender, seq) already taken: the first sample wins (runtime/node/sequence_claims.h)
+  kIdentityConflict = 18,  // another DDS writer speaks for this sender (runtime/node/sender_bindings.h)
 };
-constexpr int kNumRejectReasons = 18;
+constexpr int kNumRejectReasons = 19;
 const char* RejectReasonName(RejectReason r);
 
 struct ValidationLimits {

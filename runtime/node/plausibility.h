@@ -5,7 +5,8 @@
 //   implausible_motion if the sender's position moved faster than max_speed_mps (+ slack for
 //                      pose noise) since its last accepted frame.
 // Lower sequence numbers are the fusion window's business (out of order), not judged here.
-// Only accepted frames update the state, so a forged frame cannot move the reference.
+// Only accepted frames update the state (the node Accept()s a frame that passed every check),
+// so a forged or rate-limited frame cannot move the reference.
 // Header-only: a few comparisons on the per-sweep path.
 #pragma once
 
@@ -23,8 +24,8 @@ class SenderPlausibility {
  public:
   explicit SenderPlausibility(double max_speed_mps = 70.0, double slack_m = 5.0) : max_speed_(max_speed_mps), slack_(slack_m) {}
 
-  // Judges a frame's header; on kOk it becomes the sender's reference.
-  Plausibility Check(const FrameHeader& h) {
+  // Judges a frame's header against the sender's reference.
+  Plausibility Judge(const FrameHeader& h) const {
     auto it = last_.find(h.sender_id);
     if (it != last_.end() && h.seq > it->second.seq) {
       const Last& l = it->second;
@@ -32,8 +33,18 @@ class SenderPlausibility {
       const double dt = static_cast<double>(h.sweep_start_ns - l.sweep_start_ns) * 1e-9;
       if (std::hypot(h.pose.x - l.x, h.pose.y - l.y) > max_speed_ * dt + slack_) return Plausibility::kImplausibleMotion;
     }
-    if (it == last_.end() || h.seq > it->second.seq) last_[h.sender_id] = {h.seq, h.sweep_start_ns, h.pose.x, h.pose.y};
     return Plausibility::kOk;
+  }
+  // The frame was accepted (by every check, not only this one): a newer one becomes the reference.
+  void Accept(const FrameHeader& h) {
+    auto it = last_.find(h.sender_id);
+    if (it == last_.end() || h.seq > it->second.seq) last_[h.sender_id] = {h.seq, h.sweep_start_ns, h.pose.x, h.pose.y};
+  }
+  // Judge, and on kOk Accept.
+  Plausibility Check(const FrameHeader& h) {
+    const Plausibility p = Judge(h);
+    if (p == Plausibility::kOk) Accept(h);
+    return p;
   }
 
  private:

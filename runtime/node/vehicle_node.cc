@@ -23,6 +23,7 @@
 #include "runtime/record/node_recorder.h"
 #include "runtime/node/plausibility.h"
 #include "runtime/node/rate_limiter.h"
+#include "runtime/node/sender_bindings.h"
 #include "runtime/node/sequence_claims.h"
 #include "runtime/sim_clock.h"
 
@@ -94,6 +95,7 @@ struct VehicleNode::Impl {
   SenderRateLimiter limiter;
   bool secure = false;  // DDS Security: every frame must come from its sender's own partition
   SenderPlausibility plausibility;
+  SenderBindings bindings;
   SequenceClaims claims;
   std::map<std::pair<uint32_t, uint64_t>, AnyMessage> pending;
   // What this node published last (seq, payload CRC, payload bytes): DDS hands a participant
@@ -190,8 +192,10 @@ struct VehicleNode::Impl {
         // A vehicle cannot speak for another: checked first, so a spoofer cannot spend the
         // victim's rate budget or plausibility history.
         if (!WriterMayClaim(r.info.writer_partition, h.sender_id, secure)) why = RejectReason::kIdentityMismatch;
+        if (why == RejectReason::kNone && bindings.Conflicts(h.sender_id, reader_index, r.info.writer_id, now))
+          why = RejectReason::kIdentityConflict;
         if (why == RejectReason::kNone) {
-          const Plausibility p = plausibility.Check(h);
+          const Plausibility p = plausibility.Judge(h);
           if (p == Plausibility::kNonMonotonic) why = RejectReason::kNonMonotonic;
           if (p == Plausibility::kImplausibleMotion) why = RejectReason::kImplausibleMotion;
         }
@@ -205,7 +209,11 @@ struct VehicleNode::Impl {
         }
         if (why == RejectReason::kNone && !limiter.Allow(SourceKey(reader_index, r.info, h.sender_id), now))
           why = RejectReason::kRateLimited;
-        if (why == RejectReason::kNone) claims.Claim(h.sender_id, h.seq);
+        if (why == RejectReason::kNone) {
+          claims.Claim(h.sender_id, h.seq);
+          plausibility.Accept(h);
+          bindings.Accepted(h.sender_id, reader_index, r.info.writer_id, now);
+        }
         summary.rejects.Add(why);
         if (why != RejectReason::kNone) continue;
         Transmission t;
@@ -437,7 +445,7 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
   impl->secure = options.transport.security.enabled();
   QosProfile wq = SensorStreamQos();
   QosProfile rq = SensorStreamQos();
-  rq.history_depth = 64;  // a reader hears every SDV: keep a sweep's worth from all of them
+  rq.history_depth = 256;  // a reader hears every SDV: keep a sweep's worth from all of them, and a burst
   rq.max_samples = 256;
   if (impl->secure) {  // the permissions let vehicle_<id> write only in its own partition
     wq.partition = VehiclePartition(options.id);
@@ -493,6 +501,7 @@ StatusOr<NodeSummary> VehicleNode::Run() {
   m.summary.stage_cpu_ms = m.processor->StageCpuMs();
   m.summary.fuse_rejected = m.processor->Rejections();
   m.summary.sensor_rejected = m.sensor->Rejections();
+  m.summary.sender_rebinds = m.bindings.rebinds();
   if (m.recorder) {
     const Status r = m.recorder->Close();
     if (!r.ok()) m.summary.record_error = r.message();
@@ -539,6 +548,7 @@ std::string NodeSummaryToJson(const NodeSummary& s) {
   nlohmann::json sensor = nlohmann::json::object();
   for (const auto& [name, n] : s.sensor_rejected) sensor[name] = n;
   j["sensor_rejected"] = sensor;
+  j["sender_rebinds"] = s.sender_rebinds;
   if (!s.record_error.empty()) j["record_error"] = s.record_error;
   const SampleAccounting& a = s.accounting;
   j["accounting"] = {{"own_samples", a.own_samples}, {"received", a.received}, {"rejected", a.rejected},

@@ -103,6 +103,7 @@ struct NodeSummary {
   std::vector<std::pair<std::string, uint64_t>> fuse_rejected;    // inputs the processor dropped
   std::vector<std::pair<std::string, uint64_t>> sensor_rejected;  // own sensor input the source refused
   std::string record_error;  // why the MCAP recording stopped, if it did
+  uint64_t sender_rebinds = 0;  // sender ids taken over by a new writer after their writer fell silent (sender_bindings.h)
   SampleAccounting accounting;
   bool stopped_early = false;
 };

@@ -129,11 +129,13 @@ TEST(FleetTest, ClockSkewIsHandledByValidationAndTheWindow) {
 }
 
 // A flooding publisher replays every frame it hears 100 times (new sequence numbers, 1 KB
-// payloads with a valid CRC, valid in every other respect): the receivers rate-limit the
-// flooded sender and count it, and their deadline misses stay within 1 point of a clean run.
+// payloads with a valid CRC, valid in every other respect) from its own writer: the receivers
+// bound each sender id to the sender's writer, so every copy is an identity_conflict (nothing
+// is rate-limited), they fuse as many frames per sweep as in a clean run (>= 95 %), and their
+// deadline misses stay within 1 point of it.
 // (With the full 30 KB payloads the flood is 270 MB/s of loopback traffic, which saturates
 // a 2-core host by itself: docs/fleet.md.)
-TEST(FleetTest, FloodIsRateLimitedAndOthersKeepTheirDeadlines) {
+TEST(FleetTest, AFloodOfSpoofedCopiesIsRefusedAndCostsTheFleetNothing) {
   auto run = [&](bool flood, const std::string& tag) {
     const fs::path d = TempDir("flood" + tag);
     const std::string suffix = "_f" + tag + std::to_string(::getpid());
@@ -186,7 +188,14 @@ TEST(FleetTest, FloodIsRateLimitedAndOthersKeepTheirDeadlines) {
   const nlohmann::json flooded = run(true, "x");
   ASSERT_TRUE(clean.is_object() && flooded.is_object());
   EXPECT_EQ(clean["totals"]["rejected"].value("rate_limited", 0), 0);
-  EXPECT_GT(flooded["totals"]["rejected"].value("rate_limited", 0), 1000) << flooded["totals"].dump();
+  // The flooder speaks for senders whose own writers are bound: every copy is an
+  // identity_conflict, refused before it can spend their rate budget.
+  EXPECT_GT(flooded["totals"]["rejected"].value("identity_conflict", 0), 1000) << flooded["totals"].dump();
+  EXPECT_EQ(flooded["totals"]["rejected"].value("rate_limited", 0), 0) << flooded["totals"].dump();
+  std::printf("fused per sweep: clean %s, flooded %s\n", clean["totals"]["fused_per_sweep"].dump().c_str(),
+              flooded["totals"]["fused_per_sweep"].dump().c_str());
+  // ... and the readers' histories hold a burst of them, so no genuine frame is pushed out.
+  EXPECT_GE(flooded["totals"]["fused_per_sweep"].get<double>(), 0.95 * clean["totals"]["fused_per_sweep"].get<double>());
   EXPECT_LE(flooded["totals"]["deadline_miss_rate"].get<double>(), clean["totals"]["deadline_miss_rate"].get<double>() + 0.01);
   for (const auto& n : flooded["nodes"]) EXPECT_EQ(n["summary"]["sweeps"].get<int>(), 40);
 }

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "runtime/node/vehicle_node.h"
+#include "core/crc32c.h"
 #include "runtime/sim_clock.h"
 
 namespace v2v::runtime {
@@ -71,6 +72,67 @@ TEST(VehicleNodeInProcessTest, TwoNodesFuseEachOthersFramesEverySweep) {
     EXPECT_TRUE(s.accounting.Balanced()) << NodeSummaryToJson(s);
     EXPECT_EQ(s.accounting.dds_lost, 0u);
   }
+}
+
+// Two nodes, and a third writer on the same bus speaking for vehicle 2 with plausible-looking
+// frames: the next seq before vehicle 2 sends it (a pre-claim that would make the genuine frame
+// a duplicate), seqs far ahead (pushing the window), and jumps across the map. Vehicle 2's
+// writer was bound by its first frame, so every forgery is an identity_conflict, judged before
+// anything it could spend: vehicle 1 fuses all of vehicle 2's frames, as in the run without it.
+StatusOr<NodeSummary> RunPair(int domain, bool attack, int sweeps, uint64_t* forged) {
+  const int64_t epoch = SimClock::WallNowNs() + 100'000'000;
+  RecordedSensorSource s1 = Sweeps(sweeps, 0), s2 = Sweeps(sweeps, 20);
+  auto n1 = VehicleNode::Create(InProcess(1, domain, epoch), s1, Synthetic(1));
+  auto n2 = VehicleNode::Create(InProcess(2, domain, epoch), s2, Synthetic(2));
+  if (!n1.ok()) return n1.status();
+  if (!n2.ok()) return n2.status();
+  TransportOptions to;
+  to.domain_id = domain;
+  auto rogue = CreateTransport(Vendor::kInProcess, to);
+  if (!rogue.ok()) return rogue.status();
+  auto writer = (*rogue)->CreateWriter(TopicKind::kFeatureFrame, "v2v_features", SensorStreamQos());
+  if (!writer.ok()) return writer.status();
+  std::thread t2([&] { (void)(*n2)->Run(); });
+  std::thread spoofer([&] {
+    if (!attack) return;
+    const SimClock clock(epoch, 1.0);
+    clock.SleepUntil(320'000'000);  // after vehicle 2's first frame (sweep 0 ends at 250 ms)
+    for (int i = 0; i < 40; ++i) {
+      const int64_t now = clock.NowNs();
+      const uint64_t next = static_cast<uint64_t>(std::max<int64_t>(0, (now - 200'000'000) / kPeriod + 1));
+      FeatureFrame f = std::get<FeatureFrame>(*SyntheticProcessor(800).Produce(static_cast<int>(next), 0));
+      f.header.sender_id = 2;
+      f.header.seq = i % 2 ? next : next + 1000;
+      f.header.sweep_start_ns = 200'000'000 + static_cast<int64_t>(next) * kPeriod;
+      f.header.pose = {i % 3 ? 20.0 + 0.5 * static_cast<double>(next) : 5000.0, 0, 0, 1, 0, 0, 0};
+      f.crc32c = Crc32c(f.bitstream.data(), f.bitstream.size());
+      if ((*writer)->Publish(f).ok()) ++*forged;
+      clock.SleepUntil(now + 10'000'000);
+    }
+  });
+  StatusOr<NodeSummary> r1 = (*n1)->Run();
+  spoofer.join();
+  t2.join();
+  return r1;
+}
+
+TEST(VehicleNodeInProcessTest, ASpooferOfABoundSenderIsAConflictAndCostsTheVictimNothing) {
+  const int sweeps = 14;
+  uint64_t none = 0, forged = 0;
+  const auto clean = RunPair(230 + ::getpid() % 20, false, sweeps, &none);
+  const auto attacked = RunPair(250 + ::getpid() % 20, true, sweeps, &forged);
+  ASSERT_TRUE(clean.ok()) << clean.status().message();
+  ASSERT_TRUE(attacked.ok()) << attacked.status().message();
+  EXPECT_EQ(forged, 40u);
+  EXPECT_EQ(clean->fused_frames, static_cast<uint64_t>(sweeps));
+  EXPECT_EQ(attacked->fused_frames, clean->fused_frames) << NodeSummaryToJson(*attacked);
+  EXPECT_EQ(attacked->delta_t_ms, clean->delta_t_ms);
+  const auto& by = attacked->rejects.by_reason;
+  EXPECT_EQ(by[static_cast<size_t>(RejectReason::kIdentityConflict)], forged) << NodeSummaryToJson(*attacked);
+  EXPECT_EQ(attacked->rejects.Rejected(), forged) << "nothing genuine rejected";
+  EXPECT_EQ(attacked->window.out_of_order, 0u);
+  EXPECT_EQ(attacked->sender_rebinds, 0u);
+  EXPECT_TRUE(attacked->accounting.Balanced()) << NodeSummaryToJson(*attacked);
 }
 
 }  // namespace

@@ -1,0 +1,54 @@
+// SenderBindings: which DDS writer speaks for each sender id, per topic. The first writer whose
+// sample for an id is accepted binds it; a sample claiming that id from any other writer is an
+// identity_conflict, judged before the rate limiter, the sequence claims and plausibility, so
+// a spoofer of a bound id cannot spend its budget, take its seqs, move its plausibility
+// reference or push its window forward. A bound writer silent for release_ns (a vehicle that
+// restarted comes back with a new writer) lets the next accepted writer bind the id: a rebind,
+// counted.
+//
+// Plain DDS cannot authenticate a writer: one that speaks for an id before its vehicle does
+// wins it (and the vehicle's frames are then the conflicts). DDS Security's partitions close
+// that (runtime/transport/security.h: identity_mismatch). Writer id 0 (a transport that names
+// no writer) is never bound. Header-only: a map lookup per sample.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <utility>
+
+namespace v2v::runtime {
+
+class SenderBindings {
+ public:
+  explicit SenderBindings(int64_t release_ns = 1'000'000'000) : release_ns_(release_ns) {}
+
+  // Whether `writer` may not speak for `sender` on topic `topic` at `now_ns`.
+  bool Conflicts(uint32_t sender, int topic, uint64_t writer, int64_t now_ns) const {
+    if (writer == 0) return false;
+    auto it = bound_.find({sender, topic});
+    return it != bound_.end() && it->second.writer != writer && now_ns - it->second.last_ns < release_ns_;
+  }
+
+  // A sample of `writer` for `sender` was accepted: binds the id (or rebinds a released one)
+  // and refreshes it.
+  void Accepted(uint32_t sender, int topic, uint64_t writer, int64_t now_ns) {
+    if (writer == 0) return;
+    auto [it, fresh] = bound_.try_emplace({sender, topic}, Binding{writer, now_ns});
+    if (!fresh && it->second.writer != writer) ++rebinds_;
+    it->second = {writer, fresh || it->second.writer != writer ? now_ns : std::max(now_ns, it->second.last_ns)};
+  }
+
+  uint64_t rebinds() const { return rebinds_; }
+
+ private:
+  struct Binding {
+    uint64_t writer = 0;
+    int64_t last_ns = 0;
+  };
+  int64_t release_ns_;
+  std::map<std::pair<uint32_t, int>, Binding> bound_;
+  uint64_t rebinds_ = 0;
+};
+
+}  // namespace v2v::runtime

@@ -1,0 +1,31 @@
+// SenderBindings: the first accepted writer binds a sender id per topic; another writer is a
+// conflict until the bound one has been silent for the release time, then it may rebind.
+#include <gtest/gtest.h>
+
+#include "runtime/node/sender_bindings.h"
+
+namespace v2v::runtime {
+namespace {
+
+TEST(SenderBindingsTest, TheFirstAcceptedWriterSpeaksForItsIdUntilItFallsSilent) {
+  SenderBindings b(1'000'000'000);
+  EXPECT_FALSE(b.Conflicts(5, 0, 11, 0)) << "unbound: anyone may be first";
+  b.Accepted(5, 0, 11, 0);
+  EXPECT_FALSE(b.Conflicts(5, 0, 11, 100));
+  EXPECT_TRUE(b.Conflicts(5, 0, 12, 100));
+  EXPECT_FALSE(b.Conflicts(5, 1, 12, 100)) << "per topic: another topic's writer is another binding";
+  EXPECT_FALSE(b.Conflicts(6, 0, 12, 100)) << "per sender";
+  b.Accepted(5, 0, 11, 900'000'000);  // still speaking: the binding is refreshed
+  EXPECT_TRUE(b.Conflicts(5, 0, 12, 1'800'000'000));
+  EXPECT_FALSE(b.Conflicts(5, 0, 12, 1'900'000'000)) << "silent for the release time";
+  b.Accepted(5, 0, 12, 1'900'000'000);
+  EXPECT_EQ(b.rebinds(), 1u);
+  EXPECT_TRUE(b.Conflicts(5, 0, 11, 1'950'000'000)) << "the old writer is now the stranger";
+  // A transport that names no writer (id 0) binds nothing and conflicts with nothing.
+  b.Accepted(7, 0, 0, 0);
+  EXPECT_FALSE(b.Conflicts(7, 0, 3, 1));
+  EXPECT_FALSE(b.Conflicts(5, 0, 0, 1'950'000'000));
+}
+
+}  // namespace
+}  // namespace v2v::runtime
