@@ -35,8 +35,9 @@ enum class RejectReason : uint8_t {
   kIdentityMismatch = 16,  // the writer's DDS identity (partition sdv_<k>) is not the header's sender
   kDuplicate = 17,         // a (sender, seq) already taken: the first sample wins (runtime/node/sequence_claims.h)
   kIdentityConflict = 18,  // another DDS writer speaks for this sender (runtime/node/sender_bindings.h)
+  kBeforeStart = 19,       // taken before the receiver's first sweep: no fleet frame exists yet
 };
-constexpr int kNumRejectReasons = 19;
+constexpr int kNumRejectReasons = 20;
 const char* RejectReasonName(RejectReason r);
 
 struct ValidationLimits {

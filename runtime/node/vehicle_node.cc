@@ -8,6 +8,7 @@
 #include <deque>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <queue>
@@ -96,6 +97,7 @@ struct VehicleNode::Impl {
   bool secure = false;  // DDS Security: every frame must come from its sender's own partition
   SenderPlausibility plausibility;
   SenderBindings bindings;
+  int64_t run_start_ns = std::numeric_limits<int64_t>::min();  // the first scheduled sweep's start (a live sensor: none)
   SequenceClaims claims;
   std::map<std::pair<uint32_t, uint64_t>, AnyMessage> pending;
   // What this node published last (seq, payload CRC, payload bytes): DDS hands a participant
@@ -187,7 +189,9 @@ struct VehicleNode::Impl {
         ++summary.received_samples;
         summary.received_bytes += WireBytes(m) - kHeaderBytes;
         if (recorder) RecordSample(false, reader_topics[reader_index], m);
-        RejectReason why = Validate(m, now);
+        // Nothing a fleet sends exists before this node's first sweep starts (a sender publishes
+        // at its sweep's end): earlier samples are forgeries that would bind ids or seed plausibility.
+        RejectReason why = now < run_start_ns ? RejectReason::kBeforeStart : Validate(m, now);
         if (why == RejectReason::kNone) why = processor->Admit(m);
         // A vehicle cannot speak for another: checked first, so a spoofer cannot spend the
         // victim's rate budget or plausibility history.
@@ -480,6 +484,7 @@ VehicleNode::~VehicleNode() = default;
 StatusOr<NodeSummary> VehicleNode::Run() {
   Impl& m = *impl_;
   for (const SweepSlot& s : m.sensor->Schedule()) m.Schedule(s, s.start_ns + m.period_ns);
+  if (!m.sensor->IsLive() && !m.sensor->Schedule().empty()) m.run_start_ns = m.sensor->Schedule().front().start_ns;
   if (m.sensor->IsLive()) m.live_sweeps = static_cast<int>(m.sensor->Schedule().size());
   for (;;) {
     if (stop_.load()) break;

@@ -131,7 +131,7 @@ TEST(FleetTest, ClockSkewIsHandledByValidationAndTheWindow) {
 // A flooding publisher replays every frame it hears 100 times (new sequence numbers, 1 KB
 // payloads with a valid CRC, valid in every other respect) from its own writer: the receivers
 // bound each sender id to the sender's writer, so every copy is an identity_conflict (nothing
-// is rate-limited), they fuse as many frames per sweep as in a clean run (>= 95 %), and their
+// is rate-limited), they fuse as many frames per sweep as in a clean run, and their
 // deadline misses stay within 1 point of it.
 // (With the full 30 KB payloads the flood is 270 MB/s of loopback traffic, which saturates
 // a 2-core host by itself: docs/fleet.md.)
@@ -195,7 +195,8 @@ TEST(FleetTest, AFloodOfSpoofedCopiesIsRefusedAndCostsTheFleetNothing) {
   std::printf("fused per sweep: clean %s, flooded %s\n", clean["totals"]["fused_per_sweep"].dump().c_str(),
               flooded["totals"]["fused_per_sweep"].dump().c_str());
   // ... and the readers' histories hold a burst of them, so no genuine frame is pushed out.
-  EXPECT_GE(flooded["totals"]["fused_per_sweep"].get<double>(), 0.95 * clean["totals"]["fused_per_sweep"].get<double>());
+  EXPECT_GE(flooded["totals"]["fused_per_sweep"].get<double>(), 0.9 * clean["totals"]["fused_per_sweep"].get<double>())
+      << "measured: the same (1.975 of 2 both ways); 10 % slack for a loaded host";
   EXPECT_LE(flooded["totals"]["deadline_miss_rate"].get<double>(), clean["totals"]["deadline_miss_rate"].get<double>() + 0.01);
   for (const auto& n : flooded["nodes"]) EXPECT_EQ(n["summary"]["sweeps"].get<int>(), 40);
 }

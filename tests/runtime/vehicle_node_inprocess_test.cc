@@ -79,7 +79,9 @@ TEST(VehicleNodeInProcessTest, TwoNodesFuseEachOthersFramesEverySweep) {
 // a duplicate), seqs far ahead (pushing the window), and jumps across the map. Vehicle 2's
 // writer was bound by its first frame, so every forgery is an identity_conflict, judged before
 // anything it could spend: vehicle 1 fuses all of vehicle 2's frames, as in the run without it.
-StatusOr<NodeSummary> RunPair(int domain, bool attack, int sweeps, uint64_t* forged) {
+enum class Attack { kNone, kSpoofBound, kPreStart };
+
+StatusOr<NodeSummary> RunPair(int domain, Attack attack, int sweeps, uint64_t* forged) {
   const int64_t epoch = SimClock::WallNowNs() + 100'000'000;
   RecordedSensorSource s1 = Sweeps(sweeps, 0), s2 = Sweeps(sweeps, 20);
   auto n1 = VehicleNode::Create(InProcess(1, domain, epoch), s1, Synthetic(1));
@@ -94,8 +96,22 @@ StatusOr<NodeSummary> RunPair(int domain, bool attack, int sweeps, uint64_t* for
   if (!writer.ok()) return writer.status();
   std::thread t2([&] { (void)(*n2)->Run(); });
   std::thread spoofer([&] {
-    if (!attack) return;
+    if (attack == Attack::kNone) return;
     const SimClock clock(epoch, 1.0);
+    if (attack == Attack::kPreStart) {  // before anyone's first sweep: vehicle 2's first seq, plausible for a frame at 200 ms
+      clock.SleepUntil(60'000'000);
+      for (int i = 0; i < 10; ++i) {
+        FeatureFrame f = std::get<FeatureFrame>(*SyntheticProcessor(800).Produce(0, 0));
+        f.header.sender_id = 2;
+        f.header.seq = static_cast<uint64_t>(i % 2);
+        f.header.sweep_start_ns = 200'000'000;
+        f.header.pose = {5000.0, 0, 0, 1, 0, 0, 0};
+        f.crc32c = Crc32c(f.bitstream.data(), f.bitstream.size());
+        if ((*writer)->Publish(f).ok()) ++*forged;
+        clock.SleepUntil(clock.NowNs() + 10'000'000);
+      }
+      return;
+    }
     clock.SleepUntil(320'000'000);  // after vehicle 2's first frame (sweep 0 ends at 250 ms)
     for (int i = 0; i < 40; ++i) {
       const int64_t now = clock.NowNs();
@@ -119,8 +135,8 @@ StatusOr<NodeSummary> RunPair(int domain, bool attack, int sweeps, uint64_t* for
 TEST(VehicleNodeInProcessTest, ASpooferOfABoundSenderIsAConflictAndCostsTheVictimNothing) {
   const int sweeps = 14;
   uint64_t none = 0, forged = 0;
-  const auto clean = RunPair(230 + ::getpid() % 20, false, sweeps, &none);
-  const auto attacked = RunPair(250 + ::getpid() % 20, true, sweeps, &forged);
+  const auto clean = RunPair(230 + ::getpid() % 20, Attack::kNone, sweeps, &none);
+  const auto attacked = RunPair(250 + ::getpid() % 20, Attack::kSpoofBound, sweeps, &forged);
   ASSERT_TRUE(clean.ok()) << clean.status().message();
   ASSERT_TRUE(attacked.ok()) << attacked.status().message();
   EXPECT_EQ(forged, 40u);
@@ -133,6 +149,20 @@ TEST(VehicleNodeInProcessTest, ASpooferOfABoundSenderIsAConflictAndCostsTheVicti
   EXPECT_EQ(attacked->window.out_of_order, 0u);
   EXPECT_EQ(attacked->sender_rebinds, 0u);
   EXPECT_TRUE(attacked->accounting.Balanced()) << NodeSummaryToJson(*attacked);
+}
+
+// The same spoofer before the fleet's first sweep, claiming vehicle 2's first seq: had it been
+// taken, it would have bound vehicle 2's id to the spoofer and seeded its plausibility far
+// away. Nothing taken before the node's first sweep is accepted (before_start).
+TEST(VehicleNodeInProcessTest, NothingBeforeTheFirstSweepIsAcceptedSoIdsCannotBeTakenEarly) {
+  const int sweeps = 10;
+  uint64_t forged = 0;
+  const auto attacked = RunPair(270 + ::getpid() % 20, Attack::kPreStart, sweeps, &forged);
+  ASSERT_TRUE(attacked.ok()) << attacked.status().message();
+  EXPECT_EQ(forged, 10u);
+  EXPECT_EQ(attacked->rejects.by_reason[static_cast<size_t>(RejectReason::kBeforeStart)], forged) << NodeSummaryToJson(*attacked);
+  EXPECT_EQ(attacked->rejects.Rejected(), forged) << "nothing genuine rejected";
+  EXPECT_EQ(attacked->fused_frames, static_cast<uint64_t>(sweeps)) << NodeSummaryToJson(*attacked);
 }
 
 }  // namespace
