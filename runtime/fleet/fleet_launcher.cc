@@ -297,9 +297,9 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
     std::snprintf(acc, sizeof(acc),
                   "samples received %llu = %llu rejected + %llu dropped by the link + %llu in the link at the end + %llu delivered; "
                   "delivered = %llu dropped by the window + %llu replaced by newer + %llu fused + %llu held at the end; "
-                  "%llu fused but unusable; DDS lost %llu, refused %llu; %s\n",
+                  "%llu fused but unusable; DDS lost %llu, refused %llu; %llu numbered by their senders but never seen; %s\n",
                   n("received"), n("rejected"), n("link_dropped"), n("in_link_at_end"), n("delivered"), n("window_dropped"),
-                  n("replaced"), n("fused"), n("held_at_end"), n("fused_unused"), n("dds_lost"), n("dds_rejected"),
+                  n("replaced"), n("fused"), n("held_at_end"), n("fused_unused"), n("dds_lost"), n("dds_rejected"), n("unseen"),
                   balanced ? "every node's samples add up" : "NOT balanced on every node");
     table << acc;
   }

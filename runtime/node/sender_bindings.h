@@ -4,7 +4,7 @@
 // a spoofer of a bound id cannot spend its budget, take its seqs, move its plausibility
 // reference or push its window forward. A bound writer silent for release_ns (a vehicle that
 // restarted comes back with a new writer) lets the next accepted writer bind the id: a rebind,
-// counted.
+// counted. Per binding it also counts the writer's sequence numbers that never arrived.
 //
 // Plain DDS cannot authenticate a writer: one that speaks for an id before its vehicle does
 // wins it (and the vehicle's frames are then the conflicts). DDS Security's partitions close
@@ -35,20 +35,38 @@ class SenderBindings {
   void Accepted(uint32_t sender, int topic, uint64_t writer, int64_t now_ns) {
     if (writer == 0) return;
     auto [it, fresh] = bound_.try_emplace({sender, topic}, Binding{writer, now_ns});
-    if (!fresh && it->second.writer != writer) ++rebinds_;
-    it->second = {writer, fresh || it->second.writer != writer ? now_ns : std::max(now_ns, it->second.last_ns)};
+    Binding& b = it->second;
+    if (!fresh && b.writer != writer) {  // a new writer: its numbering starts afresh
+      ++rebinds_;
+      b = Binding{writer, now_ns};
+    }
+    b.last_ns = std::max(now_ns, b.last_ns);
+  }
+
+  // Any sample for `sender` on `topic`: from its bound writer, a seq that jumps ahead by more
+  // than one leaves numbers that never reached the node (lost or overwritten in DDS before it
+  // took them, or never sent): counted as unseen.
+  void Observe(uint32_t sender, int topic, uint64_t writer, uint64_t seq) {
+    auto it = bound_.find({sender, topic});
+    if (writer == 0 || it == bound_.end() || it->second.writer != writer) return;
+    Binding& b = it->second;
+    if (b.has_seq && seq > b.newest_seq + 1) unseen_ += seq - b.newest_seq - 1;
+    if (!b.has_seq || seq > b.newest_seq) b.newest_seq = seq, b.has_seq = true;
   }
 
   uint64_t rebinds() const { return rebinds_; }
+  uint64_t unseen() const { return unseen_; }
 
  private:
   struct Binding {
     uint64_t writer = 0;
     int64_t last_ns = 0;
+    bool has_seq = false;
+    uint64_t newest_seq = 0;
   };
   int64_t release_ns_;
   std::map<std::pair<uint32_t, int>, Binding> bound_;
-  uint64_t rebinds_ = 0;
+  uint64_t rebinds_ = 0, unseen_ = 0;
 };
 
 }  // namespace v2v::runtime

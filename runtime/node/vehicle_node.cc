@@ -120,6 +120,7 @@ struct VehicleNode::Impl {
     a.link_dropped = 0;
     for (uint64_t d : summary.link_drops) a.link_dropped += d;
     a.in_link_at_end = pending.size();
+    a.unseen = bindings.unseen();
     const WindowCounters& w = window.counters();
     a.window_dropped = w.duplicate + w.out_of_order + w.stale;
     a.replaced = w.replaced;
@@ -218,6 +219,7 @@ struct VehicleNode::Impl {
           plausibility.Accept(h);
           bindings.Accepted(h.sender_id, reader_index, r.info.writer_id, now);
         }
+        bindings.Observe(h.sender_id, reader_index, r.info.writer_id, h.seq);
         summary.rejects.Add(why);
         if (why != RejectReason::kNone) continue;
         Transmission t;
@@ -560,7 +562,7 @@ std::string NodeSummaryToJson(const NodeSummary& s) {
                      {"link_dropped", a.link_dropped}, {"in_link_at_end", a.in_link_at_end}, {"delivered", a.delivered},
                      {"window_dropped", a.window_dropped}, {"replaced", a.replaced}, {"held_at_end", a.held_at_end},
                      {"fused", a.fused}, {"fused_unused", a.fused_unused}, {"dds_lost", a.dds_lost},
-                     {"dds_rejected", a.dds_rejected}, {"balanced", a.Balanced()}};
+                     {"dds_rejected", a.dds_rejected}, {"unseen", a.unseen}, {"balanced", a.Balanced()}};
   return j.dump();
 }
 

@@ -79,6 +79,9 @@ struct SampleAccounting {
   uint64_t window_dropped = 0;  // duplicate + out of order + stale (runtime/window/fusion_window.h)
   uint64_t replaced = 0, held_at_end = 0, fused = 0, fused_unused = 0;
   uint64_t dds_lost = 0, dds_rejected = 0;
+  // Sequence numbers of senders' own (bound) writers that never reached the node: lost or
+  // overwritten in DDS before it took them (KEEP_LAST histories report no loss), or never sent.
+  uint64_t unseen = 0;
   bool Balanced() const {
     return received == rejected + link_dropped + in_link_at_end + delivered &&
            delivered == window_dropped + replaced + fused + held_at_end && fused_unused <= fused;

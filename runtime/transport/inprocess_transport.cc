@@ -11,6 +11,7 @@
 #include <mutex>
 #include <random>
 #include <set>
+#include <utility>
 
 #include "runtime/sim_clock.h"
 #include "runtime/transport/transport_internal.h"
@@ -57,7 +58,8 @@ class Bus {
 
   std::mutex mu;
   std::map<std::string, TopicKind> kinds;
-  std::set<Inbox*> inboxes;
+  std::map<uint64_t, Inbox*> inboxes;  // by creation: a writer's fault draws follow a fixed order
+  uint64_t next_inbox = 0;
   std::multiset<std::pair<std::string, std::string>> writers;  // (topic, partition)
   uint64_t next_writer_id = 1;
 };
@@ -80,7 +82,7 @@ class InProcessWriter final : public Writer {
     if (KindOf(m) != kind_) return InvalidArgumentError("message type does not match the writer's topic");
     const int64_t now = SimClock::WallNowNs();
     std::lock_guard<std::mutex> lock(bus_->mu);
-    for (Inbox* in : bus_->inboxes) {
+    for (const auto& [order, in] : bus_->inboxes) {
       if (in->topic != topic_ || !PartitionsMatch(partition_, in->partition)) continue;
       if (faults_.loss > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < faults_.loss) continue;
       Received r;
@@ -101,7 +103,7 @@ class InProcessWriter final : public Writer {
   EndpointStatus GetStatus() override {
     EndpointStatus s;
     std::lock_guard<std::mutex> lock(bus_->mu);
-    for (Inbox* in : bus_->inboxes) s.matched += in->topic == topic_ && PartitionsMatch(partition_, in->partition);
+    for (const auto& [order, in] : bus_->inboxes) s.matched += in->topic == topic_ && PartitionsMatch(partition_, in->partition);
     return s;
   }
 
@@ -121,11 +123,12 @@ class InProcessReader final : public Reader {
     inbox_.partition = std::move(partition);
     inbox_.depth = std::max<size_t>(depth, 1);
     std::lock_guard<std::mutex> lock(bus_->mu);
-    bus_->inboxes.insert(&inbox_);
+    order_ = bus_->next_inbox++;
+    bus_->inboxes.emplace(order_, &inbox_);
   }
   ~InProcessReader() override {
     std::lock_guard<std::mutex> lock(bus_->mu);
-    bus_->inboxes.erase(&inbox_);
+    bus_->inboxes.erase(order_);
   }
 
   StatusOr<size_t> Take(std::vector<Received>* out, size_t max) override {
@@ -168,6 +171,7 @@ class InProcessReader final : public Reader {
  private:
   std::shared_ptr<Bus> bus_;
   Inbox inbox_;
+  uint64_t order_ = 0;
 };
 
 class InProcessTransport final : public Transport {

@@ -27,5 +27,16 @@ TEST(SenderBindingsTest, TheFirstAcceptedWriterSpeaksForItsIdUntilItFallsSilent)
   EXPECT_FALSE(b.Conflicts(5, 0, 0, 1'950'000'000));
 }
 
+TEST(SenderBindingsTest, NumbersABoundWriterSkippedAreCountedUnseen) {
+  SenderBindings b;
+  b.Observe(5, 0, 11, 3);  // unbound: nothing to count against
+  b.Accepted(5, 0, 11, 0);
+  for (uint64_t seq : {3, 4, 7, 6, 8, 12}) b.Observe(5, 0, 11, seq);
+  EXPECT_EQ(b.unseen(), 2u + 3u) << "5 and 6 then 9, 10, 11 skipped (a late 6 is not a new number)";
+  b.Observe(5, 0, 99, 40);  // a stranger's numbers are not the sender's
+  b.Observe(5, 1, 11, 40);  // another topic: unbound there
+  EXPECT_EQ(b.unseen(), 5u);
+}
+
 }  // namespace
 }  // namespace v2v::runtime

@@ -27,8 +27,9 @@ RecordedSensorSource Sweeps(int n, double x0) {
   return RecordedSensorSource(kPeriod, schedule, sweeps, RotatedBox{Eigen::Vector2d::Zero(), 4.5, 1.9, 0});
 }
 
-NodeOptions InProcess(uint32_t id, int domain, int64_t epoch) {
+NodeOptions InProcess(uint32_t id, int domain, int64_t epoch, double loss = 0) {
   NodeOptions o;
+  o.transport.in_process = {loss, 0, 7};
   o.id = id;
   o.fleet = {1, 2};
   o.vendor = Vendor::kInProcess;
@@ -163,6 +164,32 @@ TEST(VehicleNodeInProcessTest, NothingBeforeTheFirstSweepIsAcceptedSoIdsCannotBe
   EXPECT_EQ(attacked->rejects.by_reason[static_cast<size_t>(RejectReason::kBeforeStart)], forged) << NodeSummaryToJson(*attacked);
   EXPECT_EQ(attacked->rejects.Rejected(), forged) << "nothing genuine rejected";
   EXPECT_EQ(attacked->fused_frames, static_cast<uint64_t>(sweeps)) << NodeSummaryToJson(*attacked);
+}
+
+// Samples DDS loses before the node takes them reach no reject counter; the senders' numbering
+// shows them: with 30 % of deliveries dropped, what a node received plus what it counts unseen
+// is every frame the other sent (but those lost before the first or after the last it got).
+TEST(VehicleNodeInProcessTest, FramesLostBeforeTheNodeAreCountedUnseen) {
+  const int sweeps = 16;
+  const int domain = 290 + ::getpid() % 20;
+  const int64_t epoch = SimClock::WallNowNs() + 100'000'000;
+  RecordedSensorSource s1 = Sweeps(sweeps, 0), s2 = Sweeps(sweeps, 20);
+  auto n1 = VehicleNode::Create(InProcess(1, domain, epoch, 0.3), s1, Synthetic(1));
+  auto n2 = VehicleNode::Create(InProcess(2, domain, epoch, 0.3), s2, Synthetic(2));
+  ASSERT_TRUE(n1.ok() && n2.ok());
+  StatusOr<NodeSummary> r2 = InternalError("not run");
+  std::thread t2([&] { r2 = (*n2)->Run(); });
+  const StatusOr<NodeSummary> r1 = (*n1)->Run();
+  t2.join();
+  for (const StatusOr<NodeSummary>* r : {&r1, static_cast<const StatusOr<NodeSummary>*>(&r2)}) {
+    ASSERT_TRUE(r->ok()) << r->status().message();
+    const NodeSummary& s = **r;
+    EXPECT_LT(s.received_samples, static_cast<uint64_t>(sweeps));
+    EXPECT_GT(s.accounting.unseen, 0u) << NodeSummaryToJson(s);
+    EXPECT_LE(s.received_samples + s.accounting.unseen, static_cast<uint64_t>(sweeps));
+    EXPECT_GE(s.received_samples + s.accounting.unseen, static_cast<uint64_t>(sweeps) - 4) << NodeSummaryToJson(s);
+    EXPECT_TRUE(s.accounting.Balanced());
+  }
 }
 
 }  // namespace
