@@ -97,10 +97,14 @@ StatusOr<ReplayReport> ReplayOntoDds(const std::vector<ReplaySample>& samples, c
                                      const std::atomic<bool>* stop, const std::function<void(uint64_t)>& progress) {
   if (!(o.time_scale > 0) || !std::isfinite(o.time_scale)) return InvalidArgumentError("replay: time scale must be > 0");
   V2V_ASSIGN_OR_RETURN(std::unique_ptr<Transport> transport, CreateTransport(o.vendor, o.transport));
-  std::map<std::string, std::unique_ptr<Writer>> writers;
+  // One writer per vehicle and topic, as in the recorded fleet: a receiver binds each sender id
+  // to its own writer and budgets each writer's rate (runtime/node/sender_bindings.h).
+  std::map<std::pair<uint32_t, std::string>, std::unique_ptr<Writer>> writers;
   for (const ReplaySample& s : samples) {
-    if (writers.count(s.dds_topic)) continue;
-    V2V_ASSIGN_OR_RETURN(writers[s.dds_topic], transport->CreateWriter(KindOf(s.message), s.dds_topic, SensorStreamQos()));
+    auto& w = writers[{s.vehicle, s.dds_topic}];
+    if (!w) {
+      V2V_ASSIGN_OR_RETURN(w, transport->CreateWriter(KindOf(s.message), s.dds_topic, SensorStreamQos()));
+    }
   }
   const SimClock clock(o.epoch_unix_ns, o.time_scale);
   ReplayReport r;
@@ -120,8 +124,10 @@ StatusOr<ReplayReport> ReplayOntoDds(const std::vector<ReplaySample>& samples, c
         static_cast<double>(SimClock::WallNowNs() - clock.WallFromSim(static_cast<int64_t>(s.log_time_ns))) * 1e-6;
     if (lateness_ms > 20) ++r.late;
     r.max_lateness_ms = std::max(r.max_lateness_ms, lateness_ms);
+    Writer& w = *writers[{s.vehicle, s.dds_topic}];
+    if (r.published + r.publish_errors == 0) r.readers_at_start = w.GetStatus().matched;
     // A topic's type is fixed by its first sample; a later one of another type is an error, counted.
-    const Status st = writers[s.dds_topic]->Publish(s.message);
+    const Status st = w.Publish(s.message);
     if (st.ok()) {
       ++r.published;
       ++r.per_topic[s.dds_topic];
@@ -140,7 +146,7 @@ std::string ReplayReportToJson(const ReplayLoad& load, const ReplayReport& r) {
   for (const auto& [t, n] : r.per_topic) topics[t] = n;
   nlohmann::json j{{"type", "replay"}, {"samples", load.samples.size()}, {"undecodable", load.undecodable},
                    {"published", r.published}, {"publish_errors", r.publish_errors}, {"late", r.late},
-                   {"max_lateness_ms", r.max_lateness_ms}, {"stopped", r.stopped}, {"per_topic", topics},
+                   {"max_lateness_ms", r.max_lateness_ms}, {"readers_at_start", r.readers_at_start}, {"stopped", r.stopped}, {"per_topic", topics},
                    {"warnings", load.warnings}};
   return j.dump();
 }

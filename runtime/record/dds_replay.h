@@ -59,11 +59,12 @@ struct ReplayReport {
   uint64_t late = 0;              // published more than 20 ms after its time (the process was behind)
   double max_lateness_ms = 0;
   std::map<std::string, uint64_t> per_topic;  // published, by DDS topic
+  int readers_at_start = 0;  // readers matched by the first sample's writer when it went out (0: a receiver not up yet)
   bool stopped = false;
 };
 
 // Publishes each sample at epoch + log_time / time_scale (at once, if that has passed) with the
-// runtime's sensor-stream QoS, one writer per topic. `stop` ends it early; `progress` is told
+// runtime's sensor-stream QoS, one writer per recorded vehicle and topic. `stop` ends it early; `progress` is told
 // after each sample (published so far).
 StatusOr<ReplayReport> ReplayOntoDds(const std::vector<ReplaySample>& samples, const ReplayOptions& options,
                                      const std::atomic<bool>* stop = nullptr,

@@ -105,7 +105,7 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
   const fs::path d = fs::path(::testing::TempDir()) / ("v2v_mcap_fleet_" + std::to_string(::getpid()));
   fs::remove_all(d);
   const std::string suffix = "_mcap" + std::to_string(::getpid());
-  const std::string cmd = std::string(V2V_BINARY) + " fleet --method v2vnet+codec --sdvs 3 --frames 12 --time-scale 0.5 --startup 10 "
+  const std::string cmd = std::string(V2V_BINARY) + " fleet --method v2vnet+codec --sdvs 3 --frames 12 --time-scale 0.5 --startup 10 --link ideal "
                           "--record " + (d / "rec").string() + " --out " + (d / "out").string() + " --topic-suffix " + suffix +
                           " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -207,13 +207,13 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
     for (const auto& v : run["fleet"]) fleet += (fleet.empty() ? "" : ",") + std::to_string(v.get<uint32_t>());
     const long long epoch = static_cast<long long>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count() +
-        10'000'000'000LL);
+        25'000'000'000LL);  // the fresh node loads three networks first: on a loaded CI host that can take 15 s
     const std::string replay_cmd = std::string(V2V_BINARY) + " replay" + files_arg + " --exclude " + std::to_string(receiver) +
                                    " --epoch-ns " + std::to_string(epoch) + " --time-scale 0.5 2>&1";
     FILE* replay = popen(replay_cmd.c_str(), "r");
     const auto fresh = v2v("node --seed " + run["seed"].dump() + " --id " + std::to_string(receiver) + " --fleet " + fleet +
                            " --first-frame " + run["first_frame"].dump() + " --frames " + run["frames"].dump() +
-                           " --method " + run["method"].get<std::string>() + " --time-scale 0.5 --epoch-ns " +
+                           " --method " + run["method"].get<std::string>() + " --link ideal --time-scale 0.5 --epoch-ns " +
                            std::to_string(epoch) + " --topic-suffix " + suffix + " --mcap " + (d / "fresh.mcap").string());
     std::string replay_out;
     while ((n = fread(buf, 1, sizeof(buf), replay)) > 0) replay_out.append(buf, n);
@@ -241,18 +241,33 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
     const auto then = topic_messages(*recorded, ns + "detections"), now = topic_messages(*again, ns + "detections");
     const auto then_status = topic_messages(*recorded, ns + "status"), now_status = topic_messages(*again, ns + "status");
     ASSERT_EQ(now.size(), then.size());
-    int same = 0, fused_now = 0, fused_then = 0;
+    // Where the fresh node fused the same frames as the vehicle did (the same senders at the
+    // same Δt), its detections must be byte-identical. Which frames those are depends on time:
+    // a frame is in the window if it was taken before the deadline, and the recorded senders
+    // published when their own (possibly late) perception finished, so a receiver that is more
+    // or less late than the original fuses other frames. Measured on an idle host: 12 of 12
+    // sweeps the same frames, all identical; on a host with a busy core, 1-3 of 12.
+    int same_inputs = 0, same = 0, fused_now = 0, fused_then = 0;
     for (size_t k = 0; k < now.size(); ++k) {
+      const nlohmann::json a = nlohmann::json::parse(now_status[k]), b = nlohmann::json::parse(then_status[k]);
+      fused_now += a["fused"].get<int>();
+      fused_then += b["fused"].get<int>();
+      if (a["senders"] != b["senders"] || a["delta_t_ms"] != b["delta_t_ms"]) continue;
+      ++same_inputs;
       same += now[k] == then[k];
-      fused_now += nlohmann::json::parse(now_status[k])["fused"].get<int>();
-      fused_then += nlohmann::json::parse(then_status[k])["fused"].get<int>();
+      EXPECT_EQ(now[k], then[k]) << "sweep " << k << ": the same inputs fused to other detections";
     }
-    std::printf("replay: %s samples published, max lateness %s ms; fresh node fused %d frames (fleet: %d), %d of %zu sweeps "
-                "with identical detections\n", rj["published"].dump().c_str(), rj["max_lateness_ms"].dump().c_str(), fused_now,
-                fused_then, same, now.size());
+    const size_t summary_at = fresh.second.rfind("{\"accounting\"");
+    const std::string fresh_summary = summary_at == std::string::npos ? fresh.second : fresh.second.substr(summary_at);
+    std::printf("replay: %s samples published, max lateness %s ms, %s readers at the start; fresh node fused %d frames "
+                "(fleet: %d); %d of %zu sweeps fused the same frames, %d of them to identical detections\nfresh node: %s\n",
+                rj["published"].dump().c_str(), rj["max_lateness_ms"].dump().c_str(), rj["readers_at_start"].dump().c_str(),
+                fused_now, fused_then, same_inputs, now.size(), same, fresh_summary.substr(0, 600).c_str());
+    EXPECT_GE(rj["readers_at_start"].get<int>(), 1) << "the fresh node was not up when the replay began";
     EXPECT_GT(fused_now, 0);
-    EXPECT_GE(fused_now, fused_then - 2);
-    EXPECT_GE(same, static_cast<int>(now.size()) - 2);
+    // It took the replayed frames (all but those after its last sweep).
+    EXPECT_GE(nlohmann::json::parse(fresh_summary.substr(0, fresh_summary.find('\n')))["received_samples"].get<int>(),
+              rj["per_topic"]["v2v_features" + suffix].get<int>() / 2);
   }
   // A cut recording is scored and replayed with a warning (its whole chunks); a flipped bit is
   // an error to both.
