@@ -22,6 +22,9 @@ constexpr const char* kRunSchema =
     R"json({"title":"v2v.Run","description":"what the run was: scenario seed, fleet, frames, method, config",)json"
     R"json("type":"object"})json";
 
+// MCAP times are unsigned: a clock before its epoch records as 0.
+uint64_t McapTime(int64_t ns) { return static_cast<uint64_t>(std::max<int64_t>(ns, 0)); }
+
 }  // namespace
 
 NodeRecorder::~NodeRecorder() = default;
@@ -53,8 +56,8 @@ StatusOr<std::unique_ptr<NodeRecorder>> NodeRecorder::Open(const std::string& pa
 Status NodeRecorder::Sweep(int64_t log_time_ns, const DetectionFrame& fused, const Se2& pose, const ros2::PredictedObjects& objects,
                            const std::string& status_json) {
   const int64_t sweep_start_ns = fused.header.sweep_start_ns;
-  const uint64_t log = static_cast<uint64_t>(std::max<int64_t>(log_time_ns, 0));
-  const uint64_t pub = static_cast<uint64_t>(std::max<int64_t>(sweep_start_ns, 0));
+  const uint64_t log = McapTime(log_time_ns);
+  const uint64_t pub = McapTime(sweep_start_ns);
   const std::string scene = SceneUpdateJson(objects, "vehicle_" + std::to_string(id_) + "/fused");
   const std::string tf = FrameTransformJson(sweep_start_ns, "map", "vehicle_" + std::to_string(id_), pose);
   V2V_RETURN_IF_ERROR(writer_->Write(tf_, sequence_, log, pub, tf.data(), tf.size()));
@@ -74,8 +77,8 @@ Status NodeRecorder::Points(int64_t log_time_ns, int64_t sweep_start_ns, const s
     V2V_ASSIGN_OR_RETURN(points_, writer_->AddChannel(schema, "/" + frame + "/points", "json"));
   }
   const std::string cloud = PointCloudJson(sweep_start_ns, frame, points, max_points);
-  const uint64_t log = static_cast<uint64_t>(std::max<int64_t>(log_time_ns, 0));
-  const uint64_t pub = static_cast<uint64_t>(std::max<int64_t>(sweep_start_ns, 0));
+  const uint64_t log = McapTime(log_time_ns);
+  const uint64_t pub = McapTime(sweep_start_ns);
   return writer_->Write(*points_, points_sequence_++, log, pub, cloud.data(), cloud.size());
 }
 
@@ -85,8 +88,8 @@ Status NodeRecorder::GroundTruth(int64_t log_time_ns, int64_t sweep_start_ns, co
     V2V_ASSIGN_OR_RETURN(truth_, writer_->AddChannel(scene_schema_, "/" + frame + "/ground_truth", "json"));
   }
   const std::string scene = GroundTruthSceneJson(sweep_start_ns, frame, boxes, frame + "/ground_truth");
-  const uint64_t log = static_cast<uint64_t>(std::max<int64_t>(log_time_ns, 0));
-  const uint64_t pub = static_cast<uint64_t>(std::max<int64_t>(sweep_start_ns, 0));
+  const uint64_t log = McapTime(log_time_ns);
+  const uint64_t pub = McapTime(sweep_start_ns);
   return writer_->Write(*truth_, truth_sequence_++, log, pub, scene.data(), scene.size());
 }
 
@@ -109,7 +112,7 @@ Status NodeRecorder::Sample(bool sent, const std::string& dds_topic, int64_t log
     channel = sample_channels_.emplace(std::make_pair(sent, dds_topic), c).first;
   }
   V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, EncodeCdr(m));
-  const uint64_t log = static_cast<uint64_t>(std::max<int64_t>(log_time_ns, 0));
+  const uint64_t log = McapTime(log_time_ns);
   V2V_RETURN_IF_ERROR(writer_->Write(channel->second.id, channel->second.sequence++, log, log, bytes.data(), bytes.size()));
   return Status::Ok();
 }

@@ -46,22 +46,26 @@ std::unique_ptr<SweepProcessor> Synthetic(uint32_t id) {
   return p;
 }
 
-TEST(VehicleNodeInProcessTest, TwoNodesFuseEachOthersFramesEverySweep) {
-  const int sweeps = 12;
-  const int domain = 200 + ::getpid() % 20;
+// Vehicles 1 and 2 on one bus (deliveries dropped with probability `loss`), run to the end in
+// two threads: their summaries.
+std::vector<StatusOr<NodeSummary>> RunTwoNodes(int domain, int sweeps, double loss = 0) {
   const int64_t epoch = SimClock::WallNowNs() + 100'000'000;
   RecordedSensorSource s1 = Sweeps(sweeps, 0), s2 = Sweeps(sweeps, 20);
-  auto n1 = VehicleNode::Create(InProcess(1, domain, epoch), s1, Synthetic(1));
-  auto n2 = VehicleNode::Create(InProcess(2, domain, epoch), s2, Synthetic(2));
-  ASSERT_TRUE(n1.ok()) << n1.status().message();
-  ASSERT_TRUE(n2.ok()) << n2.status().message();
+  auto n1 = VehicleNode::Create(InProcess(1, domain, epoch, loss), s1, Synthetic(1));
+  auto n2 = VehicleNode::Create(InProcess(2, domain, epoch, loss), s2, Synthetic(2));
+  if (!n1.ok() || !n2.ok()) return {n1.ok() ? n2.status() : n1.status()};
   StatusOr<NodeSummary> r2 = InternalError("not run");
   std::thread t2([&] { r2 = (*n2)->Run(); });
-  const StatusOr<NodeSummary> r1 = (*n1)->Run();
+  StatusOr<NodeSummary> r1 = (*n1)->Run();
   t2.join();
-  for (const StatusOr<NodeSummary>* r : {&r1, static_cast<const StatusOr<NodeSummary>*>(&r2)}) {
-    ASSERT_TRUE(r->ok()) << r->status().message();
-    const NodeSummary& s = **r;
+  return {std::move(r1), std::move(r2)};
+}
+
+TEST(VehicleNodeInProcessTest, TwoNodesFuseEachOthersFramesEverySweep) {
+  const int sweeps = 12;
+  for (const StatusOr<NodeSummary>& r : RunTwoNodes(200 + ::getpid() % 20, sweeps)) {
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    const NodeSummary& s = *r;
     EXPECT_EQ(s.sweeps, sweeps);
     EXPECT_EQ(s.sent_frames, static_cast<uint64_t>(sweeps));
     EXPECT_EQ(s.received_samples, static_cast<uint64_t>(sweeps)) << "the other's frames; its own are told apart";
@@ -171,19 +175,11 @@ TEST(VehicleNodeInProcessTest, NothingBeforeTheFirstSweepIsAcceptedSoIdsCannotBe
 // is every frame the other sent (but those lost before the first or after the last it got).
 TEST(VehicleNodeInProcessTest, FramesLostBeforeTheNodeAreCountedUnseen) {
   const int sweeps = 16;
-  const int domain = 290 + ::getpid() % 20;
-  const int64_t epoch = SimClock::WallNowNs() + 100'000'000;
-  RecordedSensorSource s1 = Sweeps(sweeps, 0), s2 = Sweeps(sweeps, 20);
-  auto n1 = VehicleNode::Create(InProcess(1, domain, epoch, 0.3), s1, Synthetic(1));
-  auto n2 = VehicleNode::Create(InProcess(2, domain, epoch, 0.3), s2, Synthetic(2));
-  ASSERT_TRUE(n1.ok() && n2.ok());
-  StatusOr<NodeSummary> r2 = InternalError("not run");
-  std::thread t2([&] { r2 = (*n2)->Run(); });
-  const StatusOr<NodeSummary> r1 = (*n1)->Run();
-  t2.join();
-  for (const StatusOr<NodeSummary>* r : {&r1, static_cast<const StatusOr<NodeSummary>*>(&r2)}) {
-    ASSERT_TRUE(r->ok()) << r->status().message();
-    const NodeSummary& s = **r;
+  const std::vector<StatusOr<NodeSummary>> runs = RunTwoNodes(290 + ::getpid() % 20, sweeps, 0.3);
+  ASSERT_EQ(runs.size(), 2u) << runs[0].status().message();
+  for (const StatusOr<NodeSummary>& r : runs) {
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    const NodeSummary& s = *r;
     EXPECT_LT(s.received_samples, static_cast<uint64_t>(sweeps));
     EXPECT_GT(s.accounting.unseen, 0u) << NodeSummaryToJson(s);
     EXPECT_LE(s.received_samples + s.accounting.unseen, static_cast<uint64_t>(sweeps));
