@@ -93,6 +93,7 @@ struct NodeArgs {
   LinkArgs link;
   std::string metrics;
   std::string topic_suffix;
+  std::string writer_registry;
   std::string dds_config;
   std::string secure;  // fleet PKI directory (deploy/security/make_fleet_pki.sh)
   int domain = 0;
@@ -197,6 +198,7 @@ void RunNode(const GlobalOptions& g, const NodeArgs& a, CLI::App* cmd) {
   o.link.seed = a.seed;
   o.metrics_path = a.metrics;
   o.topic_suffix = a.topic_suffix;
+  o.writer_registry_dir = a.writer_registry;
   o.ros2_objects_topic = a.ros2_objects;
   o.mcap_path = a.mcap;
   if (!a.mcap.empty()) {  // what `v2v score --mcap` needs to rebuild the scenario and its ground truth
@@ -261,6 +263,9 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     a->link.Add(cmd);
     cmd->add_option("--metrics", a->metrics, "JSON-lines metrics file");
     cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates runs)");
+    cmd->add_option("--writer-registry", a->writer_registry, "a directory the fleet's nodes share: name this node's DDS writers there "
+                    "and accept each --fleet id only from the writers its file names (`v2v fleet` passes OUT/writers; "
+                    "default: ids bind to the first writer accepted)");
     cmd->add_option("--dds-config", a->dds_config, "vendor XML (default: the built-in loopback config, deploy/dds/)")->check(CLI::ExistingFile);
     cmd->add_option("--domain", a->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
     cmd->add_option("--ros2-objects", a->ros2_objects, "also publish the fused objects as Autoware PredictedObjects on this ROS 2 "

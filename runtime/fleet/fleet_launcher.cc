@@ -83,6 +83,12 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   std::string fleet_list;
   for (size_t i = 0; i < o.sdvs.size(); ++i) fleet_list += (i ? "," : "") + std::to_string(o.sdvs[i]);
 
+  // Each node names its writers here and accepts its peers' ids from those only (writer_registry.h);
+  // an earlier run's files would name writers that no longer exist.
+  const std::string registry = (fs::path(o.out_dir) / "writers").string();
+  fs::remove_all(registry, ec);
+  if (ec) return IoError("fleet: cannot clear " + registry + ": " + ec.message());
+
   FleetReport report;
   for (size_t i = 0; i < o.sdvs.size(); ++i) {
     const uint32_t id = o.sdvs[i];
@@ -99,6 +105,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                              std::to_string(o.rate_scale), "--metrics",
                              (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".jsonl")).string()});
     if (!o.topic_suffix.empty()) args.insert(args.end(), {"--topic-suffix", o.topic_suffix});
+    args.insert(args.end(), {"--writer-registry", registry});
     if (o.ros2_objects) args.insert(args.end(), {"--ros2-objects", Ros2ObjectsTopic(o.topic_suffix, id)});
     if (!o.record_dir.empty())
       args.insert(args.end(), {"--mcap", (fs::path(o.record_dir) / ("vehicle_" + std::to_string(id) + ".mcap")).string()});

@@ -7,15 +7,22 @@
 // counted. Per binding it also counts the writer's sequence numbers that never arrived.
 //
 // Plain DDS cannot authenticate a writer: one that speaks for an id before its vehicle does
-// wins it (and the vehicle's frames are then the conflicts). DDS Security's partitions close
-// that (runtime/transport/security.h: identity_mismatch). Writer id 0 (a transport that names
-// no writer) is never bound. Header-only: a map lookup per sample.
+// would win it (and the vehicle's frames would be the conflicts). Pin closes that where the
+// sender's writers are known from a trusted channel (runtime/node/writer_registry.h: the
+// fleet's directory): a pinned id is spoken for by its named writers only, on every topic,
+// never released, and a first-come binding of another writer is dropped. DDS Security's
+// partitions close it without a shared directory and against forged GUIDs
+// (runtime/transport/security.h: identity_mismatch). Writer id 0 (a transport that names no
+// writer) is never bound. Header-only: a map lookup per sample.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
+#include <iterator>
 #include <map>
+#include <set>
 #include <utility>
+#include <vector>
 
 namespace v2v::runtime {
 
@@ -26,6 +33,7 @@ class SenderBindings {
   // Whether `writer` may not speak for `sender` on topic `topic` at `now_ns`.
   bool Conflicts(uint32_t sender, int topic, uint64_t writer, int64_t now_ns) const {
     if (writer == 0) return false;
+    if (auto p = pinned_.find(sender); p != pinned_.end()) return p->second.count(writer) == 0;
     auto it = bound_.find({sender, topic});
     return it != bound_.end() && it->second.writer != writer && now_ns - it->second.last_ns < release_ns_;
   }
@@ -42,6 +50,16 @@ class SenderBindings {
     }
     b.last_ns = std::max(now_ns, b.last_ns);
   }
+
+  // Only `writers` speak for `sender` from now on (replaces an earlier pin).
+  void Pin(uint32_t sender, const std::vector<uint64_t>& writers) {
+    pinned_[sender] = std::set<uint64_t>(writers.begin(), writers.end());
+    for (auto it = bound_.begin(); it != bound_.end();) {
+      const bool stranger = it->first.first == sender && pinned_[sender].count(it->second.writer) == 0;
+      it = stranger ? bound_.erase(it) : std::next(it);
+    }
+  }
+  bool Pinned(uint32_t sender) const { return pinned_.count(sender) > 0; }
 
   // Any sample for `sender` on `topic`: from its bound writer, a seq that jumps ahead by more
   // than one leaves numbers that never reached the node (lost or overwritten in DDS before it
@@ -66,6 +84,7 @@ class SenderBindings {
   };
   int64_t release_ns_;
   std::map<std::pair<uint32_t, int>, Binding> bound_;
+  std::map<uint32_t, std::set<uint64_t>> pinned_;
   uint64_t rebinds_ = 0, unseen_ = 0;
 };
 

@@ -10,6 +10,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <ctime>
 #include <optional>
 #include <queue>
 #include <thread>
@@ -25,6 +26,7 @@
 #include "runtime/node/plausibility.h"
 #include "runtime/node/rate_limiter.h"
 #include "runtime/node/sender_bindings.h"
+#include "runtime/node/writer_registry.h"
 #include "runtime/node/sequence_claims.h"
 #include "runtime/sim_clock.h"
 
@@ -97,6 +99,9 @@ struct VehicleNode::Impl {
   bool secure = false;  // DDS Security: every frame must come from its sender's own partition
   SenderPlausibility plausibility;
   SenderBindings bindings;
+  std::optional<WriterRegistry> registry;  // NodeOptions::writer_registry_dir
+  size_t peers_unpinned = 0;
+  int64_t next_pin_check_ns = 0;  // wall
   int64_t run_start_ns = std::numeric_limits<int64_t>::min();  // the first scheduled sweep's start (a live sensor: none)
   SequenceClaims claims;
   std::map<std::pair<uint32_t, uint64_t>, AnyMessage> pending;
@@ -162,8 +167,8 @@ struct VehicleNode::Impl {
   // At most kMaxBatches takes per call, so that a flood cannot keep the node from its
   // next event: WaitUntil checks the clock between calls.
   static constexpr int kMaxBatches = 4;
-  // The rate limiter's key for a sample: the DDS writer it came from (writer ids are per
-  // reader, so the reader's index goes in too); the claimed sender id only where a
+  // The rate limiter's key for a sample: the DDS writer it came from (its GUID, and
+  // the reader's index: one budget per topic); the claimed sender id only where a
   // transport reports no writer.
   static uint64_t SourceKey(int reader_index, const SampleInfo& info, uint32_t sender) {
     if (info.writer_id == 0) return (uint64_t{1} << 63) | sender;
@@ -245,7 +250,25 @@ struct VehicleNode::Impl {
     if (recorder) KeepRecording(recorder->Sample(sent, topic, clock.NowNs(), m));
   }
 
+  // Peers' writers from the fleet's registry, pinned as soon as their files are there (looked
+  // for at most every 100 ms while some are missing).
+  void PinPeers() {
+    if (!registry || peers_unpinned == 0 || SimClock::WallNowNs() < next_pin_check_ns) return;
+    next_pin_check_ns = SimClock::WallNowNs() + 100'000'000;
+    peers_unpinned = 0;
+    for (uint32_t peer : o.fleet) {
+      if (peer == o.id || bindings.Pinned(peer)) continue;
+      if (auto writers = registry->Lookup(peer)) {
+        bindings.Pin(peer, *writers);
+        ++summary.pinned_senders;
+      } else {
+        ++peers_unpinned;
+      }
+    }
+  }
+
   void Ingest() {
+    PinPeers();
     const double c0 = ThreadCpuMs();
     IngestFrom(*feature_reader, 0);
     IngestFrom(*lidar_reader, 1);
@@ -465,6 +488,11 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
   V2V_ASSIGN_OR_RETURN(impl->shared_writer, tr.CreateWriter(TopicKind::kDetectionFrame, shared, wq));
   V2V_ASSIGN_OR_RETURN(impl->shared_reader, tr.CreateReader(TopicKind::kDetectionFrame, shared, rq));
   V2V_ASSIGN_OR_RETURN(impl->detection_writer, tr.CreateWriter(TopicKind::kDetectionFrame, detections, wq));
+  if (!options.writer_registry_dir.empty()) {
+    impl->registry.emplace(options.writer_registry_dir, std::time(nullptr));
+    V2V_RETURN_IF_ERROR(impl->registry->Publish(options.id, {impl->feature_writer->Id(), impl->lidar_writer->Id(), impl->shared_writer->Id()}));
+    impl->peers_unpinned = options.fleet.size();
+  }
   if (!options.ros2_objects_topic.empty()) {
     V2V_ASSIGN_OR_RETURN(impl->ros2_objects_writer, tr.CreateWriter(TopicKind::kRos2PredictedObjects,
                                                                     DdsTopicOfRos2(options.ros2_objects_topic),
@@ -556,6 +584,7 @@ std::string NodeSummaryToJson(const NodeSummary& s) {
   for (const auto& [name, n] : s.sensor_rejected) sensor[name] = n;
   j["sensor_rejected"] = sensor;
   j["sender_rebinds"] = s.sender_rebinds;
+  j["pinned_senders"] = s.pinned_senders;
   if (!s.record_error.empty()) j["record_error"] = s.record_error;
   const SampleAccounting& a = s.accounting;
   j["accounting"] = {{"own_samples", a.own_samples}, {"received", a.received}, {"rejected", a.rejected},

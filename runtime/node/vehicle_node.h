@@ -42,6 +42,10 @@ struct NodeOptions {
   Vendor vendor = Vendor::kCyclone;
   TransportOptions transport;
   std::string topic_suffix;        // appended to topic names (isolates test runs)
+  // A directory the fleet's nodes share (runtime/node/writer_registry.h): this node names its
+  // writers there and pins each id of `fleet` to the writers its file names. Empty: ids bind
+  // first-come (sender_bindings.h).
+  std::string writer_registry_dir;
   LinkOptions link;             // receiver id and seed are set by the node
   WindowOptions window{200'000'000, 300'000'000};
   ValidationLimits limits;
@@ -106,6 +110,7 @@ struct NodeSummary {
   std::vector<std::pair<std::string, uint64_t>> fuse_rejected;    // inputs the processor dropped
   std::vector<std::pair<std::string, uint64_t>> sensor_rejected;  // own sensor input the source refused
   std::string record_error;  // why the MCAP recording stopped, if it did
+  uint64_t pinned_senders = 0;  // fleet peers pinned to their named writers (writer_registry.h)
   uint64_t sender_rebinds = 0;  // sender ids taken over by a new writer after their writer fell silent (sender_bindings.h)
   SampleAccounting accounting;
   bool stopped_early = false;

@@ -119,8 +119,12 @@ void Borrow(Seq* s, const std::vector<T>& v) {
 
 class CycloneWriter final : public Writer {
  public:
-  CycloneWriter(dds_entity_t writer, TopicKind kind) : writer_(writer), kind_(kind) {}
+  CycloneWriter(dds_entity_t writer, TopicKind kind) : writer_(writer), kind_(kind) {
+    dds_guid_t g;
+    if (dds_get_guid(writer_, &g) == DDS_RETCODE_OK) id_ = WriterIdOfGuid(g.v);
+  }
   ~CycloneWriter() override { dds_delete(writer_); }
+  uint64_t Id() const override { return id_; }
 
   Status Publish(const AnyMessage& m) override {
     if (KindOf(m) != kind_) return InvalidArgumentError("message type does not match the writer's topic");
@@ -184,6 +188,7 @@ class CycloneWriter final : public Writer {
  private:
   dds_entity_t writer_;
   TopicKind kind_;
+  uint64_t id_ = 0;
 };
 
 class CycloneReader final : public Reader {
@@ -213,8 +218,9 @@ class CycloneReader final : public Reader {
         if (!infos[i].valid_data) continue;
         Received r;
         r.info.source_timestamp_ns = infos[i].source_timestamp;
-        r.info.writer_id = infos[i].publication_handle;
-        r.info.writer_partition = WriterPartition(infos[i].publication_handle);
+        const MatchedWriter& w = Matched(infos[i].publication_handle);
+        r.info.writer_id = w.id;
+        r.info.writer_partition = w.partition;
         r.message = Convert(samples[i]);
         out->push_back(std::move(r));
         ++taken;
@@ -243,25 +249,30 @@ class CycloneReader final : public Reader {
   }
 
  private:
-  // From the matched publication's discovery data, cached per writer.
-  const std::string& WriterPartition(dds_instance_handle_t handle) {
-    auto it = partitions_.find(handle);
-    if (it != partitions_.end()) return it->second;
+  // A matched writer's id and first partition, from discovery (cached per handle).
+  struct MatchedWriter {
+    uint64_t id = 0;
     std::string partition;
+  };
+  const MatchedWriter& Matched(dds_instance_handle_t handle) {
+    auto it = matched_.find(handle);
+    if (it != matched_.end()) return it->second;
+    MatchedWriter w;
     if (dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader_, handle)) {
+      w.id = WriterIdOfGuid(ep->key.v);
       uint32_t n = 0;
       char** names = nullptr;
       if (ep->qos != nullptr && dds_qget_partition(ep->qos, &n, &names)) {
-        if (n > 0 && names[0] != nullptr) partition = names[0];
+        if (n > 0 && names[0] != nullptr) w.partition = names[0];
         for (uint32_t k = 0; k < n; ++k) dds_free(names[k]);
         dds_free(names);
       }
       dds_builtintopic_free_endpoint(ep);
     } else {
-      return empty_;  // not matched (any more): do not cache
+      return unmatched_;  // not matched (any more): do not cache
     }
-    if (partitions_.size() > 4096) partitions_.clear();  // bounded under writer churn
-    return partitions_.emplace(handle, std::move(partition)).first->second;
+    if (matched_.size() > 4096) matched_.clear();  // bounded under writer churn
+    return matched_.emplace(handle, std::move(w)).first->second;
   }
 
   AnyMessage Convert(const void* sample) const {
@@ -308,8 +319,8 @@ class CycloneReader final : public Reader {
   }
 
   dds_entity_t reader_;
-  std::unordered_map<dds_instance_handle_t, std::string> partitions_;
-  const std::string empty_;
+  std::unordered_map<dds_instance_handle_t, MatchedWriter> matched_;
+  const MatchedWriter unmatched_;
   dds_entity_t waitset_ = 0;
   dds_entity_t condition_ = 0;
   TopicKind kind_;

@@ -79,6 +79,11 @@ std::string GuidKey(const eprosima::fastrtps::rtps::GUID_t& guid) {
   return key;
 }
 
+uint64_t WriterId(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  const std::string key = GuidKey(guid);
+  return WriterIdOfGuid(reinterpret_cast<const uint8_t*>(key.data()));
+}
+
 // Writer GUID -> first partition, from discovery (Fast DDS 2.9 has no
 // get_matched_publication_data); read by the readers of the same participant.
 class PartitionDirectory final : public dds::DomainParticipantListener {
@@ -106,8 +111,10 @@ class PartitionDirectory final : public dds::DomainParticipantListener {
 
 class FastWriter final : public Writer {
  public:
-  FastWriter(dds::Publisher* pub, dds::DataWriter* w, TopicKind kind) : pub_(pub), writer_(w), kind_(kind) {}
+  FastWriter(dds::Publisher* pub, dds::DataWriter* w, TopicKind kind)
+      : pub_(pub), writer_(w), kind_(kind), id_(WriterId(w->guid())) {}
   ~FastWriter() override { pub_->delete_datawriter(writer_); }
+  uint64_t Id() const override { return id_; }
 
   Status Publish(const AnyMessage& m) override {
     if (KindOf(m) != kind_) return InvalidArgumentError("message type does not match the writer's topic");
@@ -154,6 +161,7 @@ class FastWriter final : public Writer {
   dds::Publisher* pub_;
   dds::DataWriter* writer_;
   TopicKind kind_;
+  uint64_t id_;
 };
 
 class FastReader final : public Reader {
@@ -182,7 +190,7 @@ class FastReader final : public Reader {
       if (!info.valid_data) continue;
       r.info.source_timestamp_ns = info.source_timestamp.to_ns();
       const std::string key = GuidKey(info.sample_identity.writer_guid());
-      r.info.writer_id = std::hash<std::string>()(key);
+      r.info.writer_id = WriterId(info.sample_identity.writer_guid());
       r.info.writer_partition = partitions_->Lookup(key);
       out->push_back(std::move(r));
       ++taken;

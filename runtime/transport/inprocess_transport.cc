@@ -78,6 +78,8 @@ class InProcessWriter final : public Writer {
     bus_->writers.erase(bus_->writers.find({topic_, partition_}));
   }
 
+  uint64_t Id() const override { return id_; }
+
   Status Publish(const AnyMessage& m) override {
     if (KindOf(m) != kind_) return InvalidArgumentError("message type does not match the writer's topic");
     const int64_t now = SimClock::WallNowNs();

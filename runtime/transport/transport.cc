@@ -14,6 +14,12 @@ const char* VendorName(Vendor v) {
   return "unknown";
 }
 
+uint64_t WriterIdOfGuid(const uint8_t guid[16]) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (int i = 0; i < 16; ++i) h = (h ^ guid[i]) * 0x100000001b3ull;
+  return h == 0 ? 1 : h;
+}
+
 StatusOr<Vendor> ParseVendor(const std::string& name) {
   if (name == "cyclone") return Vendor::kCyclone;
   if (name == "fastdds") return Vendor::kFastDds;

@@ -30,11 +30,18 @@ StatusOr<Vendor> ParseVendor(const std::string& name);  // "cyclone" | "fastdds"
 
 struct SampleInfo {
   int64_t source_timestamp_ns = 0;  // writer's clock (unix ns), from DDS
-  uint64_t writer_id = 0;           // stable per remote writer within this reader
+  // The writer's id: WriterIdOfGuid of its RTPS GUID, the Writer::Id() it reports on its own
+  // side, in either vendor (in-process: the bus's number); 0 when the transport names none.
+  uint64_t writer_id = 0;
   // The matched writer's first partition, from discovery ("" when it has none). Under DDS
   // Security the writer's permissions were checked against it (see security.h).
   std::string writer_partition;
 };
+
+// A writer's 16-byte RTPS GUID (prefix, then entity id, wire order) as a 64-bit id: FNV-1a,
+// never 0. A node names its writers by these ids to the peers that pin them
+// (runtime/node/writer_registry.h).
+uint64_t WriterIdOfGuid(const uint8_t guid[16]);
 
 struct Received {
   AnyMessage message;
@@ -55,6 +62,8 @@ class Writer {
   // kInternal with the vendor's code otherwise.
   virtual Status Publish(const AnyMessage& message) = 0;
   virtual EndpointStatus GetStatus() = 0;
+  // The writer_id its samples carry at every reader (SampleInfo::writer_id).
+  virtual uint64_t Id() const = 0;
 };
 
 class Reader {

@@ -40,5 +40,5 @@ gtest_discover_tests(secure_fleet_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS in
 v2v_add_gtest(ros2_sensor_input_test UNIT ros2_sensor_input_test.cc dds_sensor_source_test.cc)
 target_link_libraries(ros2_sensor_input_test PRIVATE v2v_node)
 
-v2v_add_gtest(vehicle_node_test UNIT vehicle_node_test.cc vehicle_node_inprocess_test.cc foxglove_scene_test.cc)
+v2v_add_gtest(vehicle_node_test UNIT vehicle_node_test.cc vehicle_node_inprocess_test.cc writer_registry_test.cc foxglove_scene_test.cc)
 target_link_libraries(vehicle_node_test PRIVATE v2v_node v2v_mcap OpenSSL::Crypto nlohmann_json::nlohmann_json)

@@ -129,10 +129,13 @@ TEST(FleetTest, ClockSkewIsHandledByValidationAndTheWindow) {
 }
 
 // A flooding publisher replays every frame it hears 100 times (new sequence numbers, 1 KB
-// payloads with a valid CRC, valid in every other respect) from its own writer: the receivers
-// bound each sender id to the sender's writer, so every copy is an identity_conflict (nothing
-// is rate-limited), they fuse as many frames per sweep as in a clean run, and their
-// deadline misses stay within 1 point of it.
+// payloads with a valid CRC, valid in every other respect) from its own writer: the fleet's
+// nodes named their writers (OUT/writers, writer_registry.h), so each receiver pinned every
+// sender id to the sender's writers and every copy is an identity_conflict (nothing is
+// rate-limited) — even where the flood pushed a sender's first frame out of a reader's history
+// before the node took it (first-come binding then gave the id to the flooder: CI, a loaded
+// host, 7834 copies rate-limited). The receivers fuse as many frames per sweep as in a clean
+// run, and their deadline misses stay within 1 point of it.
 // (With the full 30 KB payloads the flood is 270 MB/s of loopback traffic, which saturates
 // a 2-core host by itself: docs/fleet.md.)
 TEST(FleetTest, AFloodOfSpoofedCopiesIsRefusedAndCostsTheFleetNothing) {
@@ -198,7 +201,10 @@ TEST(FleetTest, AFloodOfSpoofedCopiesIsRefusedAndCostsTheFleetNothing) {
   EXPECT_GE(flooded["totals"]["fused_per_sweep"].get<double>(), 0.9 * clean["totals"]["fused_per_sweep"].get<double>())
       << "measured: the same (1.975 of 2 both ways); 10 % slack for a loaded host";
   EXPECT_LE(flooded["totals"]["deadline_miss_rate"].get<double>(), clean["totals"]["deadline_miss_rate"].get<double>() + 0.01);
-  for (const auto& n : flooded["nodes"]) EXPECT_EQ(n["summary"]["sweeps"].get<int>(), 40);
+  for (const auto& n : flooded["nodes"]) {
+    EXPECT_EQ(n["summary"]["sweeps"].get<int>(), 40);
+    EXPECT_EQ(n["summary"]["pinned_senders"].get<int>(), 2) << "both peers' writers named in OUT/writers";
+  }
 }
 
 // The launcher dies without cleaning up (SIGKILL): its node processes must not outlive it.

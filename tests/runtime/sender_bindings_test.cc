@@ -38,5 +38,25 @@ TEST(SenderBindingsTest, NumbersABoundWriterSkippedAreCountedUnseen) {
   EXPECT_EQ(b.unseen(), 5u);
 }
 
+TEST(SenderBindingsTest, APinnedIdIsSpokenForByItsNamedWritersOnlyAndNeverReleased) {
+  SenderBindings b(1'000'000'000);
+  b.Accepted(5, 0, 99, 0);  // a stranger was first
+  EXPECT_TRUE(b.Conflicts(5, 0, 11, 10));
+  b.Pin(5, {11, 12});
+  EXPECT_TRUE(b.Pinned(5));
+  EXPECT_FALSE(b.Pinned(6));
+  EXPECT_FALSE(b.Conflicts(5, 0, 11, 20)) << "the pin drops the stranger's first-come binding";
+  EXPECT_FALSE(b.Conflicts(5, 1, 12, 20)) << "any named writer, on any topic";
+  EXPECT_TRUE(b.Conflicts(5, 0, 99, 20));
+  EXPECT_TRUE(b.Conflicts(5, 2, 98, 20)) << "an unbound topic too";
+  EXPECT_TRUE(b.Conflicts(5, 0, 99, 50'000'000'000)) << "never released";
+  EXPECT_FALSE(b.Conflicts(5, 0, 0, 20)) << "a transport naming no writer: nothing to check";
+  // The named writer's numbering is still followed.
+  b.Accepted(5, 0, 11, 30);
+  for (uint64_t seq : {1, 2, 5}) b.Observe(5, 0, 11, seq);
+  EXPECT_EQ(b.unseen(), 2u);
+  EXPECT_EQ(b.rebinds(), 0u);
+}
+
 }  // namespace
 }  // namespace v2v::runtime

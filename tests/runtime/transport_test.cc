@@ -110,6 +110,9 @@ TEST_P(TransportTest, FeatureFrameRoundTripsEveryField) {
   EXPECT_EQ(f.bitstream, sent.bitstream);
   EXPECT_GT(got[0].info.source_timestamp_ns, 0);
   EXPECT_NE(got[0].info.writer_id, 0u);
+  // The id is the writer's GUID, the same on both sides in either vendor (writer_registry.h).
+  EXPECT_EQ(got[0].info.writer_id, writer_->Id()) << "writer " << VendorName(GetParam().writer) << ", reader "
+                                                   << VendorName(GetParam().reader);
 }
 
 // The production profile (best effort: the radio has no ACKs). Loopback UDP may in rare

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include "runtime/node/vehicle_node.h"
@@ -84,13 +86,17 @@ TEST(VehicleNodeInProcessTest, TwoNodesFuseEachOthersFramesEverySweep) {
 // a duplicate), seqs far ahead (pushing the window), and jumps across the map. Vehicle 2's
 // writer was bound by its first frame, so every forgery is an identity_conflict, judged before
 // anything it could spend: vehicle 1 fuses all of vehicle 2's frames, as in the run without it.
-enum class Attack { kNone, kSpoofBound, kPreStart };
+// kSpoofFirst: after the first sweep starts, before vehicle 2's first frame (sent at its end).
+enum class Attack { kNone, kSpoofBound, kPreStart, kSpoofFirst };
 
-StatusOr<NodeSummary> RunPair(int domain, Attack attack, int sweeps, uint64_t* forged) {
+// `registry`: a directory where the nodes name their writers (NodeOptions::writer_registry_dir).
+StatusOr<NodeSummary> RunPair(int domain, Attack attack, int sweeps, uint64_t* forged, const std::string& registry = "") {
   const int64_t epoch = SimClock::WallNowNs() + 100'000'000;
   RecordedSensorSource s1 = Sweeps(sweeps, 0), s2 = Sweeps(sweeps, 20);
-  auto n1 = VehicleNode::Create(InProcess(1, domain, epoch), s1, Synthetic(1));
-  auto n2 = VehicleNode::Create(InProcess(2, domain, epoch), s2, Synthetic(2));
+  NodeOptions o1 = InProcess(1, domain, epoch), o2 = InProcess(2, domain, epoch);
+  o1.writer_registry_dir = o2.writer_registry_dir = registry;
+  auto n1 = VehicleNode::Create(o1, s1, Synthetic(1));
+  auto n2 = VehicleNode::Create(o2, s2, Synthetic(2));
   if (!n1.ok()) return n1.status();
   if (!n2.ok()) return n2.status();
   TransportOptions to;
@@ -114,6 +120,20 @@ StatusOr<NodeSummary> RunPair(int domain, Attack attack, int sweeps, uint64_t* f
         f.crc32c = Crc32c(f.bitstream.data(), f.bitstream.size());
         if ((*writer)->Publish(f).ok()) ++*forged;
         clock.SleepUntil(clock.NowNs() + 10'000'000);
+      }
+      return;
+    }
+    if (attack == Attack::kSpoofFirst) {  // vehicle 2's sweep 0, plausible, before vehicle 2 sends it at 250 ms
+      clock.SleepUntil(215'000'000);
+      for (int i = 0; i < 3; ++i) {
+        FeatureFrame f = std::get<FeatureFrame>(*SyntheticProcessor(800).Produce(0, 0));
+        f.header.sender_id = 2;
+        f.header.seq = static_cast<uint64_t>(i);
+        f.header.sweep_start_ns = 200'000'000 - 50'000'000 * (2 - i);
+        f.header.pose = {20.0 + 0.5 * (i - 2), 0, 0, 1, 0, 0, 0};
+        f.crc32c = Crc32c(f.bitstream.data(), f.bitstream.size());
+        if ((*writer)->Publish(f).ok()) ++*forged;
+        clock.SleepUntil(clock.NowNs() + 5'000'000);
       }
       return;
     }
@@ -168,6 +188,30 @@ TEST(VehicleNodeInProcessTest, NothingBeforeTheFirstSweepIsAcceptedSoIdsCannotBe
   EXPECT_EQ(attacked->rejects.by_reason[static_cast<size_t>(RejectReason::kBeforeStart)], forged) << NodeSummaryToJson(*attacked);
   EXPECT_EQ(attacked->rejects.Rejected(), forged) << "nothing genuine rejected";
   EXPECT_EQ(attacked->fused_frames, static_cast<uint64_t>(sweeps)) << NodeSummaryToJson(*attacked);
+}
+
+// A spoofer speaking for vehicle 2 before vehicle 2 does: on a plain bus the first writer wins
+// the id and the genuine frames are the conflicts — unless the nodes named their writers in a
+// shared registry (writer_registry.h), which pins vehicle 2's id to vehicle 2's writers.
+TEST(VehicleNodeInProcessTest, ASpooferThatSpeaksFirstWinsTheIdUnlessTheFleetNamedItsWriters) {
+  const int sweeps = 12;
+  uint64_t forged_open = 0, forged_pinned = 0;
+  const std::string dir = ::testing::TempDir() + "/writers_" + std::to_string(::getpid());
+  const auto open = RunPair(310 + ::getpid() % 20, Attack::kSpoofFirst, sweeps, &forged_open);
+  const auto pinned = RunPair(330 + ::getpid() % 20, Attack::kSpoofFirst, sweeps, &forged_pinned, dir);
+  ASSERT_TRUE(open.ok()) << open.status().message();
+  ASSERT_TRUE(pinned.ok()) << pinned.status().message();
+  EXPECT_EQ(forged_open, 3u);
+  EXPECT_EQ(forged_pinned, 3u);
+  EXPECT_LT(open->fused_frames, static_cast<uint64_t>(sweeps) / 2) << "first come: " << NodeSummaryToJson(*open);
+  EXPECT_GT(open->rejects.by_reason[static_cast<size_t>(RejectReason::kIdentityConflict)], 5u) << "vehicle 2's own frames";
+  std::printf("vehicle 1 fused %llu of %d of vehicle 2's frames first-come, %llu pinned\n",
+              static_cast<unsigned long long>(open->fused_frames), sweeps, static_cast<unsigned long long>(pinned->fused_frames));
+  EXPECT_EQ(pinned->pinned_senders, 1u);
+  EXPECT_EQ(pinned->fused_frames, static_cast<uint64_t>(sweeps)) << NodeSummaryToJson(*pinned);
+  EXPECT_EQ(pinned->rejects.by_reason[static_cast<size_t>(RejectReason::kIdentityConflict)], forged_pinned) << NodeSummaryToJson(*pinned);
+  EXPECT_EQ(pinned->rejects.Rejected(), forged_pinned) << "nothing genuine rejected";
+  std::filesystem::remove_all(dir);
 }
 
 // Samples DDS loses before the node takes them reach no reject counter; the senders' numbering
