@@ -30,7 +30,7 @@ const char* RejectReasonName(RejectReason r) {
       "none", "too_large", "empty_payload", "bad_version", "unknown_codec", "bad_shape", "bad_crc",
       "non_finite_pose", "pose_out_of_bounds", "from_future", "too_old", "unknown_sender", "own_message", "rate_limited",
       "non_monotonic", "implausible_motion", "identity_mismatch", "duplicate", "identity_conflict",
-      "before_start"};
+      "before_start", "off_period"};
   const size_t i = static_cast<size_t>(r);
   return i < kNumRejectReasons ? kNames[i] : "unknown";
 }

@@ -36,8 +36,9 @@ enum class RejectReason : uint8_t {
   kDuplicate = 17,         // a (sender, seq) already taken: the first sample wins (runtime/node/sequence_claims.h)
   kIdentityConflict = 18,  // another DDS writer speaks for this sender (runtime/node/sender_bindings.h)
   kBeforeStart = 19,       // taken before the receiver's first sweep: no fleet frame exists yet
+  kOffPeriod = 20,         // newer seq, sweep start not on the sender's period grid (runtime/node/plausibility.h)
 };
-constexpr int kNumRejectReasons = 20;
+constexpr int kNumRejectReasons = 21;
 const char* RejectReasonName(RejectReason r);
 
 struct ValidationLimits {

@@ -208,6 +208,7 @@ struct VehicleNode::Impl {
           const Plausibility p = plausibility.Judge(h);
           if (p == Plausibility::kNonMonotonic) why = RejectReason::kNonMonotonic;
           if (p == Plausibility::kImplausibleMotion) why = RejectReason::kImplausibleMotion;
+          if (p == Plausibility::kOffPeriod) why = RejectReason::kOffPeriod;
         }
         // First wins: a replay or forged copy of a taken (sender, seq) never replaces it, and
         // costs neither the link model nor the sender's rate budget; the seq is taken only
@@ -456,6 +457,7 @@ StatusOr<std::unique_ptr<VehicleNode>> VehicleNode::Create(const NodeOptions& op
   impl->o.limits.known_senders = std::set<uint32_t>(options.fleet.begin(), options.fleet.end());
   impl->sensor = &sensor;
   impl->period_ns = sensor.SweepPeriodNs();
+  impl->plausibility = SenderPlausibility(70.0, 5.0, impl->period_ns);  // a fleet shares one sweep rate
   impl->o.limits.max_age_ns = std::max(impl->o.limits.max_age_ns, options.window.max_age_ns + impl->period_ns);
   impl->processor = std::move(processor);
   impl->window = FusionWindow<AnyMessage>(options.window);

@@ -8,6 +8,10 @@ idlc_generate(TARGET idl_only_cyclone_types FILES ${V2V_IDL})
 add_executable(idl_listener_cyclone idl_listener_cyclone.c)
 target_link_libraries(idl_listener_cyclone PRIVATE idl_only_cyclone_types CycloneDDS::ddsc)
 
+# A rogue participant of the same kind: forgeries of each attack class (issue 25) on a fleet's topic.
+add_executable(idl_attacker_cyclone idl_attacker_cyclone.cpp)
+target_link_libraries(idl_attacker_cyclone PRIVATE idl_only_cyclone_types CycloneDDS::ddsc Boost::headers)
+
 set(IDL_ONLY_FASTDDS_DIR ${CMAKE_CURRENT_BINARY_DIR}/fastdds)
 set(IDL_ONLY_FASTDDS_SOURCES ${IDL_ONLY_FASTDDS_DIR}/v2v_messages.cxx ${IDL_ONLY_FASTDDS_DIR}/v2v_messagesPubSubTypes.cxx)
 add_custom_command(
@@ -31,14 +35,15 @@ target_link_libraries(ros2_sensor_player_fastdds PRIVATE v2v_ros2_idl_fastdds)
 add_executable(ros2_listener_fastdds ros2_listener_fastdds.cpp)
 target_link_libraries(ros2_listener_fastdds PRIVATE v2v_ros2_idl_fastdds)
 
-add_executable(dds_stack_test dds_stack_test.cc)
-target_link_libraries(dds_stack_test PRIVATE GTest::gtest_main)
+add_executable(dds_stack_test dds_stack_test.cc attack_suite_test.cc)
+target_link_libraries(dds_stack_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(dds_stack_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dds_stack_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}" V2V_BINARY="$<TARGET_FILE:v2v>"
   CYCLONE_LISTENER="$<TARGET_FILE:idl_listener_cyclone>" FASTDDS_LISTENER="$<TARGET_FILE:idl_listener_fastdds>"
   ROS2_CYCLONE_LISTENER="$<TARGET_FILE:ros2_listener_cyclone>" ROS2_FASTDDS_LISTENER="$<TARGET_FILE:ros2_listener_fastdds>"
-  ROS2_CYCLONE_PLAYER="$<TARGET_FILE:ros2_sensor_player_cyclone>" ROS2_FASTDDS_PLAYER="$<TARGET_FILE:ros2_sensor_player_fastdds>")
-add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds ros2_listener_cyclone ros2_listener_fastdds
+  ROS2_CYCLONE_PLAYER="$<TARGET_FILE:ros2_sensor_player_cyclone>" ROS2_FASTDDS_PLAYER="$<TARGET_FILE:ros2_sensor_player_fastdds>"
+  IDL_ATTACKER="$<TARGET_FILE:idl_attacker_cyclone>")
+add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds idl_attacker_cyclone ros2_listener_cyclone ros2_listener_fastdds
   ros2_sensor_player_cyclone ros2_sensor_player_fastdds)
 v2v_target_warnings(dds_stack_test)
 gtest_discover_tests(dds_stack_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)

@@ -20,31 +20,9 @@
 #include <vector>
 
 #include "tests/cli_run.h"
+#include "tests/dds_stack/stack_programs.h"
 
 namespace {
-
-struct Heard {
-  long frames = -1;
-  int vehicles = -1;
-  long detections = -1;
-  std::string output;
-};
-
-Heard Listen(const std::string& command) {
-  Heard h;
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) h.output.append(buf, n);
-  pclose(p);
-  std::smatch m;
-  if (std::regex_search(h.output, m, std::regex(R"((\d+) frames from (\d+) vehicles, (\d+) detections)"))) {
-    h.frames = std::stol(m[1]);
-    h.vehicles = std::stoi(m[2]);
-    h.detections = std::stol(m[3]);
-  }
-  return h;
-}
 
 TEST(DdsStackTest, IdlOnlyProgramsOfBothVendorsReadAFleetsDetections) {
   const std::string suffix = "_idl" + std::to_string(::getpid());
@@ -159,22 +137,6 @@ TEST(DdsStackTest, SecureFleetIsReadableWithTheObserversXmlSecuritySectionOnly) 
   EXPECT_GE(secure.frames, 60) << "3 vehicles x 30 sweeps: " << secure.output;
   EXPECT_EQ(plain.frames, 0) << "a participant without credentials read a secure fleet: " << plain.output;
   std::system(("rm -rf " + pki + " /tmp/v2v_sidl_fleet" + suffix).c_str());
-}
-
-// The ids of a running fleet's vehicles: the launcher names each node's log as it spawns it.
-std::vector<std::string> FleetIds(const std::filesystem::path& out, size_t n) {
-  std::vector<std::string> ids;
-  for (int i = 0; i < 400 && ids.size() < n; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    ids.clear();
-    std::error_code ec;
-    for (const auto& e : std::filesystem::directory_iterator(out, ec)) {
-      const std::string name = e.path().filename().string();
-      if (name.rfind("node_", 0) == 0 && e.path().extension() == ".log") ids.push_back(name.substr(5, name.size() - 9));
-    }
-  }
-  std::sort(ids.begin(), ids.end());
-  return ids;
 }
 
 // What a node fused per sweep (its metrics lines): sweep start - offset -> "senders|delays".
