@@ -6,8 +6,11 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/commands.h"
 #include "cli/fleet_results.h"
+#include "vehicle/fleet_scorer.h"
 #include "core/atomic_file.h"
 #include "perception/metrics.h"
 #include "perception/pr_plot.h"
@@ -18,17 +21,41 @@ namespace v2v::cli {
 namespace {
 
 // `--mcap`: the recorded fused frames of a fleet, scored with the fleet's own scorer.
-void ScoreRecordings(const std::vector<std::string>& files, const std::string& json_path, double min_score) {
-  if (min_score > 0) throw CommandError("score --mcap scores every box, as the fleet does (--min-score does not apply)");
+vehicle::FleetScore ScoreRecorded(const std::vector<std::string>& files, const std::string& what) {
   auto run = vehicle::ReadRecordedRun(files);
   Check(run.status());
-  for (const std::string& w : run->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : run->warnings) std::fprintf(stderr, "warning: %s: %s\n", what.c_str(), w.c_str());
   sim::SimConfig config = LoadSimConfigOrThrow(GlobalOptions{run->config_path});
   if (run->sync_triggers) config.sdv.max_trigger_offset_s = 0;
   const sim::Scene scene = sim::GenerateScene(config, run->seed);
-  const vehicle::FleetScore score = vehicle::ScoreFleet(scene, run->fleet, run->first_frame, run->num_frames, run->frames);
+  return vehicle::ScoreFleet(scene, run->fleet, run->first_frame, run->num_frames, run->frames);
+}
+
+// `files` scored; with `against`, also paired with that run's recordings (files - against).
+void ScoreRecordings(const std::vector<std::string>& files, const std::vector<std::string>& against, int resamples,
+                     const std::string& json_path, double min_score) {
+  if (min_score > 0) throw CommandError("score --mcap scores every box, as the fleet does (--min-score does not apply)");
+  const vehicle::FleetScore score = ScoreRecorded(files, "--mcap");
   std::cout << FleetScoreLine("recorded score (" + std::to_string(files.size()) + " recordings", score);
-  if (!json_path.empty()) Check(WriteFileAtomically(json_path, FleetAccuracyJson(score) + "\n"));
+  nlohmann::json out = nlohmann::json::parse(FleetAccuracyJson(score));
+  if (!against.empty()) {
+    const vehicle::FleetScore reference = ScoreRecorded(against, "--against");
+    std::cout << FleetScoreLine("reference (" + std::to_string(against.size()) + " recordings", reference);
+    int common = 0;
+    auto diffs = vehicle::PairedFleetDifferences(score, reference, {resamples, 2026}, &common);
+    Check(diffs.status());
+    std::printf("paired over %d (vehicle, frame)s scored in both, run - reference [95 %% bootstrap interval, %d resamples]:\n", common,
+                resamples);
+    nlohmann::json paired = nlohmann::json::object();
+    for (const perception::PairedDifference& d : *diffs) {
+      std::printf("  %-6s %+7.2f [%+7.2f, %+7.2f]%s\n", d.metric.c_str(), d.observed, d.ci95_lo, d.ci95_hi,
+                  perception::Separated(d) ? "" : "  (a tie)");
+      paired[d.metric] = {{"observed", d.observed}, {"ci95", {d.ci95_lo, d.ci95_hi}}, {"separated", perception::Separated(d)}};
+    }
+    out["reference"] = nlohmann::json::parse(FleetAccuracyJson(reference));
+    out["paired"] = {{"frames", common}, {"resamples", resamples}, {"differences", paired}};
+  }
+  if (!json_path.empty()) Check(WriteFileAtomically(json_path, out.dump() + "\n"));
 }
 
 }  // namespace
@@ -37,7 +64,8 @@ void AddScoreCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("score", "score detections against ground truth: AP@0.5/0.7, l2 at 1/2/3 s, TCR");
   struct Args {
     std::string gt, det, json, plot;
-    std::vector<std::string> mcap;
+    std::vector<std::string> mcap, against;
+    int resamples = 1000;
     double min_score = 0.0;
   };
   auto a = std::make_shared<Args>();
@@ -48,12 +76,16 @@ void AddScoreCommand(CLI::App& app) {
                    ->check(CLI::ExistingFile);
   gt->excludes(mcap);
   det->excludes(mcap);
+  cmd->add_option("--against", a->against, "with --mcap: another run of the same scenario (its recordings), paired frame by frame: "
+                                           "the differences with 95 % bootstrap intervals")
+      ->check(CLI::ExistingFile)->needs(mcap);
+  cmd->add_option("--bootstrap", a->resamples, "with --against: bootstrap resamples")->capture_default_str()->check(CLI::Range(100, 100000));
   cmd->add_option("--json", a->json, "also write the metrics and PR curves as JSON");
   cmd->add_option("--plot", a->plot, "also write the precision-recall curves as PNG");
   cmd->add_option("--min-score", a->min_score, "drop detections scoring below this first (score at a fixed threshold)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->callback([a] {
-    if (!a->mcap.empty()) return ScoreRecordings(a->mcap, a->json, a->min_score);
+    if (!a->mcap.empty()) return ScoreRecordings(a->mcap, a->against, a->resamples, a->json, a->min_score);
     if (a->gt.empty() || a->det.empty()) throw CommandError("score: give --gt and --det, or --mcap");
     auto frames = perception::LoadScoringFiles(a->gt, a->det);
     Check(frames.status());

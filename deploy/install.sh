@@ -23,6 +23,8 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libgtest-dev
   # CRC-32C (boost::crc_optimal); CRC-32 of MCAP recordings (zlib)
   libboost-dev zlib1g-dev
+  # JSON in the bench scripts (deploy/attack_suite.sh)
+  jq
   # base64 of the point clouds in MCAP recordings (libcrypto EVP_EncodeBlock)
   libssl-dev
   # JavaScript test tools from the npm registry (Foxglove's MCAP reader: tests/mcap/js/); npm

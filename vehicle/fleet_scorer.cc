@@ -99,7 +99,25 @@ FleetScore ScoreFleet(const sim::Scene& scene, const std::vector<uint32_t>& sdvs
   }
   score.all = perception::Evaluate(all);
   for (auto& [v, fs] : per) score.per_vehicle[v] = perception::Evaluate(fs);
+  score.frames = std::move(all);
   return score;
+}
+
+StatusOr<std::vector<perception::PairedDifference>> PairedFleetDifferences(const FleetScore& run, const FleetScore& reference,
+                                                                            const perception::BootstrapOptions& options,
+                                                                            int* common_frames) {
+  std::map<std::string, const perception::EvalFrame*> ref;
+  for (const perception::EvalFrame& f : reference.frames) ref[f.id] = &f;
+  std::vector<perception::EvalFrame> a, b;
+  for (const perception::EvalFrame& f : run.frames) {
+    auto it = ref.find(f.id);
+    if (it == ref.end()) continue;
+    a.push_back(f);
+    b.push_back(*it->second);
+  }
+  if (common_frames) *common_frames = static_cast<int>(a.size());
+  if (a.empty()) return InvalidArgumentError("the two runs scored no (vehicle, frame) in common");
+  return perception::PairedBootstrap({{"run", &a}, {"reference", &b}}, {{"run", "reference"}}, options);
 }
 
 }  // namespace v2v::vehicle

@@ -18,6 +18,7 @@
 
 #include "core/status.h"
 #include "perception/metrics.h"
+#include "perception/paired_bootstrap.h"
 #include "runtime/messages.h"
 #include "runtime/transport/transport.h"
 #include "runtime/validation.h"
@@ -58,6 +59,7 @@ class FleetScorer {
 };
 
 struct FleetScore {
+  std::vector<perception::EvalFrame> frames;  // every scored (vehicle, frame), id "vehicle/frame"
   perception::Metrics all;
   std::map<uint32_t, perception::Metrics> per_vehicle;
   int frames_scored = 0;
@@ -69,5 +71,12 @@ struct FleetScore {
 // vehicle's, or lost) are counted missing, not scored.
 FleetScore ScoreFleet(const sim::Scene& scene, const std::vector<uint32_t>& sdvs, int first_frame, int num_frames,
                       const std::map<FrameKey, runtime::DetectionFrame>& frames);
+
+// Two runs of the same scenario (`run` against `reference`, e.g. attacked and clean), paired
+// over the (vehicle, frame)s both scored: run - reference with 95 % bootstrap intervals
+// (perception/paired_bootstrap.h). kInvalidArgument when they share no frame.
+StatusOr<std::vector<perception::PairedDifference>> PairedFleetDifferences(const FleetScore& run, const FleetScore& reference,
+                                                                            const perception::BootstrapOptions& options,
+                                                                            int* common_frames = nullptr);
 
 }  // namespace v2v::vehicle

@@ -307,6 +307,14 @@ TEST(CliTest, ScoreReportsMetricsAndRejectsBadFiles) {
   const CliRun bad = V2v("score --gt " + (d / "gt.json").string() + " --det " + (d / "bad.json").string());
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.output.find("missing number 'x'"), std::string::npos) << bad.output;
+  const CliRun against = V2v("score --gt " + (d / "gt.json").string() + " --det " + (d / "det.json").string() + " --against " +
+                             (d / "det.json").string());
+  EXPECT_NE(against.code, 0);
+  EXPECT_NE(against.output.find("--against requires --mcap"), std::string::npos) << "a pairing needs recordings: " << against.output;
+  std::ofstream(d / "not.mcap") << "not an MCAP file";
+  const CliRun garbage = V2v("score --mcap " + (d / "not.mcap").string() + " --against " + (d / "not.mcap").string());
+  EXPECT_EQ(garbage.code, 1) << garbage.output;
+  EXPECT_EQ(garbage.output.find("terminate"), std::string::npos) << garbage.output;
   fs::remove_all(d);
 }
 

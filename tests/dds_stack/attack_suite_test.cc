@@ -5,7 +5,7 @@
 // unattacked run of the same scenario. Plain: every genuine frame is accepted (or was never
 // seen), nothing forged is, each forgery has its reason, fused frames per sweep stay within
 // 5 %. Secure: the outsider changes nothing at all. (Synthetic frames keep the fleets cheap; the
-// same attacks on V2VNet + codec fleets, with AP: tools/attack_suite.sh, docs/security.md.)
+// same attacks on V2VNet + codec fleets, with AP: deploy/attack_suite.sh, docs/security.md.)
 #include <gtest/gtest.h>
 #include <unistd.h>
 

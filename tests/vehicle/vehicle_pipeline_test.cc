@@ -409,5 +409,53 @@ TEST(FleetScorerTest, ABoxOnTheReceiverIsNoFalsePositive) {
   EXPECT_EQ(b.all.ap50.num_detections, a.all.ap50.num_detections);
 }
 
+// Two runs of one scenario, paired over the frames both scored: a run that finds every object
+// leads one that misses half of them on every other frame, with an interval away from 0; a run
+// against itself differs by exactly 0; runs with no frame in common are an error.
+TEST(FleetScorerTest, TwoRunsArePairedOverTheFramesBothScored) {
+  const sim::Scene scene = sim::GenerateScene(sim::SimConfig(), 300000);
+  const uint32_t ego = static_cast<uint32_t>(scene.recording_actor);
+  const int first = 40, n = 8;
+  std::map<FrameKey, runtime::DetectionFrame> full, partial;
+  for (int k = first; k < first + n; ++k) {
+    const sim::FrameLabels labels = sim::LabelFrame(scene, k, static_cast<int>(ego), {static_cast<int>(ego)});
+    runtime::DetectionFrame all, some;
+    for (size_t i = 0; i < labels.objects.size(); ++i) {
+      perception::ScoredDetection d;
+      d.box = labels.objects[i].box;
+      d.forecast = labels.objects[i].future;
+      d.score = 0.5 + 0.01 * static_cast<double>(i % 10);
+      all.detections.push_back(aggregation::ToWire(d));
+      if (k % 2 == 0 || i % 2 == 0) some.detections.push_back(aggregation::ToWire(d));
+    }
+    full[{ego, static_cast<uint64_t>(k)}] = all;
+    if (k != first + 3) partial[{ego, static_cast<uint64_t>(k)}] = some;  // one frame the other run never scored
+  }
+  const FleetScore a = ScoreFleet(scene, {ego}, first, n, full);
+  const FleetScore b = ScoreFleet(scene, {ego}, first, n, partial);
+  ASSERT_EQ(a.frames.size(), static_cast<size_t>(n));
+  ASSERT_EQ(b.frames.size(), static_cast<size_t>(n - 1));
+  int common = 0;
+  const auto diffs = PairedFleetDifferences(a, b, {200, 7}, &common);
+  ASSERT_TRUE(diffs.ok()) << diffs.status().message();
+  EXPECT_EQ(common, n - 1);
+  bool saw_ap70 = false;
+  for (const perception::PairedDifference& d : *diffs) {
+    if (d.metric != "ap70") continue;
+    saw_ap70 = true;
+    EXPECT_GT(d.observed, 5.0) << "percentage points";
+    EXPECT_GT(d.ci95_lo, 0.0);
+  }
+  EXPECT_TRUE(saw_ap70);
+  const auto same = PairedFleetDifferences(a, a, {200, 7});
+  ASSERT_TRUE(same.ok());
+  for (const perception::PairedDifference& d : *same) {
+    EXPECT_EQ(d.observed, 0.0) << d.metric;
+    EXPECT_EQ(d.ci95_lo, 0.0) << d.metric;
+    EXPECT_EQ(d.ci95_hi, 0.0) << d.metric;
+  }
+  EXPECT_FALSE(PairedFleetDifferences(a, FleetScore{}, {200, 7}).ok());
+}
+
 }  // namespace
 }  // namespace v2v::vehicle
