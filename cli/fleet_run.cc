@@ -137,8 +137,6 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
   const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
   if (n <= 0) throw CommandError("cannot find the v2v binary (/proc/self/exe)");
   self[n] = '\0';
-  o.v2v_binary = self;
-  o.config_path = g.config_path;
   o.seed = a.seed;
   o.first_frame = a.first_frame;
   o.num_frames = a.frames;
@@ -148,17 +146,18 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
   o.startup_s = a.startup_s > 0 ? a.startup_s
                                  : (a.pipeline.method == "synthetic" ? 3.0 : 5.0 + 1.5 * static_cast<double>(o.sdvs.size()));
   o.method = a.pipeline.method;
-  if (o.method != "synthetic") o.node_args = a.pipeline.NodeArgs();
-  else if (a.pipeline.sync_triggers) o.node_args = {"--sync-triggers"};
+  // What every node gets beyond what the launcher settles per node (NodeLaunch).
+  std::vector<std::string> node_args;
+  if (o.method != "synthetic") node_args = a.pipeline.NodeArgs();
+  else if (a.pipeline.sync_triggers) node_args = {"--sync-triggers"};
   o.dds = a.dds;
   o.payload_bytes = a.payload_bytes;
   o.link = a.link.link;
-  o.rate_scale = a.link.rate_scale;
-  o.rate_mbps = a.link.rate_mbps;
   {
     const std::vector<std::string> l = a.link.NodeArgs();
-    o.node_args.insert(o.node_args.end(), l.begin(), l.end());
+    node_args.insert(node_args.end(), l.begin(), l.end());
   }
+  if (a.link.rate_mbps > 0) node_args.insert(node_args.end(), {"--rate-mbps", Num(a.link.rate_mbps)});
   o.out_dir = a.out;
   o.topic_suffix = a.topic_suffix;
   o.ros2_objects = a.ros2_objects;
@@ -169,7 +168,7 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
     o.record_dir = std::filesystem::absolute(a.record_dir).string();
   }
   o.netns_prefix = a.netns_prefix;
-  if (!a.dds_config.empty()) o.node_args.insert(o.node_args.end(), {"--dds-config", a.dds_config});
+  if (!a.dds_config.empty()) node_args.insert(node_args.end(), {"--dds-config", a.dds_config});
   runtime::SecurityFiles observer;
   if (!a.secure_pki.empty() && a.ros2_objects) throw CommandError("--ros2-objects and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");
   if (!a.secure_pki.empty()) {
@@ -177,7 +176,7 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
       throw CommandError("--secure needs one vendor: Cyclone DDS 0.10 and Fast DDS 2.9 do not complete each other's "
                          "secure handshake (docs/security.md)");
     const std::string pki = EnsureFleetPki(a.secure_pki, o.sdvs);
-    o.node_args.insert(o.node_args.end(), {"--secure", pki});
+    node_args.insert(node_args.end(), {"--secure", pki});
     auto files = runtime::FleetPkiIdentity(pki, "observer");
     Check(files.status());
     observer = *files;
@@ -206,6 +205,24 @@ FleetOutcome RunFleetOnce(const GlobalOptions& g, const FleetArgs& a, const std:
       throw CommandError("--skew expects INDEX:MILLISECONDS (|ms| <= 10000), got '" + k + "'");
     o.clock_skew_ms.emplace_back(index, ms);
   }
+  // `v2v node` for one vehicle: the flags that reproduce this fleet's options, then the launch's own.
+  o.node_command = [binary = std::string(self), config = g.config_path, a, node_args, method = o.method,
+                    topic_suffix = o.topic_suffix](const runtime::NodeLaunch& l) {
+    std::vector<std::string> argv = {binary};
+    if (!config.empty()) argv.insert(argv.end(), {"--config", config});
+    std::string fleet;
+    for (uint32_t id : l.fleet) fleet += (fleet.empty() ? "" : ",") + std::to_string(id);
+    argv.insert(argv.end(), {"node", "--seed", std::to_string(a.seed), "--id", std::to_string(l.id), "--fleet", fleet,
+                             "--first-frame", std::to_string(a.first_frame), "--frames", std::to_string(a.frames), "--epoch-ns",
+                             std::to_string(l.epoch_unix_ns), "--time-scale", Num(a.time_scale), "--dds", l.vendor, "--method",
+                             method, "--payload-bytes", std::to_string(a.payload_bytes), "--link", a.link.link, "--rate-scale",
+                             Num(a.link.rate_scale), "--metrics", l.metrics_path, "--writer-registry", l.writer_registry_dir});
+    if (!topic_suffix.empty()) argv.insert(argv.end(), {"--topic-suffix", topic_suffix});
+    if (!l.ros2_objects_topic.empty()) argv.insert(argv.end(), {"--ros2-objects", l.ros2_objects_topic});
+    if (!l.mcap_path.empty()) argv.insert(argv.end(), {"--mcap", l.mcap_path});
+    argv.insert(argv.end(), node_args.begin(), node_args.end());
+    return argv;
+  };
   std::printf("fleet: seed %llu, %zu SDVs, frames %d..%d, method %s, %s%s, link %s, time scale %.2f, startup %.1f s\n",
               static_cast<unsigned long long>(a.seed), o.sdvs.size(), a.first_frame, a.first_frame + a.frames - 1,
               o.method.c_str(), a.dds.c_str(), a.secure_pki.empty() ? "" : " (DDS Security)", a.link.link.c_str(),

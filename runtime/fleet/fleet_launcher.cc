@@ -71,6 +71,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
                                const std::function<void(const FleetProgress&)>& progress) {
   namespace fs = std::filesystem;
   if (o.sdvs.empty()) return InvalidArgumentError("fleet: no SDVs");
+  if (!o.node_command) return InvalidArgumentError("fleet: no node_command");
   if (o.sweep_period_ns <= 0) return InvalidArgumentError("fleet: the sweep period must be > 0");
   if (o.dds != "cyclone" && o.dds != "fastdds" && o.dds != "mixed")
     return InvalidArgumentError("fleet: --dds must be cyclone, fastdds or mixed");
@@ -80,8 +81,6 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
 
   const int64_t epoch = SimClock::WallNowNs() + static_cast<int64_t>(o.startup_s * 1e9) -
                         static_cast<int64_t>(static_cast<double>(o.first_frame * o.sweep_period_ns) / o.time_scale);
-  std::string fleet_list;
-  for (size_t i = 0; i < o.sdvs.size(); ++i) fleet_list += (i ? "," : "") + std::to_string(o.sdvs[i]);
 
   // Each node names its writers here and accepts its peers' ids from those only (writer_registry.h);
   // an earlier run's files would name writers that no longer exist.
@@ -93,24 +92,21 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   for (size_t i = 0; i < o.sdvs.size(); ++i) {
     const uint32_t id = o.sdvs[i];
     const std::string vendor = o.dds == "mixed" ? (i % 2 ? "fastdds" : "cyclone") : o.dds;
+    NodeLaunch launch;
+    launch.id = id;
+    launch.index = i;
+    launch.fleet = o.sdvs;
+    launch.vendor = vendor;
+    launch.epoch_unix_ns = epoch - SkewNs(o, i);
+    launch.metrics_path = (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".jsonl")).string();
+    launch.writer_registry_dir = registry;
+    if (!o.record_dir.empty()) launch.mcap_path = (fs::path(o.record_dir) / ("vehicle_" + std::to_string(id) + ".mcap")).string();
+    if (o.ros2_objects) launch.ros2_objects_topic = Ros2ObjectsTopic(o.topic_suffix, id);
     std::vector<std::string> args;
     if (!o.netns_prefix.empty()) args = {"ip", "netns", "exec", o.netns_prefix + std::to_string(i)};
-    args.push_back(o.v2v_binary);
-    if (!o.config_path.empty()) args.insert(args.end(), {"--config", o.config_path});
-    args.insert(args.end(), {"node", "--seed", std::to_string(o.seed), "--id", std::to_string(id), "--fleet",
-                             fleet_list, "--first-frame", std::to_string(o.first_frame), "--frames",
-                             std::to_string(o.num_frames), "--epoch-ns", std::to_string(epoch - SkewNs(o, i)), "--time-scale",
-                             std::to_string(o.time_scale), "--dds", vendor, "--method", o.method, "--payload-bytes",
-                             std::to_string(o.payload_bytes), "--link", o.link, "--rate-scale",
-                             std::to_string(o.rate_scale), "--metrics",
-                             (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".jsonl")).string()});
-    if (!o.topic_suffix.empty()) args.insert(args.end(), {"--topic-suffix", o.topic_suffix});
-    args.insert(args.end(), {"--writer-registry", registry});
-    if (o.ros2_objects) args.insert(args.end(), {"--ros2-objects", Ros2ObjectsTopic(o.topic_suffix, id)});
-    if (!o.record_dir.empty())
-      args.insert(args.end(), {"--mcap", (fs::path(o.record_dir) / ("vehicle_" + std::to_string(id) + ".mcap")).string()});
-    args.insert(args.end(), o.node_args.begin(), o.node_args.end());
-    if (o.rate_mbps > 0) args.insert(args.end(), {"--rate-mbps", std::to_string(o.rate_mbps)});
+    const std::vector<std::string> command = o.node_command(launch);
+    if (command.empty()) return InvalidArgumentError("fleet: no command for node " + std::to_string(id));
+    args.insert(args.end(), command.begin(), command.end());
     NodeResult r;
     r.id = id;
     r.pid = Spawn(args, (fs::path(o.out_dir) / ("node_" + std::to_string(id) + ".log")).string());

@@ -1,5 +1,6 @@
-// The fleet launcher (`v2v fleet`): starts one `v2v node` process per SDV of a V2V-Sim
-// scenario, all on one sim-clock epoch, watches them, survives any child's crash (it is
+// The fleet launcher (`v2v fleet`): starts one node process per SDV of a V2V-Sim scenario,
+// all on one sim-clock epoch (the command line comes from FleetOptions::node_command: the
+// CLI's syntax stays in cli/), watches them, survives any child's crash (it is
 // reported, the others go on), never leaves orphans (children die with the launcher via
 // PR_SET_PDEATHSIG, and are SIGTERMed / SIGKILLed on timeout or interrupt), and
 // aggregates the nodes' metrics into one report.
@@ -18,10 +19,23 @@
 
 namespace v2v::runtime {
 
+// What the launcher settles for one node; FleetOptions::node_command makes its command line.
+struct NodeLaunch {
+  uint32_t id = 0;
+  size_t index = 0;                 // in FleetOptions::sdvs
+  std::vector<uint32_t> fleet;      // every SDV id
+  std::string vendor;               // cyclone | fastdds (FleetOptions::dds "mixed": alternating)
+  int64_t epoch_unix_ns = 0;        // wall time of sim time 0 by this node's clock (skew applied)
+  std::string metrics_path;         // OUT/node_<id>.jsonl: the launcher follows and aggregates it
+  std::string writer_registry_dir;  // OUT/writers (runtime/node/writer_registry.h)
+  std::string mcap_path;            // record_dir/vehicle_<id>.mcap; "" without record_dir
+  std::string ros2_objects_topic;   // Ros2ObjectsTopic(...); "" without ros2_objects
+};
+
 struct FleetOptions {
-  std::string v2v_binary;          // the `v2v` executable to run nodes with
-  std::string config_path;         // passed to nodes (--config), may be empty
-  uint64_t seed = 300000;
+  // The node process for one vehicle (argv; argv[0] is looked up on PATH). Required.
+  std::function<std::vector<std::string>(const NodeLaunch&)> node_command;
+  uint64_t seed = 300000;          // for the report (the nodes get it from node_command)
   std::vector<uint32_t> sdvs;      // vehicle ids (the first is the recording vehicle)
   int first_frame = 0;
   int num_frames = 50;
@@ -29,16 +43,13 @@ struct FleetOptions {
   double time_scale = 1.0;
   double startup_s = 3.0;          // wall time for processes to start and discover
   std::string dds = "cyclone";     // cyclone | fastdds | mixed (alternating per node)
-  std::string method = "v2vnet+codec";  // passed to every node (--method)
-  std::vector<std::string> node_args;   // further node options, passed verbatim
-  size_t payload_bytes = 30'000;        // synthetic method only
-  std::string link = "radio";      // ideal | radio
-  double rate_scale = 1.0;
-  double rate_mbps = 0.0;          // > 0: flat radio rate instead of the distance table
-  std::string topic_suffix;        // isolates concurrent fleets
+  std::string method = "v2vnet+codec";  // for the report
+  size_t payload_bytes = 30'000;        // for the report (synthetic method only)
+  std::string link = "radio";      // for the report: ideal | radio | trace
+  std::string topic_suffix;        // isolates concurrent fleets (the scorer's, Ros2ObjectsTopic)
   // Each node also publishes Autoware PredictedObjects on Ros2ObjectsTopic(topic_suffix, id).
   bool ros2_objects = false;
-  std::string record_dir;          // non-empty: each node records <record_dir>/vehicle_<id>.mcap (--mcap)
+  std::string record_dir;          // non-empty: each node records <record_dir>/vehicle_<id>.mcap
   std::string netns_prefix;        // non-empty: node i runs in network namespace <prefix><i> (ip netns exec)
   std::string out_dir;             // node_<id>.jsonl, node_<id>.log, report.json
   std::vector<std::pair<size_t, double>> kill_after;  // (sdv index, wall seconds after start): SIGKILL
