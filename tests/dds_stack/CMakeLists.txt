@@ -35,15 +35,25 @@ target_link_libraries(ros2_sensor_player_fastdds PRIVATE v2v_ros2_idl_fastdds)
 add_executable(ros2_listener_fastdds ros2_listener_fastdds.cpp)
 target_link_libraries(ros2_listener_fastdds PRIVATE v2v_ros2_idl_fastdds)
 
-add_executable(dds_stack_test dds_stack_test.cc attack_suite_test.cc)
-target_link_libraries(dds_stack_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+add_executable(dds_stack_test dds_stack_test.cc)
+target_link_libraries(dds_stack_test PRIVATE GTest::gtest_main)
 target_include_directories(dds_stack_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dds_stack_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}" V2V_BINARY="$<TARGET_FILE:v2v>"
   CYCLONE_LISTENER="$<TARGET_FILE:idl_listener_cyclone>" FASTDDS_LISTENER="$<TARGET_FILE:idl_listener_fastdds>"
   ROS2_CYCLONE_LISTENER="$<TARGET_FILE:ros2_listener_cyclone>" ROS2_FASTDDS_LISTENER="$<TARGET_FILE:ros2_listener_fastdds>"
-  ROS2_CYCLONE_PLAYER="$<TARGET_FILE:ros2_sensor_player_cyclone>" ROS2_FASTDDS_PLAYER="$<TARGET_FILE:ros2_sensor_player_fastdds>"
-  IDL_ATTACKER="$<TARGET_FILE:idl_attacker_cyclone>")
-add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds idl_attacker_cyclone ros2_listener_cyclone ros2_listener_fastdds
+  ROS2_CYCLONE_PLAYER="$<TARGET_FILE:ros2_sensor_player_cyclone>" ROS2_FASTDDS_PLAYER="$<TARGET_FILE:ros2_sensor_player_fastdds>")
+add_dependencies(dds_stack_test v2v idl_listener_cyclone idl_listener_fastdds ros2_listener_cyclone ros2_listener_fastdds
   ros2_sensor_player_cyclone ros2_sensor_player_fastdds)
 v2v_target_warnings(dds_stack_test)
 gtest_discover_tests(dds_stack_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)
+
+# The attack suite compares an attacked fleet with a clean one run just before it: alone on
+# the host (RUN_SERIAL), so other tests' load does not move the comparison.
+add_executable(attack_suite_test attack_suite_test.cc)
+target_link_libraries(attack_suite_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(attack_suite_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(attack_suite_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}" V2V_BINARY="$<TARGET_FILE:v2v>"
+  IDL_ATTACKER="$<TARGET_FILE:idl_attacker_cyclone>")
+add_dependencies(attack_suite_test v2v idl_attacker_cyclone)
+v2v_target_warnings(attack_suite_test)
+gtest_discover_tests(attack_suite_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
