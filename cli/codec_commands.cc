@@ -1,44 +1,31 @@
 // `v2v inspect FILE` (a bitstream's header and stats) and `v2v bench codec` (message sizes,
-// ratios, coding times, entropy-coder overhead, Draco on real sweeps). Torch stays behind
-// compression/learned/learned_codec.h and perception/train/feature_maps.h.
+// ratios, coding times, entropy-coder overhead, Draco on real sweeps: compression/codec_bench.h,
+// on the test split's z and sweeps). Torch stays behind compression/learned/learned_codec.h and
+// perception/train/feature_maps.h.
 #include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <random>
-#include <unordered_map>
 
 #include "cli/commands.h"
 #include "cli/host_json.h"
 #include "cli/progress_bar.h"
 #include "compression/bitstream_container.h"
+#include "compression/codec_bench.h"
 #include "compression/draco_lidar_codec.h"
 #include "compression/feature_codec.h"
 #include "compression/learned/learned_codec.h"
-#include "compression/rans_coder.h"
 #include "core/atomic_file.h"
 #include "core/crc32c.h"
 #include "core/model_paths.h"
-#include "core/stats.h"
 #include "perception/rate_plot.h"
 #include "perception/train/feature_maps.h"
 
 namespace v2v::cli {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / v.size();
-}
 
 void RunInspect(const std::string& path, const std::string& codec_weights) {
   std::ifstream f(path, std::ios::binary);
@@ -60,100 +47,6 @@ void RunInspect(const std::string& path, const std::string& codec_weights) {
     // The decoded floats' digest: what outside decoders (tests/package/) must reproduce.
     std::printf("decoded crc32c 0x%08x\n", Crc32c(reinterpret_cast<const uint8_t*>(m->data.data()), m->data.size() * sizeof(float)));
   }
-}
-
-struct CodecStats {
-  std::vector<double> bytes, enc_ms, dec_ms, ideal_bits;
-};
-
-nlohmann::json Summarise(const CodecStats& s, int64_t elements, double link_mbps) {
-  const double mean = Mean(s.bytes);
-  nlohmann::json j = {{"bytes_mean", mean},
-                      {"bytes_p50", Quantile(s.bytes, 0.5)},
-                      {"bytes_p95", Quantile(s.bytes, 0.95)},
-                      {"bytes_max", Quantile(s.bytes, 1.0)},
-                      {"bits_per_element", 8 * mean / elements},
-                      {"ratio_vs_float32", 4.0 * elements / mean},
-                      {"encode_ms", Mean(s.enc_ms)},
-                      {"decode_ms", Mean(s.dec_ms)},
-                      {"air_time_ms_at_link", 8 * mean / (link_mbps * 1e3)}};
-  if (!s.ideal_bits.empty()) {
-    double ideal = 0, actual = 0;
-    for (size_t i = 0; i < s.bytes.size(); ++i) ideal += s.ideal_bits[i], actual += 8 * (s.bytes[i] - compression::kContainerHeaderBytes);
-    j["rans_overhead_vs_ideal_pct"] = 100 * (actual / ideal - 1);
-  }
-  return j;
-}
-
-// Nearest original point of each decoded point (voxel hash; decoded points are near originals).
-struct PointIndex {
-  explicit PointIndex(const std::vector<compression::LidarPoint>& pts, double cell) : pts_(pts), cell_(cell) {
-    for (size_t i = 0; i < pts.size(); ++i) map_[Key(pts[i], 0, 0, 0)].push_back(static_cast<int>(i));
-  }
-  double Nearest(const compression::LidarPoint& q) const {
-    double best = 1e18;
-    for (int a = -1; a <= 1; ++a)
-      for (int b = -1; b <= 1; ++b)
-        for (int c = -1; c <= 1; ++c) {
-          auto it = map_.find(Key(q, a, b, c));
-          if (it == map_.end()) continue;
-          for (int i : it->second) {
-            const auto& p = pts_[static_cast<size_t>(i)];
-            best = std::min<double>(best, std::hypot(p.x - q.x, p.y - q.y, p.z - q.z));
-          }
-        }
-    return best;
-  }
-  int64_t Key(const compression::LidarPoint& p, int a, int b, int c) const {
-    const int64_t x = static_cast<int64_t>(std::floor(p.x / cell_)) + a, y = static_cast<int64_t>(std::floor(p.y / cell_)) + b,
-                  z = static_cast<int64_t>(std::floor(p.z / cell_)) + c;
-    return (x & 0x1FFFFF) | ((y & 0x1FFFFF) << 21) | ((z & 0x1FFFFF) << 42);
-  }
-  const std::vector<compression::LidarPoint>& pts_;
-  double cell_;
-  std::unordered_map<int64_t, std::vector<int>> map_;
-};
-
-nlohmann::json BenchRans() {
-  // 64 discretised Gaussians (the learned codec's table family) and a realistic mix of
-  // small and large scales; 4 M symbols.
-  std::vector<compression::CdfTable> tables;
-  std::vector<std::vector<double>> pmfs;
-  for (int i = 0; i < 64; ++i) {
-    const double s = 0.11 * std::pow(64 / 0.11, i / 63.0);
-    const int r = static_cast<int>(std::ceil(6.5 * s)) + 1;
-    std::vector<double> p(2 * r + 1);
-    for (int k = -r; k <= r; ++k) p[k + r] = 0.5 * (std::erfc(-(k + 0.5) / (s * M_SQRT2)) - std::erfc(-(k - 0.5) / (s * M_SQRT2)));
-    pmfs.push_back(p);
-    tables.push_back(compression::MakeCdfTable(p, -r).value());
-  }
-  const int n = 4 << 20;
-  std::mt19937_64 rng(1);
-  std::vector<int32_t> v(n), idx(n);
-  double ideal = 0, entropy = 0;
-  for (int k = 0; k < n; ++k) {
-    idx[k] = static_cast<int32_t>(std::min<uint64_t>(63, (rng() % 4096) < 3000 ? rng() % 8 : rng() % 64));
-    std::discrete_distribution<int> d(pmfs[idx[k]].begin(), pmfs[idx[k]].end());
-    v[k] = d(rng) + tables[idx[k]].offset;
-    ideal += compression::IdealBits(v[k], tables[idx[k]]);
-    entropy += -std::log2(std::max(1e-300, pmfs[idx[k]][v[k] - tables[idx[k]].offset]));
-  }
-  const auto t0 = Clock::now();
-  auto bytes = compression::EncodeWithIndexes(v, idx, tables);
-  const auto t1 = Clock::now();
-  std::vector<int32_t> out;
-  Check(compression::DecodeWithIndexes(bytes->data(), bytes->size(), idx, tables, &out));
-  const auto t2 = Clock::now();
-  if (out != v) throw CommandError("rANS round trip failed");
-  return {{"symbols", n},
-          {"bytes", bytes->size()},
-          {"bits_per_symbol", 8.0 * bytes->size() / n},
-          {"overhead_vs_table_bound_pct", 100 * (8.0 * bytes->size() / ideal - 1)},
-          {"overhead_vs_true_entropy_pct", 100 * (8.0 * bytes->size() / entropy - 1)},
-          {"encode_msymbols_per_s", n / Ms(t0, t1) / 1e3},
-          {"decode_msymbols_per_s", n / Ms(t1, t2) / 1e3},
-          {"encode_mb_per_s_int32", 4.0 * n / Ms(t0, t1) / 1e3},
-          {"decode_mb_per_s_int32", 4.0 * n / Ms(t1, t2) / 1e3}};
 }
 
 struct BenchCodecArgs {
@@ -195,73 +88,35 @@ void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
     codecs.emplace_back("learned", std::move(*c));
     j["codec_weights"] = a.codec_weights;
   }
+  std::vector<const compression::FeatureMap*> maps;
+  std::vector<const std::vector<compression::LidarPoint>*> sweeps;
+  for (const auto& f : *frames) maps.push_back(&f.z), sweeps.push_back(&f.sweep);
   for (auto& [name, codec] : codecs) {
-    CodecStats s;
     ProgressBar bar("codec " + name, static_cast<int>(frames->size()));
-    int k = 0;
-    for (const auto& f : *frames) {
-      const auto t0 = Clock::now();
-      auto bytes = codec->Encode(f.z);
-      const auto t1 = Clock::now();
-      Check(bytes.status());
-      auto back = codec->Decode(bytes->data(), bytes->size());
-      const auto t2 = Clock::now();
-      Check(back.status());
-      if (!a.dump_dir.empty() && k == 0) {
-        std::filesystem::create_directories(a.dump_dir);
-        std::ofstream(a.dump_dir + "/" + name + ".v2vb", std::ios::binary)
-            .write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
-      }
-      s.bytes.push_back(static_cast<double>(bytes->size()));
-      s.enc_ms.push_back(Ms(t0, t1));
-      s.dec_ms.push_back(Ms(t1, t2));
-      if (codec.get() == learned) s.ideal_bits.push_back(*learned->IdealBits(f.z));
-      bar.Update(++k);
-    }
+    compression::FeatureCodecBenchOptions o;
+    o.link_mbps = a.link_mbps;
+    o.progress = [&bar](int done) { bar.Update(done); };
+    if (codec.get() == learned) o.ideal_bits = [learned](const compression::FeatureMap& z) { return learned->IdealBits(z); };
+    std::vector<uint8_t> first;
+    if (!a.dump_dir.empty()) o.first_message = &first;
+    auto stats = compression::BenchFeatureCodec(*codec, maps, o);
     bar.Finish();
-    j["feature_codecs"][name] = Summarise(s, elements, a.link_mbps);
+    Check(stats.status());
+    j["feature_codecs"][name] = *stats;
+    if (!a.dump_dir.empty()) {
+      std::filesystem::create_directories(a.dump_dir);
+      Check(WriteFileAtomically(a.dump_dir + "/" + name + ".v2vb", std::string(first.begin(), first.end())));
+    }
   }
-  j["rans"] = BenchRans();
+  auto rans = compression::BenchRans();
+  Check(rans.status());
+  j["rans"] = *rans;
   for (int bits : {11, 14, 16}) {
-    std::vector<double> bytes, enc, dec, err_mean, err_max, points;
-    compression::DracoOptions o;
-    o.position_bits = bits;
     ProgressBar bar("draco " + std::to_string(bits) + " bits", static_cast<int>(frames->size()));
-    int k = 0;
-    for (const auto& f : *frames) {
-      const auto t0 = Clock::now();
-      auto b = compression::EncodeLidarDraco(f.sweep, o);
-      const auto t1 = Clock::now();
-      Check(b.status());
-      auto back = compression::DecodeLidarDraco(b->data(), b->size());
-      const auto t2 = Clock::now();
-      Check(back.status());
-      bytes.push_back(static_cast<double>(b->size()));
-      enc.push_back(Ms(t0, t1));
-      dec.push_back(Ms(t1, t2));
-      points.push_back(static_cast<double>(f.sweep.size()));
-      const PointIndex index(f.sweep, 0.5);
-      double sum = 0, mx = 0;
-      for (const auto& q : *back) {
-        const double e = index.Nearest(q);
-        sum += e;
-        mx = std::max(mx, e);
-      }
-      err_mean.push_back(back->empty() ? 0 : sum / back->size());
-      err_max.push_back(mx);
-      bar.Update(++k);
-    }
+    auto draco = compression::BenchDraco(sweeps, bits, a.link_mbps, [&bar](int done) { bar.Update(done); });
     bar.Finish();
-    const double pts = Mean(points), mb = Mean(bytes);
-    j["draco"][std::to_string(bits) + "_bits"] = {{"points_mean", pts},
-                                                  {"bytes_mean", mb},
-                                                  {"bits_per_point", 8 * mb / pts},
-                                                  {"ratio_vs_float32_xyzi", 16 * pts / mb},
-                                                  {"encode_ms", Mean(enc)},
-                                                  {"decode_ms", Mean(dec)},
-                                                  {"error_mean_m", Mean(err_mean)},
-                                                  {"error_max_m", Quantile(err_max, 1.0)},
-                                                  {"air_time_ms_at_link", 8 * mb / (a.link_mbps * 1e3)}};
+    Check(draco.status());
+    j["draco"][std::to_string(bits) + "_bits"] = *draco;
   }
   j["host"] = HostJson();
   Check(WriteFileAtomically(a.out, j.dump(1) + "\n"));

@@ -7,6 +7,11 @@ target_sources(v2v_compression PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURC
   bitstream_container.h feature_codec.h rans_coder.h draco_lidar_codec.h)
 v2v_target_warnings(v2v_compression)
 
+# What `v2v bench codec` measures (codec sizes and times, rANS, Draco), on frames the caller brings.
+add_library(v2v_codec_bench STATIC codec_bench.cc)
+target_link_libraries(v2v_codec_bench PUBLIC v2v_compression nlohmann_json::nlohmann_json)
+v2v_target_warnings(v2v_codec_bench)
+
 # Deterministic hyper-synthesis: torch-free, fixed summation order, no FMA contraction.
 add_library(v2v_hyper_synthesis STATIC learned/hyper_synthesis.cc)
 target_link_libraries(v2v_hyper_synthesis PUBLIC v2v_core)

@@ -10,5 +10,7 @@ namespace v2v {
 // q in [0, 1]; 0 for an empty sample. Non-finite values sort as std::sort leaves them.
 double Quantile(std::vector<double> values, double q);
 inline double Median(std::vector<double> values) { return Quantile(std::move(values), 0.5); }
+// The arithmetic mean; 0 for an empty sample.
+double Mean(const std::vector<double>& values);
 
 }  // namespace v2v

@@ -1,6 +1,6 @@
 v2v_add_gtest(compression_test UNIT rans_coder_test.cc bitstream_container_test.cc feature_codec_battery_test.cc
-  draco_lidar_codec_test.cc)
-target_link_libraries(compression_test PRIVATE v2v_compression)
+  draco_lidar_codec_test.cc codec_bench_test.cc)
+target_link_libraries(compression_test PRIVATE v2v_compression v2v_codec_bench)
 
 # The learned codec (libtorch): its own binary so the torch-free suite stays light.
 add_executable(learned_codec_test learned_codec_test.cc)
