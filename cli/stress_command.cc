@@ -2,7 +2,8 @@
 // SDVs, fusion window) for several methods — e.g. the paper's claim that compressed features
 // fit a ~25 Mbps channel with 7 SDVs while raw features and LiDAR do not. Each point is one
 // real fleet run (`v2v fleet`); the sweep writes stress.json, a markdown table and two plots
-// (share of in-range frames fused, and AP@0.7, against the axis).
+// (share of in-range frames fused, and AP@0.7, against the axis; runtime/fleet/fleet_run_summary.h
+// reads each report).
 #include <signal.h>
 #include <unistd.h>
 
@@ -20,6 +21,7 @@
 #include "cli/fleet_run.h"
 #include "core/atomic_file.h"
 #include "perception/line_plot.h"
+#include "runtime/fleet/fleet_run_summary.h"
 
 namespace v2v::cli {
 namespace {
@@ -49,35 +51,6 @@ std::string LambdaModel(const std::string& dir, double lambda) {
     throw CommandError("--axis codec-lambda: no model for lambda " + std::string(key) + " in " + dir + " (have " + have + ")");
   }
   return dir + "/" + m["models"][key].get<std::string>();
-}
-
-// Delivery of what the link had to carry: the share of frames from senders in range that
-// made it into a fusion (a frame is fused at most once per receiver sweep; the newest wins).
-// The rest were dropped by the channel (queue overflow, loss), arrived after the deadline
-// (late, stale), or were still on the air when the run ended.
-struct Delivery {
-  double on_time_share = 0;
-  uint64_t in_range = 0, queue_overflow = 0, lost = 0, late = 0;  // late: after a deadline (window late + stale)
-};
-
-Delivery DeliveryOf(const nlohmann::json& report) {
-  Delivery d;
-  uint64_t heard = 0, out_of_range = 0, fused = 0;
-  for (const auto& n : report["nodes"]) {
-    if (!n.contains("summary")) continue;
-    const auto& s = n["summary"];
-    uint64_t rejected = 0;
-    for (const auto& [k, v] : s["rejected"].items()) rejected += v.get<uint64_t>();
-    heard += s["received_samples"].get<uint64_t>() - rejected;
-    out_of_range += s["link_drops"].value("out_of_range", uint64_t{0});
-    d.queue_overflow += s["link_drops"].value("queue_overflow", uint64_t{0});
-    d.lost += s["link_drops"].value("lost", uint64_t{0});
-    fused += s["fused_frames"].get<uint64_t>();
-    d.late += s["window"].value("late", uint64_t{0}) + s["window"].value("stale", uint64_t{0});
-  }
-  d.in_range = heard > out_of_range ? heard - out_of_range : 0;
-  d.on_time_share = d.in_range ? std::min(1.0, static_cast<double>(fused) / static_cast<double>(d.in_range)) : 0;
-  return d;
 }
 
 std::atomic<bool> g_stop{false};
@@ -144,31 +117,24 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
       } else {
         r = RunFleetOnce(g, f, &g_stop);
       }
-      const nlohmann::json& rep = r.report;
-      const Delivery d = DeliveryOf(rep);
-      const auto& t = rep["totals"];
-      uint64_t sent_bytes = 0, sent_frames = 0;
-      for (const auto& n : rep["nodes"])
-        if (n.contains("summary")) sent_bytes += n["summary"]["sent_bytes"].get<uint64_t>(), sent_frames += n["summary"]["sent_frames"].get<uint64_t>();
-      const double bytes_per_frame = sent_frames ? static_cast<double>(sent_bytes) / static_cast<double>(sent_frames) : 0;
-      const double ap50 = rep.contains("accuracy") ? rep["accuracy"]["ap50"].get<double>() : 0;
-      const double ap70 = rep.contains("accuracy") ? rep["accuracy"]["ap70"].get<double>() : 0;
-      nlohmann::json p{{"method", method}, {"axis", a.axis}, {"value", value}, {"sdvs", rep["sdvs"].size()}, {"bytes_per_frame", bytes_per_frame},
-                       {"on_air_mbps", t["bytes_on_air_per_s"].get<double>() * 8e-6}, {"on_time_delivered", d.on_time_share},
+      auto summary = runtime::SummariseFleetRun(r.report);
+      if (!summary.ok()) throw CommandError(f.out + "/report.json: " + summary.status().message());
+      const runtime::FleetRunSummary& d = *summary;
+      nlohmann::json p{{"method", method}, {"axis", a.axis}, {"value", value}, {"sdvs", d.sdvs}, {"bytes_per_frame", d.bytes_per_frame},
+                       {"on_air_mbps", d.on_air_mbps}, {"on_time_delivered", d.on_time_share},
                        {"in_range_frames", d.in_range}, {"queue_overflow", d.queue_overflow}, {"lost", d.lost}, {"late", d.late},
-                       {"arrival_latency_ms", t["arrival_latency_ms"]}, {"fused_per_sweep", t["fused_per_sweep"]},
-                       {"ap50", ap50}, {"ap70", ap70}, {"deadline_miss_rate", t["deadline_miss_rate"]}, {"all_ok", r.all_ok},
+                       {"arrival_latency_ms", r.report["totals"]["arrival_latency_ms"]}, {"fused_per_sweep", d.fused_per_sweep},
+                       {"ap50", d.ap50}, {"ap70", d.ap70}, {"deadline_miss_rate", d.deadline_miss_rate}, {"all_ok", r.all_ok},
                        {"report", (fs::path(name) / "report.json").string()}};
       points.push_back(p);
       char line[512];
       std::snprintf(line, sizeof(line), "| %s | %g | %.0f | %.1f | %.1f %% | %llu | %llu | %.1f / %.1f | %.2f | %.1f | %.1f | %.2f %% |\n",
-                    method.c_str(), value, bytes_per_frame, p["on_air_mbps"].get<double>(), 100 * d.on_time_share,
-                    static_cast<unsigned long long>(d.queue_overflow), static_cast<unsigned long long>(d.late),
-                    t["arrival_latency_ms"]["p50"].get<double>(), t["arrival_latency_ms"]["p99"].get<double>(),
-                    t["fused_per_sweep"].get<double>(), ap50, ap70, 100 * t["deadline_miss_rate"].get<double>());
+                    method.c_str(), value, d.bytes_per_frame, d.on_air_mbps, 100 * d.on_time_share,
+                    static_cast<unsigned long long>(d.queue_overflow), static_cast<unsigned long long>(d.late), d.arrival_p50_ms,
+                    d.arrival_p99_ms, d.fused_per_sweep, d.ap50, d.ap70, 100 * d.deadline_miss_rate);
       md << line;
       ds.x.push_back(value), ds.y.push_back(100 * d.on_time_share);
-      as.x.push_back(value), as.y.push_back(ap70);
+      as.x.push_back(value), as.y.push_back(d.ap70);
     }
     delivered.push_back(ds);
     ap.push_back(as);

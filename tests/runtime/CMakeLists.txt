@@ -4,7 +4,7 @@ target_link_libraries(transport_test PRIVATE v2v_runtime)
 v2v_add_gtest(runtime_logic_test UNIT predicted_objects_test.cc link_model_test.cc fusion_window_test.cc validation_test.cc rate_limiter_test.cc plausibility_test.cc sequence_claims_test.cc sender_bindings_test.cc)
 target_link_libraries(runtime_logic_test PRIVATE v2v_runtime)
 
-v2v_add_gtest(fleet_progress_test UNIT fleet_progress_test.cc fleet_launcher_test.cc)
+v2v_add_gtest(fleet_progress_test UNIT fleet_progress_test.cc fleet_launcher_test.cc fleet_run_summary_test.cc)
 target_link_libraries(fleet_progress_test PRIVATE v2v_node nlohmann_json::nlohmann_json)
 
 # Multi-process integration tests (real processes over loopback DDS).
