@@ -1,85 +1,26 @@
 // `v2v bench transport`: one-way latency and loss of FeatureFrames between two processes,
 // for both vendors and several frame sizes at 10 Hz, through our Transport and through the
-// raw vendor path in the same run (overhead = our median / raw median).
-#include <signal.h>
-#include <sys/wait.h>
-#include <time.h>
+// raw vendor path in the same run (overhead = our median / raw median); `v2v bench security`:
+// plain vs DDS Security. Each run is a runtime/bench/transport_probe.h probe.
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "cli/commands.h"
 #include "cli/host_json.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "core/stats.h"
-#include "runtime/sim_clock.h"
-#include "runtime/transport/raw_path.h"
-#include "runtime/transport/security.h"
+#include "runtime/bench/transport_probe.h"
 #include "runtime/transport/transport.h"
 
 namespace v2v::cli {
 namespace {
-
-using runtime::SimClock;
-
-runtime::QosProfile BenchQos() {
-  runtime::QosProfile q = runtime::SensorStreamQos();
-  q.deadline_ns = 0;
-  q.history_depth = 64;
-  q.max_samples = 256;
-  return q;
-}
-
-// Abstracts "ours" vs "raw" for the writer and reader sides.
-struct Endpoint {
-  std::unique_ptr<runtime::Transport> transport;
-  std::unique_ptr<runtime::Writer> writer;
-  std::unique_ptr<runtime::Reader> reader;
-  std::unique_ptr<runtime::RawFeaturePath> raw;
-
-  int Matched() { return raw ? raw->Matched() : (writer ? writer->GetStatus().matched : reader->GetStatus().matched); }
-};
-
-// `pki` non-empty: DDS Security, the writer as vehicle_0 (partition sdv_0), the reader as
-// vehicle_1 (partition sdv_*), as in a secure fleet.
-Endpoint Open(runtime::Vendor v, bool raw, bool writer, const std::string& topic, const std::string& pki = "") {
-  Endpoint e;
-  if (raw) {
-    auto r = runtime::CreateRawFeaturePath(v, writer, topic, BenchQos());
-    Check(r.status());
-    e.raw = std::move(*r);
-    return e;
-  }
-  runtime::TransportOptions options;
-  runtime::QosProfile qos = BenchQos();
-  if (!pki.empty()) {
-    auto files = runtime::FleetPkiIdentity(pki, writer ? "vehicle_0" : "vehicle_1");
-    Check(files.status());
-    options.security = *files;
-    qos.partition = writer ? runtime::VehiclePartition(0) : runtime::kAnyVehiclePartition;
-  }
-  auto t = runtime::CreateTransport(v, options);
-  Check(t.status());
-  e.transport = std::move(*t);
-  if (writer) {
-    auto w = e.transport->CreateWriter(runtime::TopicKind::kFeatureFrame, topic, qos);
-    Check(w.status());
-    e.writer = std::move(*w);
-  } else {
-    auto r = e.transport->CreateReader(runtime::TopicKind::kFeatureFrame, topic, qos);
-    Check(r.status());
-    e.reader = std::move(*r);
-  }
-  return e;
-}
 
 struct PeerArgs {
   std::string dds = "cyclone";
@@ -90,114 +31,31 @@ struct PeerArgs {
   std::string pki;  // DDS Security (bench security)
 };
 
-double ProcessCpuMs() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
-}
-
-// The receiving process: records (seq, one-way latency) per frame, then the process CPU
-// spent from the first frame to the last ("cpu MS FRAMES").
-void RunPeer(const PeerArgs& a) {
+runtime::ProbeOptions ProbeOf(const PeerArgs& a) {
   auto vendor = runtime::ParseVendor(a.dds);
   Check(vendor.status());
-  Endpoint e = Open(*vendor, a.raw, false, a.topic, a.pki);
-  std::ofstream out(a.out);
-  double cpu_first = 0, cpu_last = 0;
-  const auto start = std::chrono::steady_clock::now();
-  auto last = start;
-  int got = 0;
-  bool any = false;
-  while (got < a.frames) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - start > std::chrono::seconds(60) || (any && now - last > std::chrono::seconds(3))) break;
-    std::vector<std::pair<uint64_t, int64_t>> seen;
-    if (e.raw) {
-      e.raw->WaitForData(5'000'000);
-      e.raw->Take(&seen);
-    } else {
-      e.reader->WaitForData(5'000'000);
-      std::vector<runtime::Received> r;
-      if (e.reader->Take(&r, 64).ok())
-        for (auto& s : r) {
-          const auto& f = std::get<runtime::FeatureFrame>(s.message);
-          seen.emplace_back(f.header.seq, f.header.sweep_start_ns);
-        }
-    }
-    const int64_t wall = SimClock::WallNowNs();
-    if (!seen.empty()) {
-      cpu_last = ProcessCpuMs();
-      if (!any) cpu_first = cpu_last;
-    }
-    for (auto& [seq, sent] : seen) {
-      out << seq << " " << (wall - sent) << "\n";
-      ++got;
-      any = true;
-      last = std::chrono::steady_clock::now();
-    }
-  }
-  out << "cpu " << (cpu_last - cpu_first) << " " << got << "\n";
+  runtime::ProbeOptions o;
+  o.vendor = *vendor;
+  o.raw = a.raw;
+  o.topic = a.topic;
+  o.frames = a.frames;
+  o.pki = a.pki;
+  return o;
 }
 
-struct RunResult {
-  std::vector<double> latency_ms;  // one-way, per received frame
-  double writer_cpu_ms = 0;        // writer process CPU while publishing
-  double reader_cpu_ms = 0;        // reader process CPU from its first frame to its last
-  int reader_frames = 0;
-};
-
-// One writer (this process) -> one reader (a forked `v2v bench transport-peer`) run at 10 Hz.
-RunResult RunOnce(const char* self, runtime::Vendor v, bool raw, size_t size, int frames, const std::string& topic,
-                  const std::string& pki) {
-  const std::string file = "/tmp/v2v_bench_" + std::to_string(::getpid()) + ".txt";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<std::string> args = {self, "bench", "transport-peer", "--dds", runtime::VendorName(v), raw ? "--raw" : "--ours",
-                                     "--topic", topic, "--frames", std::to_string(frames), "--out", file};
-    if (!pki.empty()) args.insert(args.end(), {"--pki", pki});
-    std::vector<char*> argv;
-    for (std::string& s : args) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    execv(self, argv.data());
-    _exit(127);
-  }
-  RunResult r;
-  {
-    Endpoint w = Open(v, raw, true, topic, pki);
-    for (int i = 0; i < 500 && w.Matched() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    std::this_thread::sleep_for(std::chrono::milliseconds(700));  // let discovery settle (see transport_test)
-    runtime::FeatureFrame f;
-    f.bitstream.resize(size);
-    const double cpu0 = ProcessCpuMs();
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < frames; ++i) {
-      std::this_thread::sleep_until(t0 + std::chrono::milliseconds(100 * i));
-      const int64_t now = SimClock::WallNowNs();
-      if (raw) {
-        Check(w.raw->Publish(static_cast<uint64_t>(i), now, size));
-      } else {
-        f.header.seq = static_cast<uint64_t>(i);
-        f.header.sweep_start_ns = now;
-        Check(w.writer->Publish(f));
-      }
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last frame's fragments leave
-    r.writer_cpu_ms = ProcessCpuMs() - cpu0;
-    int status = 0;
-    waitpid(pid, &status, 0);
-  }
-  std::ifstream in(file);
-  for (std::string word; in >> word;) {
-    if (word == "cpu") {
-      in >> r.reader_cpu_ms >> r.reader_frames;
-      break;
-    }
-    int64_t ns = 0;
-    in >> ns;
-    r.latency_ms.push_back(static_cast<double>(ns) * 1e-6);
-  }
-  std::remove(file.c_str());
-  return r;
+// The probe's peer: this binary's hidden `bench transport-peer`.
+runtime::ProbeResult Probe(const std::string& self, runtime::Vendor v, bool raw, size_t size, int frames, const std::string& topic,
+                           const std::string& pki) {
+  runtime::ProbeOptions o;
+  o.vendor = v, o.raw = raw, o.bytes = size, o.frames = frames, o.topic = topic, o.pki = pki;
+  auto r = runtime::RunTransportProbe(o, [&self](const runtime::ProbeOptions& p, const std::string& out) {
+    std::vector<std::string> args = {self, "bench", "transport-peer", "--dds", runtime::VendorName(p.vendor), p.raw ? "--raw" : "--ours",
+                                     "--topic", p.topic, "--frames", std::to_string(p.frames), "--out", out};
+    if (!p.pki.empty()) args.insert(args.end(), {"--pki", p.pki});
+    return args;
+  });
+  Check(r.status());
+  return *std::move(r);
 }
 
 struct BenchArgs {
@@ -229,8 +87,7 @@ std::string SelfExe() {
 
 void RunBenchTransport(const BenchArgs& a) {
   const std::vector<size_t> sizes = ParseSizes(a.sizes);
-  const std::string self_path = SelfExe();
-  const char* self = self_path.c_str();
+  const std::string self = SelfExe();
   nlohmann::json results = nlohmann::json::array();
   ProgressBar bar("transport runs", static_cast<int>(sizes.size() * 4));
   int done = 0;
@@ -241,7 +98,7 @@ void RunBenchTransport(const BenchArgs& a) {
       for (bool raw : {true, false}) {
         const std::string topic = "bench_" + std::to_string(::getpid()) + "_" + runtime::VendorName(v) + "_" +
                                   std::to_string(size) + (raw ? "_raw" : "_ours");
-        const RunResult run = RunOnce(self, v, raw, size, a.frames, topic, "");
+        const runtime::ProbeResult run = Probe(self, v, raw, size, a.frames, topic, "");
         const std::vector<double>& lat = run.latency_ms;
         const double median = Quantile(lat, 0.5), p99 = Quantile(lat, 0.99);
         const double loss = 1.0 - static_cast<double>(lat.size()) / a.frames;
@@ -299,7 +156,7 @@ void RunBenchSecurity(const SecurityBenchArgs& a) {
           // v2v_features*: the topics the fleet's permissions cover.
           const std::string topic = "v2v_features_bench_" + std::to_string(::getpid()) + "_" + runtime::VendorName(v) +
                                     "_" + std::to_string(size) + "_" + std::to_string(rep) + (secure ? "_secure" : "_plain");
-          const RunResult run = RunOnce(self.c_str(), v, false, size, a.frames, topic, secure ? a.pki : "");
+          const runtime::ProbeResult run = Probe(self, v, false, size, a.frames, topic, secure ? a.pki : "");
           Mode& m = modes[secure];
           m.latency.insert(m.latency.end(), run.latency_ms.begin(), run.latency_ms.end());
           m.sent += a.frames;
@@ -376,7 +233,7 @@ void AddBenchTransportCommands(CLI::App* bench) {
     cmd->add_option("--frames", a->frames);
     cmd->add_option("--out", a->out)->required();
     cmd->add_option("--pki", a->pki);
-    cmd->callback([a] { RunPeer(*a); });
+    cmd->callback([a] { Check(runtime::RunProbeReader(ProbeOf(*a), a->out)); });
   }
 }
 

@@ -4,6 +4,12 @@ target_link_libraries(transport_test PRIVATE v2v_runtime)
 v2v_add_gtest(runtime_logic_test UNIT predicted_objects_test.cc link_model_test.cc fusion_window_test.cc validation_test.cc rate_limiter_test.cc plausibility_test.cc sequence_claims_test.cc sender_bindings_test.cc)
 target_link_libraries(runtime_logic_test PRIVATE v2v_runtime)
 
+# Between two processes (the binary is its own peer): its own main.
+add_executable(transport_probe_test transport_probe_test.cc)
+target_link_libraries(transport_probe_test PRIVATE GTest::gtest v2v_node)
+v2v_target_warnings(transport_probe_test)
+gtest_discover_tests(transport_probe_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 120)
+
 v2v_add_gtest(fleet_progress_test UNIT fleet_progress_test.cc fleet_launcher_test.cc fleet_run_summary_test.cc)
 target_link_libraries(fleet_progress_test PRIVATE v2v_node nlohmann_json::nlohmann_json)
 
