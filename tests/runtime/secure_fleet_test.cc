@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -51,7 +52,7 @@ INSTANTIATE_TEST_SUITE_P(Vendors, SecureFleetTest, ::testing::Values("cyclone", 
 
 // One secure node (vehicle_0, fleet 0,5,7). The test process holds vehicle_5's valid
 // credentials: its genuine frames are fused; frames in which it claims to be vehicle 7 are
-// rejected as identity_mismatch; a flood is rate-limited without costing the node its
+// rejected as identity_mismatch; a flood is refused (off_period, rate_limited) without costing the node its
 // deadlines. A participant without credentials, publishing the same topic, is never heard.
 TEST(SecureNodeTest, AValidVehicleCannotSpeakForAnotherAndIsThrottled) {
   const fs::path d = TempDir("secure_node");
@@ -102,12 +103,12 @@ TEST(SecureNodeTest, AValidVehicleCannotSpeakForAnotherAndIsThrottled) {
   auto writer = (*secure)->CreateWriter(TopicKind::kFeatureFrame, topic, wq);
   ASSERT_TRUE(writer.ok()) << writer.status();
   const SimClock clock(epoch, 1.0);
-  uint64_t seq = 0;
+  std::map<uint32_t, uint64_t> seq;  // per sender (idl/v2v_messages.idl)
   int genuine = 0, spoofed = 0, flood = 0;
   auto frame = [&](uint32_t claimed) {
     FeatureFrame f;
     f.header.sender_id = claimed;
-    f.header.seq = seq++;
+    f.header.seq = seq[claimed]++;
     f.header.sweep_start_ns = clock.NowNs() - 50'000'000;
     f.header.pose = {1, 2, 0, 1, 0, 0, 0};
     f.codec_id = 1;
@@ -146,7 +147,9 @@ TEST(SecureNodeTest, AValidVehicleCannotSpeakForAnotherAndIsThrottled) {
               s["deadline_misses"].get<int>());
   EXPECT_EQ(s["sweeps"].get<int>(), 50);
   EXPECT_GE(s["rejected"].value("identity_mismatch", 0), spoofed / 2) << s["rejected"].dump();
-  EXPECT_GE(s["rejected"].value("rate_limited", 0), flood / 2) << s["rejected"].dump();
+  // The flood's frames are 5 ms apart with consecutive seqs: off the sweep period's grid
+  // (off_period) before the rate limiter would count them; refused either way.
+  EXPECT_GE(s["rejected"].value("rate_limited", 0) + s["rejected"].value("off_period", 0), flood / 2) << s["rejected"].dump();
   EXPECT_GE(s["fused_frames"].get<int>(), genuine / 2) << "genuine frames of a valid vehicle must be fused";
   // Everything the node received came from vehicle_5's credentials: nothing of the outsider's
   // ~400 frames (which would also pass every format check).
