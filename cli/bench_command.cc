@@ -1,6 +1,5 @@
 // `v2v bench ...`: measured numbers for the README (speed is measured here, never asserted
 // in tests). Writes JSON and prints a table.
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -13,17 +12,11 @@
 #include "core/atomic_file.h"
 #include "core/model_paths.h"
 #include "perception/train/perception_bench.h"
-#include "sim/dataset.h"
-#include "sim/lidar.h"
-#include "sim/scene.h"
+#include "sim/sim_bench.h"
 #include "vehicle/vehicle_bench.h"
 
 namespace v2v::cli {
 namespace {
-
-double Seconds(std::chrono::steady_clock::time_point a) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
-}
 
 struct BenchSimArgs {
   int sweeps = 20;
@@ -32,46 +25,24 @@ struct BenchSimArgs {
 };
 
 void RunBenchSim(const GlobalOptions& g, const BenchSimArgs& a) {
-  sim::SimConfig config = LoadSimConfigOrThrow(g);
-  nlohmann::json j;
-  // Dense scene: twice the default traffic density, the default 64 x 2048 LiDAR.
-  sim::SimConfig dense = config;
-  dense.traffic.vehicles_per_km_lane *= 2.0;
-  const sim::Scene scene = sim::GenerateScene(dense, config.dataset.test.first_seed);
-  const sim::RayCaster caster(scene);
-  int near_actors = 0;
-  const Eigen::Vector2d ego = scene.actors[static_cast<size_t>(scene.recording_actor)].track.PoseAt(SimTime()).translation();
-  for (const sim::Actor& ac : scene.actors) near_actors += (ac.track.PoseAt(SimTime()).translation() - ego).norm() < 100;
-  j["dense_scene"] = {{"seed", scene.seed}, {"actors", scene.actors.size()}, {"actors_within_100m", near_actors},
-                      {"buildings", scene.city.buildings.size()},
-                      {"vehicles_per_km_lane", dense.traffic.vehicles_per_km_lane}};
-  for (int threads : {1, 2}) {
-    ProgressBar bar("ray casting, " + std::to_string(threads) + " thread(s)", a.sweeps);
-    int64_t rays = 0, points = 0;
-    caster.CastFrame(scene.recording_actor, 0, threads);  // warm-up
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < a.sweeps; ++i) {
-      const sim::LidarSweep s = caster.CastFrame(scene.recording_actor, 5 + i * 10 % 240, threads);
-      rays += s.rays;
-      points += static_cast<int64_t>(s.points.size());
-      bar.Update(i + 1);
+  sim::SimBenchOptions o;
+  o.sweeps = a.sweeps;
+  o.snippets = a.snippets;
+  std::unique_ptr<ProgressBar> bar;
+  std::string stage;
+  o.progress = [&](const std::string& s, int done, int total) {
+    if (s != stage) {
+      if (bar) bar->Finish();
+      bar = std::make_unique<ProgressBar>(s, total);
+      stage = s;
     }
-    bar.Finish();
-    const double sec = Seconds(t0);
-    j["raycast_threads_" + std::to_string(threads)] = {
-        {"sweeps", a.sweeps}, {"rays_per_sweep", rays / a.sweeps}, {"points_per_sweep", points / a.sweeps},
-        {"ms_per_sweep", 1e3 * sec / a.sweeps}, {"mrays_per_s", rays / sec / 1e6}};
-  }
-  {
-    ProgressBar bar("index of " + std::to_string(a.snippets) + " snippets", a.snippets);
-    sim::SimConfig c = config;
-    c.dataset.train.count = std::max(c.dataset.train.count, a.snippets);
-    const auto t0 = std::chrono::steady_clock::now();
-    const sim::DatasetIndex index = sim::BuildIndex(c, sim::Split::kTrain, a.snippets, [&](int d, int) { bar.Update(d); });
-    bar.Finish();
-    const double sec = Seconds(t0);
-    j["index"] = {{"snippets", index.snippets}, {"samples", index.samples.size()}, {"seconds", sec}};
-  }
+    bar->Update(done);
+  };
+  auto bench = sim::RunSimBench(LoadSimConfigOrThrow(g), o);
+  if (bar) bar->Finish();
+  Check(bench.status());
+  nlohmann::json j = *std::move(bench);
+  const int near_actors = j["dense_scene"]["actors_within_100m"].get<int>();
   j["host"] = HostJson();
   Check(WriteFileAtomically(a.out, j.dump(2) + "\n"));
   const auto& r1 = j["raycast_threads_1"];

@@ -6,6 +6,11 @@ add_library(v2v_sim STATIC
 target_link_libraries(v2v_sim PUBLIC v2v_core PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 v2v_target_warnings(v2v_sim)
 
+# What `v2v bench sim` measures (ray casting a dense scene, indexing snippets).
+add_library(v2v_sim_bench STATIC sim_bench.cc)
+target_link_libraries(v2v_sim_bench PUBLIC v2v_sim nlohmann_json::nlohmann_json)
+v2v_target_warnings(v2v_sim_bench)
+
 # Output formats are their own libraries so that PCL and Cairo stay out of everything else.
 add_library(v2v_sim_render STATIC bev_render.cc)
 target_link_libraries(v2v_sim_render PUBLIC v2v_sim PRIVATE PkgConfig::CAIRO)

@@ -1,0 +1,59 @@
+#include "sim/sim_bench.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "sim/dataset.h"
+#include "sim/lidar.h"
+#include "sim/scene.h"
+
+namespace v2v::sim {
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+
+}  // namespace
+
+StatusOr<nlohmann::json> RunSimBench(const SimConfig& config, const SimBenchOptions& o) {
+  if (o.sweeps < 1 || o.snippets < 1) return InvalidArgumentError("sim bench: sweeps and snippets must be >= 1");
+  auto progress = [&](const std::string& stage, int done, int total) {
+    if (o.progress) o.progress(stage, done, total);
+  };
+  nlohmann::json j;
+  SimConfig dense = config;
+  dense.traffic.vehicles_per_km_lane *= 2.0;
+  const Scene scene = GenerateScene(dense, config.dataset.test.first_seed);
+  const RayCaster caster(scene);
+  int near_actors = 0;
+  const Eigen::Vector2d ego = scene.actors[static_cast<size_t>(scene.recording_actor)].track.PoseAt(SimTime()).translation();
+  for (const Actor& a : scene.actors) near_actors += (a.track.PoseAt(SimTime()).translation() - ego).norm() < 100;
+  j["dense_scene"] = {{"seed", scene.seed}, {"actors", scene.actors.size()}, {"actors_within_100m", near_actors},
+                      {"buildings", scene.city.buildings.size()}, {"vehicles_per_km_lane", dense.traffic.vehicles_per_km_lane}};
+  for (int threads : {1, 2}) {
+    const std::string stage = "ray casting, " + std::to_string(threads) + " thread(s)";
+    int64_t rays = 0, points = 0;
+    caster.CastFrame(scene.recording_actor, 0, threads);  // warm-up
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < o.sweeps; ++i) {
+      const LidarSweep s = caster.CastFrame(scene.recording_actor, 5 + i * 10 % 240, threads);
+      rays += s.rays;
+      points += static_cast<int64_t>(s.points.size());
+      progress(stage, i + 1, o.sweeps);
+    }
+    const double sec = SecondsSince(t0);
+    j["raycast_threads_" + std::to_string(threads)] = {
+        {"sweeps", o.sweeps}, {"rays_per_sweep", rays / o.sweeps}, {"points_per_sweep", points / o.sweeps},
+        {"ms_per_sweep", 1e3 * sec / o.sweeps}, {"mrays_per_s", static_cast<double>(rays) / sec / 1e6}};
+  }
+  SimConfig c = config;
+  c.dataset.train.count = std::max(c.dataset.train.count, o.snippets);
+  const std::string stage = "index of " + std::to_string(o.snippets) + " snippets";
+  const auto t0 = std::chrono::steady_clock::now();
+  const DatasetIndex index = BuildIndex(c, Split::kTrain, o.snippets, [&](int done, int) { progress(stage, done, o.snippets); });
+  j["index"] = {{"snippets", index.snippets}, {"samples", index.samples.size()}, {"seconds", SecondsSince(t0)}};
+  return j;
+}
+
+}  // namespace v2v::sim
