@@ -20,3 +20,8 @@ add_library(v2v_fusion_train STATIC train/fusion_example.cc train/v2vnet_trainer
 target_link_libraries(v2v_fusion_train PUBLIC v2v_fusion_method v2v_aggregation v2v_output_fusion v2v_train v2v_compression v2v_learned_codec
                       PRIVATE nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_fusion_train)
+
+# The paper's studies: plans of offline evaluations and their reports (tables, figures).
+add_library(v2v_fusion_study STATIC train/fusion_study.cc)
+target_link_libraries(v2v_fusion_study PUBLIC v2v_fusion_train PRIVATE v2v_metrics_plot nlohmann_json::nlohmann_json)
+v2v_target_warnings(v2v_fusion_study)

@@ -6,12 +6,11 @@
 #include <sstream>
 
 #include "aggregation/train/fusion_bench.h"
+#include "aggregation/train/fusion_study.h"
 #include "cli/host_json.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
-#include "perception/line_plot.h"
 #include "perception/pr_plot.h"
-#include "perception/rate_plot.h"
 #include "core/model_paths.h"
 
 namespace v2v::cli {
@@ -40,80 +39,6 @@ FusionEvalResult RunOne(const sim::SimConfig& c, const perception::BevGrid& grid
   bar.Finish();
   Check(r.status());
   return *std::move(r);
-}
-
-const aggregation::MethodEval* Find(const FusionEvalResult& r, const std::string& m) {
-  for (const auto& me : r.methods)
-    if (me.method == m) return &me;
-  return nullptr;
-}
-
-std::string VisibilityTable(const FusionEvalResult& r) {
-  std::ostringstream s;
-  s << "| method |";
-  for (const char* b : aggregation::kPointBuckets) s << " AP@0.5 " << b << " pts |";
-  for (const char* b : aggregation::kSpeedBuckets) s << " AP@0.5 " << b << " |";
-  s << "\n|---|";
-  for (size_t i = 0; i < aggregation::kPointBuckets.size() + aggregation::kSpeedBuckets.size(); ++i) s << "---|";
-  s << "\n";
-  auto cell = [&](const perception::Metrics& m) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, " %.1f (%d) |", 100 * m.ap50.ap, m.ap50.num_ground_truth);
-    s << buf;
-  };
-  for (const auto& me : r.methods) {
-    s << "| " << me.method << " |";
-    for (const auto& m : me.by_points) cell(m);
-    for (const auto& m : me.by_speed) cell(m);
-    s << "\n";
-  }
-  return s.str();
-}
-
-// A sweep of one study parameter: one evaluation per level, AP@0.7 per method against it.
-struct Level {
-  double x;
-  std::function<void(FusionEvalOptions&)> apply;
-};
-
-void RunSweep(const sim::SimConfig& c, const FusionEvalCli& f, const std::string& study, const std::string& x_label,
-              const std::vector<Level>& levels, const std::vector<std::string>& methods) {
-  nlohmann::json j;
-  j["study"] = study;
-  std::vector<perception::LineSeries> series;
-  for (const std::string& m : methods) series.push_back({m, {}, {}});
-  std::ostringstream md;
-  md << "| " << x_label << " |";
-  for (const auto& m : methods) md << " " << m << " AP@0.5 / 0.7 |";
-  md << "\n|---|";
-  for (size_t i = 0; i < methods.size(); ++i) md << "---|";
-  md << "\n";
-  for (const Level& lv : levels) {
-    FusionEvalOptions o = f.options;
-    o.methods = methods;
-    lv.apply(o);
-    char label[64];
-    std::snprintf(label, sizeof label, "%s %g", study.c_str(), lv.x);
-    const FusionEvalResult r = RunOne(c, f.grid, o, label);
-    j["levels"].push_back({{"x", lv.x}, {"result", nlohmann::json::parse(aggregation::FusionEvalToJson(r, o))}});
-    md << "| " << lv.x << " |";
-    for (size_t k = 0; k < methods.size(); ++k) {
-      const auto* me = Find(r, methods[k]);
-      series[k].x.push_back(lv.x);
-      series[k].y.push_back(100 * me->all.ap70.ap);
-      char buf[64];
-      std::snprintf(buf, sizeof buf, " %.1f / %.1f |", 100 * me->all.ap50.ap, 100 * me->all.ap70.ap);
-      md << buf;
-    }
-    md << "\n";
-    std::printf("%s = %g:\n%s", x_label.c_str(), lv.x, aggregation::FusionEvalTable(r).c_str());
-  }
-  const fs::path dir(f.out_dir);
-  Check(WriteFileAtomically((dir / (study + ".json")).string(), j.dump(1) + "\n"));
-  Check(WriteFileAtomically((dir / (study + ".md")).string(), md.str()));
-  Check(perception::WriteLinePlotPng(series, "V2V-Sim " + std::string(sim::SplitName(f.options.split)) + ": " + study, x_label,
-                                     "AP@0.7 (%)", (dir / (study + ".png")).string()));
-  std::printf("%s\nwrote %s/%s.{json,md,png}\n", md.str().c_str(), f.out_dir.c_str(), study.c_str());
 }
 
 }  // namespace
@@ -207,100 +132,41 @@ void DumpScoringFiles(const std::string& dir, const std::vector<std::pair<std::s
   std::printf("wrote %s/gt.json and %s (score with v2v score --gt --det)\n", dir.c_str(), names.c_str());
 }
 
+void DumpMethods(const std::string& dir, const FusionEvalResult& r) {
+  std::vector<std::pair<std::string, const std::vector<perception::EvalFrame>*>> dumped;
+  for (const auto& me : r.methods) dumped.push_back({me.method, &me.frames});
+  DumpScoringFiles(dir, dumped);
+}
+
 void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string& method, const std::string& out_json,
                    const std::string& plot) {
-  const fs::path dir(f.out_dir);
   if (!f.study.empty()) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw CommandError("cannot create " + f.out_dir + ": " + ec.message());
-  }
-  const std::vector<std::string> core{"output", "lidar", "v2vnet"};
-  if (f.study.empty() || f.study == "table1" || f.study == "visibility" || f.study == "mixed") {
-    FusionEvalOptions o = f.options;
-    if (f.study == "mixed") o.methods = {"nofusion", "output", "lidar", "v2vnet+codec", "mixed"};
-    else if (!f.study.empty()) o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
-    else if (method == "all") o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
-    else o.methods = SplitList(method);
-    const FusionEvalResult r = RunOne(c, f.grid, o, f.study.empty() ? "eval" : f.study);
-    std::printf("%d frames, %.2f senders per receiver on average:\n%s\nAP@0.5 by LiDAR points on the object (receiver's own sweep) and by speed (objects):\n%s",
-                r.frames, r.mean_senders, aggregation::FusionEvalTable(r).c_str(), VisibilityTable(r).c_str());
-    if (!r.paired_differences.empty())
-      std::printf("\nPaired differences over frames, observed [95 %% bootstrap interval, %d resamples]:\n%s", o.bootstrap_resamples,
-                  aggregation::PairedDifferencesTable(r).c_str());
-    for (const auto& me : r.methods) std::printf("%s: %.1f ms per frame at the receiver (%d threads)\n", me.method.c_str(), me.ms_receiver, o.threads);
-    const std::string json = aggregation::FusionEvalToJson(r, o) + "\n";
-    if (!out_json.empty()) Check(WriteFileAtomically(out_json, json));
-    std::vector<std::pair<std::string, const perception::ApResult*>> curves;
-    for (const auto& me : r.methods) curves.push_back({me.method + " IoU 0.7", &me.all.ap70});
-    if (!plot.empty()) Check(perception::WritePrCurvePng(curves, plot));
-    if (!f.dump_dir.empty()) {
-      std::vector<std::pair<std::string, const std::vector<perception::EvalFrame>*>> dumped;
-      for (const auto& me : r.methods) dumped.push_back({me.method, &me.frames});
-      DumpScoringFiles(f.dump_dir, dumped);
-    }
-    if (!f.study.empty()) {
-      Check(WriteFileAtomically((dir / (f.study + ".json")).string(), json));
-      Check(WriteFileAtomically((dir / (f.study + ".md")).string(),
-                                f.study == "visibility" ? VisibilityTable(r)
-                                                        : aggregation::FusionEvalTable(r) + "\nPaired differences over frames, observed [95 % bootstrap interval]:\n\n" +
-                                                              aggregation::PairedDifferencesTable(r)));
-      Check(perception::WritePrCurvePng(curves, (dir / (f.study + ".png")).string()));
-      std::printf("wrote %s/%s.{json,md,png}\n", f.out_dir.c_str(), f.study.c_str());
-    }
+    auto plan = aggregation::PlanStudy(f.study, f.options);
+    Check(plan.status());
+    auto md = aggregation::RunStudy(*plan, [&](const aggregation::StudyRun& run) -> StatusOr<FusionEvalResult> {
+      FusionEvalResult r = RunOne(c, f.grid, run.options, run.label);
+      std::printf("%s:\n%s", run.label.c_str(), aggregation::FusionEvalTable(r).c_str());
+      if (!f.dump_dir.empty() && plan->runs.size() == 1) DumpMethods(f.dump_dir, r);
+      return r;
+    }, f.out_dir);
+    Check(md.status());
+    std::printf("%s\nwrote %s/%s.{json,md,png}\n", md->c_str(), f.out_dir.c_str(), f.study.c_str());
     return;
   }
-  if (f.study == "delay") {
-    std::vector<Level> lv;
-    for (double t : {0.0, 0.025, 0.05, 0.075, 0.1}) lv.push_back({t, [t](FusionEvalOptions& o) { o.delay_max_s = t; }});
-    RunSweep(c, f, "delay", "max delay t (s), delays U(0, t)", lv, core);
-  } else if (f.study == "pose-noise") {
-    std::vector<Level> lv;
-    for (int k = 0; k <= 4; ++k)
-      lv.push_back({0.1 * k, [k](FusionEvalOptions& o) {
-                      o.pose_sigma_m = 0.1 * k;
-                      o.heading_sigma_deg = 1.0 * k;
-                    }});
-    RunSweep(c, f, "pose-noise", "position sigma (m); heading sigma = 10 x that in degrees", lv, core);
-  } else if (f.study == "density") {
-    std::vector<Level> lv;
-    for (double s : {0.0, 0.25, 0.5, 0.75, 1.0}) lv.push_back({s, [s](FusionEvalOptions& o) { o.sdv_share = s; }});
-    RunSweep(c, f, "density", "share of candidate vehicles that are SDVs", lv, {"nofusion", "output", "lidar", "v2vnet"});
-  } else if (f.study == "compression") {
-    // Accuracy against bytes per message: Draco at three quantisations for LiDAR Fusion,
-    // raw float32 and learned-coded features for V2VNet, Output Fusion's detections.
-    nlohmann::json j;
-    j["study"] = "compression";
-    perception::RateSeries lidar{"LiDAR Fusion (Draco)", {}}, v2v{"V2VNet", {}}, out{"Output Fusion", {}};
-    std::vector<perception::RateReference> refs;
-    std::ostringstream md;
-    md << "| method | bytes/message | AP@0.5 | AP@0.7 |\n|---|---|---|---|\n";
-    for (int bits : {11, 14, 16}) {
-      FusionEvalOptions o = f.options;
-      o.methods = {"lidar"};
-      if (bits == 11) o.methods = {"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
-      o.draco_bits = bits;
-      const FusionEvalResult r = RunOne(c, f.grid, o, "compression draco " + std::to_string(bits));
-      j["runs"].push_back(nlohmann::json::parse(aggregation::FusionEvalToJson(r, o)));
-      for (const auto& me : r.methods) {
-        char buf[160];
-        const std::string name = me.method == "lidar" ? "lidar (Draco " + std::to_string(bits) + " bits)" : me.method;
-        std::snprintf(buf, sizeof buf, "| %s | %.0f | %.1f | %.1f |\n", name.c_str(), me.bytes_per_message, 100 * me.all.ap50.ap,
-                      100 * me.all.ap70.ap);
-        md << buf;
-        const perception::RatePoint p{me.bytes_per_message, 100 * me.all.ap70.ap, me.method == "lidar" ? std::to_string(bits) + " bits" : ""};
-        if (me.method == "lidar") lidar.points.push_back(p);
-        else if (me.method == "v2vnet") v2v.points.push_back({p.bytes, p.accuracy, "float32"});
-        else if (me.method == "v2vnet+codec") v2v.points.push_back({p.bytes, p.accuracy, "learned codec"});
-        else if (me.method == "output") out.points.push_back({p.bytes, p.accuracy, "detections"});
-        else if (me.method == "nofusion") refs.push_back({"No Fusion", 100 * me.all.ap70.ap});
-      }
-    }
-    Check(WriteFileAtomically((dir / "compression.json").string(), j.dump(1) + "\n"));
-    Check(WriteFileAtomically((dir / "compression.md").string(), md.str()));
-    Check(perception::WriteRateAccuracyPng({v2v, lidar, out}, refs, "AP@0.7 (%)", (dir / "compression.png").string()));
-    std::printf("%swrote %s/compression.{json,md,png}\n", md.str().c_str(), f.out_dir.c_str());
-  }
+  FusionEvalOptions o = f.options;
+  o.methods = method == "all" ? std::vector<std::string>{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"} : SplitList(method);
+  const FusionEvalResult r = RunOne(c, f.grid, o, "eval");
+  std::printf("%d frames, %.2f senders per receiver on average:\n%s\nAP@0.5 by LiDAR points on the object (receiver's own sweep) and by speed (objects):\n%s",
+              r.frames, r.mean_senders, aggregation::FusionEvalTable(r).c_str(), aggregation::VisibilityTable(r).c_str());
+  if (!r.paired_differences.empty())
+    std::printf("\nPaired differences over frames, observed [95 %% bootstrap interval, %d resamples]:\n%s", o.bootstrap_resamples,
+                aggregation::PairedDifferencesTable(r).c_str());
+  for (const auto& me : r.methods) std::printf("%s: %.1f ms per frame at the receiver (%d threads)\n", me.method.c_str(), me.ms_receiver, o.threads);
+  if (!out_json.empty()) Check(WriteFileAtomically(out_json, aggregation::FusionEvalToJson(r, o) + "\n"));
+  std::vector<std::pair<std::string, const perception::ApResult*>> curves;
+  for (const auto& me : r.methods) curves.push_back({me.method + " IoU 0.7", &me.all.ap70});
+  if (!plot.empty()) Check(perception::WritePrCurvePng(curves, plot));
+  if (!f.dump_dir.empty()) DumpMethods(f.dump_dir, r);
 }
 
 void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
@@ -321,35 +187,9 @@ void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
       if (!w.empty() && !fs::exists(ResolveModelPath(w))) throw CommandError("weights not found: " + w);
     auto r = aggregation::BenchFusion(c, LoadGridOrThrow(g), *o);
     Check(r.status());
-    nlohmann::json j;
-    j["threads"] = o->threads;
-    j["reps"] = o->reps;
-    j["rounds"] = r->rounds;
-    j["model_full_graph"] = r->model_full_graph;
-    j["nofusion"] = {{"ms_output_network", r->ms_nofusion_output_network}, {"ms_decode", r->ms_nofusion_decode}};
-    std::printf("No Fusion: output network %.1f ms, decode %.1f ms (%d thread(s), median of %d)\n", r->ms_nofusion_output_network,
-                r->ms_nofusion_decode, o->threads, o->reps);
-    const bool compare = !o->compare_weights.empty();
-    if (compare) j["compare_weights"] = o->compare_weights;
-    std::printf("| senders | aggregation ms | output network ms | decode ms | total ms | vs No Fusion | aggregation, messages on the whole map ms |%s%s\n|---|---|---|---|---|---|---|%s%s\n",
-                o->full_graph ? " full-graph aggregation ms |" : "", compare ? " aggregation paired: these / --compare-weights ms |" : "",
-                o->full_graph ? "---|" : "", compare ? "---|" : "");
-    const double base = r->ms_nofusion_output_network + r->ms_nofusion_decode;
-    for (const auto& row : r->rows) {
-      const double total = row.ms_aggregation + row.ms_output_network + row.ms_decode;
-      std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %.2fx | %.1f |", row.senders, row.ms_aggregation, row.ms_output_network, row.ms_decode,
-                  total, total / std::max(base, 1e-9), row.ms_aggregation_whole_map);
-      if (o->full_graph) std::printf(" %.1f |", row.ms_full_graph_aggregation);
-      if (compare) std::printf(" %.1f / %.1f |", row.ms_aggregation_paired, row.ms_aggregation_compare);
-      std::printf("\n");
-      j["rows"].push_back({{"senders", row.senders}, {"ms_aggregation", row.ms_aggregation}, {"ms_output_network", row.ms_output_network},
-                           {"ms_decode", row.ms_decode}, {"ms_total", total}, {"ms_aggregation_whole_map", row.ms_aggregation_whole_map}, {"ratio_vs_nofusion", total / std::max(base, 1e-9)},
-                           {"ms_full_graph_aggregation", row.ms_full_graph_aggregation}});
-      if (compare) {
-        j["rows"].back()["ms_aggregation_paired"] = row.ms_aggregation_paired;
-        j["rows"].back()["ms_aggregation_compare"] = row.ms_aggregation_compare;
-      }
-    }
+    const aggregation::FusionBenchReport report = aggregation::ReportFusionBench(*r, *o);
+    std::printf("%s", report.table.c_str());
+    nlohmann::json j = nlohmann::json::parse(report.json);
     j["host"] = HostJson();
     if (!out->empty()) Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
   });

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
-#include "cli/fleet_results.h"
+#include "vehicle/fleet_results.h"
 #include "vehicle/fleet_scorer.h"
 #include "core/atomic_file.h"
 #include "perception/metrics.h"
@@ -36,11 +36,11 @@ void ScoreRecordings(const std::vector<std::string>& files, const std::vector<st
                      const std::string& json_path, double min_score) {
   if (min_score > 0) throw CommandError("score --mcap scores every box, as the fleet does (--min-score does not apply)");
   const vehicle::FleetScore score = ScoreRecorded(files, "--mcap");
-  std::cout << FleetScoreLine("recorded score (" + std::to_string(files.size()) + " recordings", score);
-  nlohmann::json out = nlohmann::json::parse(FleetAccuracyJson(score));
+  std::cout << vehicle::FleetScoreLine("recorded score (" + std::to_string(files.size()) + " recordings", score);
+  nlohmann::json out = nlohmann::json::parse(vehicle::FleetAccuracyJson(score));
   if (!against.empty()) {
     const vehicle::FleetScore reference = ScoreRecorded(against, "--against");
-    std::cout << FleetScoreLine("reference (" + std::to_string(against.size()) + " recordings", reference);
+    std::cout << vehicle::FleetScoreLine("reference (" + std::to_string(against.size()) + " recordings", reference);
     int common = 0;
     auto diffs = vehicle::PairedFleetDifferences(score, reference, {resamples, 2026}, &common);
     Check(diffs.status());
@@ -52,7 +52,7 @@ void ScoreRecordings(const std::vector<std::string>& files, const std::vector<st
                   perception::Separated(d) ? "" : "  (a tie)");
       paired[d.metric] = {{"observed", d.observed}, {"ci95", {d.ci95_lo, d.ci95_hi}}, {"separated", perception::Separated(d)}};
     }
-    out["reference"] = nlohmann::json::parse(FleetAccuracyJson(reference));
+    out["reference"] = nlohmann::json::parse(vehicle::FleetAccuracyJson(reference));
     out["paired"] = {{"frames", common}, {"resamples", resamples}, {"differences", paired}};
   }
   if (!json_path.empty()) Check(WriteFileAtomically(json_path, out.dump() + "\n"));

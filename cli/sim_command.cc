@@ -19,38 +19,22 @@
 #include "sim/pcd_export.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
+#include "vehicle/experiment_config.h"
 #include "vehicle/sweep_recording.h"
 
 namespace v2v::cli {
 
-namespace {
-
-// The grid of the config file, checked against its sim section.
-perception::BevGrid GridOfConfigFile(const std::string& path, const sim::SimConfig& c) {
-  auto text = ReadFile(path);
-  Check(text.status());
-  auto grid = perception::BevGridFromConfigText(*text);
-  if (!grid.ok()) throw CommandError(path + ": " + grid.status().message());
-  // A sample stacks the past sweeps of its frame: the first dataset frame must have them.
-  if (grid->past_sweeps - 1 > c.dataset.first_frame)
-    throw CommandError(path + ": perception.grid.past_sweeps needs sim.dataset.first_frame >= past_sweeps - 1");
-  return *grid;
-}
-
-}  // namespace
-
 // Both sections are validated here, so any command refuses a bad config before it starts work.
 sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g) {
-  if (g.config_path.empty()) return sim::SimConfig();
-  auto c = sim::LoadSimConfig(g.config_path);
+  auto c = vehicle::LoadExperimentConfig(g.config_path);
   Check(c.status());
-  GridOfConfigFile(g.config_path, *c);
-  return *c;
+  return c->sim;
 }
 
 perception::BevGrid LoadGridOrThrow(const GlobalOptions& g) {
-  if (g.config_path.empty()) return perception::BevGrid();
-  return GridOfConfigFile(g.config_path, LoadSimConfigOrThrow(g));
+  auto c = vehicle::LoadExperimentConfig(g.config_path);
+  Check(c.status());
+  return c->grid;
 }
 
 namespace {

@@ -27,7 +27,7 @@ namespace v2v::cli {
 namespace {
 
 struct StressArgs {
-  FleetArgs fleet;
+  vehicle::FleetSpec fleet;
   // Output Fusion (boxes at its val-chosen send threshold) is the baseline the others must beat.
   std::vector<std::string> methods{"v2vnet+codec", "output", "lidar", "v2vnet"};
   std::string axis = "rate";
@@ -89,7 +89,7 @@ void RunStress(const GlobalOptions& g, const StressArgs& a) {
     perception::LineSeries ds{method, {}, {}}, as{method, {}, {}};
     for (double value : a.values) {
       if (g_stop.load()) throw CommandError("interrupted");
-      FleetArgs f = a.fleet;
+      vehicle::FleetSpec f = a.fleet;
       f.pipeline.method = method;
       f.link.link = "radio";
       if (a.axis == "rate") f.link.rate_mbps = value;

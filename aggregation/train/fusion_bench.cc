@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <cstdio>
+#include <nlohmann/json.hpp>
 #include <tuple>
 
 #include "aggregation/fused_pnp.h"
@@ -121,6 +123,50 @@ StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perceptio
     r.rows.push_back(row);
   }
   return r;
+}
+
+FusionBenchReport ReportFusionBench(const FusionBenchResult& r, const FusionBenchOptions& o) {
+  nlohmann::json j;
+  j["threads"] = o.threads;
+  j["reps"] = o.reps;
+  j["rounds"] = r.rounds;
+  j["model_full_graph"] = r.model_full_graph;
+  j["nofusion"] = {{"ms_output_network", r.ms_nofusion_output_network}, {"ms_decode", r.ms_nofusion_decode}};
+  const bool compare = !o.compare_weights.empty();
+  if (compare) j["compare_weights"] = o.compare_weights;
+  std::string t;
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "No Fusion: output network %.1f ms, decode %.1f ms (%d thread(s), median of %d)\n",
+                r.ms_nofusion_output_network, r.ms_nofusion_decode, o.threads, o.reps);
+  t += buf;
+  t += "| senders | aggregation ms | output network ms | decode ms | total ms | vs No Fusion | aggregation, messages on the whole map ms |";
+  t += std::string(o.full_graph ? " full-graph aggregation ms |" : "") + (compare ? " aggregation paired: these / --compare-weights ms |" : "");
+  t += "\n|---|---|---|---|---|---|---|" + std::string(o.full_graph ? "---|" : "") + (compare ? "---|" : "") + "\n";
+  const double base = std::max(r.ms_nofusion_output_network + r.ms_nofusion_decode, 1e-9);
+  for (const FusionBenchRow& row : r.rows) {
+    const double total = row.ms_aggregation + row.ms_output_network + row.ms_decode;
+    std::snprintf(buf, sizeof buf, "| %d | %.1f | %.1f | %.1f | %.1f | %.2fx | %.1f |", row.senders, row.ms_aggregation,
+                  row.ms_output_network, row.ms_decode, total, total / base, row.ms_aggregation_whole_map);
+    t += buf;
+    if (o.full_graph) {
+      std::snprintf(buf, sizeof buf, " %.1f |", row.ms_full_graph_aggregation);
+      t += buf;
+    }
+    if (compare) {
+      std::snprintf(buf, sizeof buf, " %.1f / %.1f |", row.ms_aggregation_paired, row.ms_aggregation_compare);
+      t += buf;
+    }
+    t += "\n";
+    nlohmann::json jr{{"senders", row.senders}, {"ms_aggregation", row.ms_aggregation}, {"ms_output_network", row.ms_output_network},
+                      {"ms_decode", row.ms_decode}, {"ms_total", total}, {"ms_aggregation_whole_map", row.ms_aggregation_whole_map},
+                      {"ratio_vs_nofusion", total / base}, {"ms_full_graph_aggregation", row.ms_full_graph_aggregation}};
+    if (compare) {
+      jr["ms_aggregation_paired"] = row.ms_aggregation_paired;
+      jr["ms_aggregation_compare"] = row.ms_aggregation_compare;
+    }
+    j["rows"].push_back(jr);
+  }
+  return {j.dump(1), t};
 }
 
 }  // namespace v2v::aggregation

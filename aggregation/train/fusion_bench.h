@@ -42,4 +42,12 @@ struct FusionBenchResult {
 
 StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionBenchOptions& o);
 
+// The result as docs/bench/fusion.json has it (without "host", which the caller adds) and
+// as a markdown table with the ratio of each row's total to No Fusion's.
+struct FusionBenchReport {
+  std::string json;
+  std::string table;
+};
+FusionBenchReport ReportFusionBench(const FusionBenchResult& r, const FusionBenchOptions& o);
+
 }  // namespace v2v::aggregation

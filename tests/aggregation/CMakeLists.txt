@@ -7,3 +7,6 @@ target_compile_definitions(fusion_train_test PRIVATE V2V_SOURCE_DIR="${PROJECT_S
 add_dependencies(fusion_train_test v2v)
 v2v_target_warnings(fusion_train_test)
 gtest_discover_tests(fusion_train_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS integration TIMEOUT 900)
+
+v2v_add_gtest(fusion_study_test fusion_study_test.cc)
+target_link_libraries(fusion_study_test PRIVATE v2v_fusion_study nlohmann_json::nlohmann_json)

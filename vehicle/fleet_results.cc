@@ -1,4 +1,4 @@
-#include "cli/fleet_results.h"
+#include "vehicle/fleet_results.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -11,7 +11,7 @@
 #include "sim/lidar.h"
 #include "vehicle/offline_reference.h"
 
-namespace v2v::cli {
+namespace v2v::vehicle {
 namespace {
 
 // The metrics schema of every report (perception::MetricsToJson), without the PR curves.
@@ -108,4 +108,4 @@ StatusOr<FleetResults> AddFleetResults(const FleetResultsOptions& o, const sim::
   return r;
 }
 
-}  // namespace v2v::cli
+}  // namespace v2v::vehicle

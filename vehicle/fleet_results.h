@@ -11,7 +11,7 @@
 #include "vehicle/fleet_scorer.h"
 #include "vehicle/vehicle_pipeline.h"
 
-namespace v2v::cli {
+namespace v2v::vehicle {
 
 // The "accuracy" section of a fleet report: all frames, per vehicle, frames scored and missing
 // (perception::MetricsToJson without the PR curves); `v2v score --mcap` prints the same.
@@ -37,4 +37,4 @@ StatusOr<FleetResults> AddFleetResults(const FleetResultsOptions& options, const
                                        const std::vector<uint32_t>& sdvs, int first_frame, int num_frames,
                                        const vehicle::FleetScorer& scorer, std::string* report_json);
 
-}  // namespace v2v::cli
+}  // namespace v2v::vehicle

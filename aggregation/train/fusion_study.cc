@@ -1,0 +1,206 @@
+#include "aggregation/train/fusion_study.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "perception/line_plot.h"
+#include "perception/pr_plot.h"
+#include "perception/rate_plot.h"
+
+namespace v2v::aggregation {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kTable1Methods{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
+const std::vector<std::string> kSweepMethods{"output", "lidar", "v2vnet"};
+constexpr std::array<int, 3> kCompressionDracoBits{11, 14, 16};
+
+bool IsSweep(const std::string& s) { return s == "delay" || s == "pose-noise" || s == "density"; }
+
+const MethodEval* Find(const FusionEvalResult& r, const std::string& m) {
+  for (const auto& me : r.methods)
+    if (me.method == m) return &me;
+  return nullptr;
+}
+
+std::string Cell(const char* fmt, double a, double b) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, a, b);
+  return buf;
+}
+
+std::vector<std::pair<std::string, const perception::ApResult*>> PrCurves(const FusionEvalResult& r) {
+  std::vector<std::pair<std::string, const perception::ApResult*>> curves;
+  for (const auto& me : r.methods) curves.push_back({me.method + " IoU 0.7", &me.all.ap70});
+  return curves;
+}
+
+// One evaluation: the table (visibility: by points and speed), PR curves.
+Status WriteSingle(const StudyPlan& p, const FusionEvalResult& r, const fs::path& dir, std::string* md) {
+  *md = p.study == "visibility" ? VisibilityTable(r)
+                                : FusionEvalTable(r) + "\nPaired differences over frames, observed [95 % bootstrap interval]:\n\n" +
+                                      PairedDifferencesTable(r);
+  V2V_RETURN_IF_ERROR(WriteFileAtomically((dir / (p.study + ".json")).string(), FusionEvalToJson(r, p.runs[0].options) + "\n"));
+  return perception::WritePrCurvePng(PrCurves(r), (dir / (p.study + ".png")).string());
+}
+
+// A sweep: AP@0.5 / AP@0.7 per method per level; the figure plots AP@0.7 against the level.
+Status WriteSweep(const StudyPlan& p, const std::vector<FusionEvalResult>& results, const fs::path& dir, std::string* md) {
+  const std::vector<std::string>& methods = p.runs[0].options.methods;
+  nlohmann::json j;
+  j["study"] = p.study;
+  std::vector<perception::LineSeries> series;
+  for (const std::string& m : methods) series.push_back({m, {}, {}});
+  std::ostringstream s;
+  s << "| " << p.x_label << " |";
+  for (const auto& m : methods) s << " " << m << " AP@0.5 / 0.7 |";
+  s << "\n|---|";
+  for (size_t i = 0; i < methods.size(); ++i) s << "---|";
+  s << "\n";
+  for (size_t i = 0; i < p.runs.size(); ++i) {
+    const StudyRun& run = p.runs[i];
+    j["levels"].push_back({{"x", run.x}, {"result", nlohmann::json::parse(FusionEvalToJson(results[i], run.options))}});
+    s << "| " << run.x << " |";
+    for (size_t k = 0; k < methods.size(); ++k) {
+      const MethodEval* me = Find(results[i], methods[k]);
+      if (me == nullptr) return InternalError("the " + run.label + " evaluation lacks method " + methods[k]);
+      series[k].x.push_back(run.x);
+      series[k].y.push_back(100 * me->all.ap70.ap);
+      s << Cell(" %.1f / %.1f |", 100 * me->all.ap50.ap, 100 * me->all.ap70.ap);
+    }
+    s << "\n";
+  }
+  *md = s.str();
+  V2V_RETURN_IF_ERROR(WriteFileAtomically((dir / (p.study + ".json")).string(), j.dump(1) + "\n"));
+  const std::string title = "V2V-Sim " + std::string(sim::SplitName(p.runs[0].options.split)) + ": " + p.study;
+  return perception::WriteLinePlotPng(series, title, p.x_label, "AP@0.7 (%)", (dir / (p.study + ".png")).string());
+}
+
+// Accuracy against bytes per message: Draco at three quantisations for LiDAR Fusion, raw
+// float32 and learned-coded features for V2VNet, Output Fusion's detections.
+Status WriteCompression(const StudyPlan& p, const std::vector<FusionEvalResult>& results, const fs::path& dir, std::string* md) {
+  nlohmann::json j;
+  j["study"] = "compression";
+  perception::RateSeries lidar{"LiDAR Fusion (Draco)", {}}, v2v{"V2VNet", {}}, out{"Output Fusion", {}};
+  std::vector<perception::RateReference> refs;
+  std::ostringstream s;
+  s << "| method | bytes/message | AP@0.5 | AP@0.7 |\n|---|---|---|---|\n";
+  for (size_t i = 0; i < p.runs.size(); ++i) {
+    const int bits = p.runs[i].options.draco_bits;
+    j["runs"].push_back(nlohmann::json::parse(FusionEvalToJson(results[i], p.runs[i].options)));
+    for (const auto& me : results[i].methods) {
+      const std::string name = me.method == "lidar" ? "lidar (Draco " + std::to_string(bits) + " bits)" : me.method;
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "| %s | %.0f | %.1f | %.1f |\n", name.c_str(), me.bytes_per_message, 100 * me.all.ap50.ap,
+                    100 * me.all.ap70.ap);
+      s << buf;
+      const double ap70 = 100 * me.all.ap70.ap;
+      if (me.method == "lidar") lidar.points.push_back({me.bytes_per_message, ap70, std::to_string(bits) + " bits"});
+      else if (me.method == "v2vnet") v2v.points.push_back({me.bytes_per_message, ap70, "float32"});
+      else if (me.method == "v2vnet+codec") v2v.points.push_back({me.bytes_per_message, ap70, "learned codec"});
+      else if (me.method == "output") out.points.push_back({me.bytes_per_message, ap70, "detections"});
+      else if (me.method == "nofusion") refs.push_back({"No Fusion", ap70});
+    }
+  }
+  *md = s.str();
+  V2V_RETURN_IF_ERROR(WriteFileAtomically((dir / "compression.json").string(), j.dump(1) + "\n"));
+  return perception::WriteRateAccuracyPng({v2v, lidar, out}, refs, "AP@0.7 (%)", (dir / "compression.png").string());
+}
+
+}  // namespace
+
+StatusOr<StudyPlan> PlanStudy(const std::string& study, const FusionEvalOptions& base) {
+  StudyPlan p;
+  p.study = study;
+  auto add = [&](double x, std::vector<std::string> methods, const std::function<void(FusionEvalOptions&)>& apply) {
+    StudyRun r;
+    char label[64];
+    std::snprintf(label, sizeof label, "%s %g", study.c_str(), x);
+    r.label = IsSweep(study) || study == "compression" ? label : study;
+    r.x = x;
+    r.options = base;
+    r.options.methods = std::move(methods);
+    apply(r.options);
+    p.runs.push_back(std::move(r));
+  };
+  if (study == "table1" || study == "visibility") {
+    add(0, kTable1Methods, [](FusionEvalOptions&) {});
+  } else if (study == "mixed") {
+    add(0, {"nofusion", "output", "lidar", "v2vnet+codec", "mixed"}, [](FusionEvalOptions&) {});
+  } else if (study == "delay") {
+    p.x_label = "max delay t (s), delays U(0, t)";
+    for (double t : {0.0, 0.025, 0.05, 0.075, 0.1}) add(t, kSweepMethods, [t](FusionEvalOptions& o) { o.delay_max_s = t; });
+  } else if (study == "pose-noise") {
+    p.x_label = "position sigma (m); heading sigma = 10 x that in degrees";
+    for (int k = 0; k <= 4; ++k)
+      add(0.1 * k, kSweepMethods, [k](FusionEvalOptions& o) {
+        o.pose_sigma_m = 0.1 * k;
+        o.heading_sigma_deg = 1.0 * k;
+      });
+  } else if (study == "density") {
+    p.x_label = "share of candidate vehicles that are SDVs";
+    for (double s : {0.0, 0.25, 0.5, 0.75, 1.0})
+      add(s, {"nofusion", "output", "lidar", "v2vnet"}, [s](FusionEvalOptions& o) { o.sdv_share = s; });
+  } else if (study == "compression") {
+    p.x_label = "Draco position bits";
+    // Every method once (at the first quantisation), then LiDAR Fusion at the others.
+    for (int bits : kCompressionDracoBits)
+      add(bits, bits == kCompressionDracoBits[0] ? kTable1Methods : std::vector<std::string>{"lidar"},
+          [bits](FusionEvalOptions& o) { o.draco_bits = bits; });
+  } else {
+    return InvalidArgumentError("unknown study '" + study + "' (table1, delay, pose-noise, density, compression, visibility, mixed)");
+  }
+  return p;
+}
+
+StatusOr<std::string> RunStudy(const StudyPlan& plan, const StudyEvaluator& evaluate, const std::string& dir) {
+  if (plan.runs.empty()) return InvalidArgumentError("study " + plan.study + " has no evaluations");
+  std::vector<FusionEvalResult> results;
+  for (const StudyRun& run : plan.runs) {
+    auto r = evaluate(run);
+    if (!r.ok()) return r.status();
+    results.push_back(*std::move(r));
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return IoError("cannot create " + dir + ": " + ec.message());
+  std::string md;
+  if (plan.study == "compression") {
+    V2V_RETURN_IF_ERROR(WriteCompression(plan, results, dir, &md));
+  } else if (IsSweep(plan.study)) {
+    V2V_RETURN_IF_ERROR(WriteSweep(plan, results, dir, &md));
+  } else {
+    V2V_RETURN_IF_ERROR(WriteSingle(plan, results[0], dir, &md));
+  }
+  V2V_RETURN_IF_ERROR(WriteFileAtomically((fs::path(dir) / (plan.study + ".md")).string(), md));
+  return md;
+}
+
+std::string VisibilityTable(const FusionEvalResult& r) {
+  std::ostringstream s;
+  s << "| method |";
+  for (const char* b : kPointBuckets) s << " AP@0.5 " << b << " pts |";
+  for (const char* b : kSpeedBuckets) s << " AP@0.5 " << b << " |";
+  s << "\n|---|";
+  for (size_t i = 0; i < kPointBuckets.size() + kSpeedBuckets.size(); ++i) s << "---|";
+  s << "\n";
+  auto cell = [&](const perception::Metrics& m) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " %.1f (%d) |", 100 * m.ap50.ap, m.ap50.num_ground_truth);
+    s << buf;
+  };
+  for (const auto& me : r.methods) {
+    s << "| " << me.method << " |";
+    for (const auto& m : me.by_points) cell(m);
+    for (const auto& m : me.by_speed) cell(m);
+    s << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace v2v::aggregation

@@ -1,0 +1,47 @@
+// The paper's studies as plans of offline evaluations (fusion_eval.h) and the reports they
+// make: Table 1, visibility and the mixed fleet (one evaluation each), delay, pose noise
+// and SDV density (one evaluation per level, AP@0.7 per method against the level) and
+// compression (accuracy against bytes per message). `v2v eval --study` runs them; the
+// evaluation itself is injected, so a plan and its report are tested without models.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "aggregation/train/fusion_eval.h"
+#include "core/status.h"
+
+namespace v2v::aggregation {
+
+inline constexpr std::array<const char*, 7> kStudies{"table1", "delay", "pose-noise", "density", "compression", "visibility", "mixed"};
+
+struct StudyRun {
+  std::string label;  // for progress lines: "delay 0.05"
+  double x = 0;       // the level (sweeps; compression: Draco bits)
+  FusionEvalOptions options;
+};
+
+struct StudyPlan {
+  std::string study;
+  std::string x_label;  // sweeps: the level's axis
+  std::vector<StudyRun> runs;
+};
+
+// The evaluations `study` (one of kStudies) runs, each `base` with the study's methods and
+// level applied. InvalidArgument for an unknown study.
+StatusOr<StudyPlan> PlanStudy(const std::string& study, const FusionEvalOptions& base);
+
+using StudyEvaluator = std::function<StatusOr<FusionEvalResult>(const StudyRun&)>;
+
+// Evaluates the plan's runs in order and writes DIR/STUDY.json (every run's FusionEvalToJson),
+// DIR/STUDY.md (the study's table) and DIR/STUDY.png (PR curves, AP@0.7 against the level,
+// or accuracy against bytes). Returns the markdown. The first failing evaluation's status
+// is returned and nothing is written.
+StatusOr<std::string> RunStudy(const StudyPlan& plan, const StudyEvaluator& evaluate, const std::string& dir);
+
+// Markdown table: method | AP@0.5 (ground truth count) per LiDAR-point bucket and per speed bucket.
+std::string VisibilityTable(const FusionEvalResult& r);
+
+}  // namespace v2v::aggregation

@@ -1,0 +1,148 @@
+// The node spec (vehicle/node_spec.h): what the fleet writes a node reads back unchanged,
+// and a bad spec file is refused with the key it got wrong.
+#include "vehicle/node_spec.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "runtime/fleet/fleet_launcher.h"
+#include "vehicle/fleet_run.h"
+
+namespace v2v::vehicle {
+namespace {
+
+NodeSpec Unusual() {
+  NodeSpec s;
+  s.config = "deploy/configs/fine.json";
+  s.pipeline.method = "output";
+  s.pipeline.sync_triggers = true;
+  s.pipeline.options.lidar_weights = "";
+  s.pipeline.options.output_min_score = 0.37;
+  s.pipeline.options.draco_bits = 14;
+  s.link.link = "ideal";
+  s.link.rate_mbps = 12.5;
+  s.link.fragment_loss = 0.01;
+  s.seed = 1234567890123ULL;
+  s.id = 42;
+  s.fleet = {42, 7, 9};
+  s.first_frame = 30;
+  s.frames = 12;
+  s.epoch_ns = 1'800'000'000'123'456'789LL;
+  s.time_scale = 0.25;
+  s.dds = "fastdds";
+  s.payload_bytes = 4096;
+  s.ros2_objects = "/v2v/vehicle_42/objects";
+  s.footprint_length_m = 5.1;
+  return s;
+}
+
+TEST(NodeSpecTest, JsonRoundTripKeepsEveryField) {
+  const NodeSpec s = Unusual();
+  auto back = NodeSpecFromJson(NodeSpecToJson(s));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(NodeSpecToJson(*back), NodeSpecToJson(s));
+  EXPECT_EQ(back->seed, s.seed);
+  EXPECT_EQ(back->epoch_ns, s.epoch_ns);
+  EXPECT_EQ(back->fleet, s.fleet);
+  EXPECT_EQ(back->pipeline.options.lidar_weights, "");
+  EXPECT_DOUBLE_EQ(back->pipeline.options.output_min_score, 0.37);
+  EXPECT_DOUBLE_EQ(back->link.rate_mbps, 12.5);
+  EXPECT_TRUE(back->pipeline.sync_triggers);
+}
+
+TEST(NodeSpecTest, MissingKeysKeepTheirDefaults) {
+  auto s = NodeSpecFromJson(R"({"id": 3, "link": {"window_ms": 300}})");
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->id, 3u);
+  EXPECT_DOUBLE_EQ(s->link.window_ms, 300);
+  EXPECT_EQ(s->link.link, LinkSpec{}.link);
+  EXPECT_EQ(s->pipeline.method, PipelineSpec{}.method);
+  EXPECT_EQ(s->frames, NodeSpec{}.frames);
+}
+
+TEST(NodeSpecTest, BadSpecsNameWhatIsWrong) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"not json", "not JSON"},
+      {"[1, 2]", "the spec must be an object"},
+      {R"({"idd": 3})", "unknown key idd"},
+      {R"({"pipeline": {"metod": "output"}})", "unknown key pipeline.metod"},
+      {R"({"id": "three"})", "id has the wrong type"},
+      {R"({"id": -1})", "id has the wrong type"},
+      {R"({"id": 5000000000})", "id has the wrong type"},
+      {R"({"frames": 2.5})", "frames has the wrong type"},
+      {R"({"fleet": [1, "x"]})", "fleet has the wrong type"},
+      {R"({"link": 3})", "link must be an object"},
+      {R"({"pipeline": {"method": "telepathy"}})", "unknown method"},
+      {R"({"dds": "zenoh"})", "dds must be"},
+      {R"({"time_scale": 0})", "time_scale must be in"},
+      {R"({"link": {"window_ms": 50}})", "link.window_ms must be in"},
+      {R"({"cloud_topic": "no/leading/slash"})", "not a ROS 2 topic name"},
+      {R"({"sensor": "recording"})", "needs a recording directory"},
+      {R"({"secure": "pki", "ros2_objects": "/objects"})", "--secure"},
+  };
+  for (const auto& [text, want] : cases) {
+    auto s = NodeSpecFromJson(text);
+    ASSERT_FALSE(s.ok()) << text;
+    EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument) << text;
+    EXPECT_NE(s.status().message().find(want), std::string::npos) << text << " -> " << s.status().message();
+  }
+}
+
+TEST(NodeSpecTest, ParsersOfTheCommandLine) {
+  auto ids = ParseVehicleIds("4,,17,3");
+  ASSERT_TRUE(ids.ok());
+  EXPECT_EQ(*ids, (std::vector<uint32_t>{4, 17, 3}));
+  for (const char* bad : {"4,x", "4,-1", "4,1.5", "99999999999"}) EXPECT_FALSE(ParseVehicleIds(bad).ok()) << bad;
+  auto fp = ParseFootprint("4.8x2.0");
+  ASSERT_TRUE(fp.ok());
+  EXPECT_DOUBLE_EQ(fp->first, 4.8);
+  EXPECT_DOUBLE_EQ(fp->second, 2.0);
+  for (const char* bad : {"4.8", "4.8x", "4.8x2.0x1", "0x2", "4.8*2.0", "200x2"}) EXPECT_FALSE(ParseFootprint(bad).ok()) << bad;
+  EXPECT_EQ(Ros2TopicNameError("/perception/object_recognition/objects"), "");
+  for (const char* bad : {"", "/", "a/b", "/a//b", "/a/", "/a/1b", "/a-b"}) EXPECT_NE(Ros2TopicNameError(bad), "") << bad;
+}
+
+TEST(NodeSpecTest, AFleetNodeGetsTheFleetsSettingsAndItsLaunch) {
+  FleetSpec f;
+  f.config = "c.json";
+  f.pipeline.method = "lidar";
+  f.pipeline.options.draco_bits = 16;
+  f.link.window_ms = 250;
+  f.seed = 99;
+  f.first_frame = 5;
+  f.frames = 20;
+  f.time_scale = 0.5;
+  f.dds_config = "/tmp/x.xml";
+  f.topic_suffix = "_t1";
+  runtime::NodeLaunch l;
+  l.id = 8;
+  l.fleet = {3, 8};
+  l.vendor = "fastdds";
+  l.epoch_unix_ns = 123;
+  l.metrics_path = "out/node_8.jsonl";
+  l.writer_registry_dir = "out/writers";
+  l.mcap_path = "rec/vehicle_8.mcap";
+  const NodeSpec s = FleetNodeSpec(f, l, "/abs/pki");
+  EXPECT_EQ(s.config, "c.json");
+  EXPECT_EQ(s.pipeline.method, "lidar");
+  EXPECT_EQ(s.pipeline.options.draco_bits, 16);
+  EXPECT_DOUBLE_EQ(s.link.window_ms, 250);
+  EXPECT_EQ(s.seed, 99u);
+  EXPECT_EQ(s.id, 8u);
+  EXPECT_EQ(s.fleet, l.fleet);
+  EXPECT_EQ(s.first_frame, 5);
+  EXPECT_EQ(s.frames, 20);
+  EXPECT_EQ(s.epoch_ns, 123);
+  EXPECT_EQ(s.dds, "fastdds");
+  EXPECT_EQ(s.dds_config, "/tmp/x.xml");
+  EXPECT_EQ(s.metrics, l.metrics_path);
+  EXPECT_EQ(s.writer_registry, l.writer_registry_dir);
+  EXPECT_EQ(s.mcap, l.mcap_path);
+  EXPECT_EQ(s.topic_suffix, "_t1");
+  EXPECT_EQ(s.secure, "/abs/pki");
+  EXPECT_TRUE(ValidateNodeSpec(s).ok()) << ValidateNodeSpec(s);
+}
+
+}  // namespace
+}  // namespace v2v::vehicle

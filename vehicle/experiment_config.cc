@@ -1,0 +1,22 @@
+#include "vehicle/experiment_config.h"
+
+#include "core/atomic_file.h"
+#include "perception/grid_config.h"
+
+namespace v2v::vehicle {
+
+StatusOr<ExperimentConfig> LoadExperimentConfig(const std::string& path) {
+  ExperimentConfig e;
+  if (path.empty()) return e;
+  V2V_ASSIGN_OR_RETURN(e.sim, sim::LoadSimConfig(path));
+  V2V_ASSIGN_OR_RETURN(const std::string text, ReadFile(path));
+  auto grid = perception::BevGridFromConfigText(text);
+  if (!grid.ok()) return Status(grid.status().code(), path + ": " + grid.status().message());
+  // A sample stacks the past sweeps of its frame: the first dataset frame must have them.
+  if (grid->past_sweeps - 1 > e.sim.dataset.first_frame)
+    return InvalidArgumentError(path + ": perception.grid.past_sweeps needs sim.dataset.first_frame >= past_sweeps - 1");
+  e.grid = *grid;
+  return e;
+}
+
+}  // namespace v2v::vehicle
