@@ -2,14 +2,11 @@
 // in tests). Writes JSON and prints a table.
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
-#include "cli/host_json.h"
+#include "cli/bench_output.h"
 #include "cli/progress_bar.h"
-#include "core/atomic_file.h"
 #include "core/model_paths.h"
 #include "perception/train/perception_bench.h"
 #include "sim/sim_bench.h"
@@ -41,19 +38,8 @@ void RunBenchSim(const GlobalOptions& g, const BenchSimArgs& a) {
   auto bench = sim::RunSimBench(LoadSimConfigOrThrow(g), o);
   if (bar) bar->Finish();
   Check(bench.status());
-  nlohmann::json j = *std::move(bench);
-  const int near_actors = j["dense_scene"]["actors_within_100m"].get<int>();
-  j["host"] = HostJson();
-  Check(WriteFileAtomically(a.out, j.dump(2) + "\n"));
-  const auto& r1 = j["raycast_threads_1"];
-  const auto& r2 = j["raycast_threads_2"];
-  std::printf("\n| measure (v2v bench sim) | value | target |\n|---|---|---|\n");
-  std::printf("| ray casting, 1 core | %.1f M rays/s | >= 3 (goal 10) |\n", r1["mrays_per_s"].get<double>());
-  std::printf("| 64x2048 sweep, dense scene, 1 thread | %.1f ms | <= 50 ms |\n", r1["ms_per_sweep"].get<double>());
-  std::printf("| 64x2048 sweep, dense scene, 2 threads | %.1f ms | |\n", r2["ms_per_sweep"].get<double>());
-  std::printf("| label/track index, %d snippets | %.1f s | <= 60 s |\n", a.snippets, j["index"]["seconds"].get<double>());
-  std::printf("dense scene: %d actors within 100 m of the ego; %lld points per sweep\nwrote %s\n", near_actors,
-              static_cast<long long>(r1["points_per_sweep"].get<int64_t>()), a.out.c_str());
+  std::printf("\n");
+  EmitBenchReport(*bench, sim::SimBenchTable(*bench), a.out, DescribeHostCpu(), 2);
 }
 
 void AddPerceptionBench(CLI::App* bench, const GlobalOptions& g) {
@@ -71,32 +57,8 @@ void AddPerceptionBench(CLI::App* bench, const GlobalOptions& g) {
     if (!std::filesystem::exists(ResolveModelPath(o->weights))) throw CommandError("weights not found: " + o->weights);
     auto r = perception::BenchPerception(c, LoadGridOrThrow(g), *o);
     Check(r.status());
-    const double total = r->ms_voxelize + r->ms_backbone_sparse + r->ms_head + r->ms_decode;
-    std::printf("%d frames x %d reps, %d thread(s), BEV input %.2f %% non-zero; medians in ms\n", r->frames, r->reps, r->threads,
-                100 * r->input_density);
-    std::printf("| stage | ms |\n|---|---|\n| voxelise | %.2f |\n| backbone (sparse first layer) | %.2f |\n"
-                "| output network | %.2f |\n| decode + NMS | %.2f |\n| **inference** | **%.2f** |\n",
-                r->ms_voxelize, r->ms_backbone_sparse, r->ms_head, r->ms_decode, total);
-    std::printf("backbone dense %.2f ms vs sparse first layer %.2f ms (ratio %.2f); first layer alone %.2f vs %.2f ms; "
-                "max |z difference| %.2g\n",
-                r->ms_backbone_dense, r->ms_backbone_sparse, r->ms_backbone_sparse / std::max(1e-9, r->ms_backbone_dense),
-                r->ms_first_layer_dense, r->ms_first_layer_sparse, r->max_abs_z_difference);
-    nlohmann::json j{{"frames", r->frames}, {"reps", r->reps}, {"threads", r->threads}, {"weights", o->weights},
-                     {"input_density", r->input_density},
-                     {"ms", {{"voxelize", r->ms_voxelize}, {"backbone", r->ms_backbone_sparse}, {"output_network", r->ms_head},
-                             {"decode", r->ms_decode}, {"inference", total}}},
-                     {"backbone_dense_vs_sparse",
-                      {{"ms_dense", r->ms_backbone_dense}, {"ms_sparse", r->ms_backbone_sparse},
-                       {"ratio_sparse_over_dense", r->ms_backbone_sparse / std::max(1e-9, r->ms_backbone_dense)},
-                       {"ms_first_layer_dense", r->ms_first_layer_dense}, {"ms_first_layer_sparse", r->ms_first_layer_sparse},
-                       {"max_abs_z_difference", r->max_abs_z_difference}}}};
-    j["host"] = HostJson();
-    if (!out->empty()) Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
+    EmitBenchReport(perception::ReportPerceptionBench(*r, *o), *out);
   });
-}
-
-nlohmann::json QuantilesJson(const vehicle::StageQuantiles& q) {
-  return {{"p50", q.p50}, {"p95", q.p95}, {"mean", q.mean}};
 }
 
 void AddVehicleBench(CLI::App* bench, const GlobalOptions& g) {
@@ -128,31 +90,7 @@ void AddVehicleBench(CLI::App* bench, const GlobalOptions& g) {
     auto r = vehicle::BenchVehicle(c, LoadGridOrThrow(g), *o, [&](int d, int) { bar.Update(d); });
     bar.Finish();
     Check(r.status());
-    std::printf("%s vehicle on %s%s: %d frames x %d sweeps, %.1f senders fused per sweep; thread CPU ms per sweep\n",
-                r->method.c_str(), ToString(r->host).c_str(), r->pinned ? ", pinned to one CPU" : "", r->frames, o->reps,
-                r->mean_senders);
-    std::printf("| stage | p50 ms | p95 ms | mean ms |\n|---|---|---|---|\n");
-    for (const auto& q : r->stages) std::printf("| %s | %.2f | %.2f | %.2f |\n", q.stage.c_str(), q.p50, q.p95, q.mean);
-    std::printf("| **vehicle total (CPU)** | **%.1f** | **%.1f** | %.1f |\n| vehicle total (wall) | %.1f | %.1f | %.1f |\n",
-                r->total_cpu.p50, r->total_cpu.p95, r->total_cpu.mean, r->total_wall.p50, r->total_wall.p95, r->total_wall.mean);
-    std::printf("| sensing (V2V-Sim ray casting, the emulator's; apart) | %.1f | %.1f | %.1f |\n", r->sense.p50, r->sense.p95,
-                r->sense.mean);
-    std::printf("budget 50 ms per sweep on one core: %s (p50 %.1f ms = %.2fx the budget)\n",
-                r->total_cpu.p50 <= 50 ? "held" : "NOT held", r->total_cpu.p50, r->total_cpu.p50 / 50.0);
-    nlohmann::json stages;
-    for (const auto& q : r->stages) stages[q.stage] = QuantilesJson(q);
-    const nlohmann::json j{
-        {"method", r->method}, {"host", HostJson(r->host)},
-        {"pinned_to_one_cpu", r->pinned}, {"torch_threads", 1}, {"frames", r->frames}, {"reps", o->reps}, {"sweeps", r->sweeps},
-        {"mean_senders", r->mean_senders}, {"total_ms_p50", r->total_cpu.p50}, {"total_ms_p95", r->total_cpu.p95},
-        {"total_ms_mean", r->total_cpu.mean}, {"total_wall_ms", QuantilesJson(r->total_wall)}, {"stages", stages},
-        {"sense_ms", QuantilesJson(r->sense)}, {"budget_ms", 50}, {"mean_message_bytes", r->mean_message_bytes},
-        {"mean_points_per_sweep", r->mean_points_per_sweep}, {"mean_detections", r->mean_detections},
-        {"weights", {{"backbone", o->backbone_weights}, {"fusion", o->fusion_weights}, {"codec", o->codec_weights}}}};
-    if (!out->empty()) {
-      Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
-      std::printf("wrote %s\n", out->c_str());
-    }
+    EmitBenchReport(vehicle::ReportVehicleBench(*r, *o), *out, r->host);
   });
 }
 

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
-#include "cli/host_json.h"
+#include "cli/bench_output.h"
 #include "cli/progress_bar.h"
 #include "compression/bitstream_container.h"
 #include "compression/codec_bench.h"
@@ -21,7 +21,7 @@
 #include "core/atomic_file.h"
 #include "core/crc32c.h"
 #include "core/model_paths.h"
-#include "perception/rate_plot.h"
+#include "perception/rate_plot_inputs.h"
 #include "perception/train/feature_maps.h"
 
 namespace v2v::cli {
@@ -70,110 +70,47 @@ void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
   fbar.Finish();
   Check(frames.status());
   compression::SetTorchThreads(1);  // coding times on one core
-  nlohmann::json j;
-  j["frames"] = frames->size();
-  j["split"] = "test";
-  j["z_shape"] = {(*frames)[0].z.channels, (*frames)[0].z.height, (*frames)[0].z.width};
-  const int64_t elements = (*frames)[0].z.Elements();
-  j["z_float32_bytes"] = 4 * elements;
-  j["link_mbps"] = a.link_mbps;
-  std::vector<std::pair<std::string, std::unique_ptr<compression::FeatureCodec>>> codecs;
-  codecs.emplace_back("raw", compression::MakeRawCodec());
-  codecs.emplace_back("quantzstd", compression::MakeQuantZstdCodec(3));
-  const compression::LearnedCodec* learned = nullptr;
-  if (std::filesystem::exists(ResolveModelPath(a.codec_weights))) {
+  std::vector<std::unique_ptr<compression::FeatureCodec>> owned;
+  owned.push_back(compression::MakeRawCodec());
+  owned.push_back(compression::MakeQuantZstdCodec(3));
+  std::vector<compression::NamedFeatureCodec> codecs{{"raw", owned[0].get(), {}}, {"quantzstd", owned[1].get(), {}}};
+  const bool learned = std::filesystem::exists(ResolveModelPath(a.codec_weights));
+  if (learned) {
     auto c = compression::LoadLearnedCodec(ResolveModelPath(a.codec_weights));
     Check(c.status());
-    learned = c->get();
-    codecs.emplace_back("learned", std::move(*c));
-    j["codec_weights"] = a.codec_weights;
+    compression::LearnedCodec* l = c->get();
+    codecs.push_back({"learned", l, [l](const compression::FeatureMap& z) { return l->IdealBits(z); }});
+    owned.push_back(std::move(*c));
   }
   std::vector<const compression::FeatureMap*> maps;
   std::vector<const std::vector<compression::LidarPoint>*> sweeps;
   for (const auto& f : *frames) maps.push_back(&f.z), sweeps.push_back(&f.sweep);
-  for (auto& [name, codec] : codecs) {
-    ProgressBar bar("codec " + name, static_cast<int>(frames->size()));
-    compression::FeatureCodecBenchOptions o;
-    o.link_mbps = a.link_mbps;
-    o.progress = [&bar](int done) { bar.Update(done); };
-    if (codec.get() == learned) o.ideal_bits = [learned](const compression::FeatureMap& z) { return learned->IdealBits(z); };
-    std::vector<uint8_t> first;
-    if (!a.dump_dir.empty()) o.first_message = &first;
-    auto stats = compression::BenchFeatureCodec(*codec, maps, o);
-    bar.Finish();
-    Check(stats.status());
-    j["feature_codecs"][name] = *stats;
-    if (!a.dump_dir.empty()) {
-      std::filesystem::create_directories(a.dump_dir);
-      Check(WriteFileAtomically(a.dump_dir + "/" + name + ".v2vb", std::string(first.begin(), first.end())));
+  compression::CodecSuiteOptions o;
+  o.link_mbps = a.link_mbps;
+  o.dump_dir = a.dump_dir;
+  std::unique_ptr<ProgressBar> bar;
+  std::string stage_shown;
+  o.progress = [&](const std::string& stage, int done, int total) {
+    if (stage != stage_shown) {
+      if (bar) bar->Finish();
+      bar = std::make_unique<ProgressBar>(stage, total);
+      stage_shown = stage;
     }
-  }
-  auto rans = compression::BenchRans();
-  Check(rans.status());
-  j["rans"] = *rans;
-  for (int bits : {11, 14, 16}) {
-    ProgressBar bar("draco " + std::to_string(bits) + " bits", static_cast<int>(frames->size()));
-    auto draco = compression::BenchDraco(sweeps, bits, a.link_mbps, [&bar](int done) { bar.Update(done); });
-    bar.Finish();
-    Check(draco.status());
-    j["draco"][std::to_string(bits) + "_bits"] = *draco;
-  }
-  j["host"] = HostJson();
-  Check(WriteFileAtomically(a.out, j.dump(1) + "\n"));
-  std::printf("\nfeature codecs on %zu test frames (z %lld floats = %lld bytes), one core:\n", frames->size(),
-              static_cast<long long>(elements), static_cast<long long>(4 * elements));
-  std::printf("| codec | bytes/message (mean, p95) | bits/element | ratio vs float32 | encode ms | decode ms | air time @%.0f Mbps |\n|---|---|---|---|---|---|---|\n",
-              a.link_mbps);
-  for (auto& [name, s] : j["feature_codecs"].items())
-    std::printf("| %s | %.0f, %.0f | %.4f | %.0fx | %.2f | %.2f | %.2f ms |\n", name.c_str(), s["bytes_mean"].get<double>(),
-                s["bytes_p95"].get<double>(), s["bits_per_element"].get<double>(), s["ratio_vs_float32"].get<double>(),
-                s["encode_ms"].get<double>(), s["decode_ms"].get<double>(), s["air_time_ms_at_link"].get<double>());
-  if (j["feature_codecs"].contains("learned"))
-    std::printf("learned codec rANS streams vs ideal code length of their tables: %+.3f %%\n",
-                j["feature_codecs"]["learned"]["rans_overhead_vs_ideal_pct"].get<double>());
-  const auto& r = j["rans"];
-  std::printf("rANS: %.1f M symbols/s encode, %.1f M symbols/s decode; %+.3f %% vs table bound, %+.3f %% vs true entropy\n",
-              r["encode_msymbols_per_s"].get<double>(), r["decode_msymbols_per_s"].get<double>(),
-              r["overhead_vs_table_bound_pct"].get<double>(), r["overhead_vs_true_entropy_pct"].get<double>());
-  std::printf("| Draco bits | points | bytes | bits/point | ratio vs float32 xyzi | encode ms | decode ms | mean / max error |\n|---|---|---|---|---|---|---|---|\n");
-  for (auto& [name, d] : j["draco"].items())
-    std::printf("| %s | %.0f | %.0f | %.2f | %.1fx | %.2f | %.2f | %.4f / %.4f m |\n", name.c_str(), d["points_mean"].get<double>(),
-                d["bytes_mean"].get<double>(), d["bits_per_point"].get<double>(), d["ratio_vs_float32_xyzi"].get<double>(),
-                d["encode_ms"].get<double>(), d["decode_ms"].get<double>(), d["error_mean_m"].get<double>(),
-                d["error_max_m"].get<double>());
-  std::printf("wrote %s\n", a.out.c_str());
+    bar->Update(done);
+  };
+  auto j = compression::BenchCodecSuite(codecs, maps, sweeps, o);
+  if (bar) bar->Finish();
+  Check(j.status());
+  (*j)["split"] = "test";
+  if (learned) (*j)["codec_weights"] = a.codec_weights;
+  std::printf("\n");
+  EmitBenchReport(*j, compression::CodecSuiteTable(*j), a.out);
 }
 
-// `v2v plot rate`: inputs are SERIES[:LABEL]=EVAL_JSON; files evaluated without a codec
-// become reference lines.
 void RunPlotRate(const std::vector<std::string>& inputs, const std::string& metric, const std::string& out) {
-  std::vector<perception::RateSeries> series;
-  std::vector<perception::RateReference> refs;
-  for (const std::string& in : inputs) {
-    const size_t eq = in.find('=');
-    if (eq == std::string::npos) throw CommandError("expected SERIES[:LABEL]=FILE, got " + in);
-    std::string name = in.substr(0, eq), label;
-    const size_t colon = name.find(':');
-    if (colon != std::string::npos) label = name.substr(colon + 1), name = name.substr(0, colon);
-    std::ifstream f(in.substr(eq + 1));
-    if (!f) throw CommandError("cannot open " + in.substr(eq + 1));
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(f);
-    } catch (const std::exception& e) {
-      throw CommandError(in.substr(eq + 1) + ": " + e.what());
-    }
-    if (!j.contains(metric)) throw CommandError(in.substr(eq + 1) + " has no " + metric);
-    const double acc = j[metric].get<double>();
-    if (!j.contains("codec")) {
-      refs.push_back({name, acc});
-      continue;
-    }
-    auto it = std::find_if(series.begin(), series.end(), [&](const auto& s) { return s.name == name; });
-    if (it == series.end()) it = series.insert(series.end(), perception::RateSeries{name, {}});
-    it->points.push_back({j["codec"]["bytes_per_message"].get<double>(), acc, label});
-  }
-  Check(perception::WriteRateAccuracyPng(series, refs, metric == "ap70" ? "AP@0.7 (%)" : "AP@0.5 (%)", out));
+  auto c = perception::RateCurvesOfEvalFiles(inputs, metric);
+  Check(c.status());
+  Check(perception::WriteRateAccuracyPng(c->series, c->references, metric == "ap70" ? "AP@0.7 (%)" : "AP@0.5 (%)", out));
   std::printf("wrote %s\n", out.c_str());
 }
 

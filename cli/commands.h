@@ -33,6 +33,9 @@ sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g);
 // without a config or section).
 perception::BevGrid LoadGridOrThrow(const GlobalOptions& g);
 
+// This binary (nodes and probe peers are more processes of it); throws when unknown.
+std::string SelfBinary();
+
 void AddSimCommand(CLI::App& app, const GlobalOptions& g);
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
 void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g);

@@ -40,11 +40,7 @@ void AddLinkOptions(CLI::App* cmd, vehicle::LinkSpec& l) {
 }
 
 FleetOutcome RunFleetOnce(const GlobalOptions& g, vehicle::FleetSpec f, const std::atomic<bool>* interrupt) {
-  char self[4096];
-  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
-  if (n <= 0) throw CommandError("cannot find the v2v binary (/proc/self/exe)");
-  self[n] = '\0';
-  f.node_binary = self;
+  f.node_binary = SelfBinary();
   f.config = g.config_path;
   f.pki_script = std::string(V2V_SOURCE_DIR) + "/deploy/security/make_fleet_pki.sh";
   // A live line while the nodes run: redrawn in place on a terminal, every 10 s otherwise.

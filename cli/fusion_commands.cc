@@ -7,7 +7,7 @@
 
 #include "aggregation/train/fusion_bench.h"
 #include "aggregation/train/fusion_study.h"
-#include "cli/host_json.h"
+#include "cli/bench_output.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "perception/pr_plot.h"
@@ -43,8 +43,8 @@ FusionEvalResult RunOne(const sim::SimConfig& c, const perception::BevGrid& grid
 
 }  // namespace
 
-std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App* cmd) {
-  auto o = std::make_shared<aggregation::FusionTrainOptions>();
+void AddFusionTrainOptions(CLI::App* cmd, aggregation::FusionTrainOptions& f) {
+  auto* o = &f;
   cmd->add_option("--rounds", o->rounds, "v2vnet: message-passing rounds L")->capture_default_str()->check(CLI::Range(0, 8));
   cmd->add_flag("--full-graph", o->full_graph, "v2vnet: update every node each round (the paper's graph; O(N^2) messages) instead of the star around the receiver");
   cmd->add_option("--sender-geometry", o->sender_geometry,
@@ -65,29 +65,6 @@ std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App*
       ->capture_default_str()->check(CLI::Range(6, 20));
   cmd->add_option("--max-delay", o->max_delay_s, "delay: senders' sweeps start U(0, this) seconds before the receiver's")
       ->capture_default_str()->check(CLI::Range(0.0, 0.5));
-  return o;
-}
-
-void RunFusionTrain(const sim::SimConfig& config, const perception::BevGrid& grid, aggregation::FusionTrainOptions o) {
-  if (!fs::exists(ResolveModelPath(o.backbone_weights))) throw CommandError("backbone weights not found: " + o.backbone_weights);
-  if (!o.init.empty() && !fs::exists(ResolveModelPath(o.init))) throw CommandError("--init model not found: " + o.init);
-  std::unique_ptr<ProgressBar> cache_bar, train_bar;
-  auto r = aggregation::TrainFusion(config, grid, o, [&](const aggregation::FusionTrainProgress& p) {
-    if (p.phase == "cache") {
-      if (!cache_bar) cache_bar = std::make_unique<ProgressBar>("cache examples", p.total);
-      cache_bar->Update(p.done);
-      if (p.done == p.total) cache_bar->Finish();
-      return;
-    }
-    if (!train_bar) train_bar = std::make_unique<ProgressBar>("train " + o.stage, p.total);
-    train_bar->Update(p.done);
-    if (p.done % 100 == 0) std::fprintf(stderr, "step %d loss %.4f %.1f samples/s\n", p.done, p.loss, p.samples_per_s);
-  });
-  if (train_bar) train_bar->Finish();
-  Check(r.status());
-  std::printf("%s after %d steps (%.0f s training, %.0f s building %d examples, %.2f senders each); loss %.4f; model: %s/model.pt\n",
-              r->finished ? "finished" : "stopped (budget or --stop-after-steps)", r->steps_done, r->seconds, r->cache_seconds,
-              r->cache_examples, r->mean_senders, r->final_loss, o.out_dir.c_str());
 }
 
 std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
@@ -187,11 +164,7 @@ void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
       if (!w.empty() && !fs::exists(ResolveModelPath(w))) throw CommandError("weights not found: " + w);
     auto r = aggregation::BenchFusion(c, LoadGridOrThrow(g), *o);
     Check(r.status());
-    const aggregation::FusionBenchReport report = aggregation::ReportFusionBench(*r, *o);
-    std::printf("%s", report.table.c_str());
-    nlohmann::json j = nlohmann::json::parse(report.json);
-    j["host"] = HostJson();
-    if (!out->empty()) Check(WriteFileAtomically(*out, j.dump(1) + "\n"));
+    EmitBenchReport(aggregation::ReportFusionBench(*r, *o), *out);
   });
 }
 

@@ -15,8 +15,8 @@
 
 namespace v2v::cli {
 
-std::shared_ptr<aggregation::FusionTrainOptions> AddFusionTrainOptions(CLI::App* train);
-void RunFusionTrain(const sim::SimConfig& config, const perception::BevGrid& grid, aggregation::FusionTrainOptions o);
+// The fusion stages' own options of `v2v train`, bound to `f`.
+void AddFusionTrainOptions(CLI::App* train, aggregation::FusionTrainOptions& f);
 
 struct FusionEvalCli {
   aggregation::FusionEvalOptions options;

@@ -6,7 +6,14 @@
 #include <cstdlib>
 
 #include "cli/commands.h"
+#include "core/executable_path.h"
 #include "core/model_paths.h"
+
+std::string v2v::cli::SelfBinary() {
+  const std::string self = v2v::ExecutablePath();
+  if (self.empty()) throw CommandError("cannot find the v2v binary (/proc/self/exe)");
+  return self;
+}
 
 int main(int argc, char** argv) {
   // Frames of 0.3-3 MB are allocated and freed every sweep. glibc serves such sizes with

@@ -6,56 +6,25 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/commands.h"
-#include "vehicle/fleet_results.h"
-#include "vehicle/fleet_scorer.h"
 #include "core/atomic_file.h"
 #include "perception/metrics.h"
 #include "perception/pr_plot.h"
-#include "sim/scene.h"
-#include "vehicle/recorded_run.h"
+#include "vehicle/recorded_score.h"
 
 namespace v2v::cli {
 namespace {
-
-// `--mcap`: the recorded fused frames of a fleet, scored with the fleet's own scorer.
-vehicle::FleetScore ScoreRecorded(const std::vector<std::string>& files, const std::string& what) {
-  auto run = vehicle::ReadRecordedRun(files);
-  Check(run.status());
-  for (const std::string& w : run->warnings) std::fprintf(stderr, "warning: %s: %s\n", what.c_str(), w.c_str());
-  sim::SimConfig config = LoadSimConfigOrThrow(GlobalOptions{run->config_path});
-  if (run->sync_triggers) config.sdv.max_trigger_offset_s = 0;
-  const sim::Scene scene = sim::GenerateScene(config, run->seed);
-  return vehicle::ScoreFleet(scene, run->fleet, run->first_frame, run->num_frames, run->frames);
-}
 
 // `files` scored; with `against`, also paired with that run's recordings (files - against).
 void ScoreRecordings(const std::vector<std::string>& files, const std::vector<std::string>& against, int resamples,
                      const std::string& json_path, double min_score) {
   if (min_score > 0) throw CommandError("score --mcap scores every box, as the fleet does (--min-score does not apply)");
-  const vehicle::FleetScore score = ScoreRecorded(files, "--mcap");
-  std::cout << vehicle::FleetScoreLine("recorded score (" + std::to_string(files.size()) + " recordings", score);
-  nlohmann::json out = nlohmann::json::parse(vehicle::FleetAccuracyJson(score));
-  if (!against.empty()) {
-    const vehicle::FleetScore reference = ScoreRecorded(against, "--against");
-    std::cout << vehicle::FleetScoreLine("reference (" + std::to_string(against.size()) + " recordings", reference);
-    int common = 0;
-    auto diffs = vehicle::PairedFleetDifferences(score, reference, {resamples, 2026}, &common);
-    Check(diffs.status());
-    std::printf("paired over %d (vehicle, frame)s scored in both, run - reference [95 %% bootstrap interval, %d resamples]:\n", common,
-                resamples);
-    nlohmann::json paired = nlohmann::json::object();
-    for (const perception::PairedDifference& d : *diffs) {
-      std::printf("  %-6s %+7.2f [%+7.2f, %+7.2f]%s\n", d.metric.c_str(), d.observed, d.ci95_lo, d.ci95_hi,
-                  perception::Separated(d) ? "" : "  (a tie)");
-      paired[d.metric] = {{"observed", d.observed}, {"ci95", {d.ci95_lo, d.ci95_hi}}, {"separated", perception::Separated(d)}};
-    }
-    out["reference"] = nlohmann::json::parse(vehicle::FleetAccuracyJson(reference));
-    out["paired"] = {{"frames", common}, {"resamples", resamples}, {"differences", paired}};
-  }
-  if (!json_path.empty()) Check(WriteFileAtomically(json_path, out.dump() + "\n"));
+  std::vector<std::string> warnings;
+  auto r = vehicle::ScoreRecordedRun(files, against, resamples, &warnings);
+  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  Check(r.status());
+  std::cout << r->text;
+  if (!json_path.empty()) Check(WriteFileAtomically(json_path, r->json + "\n"));
 }
 
 }  // namespace

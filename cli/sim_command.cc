@@ -16,7 +16,7 @@
 #include "sim/dataset_stats.h"
 #include "sim/labels.h"
 #include "sim/lidar.h"
-#include "sim/pcd_export.h"
+#include "sim/frame_export.h"
 #include "sim/scene.h"
 #include "sim/sdv_selection.h"
 #include "vehicle/experiment_config.h"
@@ -92,37 +92,13 @@ void RunRender(const GlobalOptions& g, const SceneArgs& a, const std::string& ou
 }
 
 void RunExport(const GlobalOptions& g, const SceneArgs& a, const std::string& out_dir) {
-  namespace fs = std::filesystem;
   const sim::SimConfig config = LoadSimConfigOrThrow(g);
-  if (fs::exists(out_dir) && !(fs::is_directory(out_dir) && fs::is_empty(out_dir)))
-    throw CommandError(out_dir + " exists and is not an empty directory");
+  if (std::filesystem::exists(out_dir) && !(std::filesystem::is_directory(out_dir) && std::filesystem::is_empty(out_dir)))
+    throw CommandError(out_dir + " exists and is not an empty directory");  // before the ray casting
   const LoadedFrame f = LoadFrame(config, a);
   const auto sweeps = CastAll(f, a.frame, a.threads);
-  // Everything is written into a staging directory that is renamed into place at the end,
-  // so a failed export never leaves a directory that looks complete.
-  const fs::path target = fs::absolute(out_dir);
-  const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
-  std::error_code ec;
-  fs::create_directories(staging, ec);
-  if (ec) throw CommandError("cannot create " + staging.string() + ": " + ec.message());
-  auto fail = [&](const Status& s) {
-    if (s.ok()) return;
-    fs::remove_all(staging, ec);
-    Check(s);
-  };
-  sim::FrameLabels labels = sim::LabelFrame(f.scene, a.frame, f.sdvs[0], f.sdvs);
-  std::vector<std::vector<int>> counts;
-  for (const auto& s : sweeps) counts.push_back(sim::PointsPerActor(s, f.scene.actors.size()));
-  sim::AttachVisibility(labels, counts);
-  for (const auto& s : sweeps) {
-    fail(sim::WriteSweepPcd(s, (staging / ("sweep_sdv" + std::to_string(s.sdv) + ".pcd")).string()));
-  }
-  fail(WriteFileAtomically((staging / "labels.json").string(), sim::LabelsToJson(labels)));
-  fail(WriteFileAtomically((staging / "config.json").string(), sim::SimConfigToJsonText(config)));
-  if (fs::exists(target)) fs::remove(target, ec);  // the empty directory checked above
-  fs::rename(staging, target, ec);
-  if (ec) fail(IoError("cannot move " + staging.string() + " to " + target.string() + ": " + ec.message()));
-  std::printf("wrote %zu sweeps (PCD) and labels.json to %s\n", sweeps.size(), target.c_str());
+  Check(sim::ExportFrame(config, f.scene, a.frame, f.sdvs, sweeps, out_dir));
+  std::printf("wrote %zu sweeps (PCD) and labels.json to %s\n", sweeps.size(), std::filesystem::absolute(out_dir).c_str());
 }
 
 struct RecordArgs {

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <numeric>
 #include <random>
 #include <unordered_map>
 
 #include "compression/bitstream_container.h"
 #include "compression/rans_coder.h"
+#include "core/atomic_file.h"
 #include "core/stats.h"
 
 namespace v2v::compression {
@@ -174,6 +177,80 @@ StatusOr<nlohmann::json> BenchDraco(const std::vector<const std::vector<LidarPoi
                         {"error_mean_m", Mean(err_mean)},
                         {"error_max_m", Quantile(err_max, 1.0)},
                         {"air_time_ms_at_link", 8 * mb / (link_mbps * 1e3)}};
+}
+
+StatusOr<nlohmann::json> BenchCodecSuite(const std::vector<NamedFeatureCodec>& codecs, const std::vector<const FeatureMap*>& maps,
+                                         const std::vector<const std::vector<LidarPoint>*>& sweeps, const CodecSuiteOptions& o) {
+  if (maps.empty() || maps.size() != sweeps.size()) return InvalidArgumentError("codec suite: needs one sweep per feature map, at least one");
+  const int n = static_cast<int>(maps.size());
+  nlohmann::json j;
+  j["frames"] = maps.size();
+  j["z_shape"] = {maps[0]->channels, maps[0]->height, maps[0]->width};
+  j["z_float32_bytes"] = 4 * maps[0]->Elements();
+  j["link_mbps"] = o.link_mbps;
+  for (const NamedFeatureCodec& c : codecs) {
+    FeatureCodecBenchOptions fo;
+    fo.link_mbps = o.link_mbps;
+    fo.ideal_bits = c.ideal_bits;
+    const std::string stage = "codec " + c.name;
+    if (o.progress) fo.progress = [&](int done) { o.progress(stage, done, n); };
+    std::vector<uint8_t> first;
+    if (!o.dump_dir.empty()) fo.first_message = &first;
+    V2V_ASSIGN_OR_RETURN(j["feature_codecs"][c.name], BenchFeatureCodec(*c.codec, maps, fo));
+    if (!o.dump_dir.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(o.dump_dir, ec);
+      V2V_RETURN_IF_ERROR(WriteFileAtomically(o.dump_dir + "/" + c.name + ".v2vb", std::string(first.begin(), first.end())));
+    }
+  }
+  V2V_ASSIGN_OR_RETURN(j["rans"], BenchRans(o.rans_symbols));
+  for (int bits : o.draco_bits) {
+    const std::string stage = "draco " + std::to_string(bits) + " bits";
+    V2V_ASSIGN_OR_RETURN(j["draco"][std::to_string(bits) + "_bits"],
+                         BenchDraco(sweeps, bits, o.link_mbps, [&](int done) {
+                           if (o.progress) o.progress(stage, done, n);
+                         }));
+  }
+  return j;
+}
+
+std::string CodecSuiteTable(const nlohmann::json& j) {
+  std::string t;
+  char b[512];
+  const auto num = [](const nlohmann::json& v, const char* key) { return v.contains(key) && v[key].is_number() ? v[key].get<double>() : 0.0; };
+  std::snprintf(b, sizeof b, "feature codecs on %.0f frames (z %.0f bytes as float32), one core:\n", num(j, "frames"), num(j, "z_float32_bytes"));
+  t += b;
+  std::snprintf(b, sizeof b, "| codec | bytes/message (mean, p95) | bits/element | ratio vs float32 | encode ms | decode ms | air time @%.0f Mbps |\n"
+                "|---|---|---|---|---|---|---|\n", num(j, "link_mbps"));
+  t += b;
+  if (j.contains("feature_codecs"))
+    for (const auto& [name, s] : j["feature_codecs"].items()) {
+      std::snprintf(b, sizeof b, "| %s | %.0f, %.0f | %.4f | %.0fx | %.2f | %.2f | %.2f ms |\n", name.c_str(), num(s, "bytes_mean"),
+                    num(s, "bytes_p95"), num(s, "bits_per_element"), num(s, "ratio_vs_float32"), num(s, "encode_ms"), num(s, "decode_ms"),
+                    num(s, "air_time_ms_at_link"));
+      t += b;
+    }
+  if (j.contains("feature_codecs") && j["feature_codecs"].contains("learned")) {
+    std::snprintf(b, sizeof b, "learned codec rANS streams vs ideal code length of their tables: %+.3f %%\n",
+                  num(j["feature_codecs"]["learned"], "rans_overhead_vs_ideal_pct"));
+    t += b;
+  }
+  if (j.contains("rans")) {
+    const auto& r = j["rans"];
+    std::snprintf(b, sizeof b, "rANS: %.1f M symbols/s encode, %.1f M symbols/s decode; %+.3f %% vs table bound, %+.3f %% vs true entropy\n",
+                  num(r, "encode_msymbols_per_s"), num(r, "decode_msymbols_per_s"), num(r, "overhead_vs_table_bound_pct"),
+                  num(r, "overhead_vs_true_entropy_pct"));
+    t += b;
+  }
+  t += "| Draco bits | points | bytes | bits/point | ratio vs float32 xyzi | encode ms | decode ms | mean / max error |\n|---|---|---|---|---|---|---|---|\n";
+  if (j.contains("draco"))
+    for (const auto& [name, d] : j["draco"].items()) {
+      std::snprintf(b, sizeof b, "| %s | %.0f | %.0f | %.2f | %.1fx | %.2f | %.2f | %.4f / %.4f m |\n", name.c_str(), num(d, "points_mean"),
+                    num(d, "bytes_mean"), num(d, "bits_per_point"), num(d, "ratio_vs_float32_xyzi"), num(d, "encode_ms"), num(d, "decode_ms"),
+                    num(d, "error_mean_m"), num(d, "error_max_m"));
+      t += b;
+    }
+  return t;
 }
 
 }  // namespace v2v::compression

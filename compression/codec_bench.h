@@ -45,4 +45,26 @@ StatusOr<nlohmann::json> BenchRans(int symbols = 4 << 20, uint64_t seed = 1);
 StatusOr<nlohmann::json> BenchDraco(const std::vector<const std::vector<LidarPoint>*>& sweeps, int position_bits, double link_mbps,
                                     const std::function<void(int done)>& progress = {});
 
+// The whole of `v2v bench codec` on the caller's frames: every named feature codec, the rANS
+// coder, Draco at each of draco_bits; the report docs/bench/codec.json holds (the caller adds
+// what it knows of the frames' origin and the host).
+struct NamedFeatureCodec {
+  std::string name;
+  FeatureCodec* codec = nullptr;
+  std::function<StatusOr<double>(const FeatureMap&)> ideal_bits;  // as FeatureCodecBenchOptions
+};
+struct CodecSuiteOptions {
+  double link_mbps = 25;
+  std::vector<int> draco_bits{11, 14, 16};
+  int rans_symbols = 4 << 20;
+  std::string dump_dir;  // non-empty: each codec's first message as DIR/NAME.v2vb (for `v2v inspect`)
+  std::function<void(const std::string& stage, int done, int total)> progress;
+};
+// Report keys: frames, z_shape, z_float32_bytes, link_mbps, feature_codecs.NAME, rans,
+// draco.BITS_bits. kInvalidArgument without maps or with maps and sweeps of different counts.
+StatusOr<nlohmann::json> BenchCodecSuite(const std::vector<NamedFeatureCodec>& codecs, const std::vector<const FeatureMap*>& maps,
+                                         const std::vector<const std::vector<LidarPoint>*>& sweeps, const CodecSuiteOptions& options);
+// Markdown tables of such a report: feature codecs, the rANS line, Draco.
+std::string CodecSuiteTable(const nlohmann::json& report);
+
 }  // namespace v2v::compression

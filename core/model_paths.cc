@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/executable_path.h"
+
 #ifndef V2V_INSTALL_MODELS_DIR
 #define V2V_INSTALL_MODELS_DIR ""
 #endif
@@ -16,9 +18,8 @@ namespace {
 // <dir of the running executable>/../share/v2v/models: an installed binary's own prefix,
 // wherever the tree was installed (cmake --install --prefix P, moved later or not).
 std::string ExecutableModelsDir() {
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec || exe.empty()) return "";
+  const std::filesystem::path exe = ExecutablePath();
+  if (exe.empty()) return "";
   return (exe.parent_path().parent_path() / "share" / "v2v" / "models").string();
 }
 

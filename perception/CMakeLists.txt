@@ -3,8 +3,8 @@ add_library(v2v_metrics STATIC metrics.cc bev_grid.cc grid_config.cc targets.cc 
 target_link_libraries(v2v_metrics PUBLIC v2v_core PRIVATE nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_metrics)
 
-add_library(v2v_metrics_plot STATIC pr_plot.cc rate_plot.cc line_plot.cc)
-target_link_libraries(v2v_metrics_plot PUBLIC v2v_metrics PRIVATE PkgConfig::CAIRO)
+add_library(v2v_metrics_plot STATIC pr_plot.cc rate_plot.cc rate_plot_inputs.cc line_plot.cc)
+target_link_libraries(v2v_metrics_plot PUBLIC v2v_metrics PRIVATE PkgConfig::CAIRO nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_metrics_plot)
 
 # The network (libtorch). Only this library and its users compile torch headers.
@@ -14,6 +14,6 @@ target_include_directories(v2v_pnp_net SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 v2v_target_warnings(v2v_pnp_net)
 
 # Training and No-Fusion evaluation on V2V-Sim (glue between sim/ and perception/).
-add_library(v2v_train STATIC train/sample_builder.cc train/batch_loader.cc train/checkpoint.cc train/trainer.cc train/codec_trainer.cc train/feature_maps.cc train/perception_bench.cc train/weight_average.cc)
+add_library(v2v_train STATIC train/sample_builder.cc train/batch_loader.cc train/checkpoint.cc train/trainer.cc train/codec_trainer.cc train/feature_maps.cc train/perception_bench.cc train/weight_average.cc train/nofusion_report.cc)
 target_link_libraries(v2v_train PUBLIC v2v_pnp_net v2v_sim v2v_learned_codec PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 v2v_target_warnings(v2v_train)

@@ -16,7 +16,7 @@ add_library(v2v_sim_render STATIC bev_render.cc)
 target_link_libraries(v2v_sim_render PUBLIC v2v_sim PRIVATE PkgConfig::CAIRO)
 v2v_target_warnings(v2v_sim_render)
 
-add_library(v2v_sim_pcd STATIC pcd_export.cc)
+add_library(v2v_sim_pcd STATIC pcd_export.cc frame_export.cc)
 target_link_libraries(v2v_sim_pcd PUBLIC v2v_sim PRIVATE ${PCL_LIBRARIES})
 target_include_directories(v2v_sim_pcd SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 v2v_target_warnings(v2v_sim_pcd)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include "sim/dataset.h"
 #include "sim/lidar.h"
@@ -54,6 +55,24 @@ StatusOr<nlohmann::json> RunSimBench(const SimConfig& config, const SimBenchOpti
   const DatasetIndex index = BuildIndex(c, Split::kTrain, o.snippets, [&](int done, int) { progress(stage, done, o.snippets); });
   j["index"] = {{"snippets", index.snippets}, {"samples", index.samples.size()}, {"seconds", SecondsSince(t0)}};
   return j;
+}
+
+std::string SimBenchTable(const nlohmann::json& j) {
+  const auto num = [](const nlohmann::json& v, const char* a, const char* b) {
+    return v.contains(a) && v[a].contains(b) && v[a][b].is_number() ? v[a][b].get<double>() : 0.0;
+  };
+  char t[1024];
+  std::snprintf(t, sizeof t,
+                "| measure (v2v bench sim) | value | target |\n|---|---|---|\n"
+                "| ray casting, 1 core | %.1f M rays/s | >= 3 (goal 10) |\n"
+                "| 64x2048 sweep, dense scene, 1 thread | %.1f ms | <= 50 ms |\n"
+                "| 64x2048 sweep, dense scene, 2 threads | %.1f ms | |\n"
+                "| label/track index, %.0f snippets | %.1f s | <= 60 s |\n"
+                "dense scene: %.0f actors within 100 m of the ego; %.0f points per sweep\n",
+                num(j, "raycast_threads_1", "mrays_per_s"), num(j, "raycast_threads_1", "ms_per_sweep"),
+                num(j, "raycast_threads_2", "ms_per_sweep"), num(j, "index", "snippets"), num(j, "index", "seconds"),
+                num(j, "dense_scene", "actors_within_100m"), num(j, "raycast_threads_1", "points_per_sweep"));
+  return t;
 }
 
 }  // namespace v2v::sim

@@ -23,5 +23,7 @@ struct SimBenchOptions {
 
 // kInvalidArgument for sweeps or snippets < 1.
 StatusOr<nlohmann::json> RunSimBench(const SimConfig& config, const SimBenchOptions& options);
+// The README's table of such a report: rays per second, sweep times, index time, the scene.
+std::string SimBenchTable(const nlohmann::json& report);
 
 }  // namespace v2v::sim

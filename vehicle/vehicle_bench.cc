@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "aggregation/fusion_method.h"
@@ -150,6 +152,36 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
   r.total_wall = Summarise("total_wall", total_wall);
   r.sense = Summarise("sense", sense);
   return r;
+}
+
+BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOptions& o) {
+  auto quantiles = [](const StageQuantiles& q) { return nlohmann::json{{"p50", q.p50}, {"p95", q.p95}, {"mean", q.mean}}; };
+  std::string t;
+  char b[512];
+  std::snprintf(b, sizeof b, "%s vehicle on %s%s: %d frames x %d sweeps, %.1f senders fused per sweep; thread CPU ms per sweep\n",
+                r.method.c_str(), ToString(r.host).c_str(), r.pinned ? ", pinned to one CPU" : "", r.frames, o.reps, r.mean_senders);
+  t += b;
+  t += "| stage | p50 ms | p95 ms | mean ms |\n|---|---|---|---|\n";
+  nlohmann::json stages;
+  for (const StageQuantiles& q : r.stages) {
+    std::snprintf(b, sizeof b, "| %s | %.2f | %.2f | %.2f |\n", q.stage.c_str(), q.p50, q.p95, q.mean);
+    t += b;
+    stages[q.stage] = quantiles(q);
+  }
+  std::snprintf(b, sizeof b, "| **vehicle total (CPU)** | **%.1f** | **%.1f** | %.1f |\n| vehicle total (wall) | %.1f | %.1f | %.1f |\n"
+                "| sensing (V2V-Sim ray casting, the emulator's; apart) | %.1f | %.1f | %.1f |\n"
+                "budget 50 ms per sweep on one core: %s (p50 %.1f ms = %.2fx the budget)\n",
+                r.total_cpu.p50, r.total_cpu.p95, r.total_cpu.mean, r.total_wall.p50, r.total_wall.p95, r.total_wall.mean, r.sense.p50,
+                r.sense.p95, r.sense.mean, r.total_cpu.p50 <= 50 ? "held" : "NOT held", r.total_cpu.p50, r.total_cpu.p50 / 50.0);
+  t += b;
+  const nlohmann::json j{
+      {"method", r.method}, {"pinned_to_one_cpu", r.pinned}, {"torch_threads", 1}, {"frames", r.frames}, {"reps", o.reps},
+      {"sweeps", r.sweeps}, {"mean_senders", r.mean_senders}, {"total_ms_p50", r.total_cpu.p50}, {"total_ms_p95", r.total_cpu.p95},
+      {"total_ms_mean", r.total_cpu.mean}, {"total_wall_ms", quantiles(r.total_wall)}, {"stages", stages},
+      {"sense_ms", quantiles(r.sense)}, {"budget_ms", 50}, {"mean_message_bytes", r.mean_message_bytes},
+      {"mean_points_per_sweep", r.mean_points_per_sweep}, {"mean_detections", r.mean_detections},
+      {"weights", {{"backbone", o.backbone_weights}, {"fusion", o.fusion_weights}, {"codec", o.codec_weights}}}};
+  return {j.dump(1), t};
 }
 
 }  // namespace v2v::vehicle

@@ -12,6 +12,7 @@
 #include "aggregation/method.h"
 #include "core/host_cpu.h"
 #include "core/status.h"
+#include "core/bench_report.h"
 #include "perception/bev_grid.h"
 #include "sim/sim_config.h"
 
@@ -49,5 +50,9 @@ struct VehicleBenchResult {
 StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& config, const perception::BevGrid& grid,
                                           const VehicleBenchOptions& options,
                                           const std::function<void(int done, int total)>& progress = {});
+
+// docs/bench/vehicle.json (its "host" is the caller's to add: r.host, described before
+// pinning) and the per-stage table with the 50 ms budget line.
+BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOptions& o);
 
 }  // namespace v2v::vehicle

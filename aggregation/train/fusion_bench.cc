@@ -125,7 +125,7 @@ StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perceptio
   return r;
 }
 
-FusionBenchReport ReportFusionBench(const FusionBenchResult& r, const FusionBenchOptions& o) {
+BenchReport ReportFusionBench(const FusionBenchResult& r, const FusionBenchOptions& o) {
   nlohmann::json j;
   j["threads"] = o.threads;
   j["reps"] = o.reps;

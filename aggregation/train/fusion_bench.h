@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/bench_report.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "sim/sim_config.h"
@@ -42,12 +43,8 @@ struct FusionBenchResult {
 
 StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionBenchOptions& o);
 
-// The result as docs/bench/fusion.json has it (without "host", which the caller adds) and
-// as a markdown table with the ratio of each row's total to No Fusion's.
-struct FusionBenchReport {
-  std::string json;
-  std::string table;
-};
-FusionBenchReport ReportFusionBench(const FusionBenchResult& r, const FusionBenchOptions& o);
+// The result as docs/bench/fusion.json has it and as a markdown table with the ratio of each
+// row's total to No Fusion's.
+BenchReport ReportFusionBench(const FusionBenchResult& r, const FusionBenchOptions& o);
 
 }  // namespace v2v::aggregation

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "core/stats.h"
 #include "perception/pnp_net.h"
@@ -92,6 +94,29 @@ StatusOr<PerceptionBenchResult> BenchPerception(const sim::SimConfig& c, const B
   r.ms_head = Median(head);
   r.ms_decode = Median(decode);
   return r;
+}
+
+BenchReport ReportPerceptionBench(const PerceptionBenchResult& r, const PerceptionBenchOptions& o) {
+  const double total = r.ms_voxelize + r.ms_backbone_sparse + r.ms_head + r.ms_decode;
+  const double ratio = r.ms_backbone_sparse / std::max(1e-9, r.ms_backbone_dense);
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "%d frames x %d reps, %d thread(s), BEV input %.2f %% non-zero; medians in ms\n"
+                "| stage | ms |\n|---|---|\n| voxelise | %.2f |\n| backbone (sparse first layer) | %.2f |\n"
+                "| output network | %.2f |\n| decode + NMS | %.2f |\n| **inference** | **%.2f** |\n"
+                "backbone dense %.2f ms vs sparse first layer %.2f ms (ratio %.2f); first layer alone %.2f vs %.2f ms; "
+                "max |z difference| %.2g\n",
+                r.frames, r.reps, r.threads, 100 * r.input_density, r.ms_voxelize, r.ms_backbone_sparse, r.ms_head, r.ms_decode, total,
+                r.ms_backbone_dense, r.ms_backbone_sparse, ratio, r.ms_first_layer_dense, r.ms_first_layer_sparse, r.max_abs_z_difference);
+  const nlohmann::json j{{"frames", r.frames}, {"reps", r.reps}, {"threads", r.threads}, {"weights", o.weights},
+                         {"input_density", r.input_density},
+                         {"ms", {{"voxelize", r.ms_voxelize}, {"backbone", r.ms_backbone_sparse}, {"output_network", r.ms_head},
+                                 {"decode", r.ms_decode}, {"inference", total}}},
+                         {"backbone_dense_vs_sparse",
+                          {{"ms_dense", r.ms_backbone_dense}, {"ms_sparse", r.ms_backbone_sparse}, {"ratio_sparse_over_dense", ratio},
+                           {"ms_first_layer_dense", r.ms_first_layer_dense}, {"ms_first_layer_sparse", r.ms_first_layer_sparse},
+                           {"max_abs_z_difference", r.max_abs_z_difference}}}};
+  return {j.dump(1), b};
 }
 
 }  // namespace v2v::perception

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "core/bench_report.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "sim/sim_config.h"
@@ -30,5 +31,8 @@ struct PerceptionBenchResult {
 
 StatusOr<PerceptionBenchResult> BenchPerception(const sim::SimConfig& config, const BevGrid& grid,
                                                 const PerceptionBenchOptions& options);
+
+// docs/bench/perception.json and the per-stage table (medians, ms).
+BenchReport ReportPerceptionBench(const PerceptionBenchResult& r, const PerceptionBenchOptions& o);
 
 }  // namespace v2v::perception

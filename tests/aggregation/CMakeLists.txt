@@ -8,5 +8,5 @@ add_dependencies(fusion_train_test v2v)
 v2v_target_warnings(fusion_train_test)
 gtest_discover_tests(fusion_train_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS integration TIMEOUT 900)
 
-v2v_add_gtest(fusion_study_test fusion_study_test.cc)
+v2v_add_gtest(fusion_study_test fusion_study_test.cc train_stage_test.cc)
 target_link_libraries(fusion_study_test PRIVATE v2v_fusion_study nlohmann_json::nlohmann_json)

@@ -151,10 +151,16 @@ TEST(FusionBenchReportTest, RowsCarryTheirTotalAgainstNoFusion) {
   FusionBenchResult r;
   r.ms_nofusion_output_network = 8;
   r.ms_nofusion_decode = 2;
-  r.rows.push_back({.senders = 2, .ms_aggregation = 5, .ms_output_network = 8, .ms_decode = 2, .ms_aggregation_whole_map = 9});
+  FusionBenchRow row;
+  row.senders = 2;
+  row.ms_aggregation = 5;
+  row.ms_output_network = 8;
+  row.ms_decode = 2;
+  row.ms_aggregation_whole_map = 9;
+  r.rows.push_back(row);
   FusionBenchOptions o;
   o.compare_weights = "other.pt";
-  const FusionBenchReport rep = ReportFusionBench(r, o);
+  const BenchReport rep = ReportFusionBench(r, o);
   EXPECT_NE(rep.table.find("| 2 | 5.0 | 8.0 | 2.0 | 15.0 | 1.50x | 9.0 | -1.0 / -1.0 |"), std::string::npos) << rep.table;
   const nlohmann::json j = nlohmann::json::parse(rep.json);
   EXPECT_DOUBLE_EQ(j["rows"][0]["ratio_vs_nofusion"].get<double>(), 1.5);

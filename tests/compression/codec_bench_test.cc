@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 
 #include "compression/bitstream_container.h"
@@ -70,6 +71,41 @@ TEST(CodecBenchTest, DracoErrorsStayWithinItsQuantisationGrid) {
   EXPECT_LE((*j)["error_mean_m"].get<double>(), (*j)["error_max_m"].get<double>());
   EXPECT_LT((*j)["bits_per_point"].get<double>(), 128.0) << "smaller than float32 x y z i";
   EXPECT_FALSE(BenchDraco({}, 11, 25).ok());
+}
+
+TEST(CodecBenchTest, TheSuiteReportsEveryCodecRansAndDracoAndTabulatesThem) {
+  std::vector<FeatureMap> maps(2);
+  for (FeatureMap& m : maps) m.channels = 2, m.height = 4, m.width = 4, m.data.assign(32, 0.5f);
+  std::vector<std::vector<LidarPoint>> sweeps(2);
+  for (auto& s : sweeps)
+    for (int i = 0; i < 200; ++i) s.push_back({0.1f * i, 0.05f * i, 1.0f, 0.5f});
+  const std::vector<const FeatureMap*> mp = {&maps[0], &maps[1]};
+  const std::vector<const std::vector<LidarPoint>*> sp = {&sweeps[0], &sweeps[1]};
+  auto raw = MakeRawCodec();
+  auto quant = MakeQuantZstdCodec(3);
+  CodecSuiteOptions o;
+  o.draco_bits = {11, 14};
+  o.rans_symbols = 1 << 14;
+  o.dump_dir = ::testing::TempDir() + "/codec_suite_dump";
+  std::vector<std::string> stages;
+  o.progress = [&](const std::string& stage, int, int total) {
+    EXPECT_EQ(total, 2);
+    if (stages.empty() || stages.back() != stage) stages.push_back(stage);
+  };
+  auto j = BenchCodecSuite({{"raw", raw.get(), {}}, {"quantzstd", quant.get(), {}}}, mp, sp, o);
+  ASSERT_TRUE(j.ok()) << j.status().message();
+  EXPECT_EQ((*j)["frames"], 2);
+  EXPECT_EQ((*j)["z_float32_bytes"], 128);
+  EXPECT_TRUE((*j)["feature_codecs"].contains("quantzstd"));
+  EXPECT_TRUE((*j)["draco"].contains("14_bits"));
+  EXPECT_TRUE((*j).contains("rans"));
+  EXPECT_EQ(stages, (std::vector<std::string>{"codec raw", "codec quantzstd", "draco 11 bits", "draco 14 bits"}));
+  EXPECT_TRUE(std::filesystem::exists(o.dump_dir + "/raw.v2vb"));
+  const std::string t = CodecSuiteTable(*j);
+  EXPECT_NE(t.find("| quantzstd | "), std::string::npos) << t;
+  EXPECT_NE(t.find("| 14_bits | "), std::string::npos) << t;
+  EXPECT_NE(t.find("rANS: "), std::string::npos) << t;
+  EXPECT_FALSE(BenchCodecSuite({}, mp, {}, o).ok());
 }
 
 }  // namespace

@@ -9,3 +9,6 @@ gtest_discover_tests(train_test DISCOVERY_TIMEOUT 120 PROPERTIES LABELS integrat
 
 v2v_add_gtest(sparse_conv_test sparse_conv_test.cc)
 target_link_libraries(sparse_conv_test PRIVATE v2v_pnp_net)
+
+v2v_add_gtest(rate_plot_inputs_test UNIT rate_plot_inputs_test.cc)
+target_link_libraries(rate_plot_inputs_test PRIVATE v2v_metrics_plot)

@@ -6,7 +6,7 @@ target_link_libraries(runtime_logic_test PRIVATE v2v_runtime)
 
 # Between two processes (the binary is its own peer): its own main.
 add_executable(transport_probe_test transport_probe_test.cc)
-target_link_libraries(transport_probe_test PRIVATE GTest::gtest v2v_node)
+target_link_libraries(transport_probe_test PRIVATE GTest::gtest v2v_node nlohmann_json::nlohmann_json)
 v2v_target_warnings(transport_probe_test)
 gtest_discover_tests(transport_probe_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 120)
 

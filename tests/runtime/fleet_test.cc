@@ -224,12 +224,14 @@ TEST(FleetTest, NodesDieWithAKilledLauncher) {
           "--topic-suffix", suffix.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
+  const std::string nodes_dir = (fs::absolute(d) / "nodes").string() + "/";
   auto nodes_alive = [&] {
     int n = 0;
     for (const auto& e : fs::directory_iterator("/proc")) {
       std::ifstream cmd(e.path() / "cmdline");
       std::string c((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
-      n += c.find(suffix) != std::string::npos && c.find("node") != std::string::npos;
+      // Each node runs `v2v node --spec OUT/nodes/vehicle_<id>.json`.
+      n += c.find(nodes_dir) != std::string::npos && c.find("node") != std::string::npos;
     }
     return n;
   };

@@ -1,12 +1,14 @@
 // The transport probe between two real processes: this test binary is its own peer (run with
 // --probe-peer it is the reader and exits; otherwise it runs the tests).
 #include "runtime/bench/transport_probe.h"
+#include "runtime/bench/transport_bench.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace v2v::runtime {
@@ -58,6 +60,40 @@ TEST(TransportProbeErrorsTest, APeerThatCannotStartOrBadOptionsAreErrors) {
   EXPECT_FALSE(missing.ok());
   o.frames = 0;
   EXPECT_FALSE(RunTransportProbe(o, SelfAsPeer()).ok());
+}
+
+TEST(TransportBenchTest, EveryVendorAndPathIsARowWithOursAgainstRaw) {
+  TransportBenchOptions o;
+  o.sizes = {2000};
+  o.frames = 5;
+  o.topic_prefix = "bench_test_" + std::to_string(::getpid());
+  int calls = 0;
+  const auto r = BenchTransport(o, SelfAsPeer(), [&](int done, int total) {
+    ++calls;
+    EXPECT_EQ(done, calls);
+    EXPECT_EQ(total, 4);
+  });
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(calls, 4);
+  const nlohmann::json j = nlohmann::json::parse(r->json);
+  ASSERT_EQ(j["results"].size(), 4u);
+  for (const auto& row : j["results"]) {
+    EXPECT_EQ(row["bytes"], 2000);
+    EXPECT_EQ(row["overhead_ratio"].is_null(), row["path"] == "raw") << row.dump();
+    EXPECT_GE(row["received"].get<int>(), 4) << row.dump();
+  }
+  EXPECT_NE(r->table.find("| fastdds | 2 KB | v2v Transport |"), std::string::npos) << r->table;
+  EXPECT_FALSE(j.contains("host"));
+}
+
+TEST(TransportBenchTest, BadSizesAndAFailingPeerAreErrors) {
+  EXPECT_EQ(*ParseFrameSizes("30000,300000"), (std::vector<size_t>{30000, 300000}));
+  for (const char* bad : {"", "30000,", "x", "-5", "0", "5000000", "30000;1"}) EXPECT_FALSE(ParseFrameSizes(bad).ok()) << bad;
+  TransportBenchOptions o;
+  o.sizes = {1000};
+  o.frames = 3;
+  const auto r = BenchTransport(o, [](const ProbeOptions&, const std::string&) { return std::vector<std::string>{"/nonexistent/peer"}; });
+  EXPECT_FALSE(r.ok());
 }
 
 }  // namespace

@@ -1,0 +1,44 @@
+#include "sim/frame_export.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "sim/labels.h"
+#include "sim/pcd_export.h"
+
+namespace v2v::sim {
+
+Status ExportFrame(const SimConfig& config, const Scene& scene, int frame, const std::vector<int>& sdvs,
+                   const std::vector<LidarSweep>& sweeps, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  if (sdvs.empty() || sdvs.size() != sweeps.size()) return InvalidArgumentError("export: one sweep per SDV, at least one");
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && !(fs::is_directory(out_dir, ec) && fs::is_empty(out_dir, ec)))
+    return FailedPreconditionError(out_dir + " exists and is not an empty directory");
+  const fs::path target = fs::absolute(out_dir);
+  const fs::path staging = target.string() + ".partial-" + std::to_string(::getpid());
+  fs::create_directories(staging, ec);
+  if (ec) return IoError("cannot create " + staging.string() + ": " + ec.message());
+  auto write_all = [&]() -> Status {
+    FrameLabels labels = LabelFrame(scene, frame, sdvs[0], sdvs);
+    std::vector<std::vector<int>> counts;
+    for (const LidarSweep& s : sweeps) counts.push_back(PointsPerActor(s, scene.actors.size()));
+    AttachVisibility(labels, counts);
+    for (const LidarSweep& s : sweeps)
+      V2V_RETURN_IF_ERROR(WriteSweepPcd(s, (staging / ("sweep_sdv" + std::to_string(s.sdv) + ".pcd")).string()));
+    V2V_RETURN_IF_ERROR(WriteFileAtomically((staging / "labels.json").string(), LabelsToJson(labels)));
+    V2V_RETURN_IF_ERROR(WriteFileAtomically((staging / "config.json").string(), SimConfigToJsonText(config)));
+    std::error_code e;
+    if (fs::exists(target, e)) fs::remove(target, e);  // the empty directory checked above
+    fs::rename(staging, target, e);
+    if (e) return IoError("cannot move " + staging.string() + " to " + target.string() + ": " + e.message());
+    return Status::Ok();
+  };
+  const Status s = write_all();
+  if (!s.ok()) fs::remove_all(staging, ec);
+  return s;
+}
+
+}  // namespace v2v::sim
