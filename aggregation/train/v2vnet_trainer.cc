@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -12,6 +11,7 @@
 #include "aggregation/train/fusion_example.h"
 #include "perception/targets.h"
 #include "perception/train/checkpoint.h"
+#include "perception/train/training_loop.h"
 #include "perception/train/weight_average.h"
 #include "sim/random.h"
 #include "sim/sdv_selection.h"
@@ -257,8 +257,8 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     groups.emplace_back(model->v2vnet->delay->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr));
   }
   torch::optim::Adam opt(groups, torch::optim::AdamOptions(o.lr));
-  std::vector<double> base_lr;
-  for (auto& group : opt.param_groups()) base_lr.push_back(static_cast<torch::optim::AdamOptions&>(group.options()).lr());
+  const perception::TrainingLoopOptions lo{o.steps, o.batch, o.time_budget_s, o.max_steps_this_run, o.checkpoint_every,
+                                           (fs::path(o.out_dir) / "train_log.jsonl").string(), perception::GroupRates(opt)};
   // Optionally the shipped weights are a moving average of the trained ones; it lives in the
   // checkpoint, so a resumed run continues it exactly.
   std::unique_ptr<perception::WeightAverage> ema_weights;
@@ -269,9 +269,9 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     write_ema = [&](torch::serialize::OutputArchive& a) { ema_weights->Write(a); };
     read_ema = [&](torch::serialize::InputArchive& a) { ema_weights->Read(a); };
   }
-  int step = 0;
+  int resumed_step = 0;
   if (resuming) {
-    V2V_ASSIGN_OR_RETURN(step, perception::LoadCheckpoint(*model, opt, ckpt.string(), read_ema));
+    V2V_ASSIGN_OR_RETURN(resumed_step, perception::LoadCheckpoint(*model, opt, ckpt.string(), read_ema));
   }
   FusionTrainResult r;
   const auto tc = std::chrono::steady_clock::now();
@@ -284,22 +284,12 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   r.cache_examples = static_cast<int>(cache.size());
   for (const CachedExample& e : cache) r.mean_senders += static_cast<double>(e.T_k_i.size()) / static_cast<double>(cache.size());
 
-  std::ofstream log(fs::path(o.out_dir) / "train_log.jsonl", std::ios::app);
   model->train();
   if (o.stage == "delay") {
     model->head->eval();  // frozen: keep its batch-norm statistics
   }
   if (model->backbone) model->backbone->eval();
-  const auto t0 = std::chrono::steady_clock::now();
-  const int start_step = step;
-  double ema = 0;
-  while (step < o.steps) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (o.time_budget_s > 0 && elapsed > o.time_budget_s) break;
-    if (o.max_steps_this_run > 0 && step - start_step >= o.max_steps_this_run) break;
-    const double scale = 0.05 + 0.95 * 0.5 * (1 + std::cos(3.14159265358979 * step / o.steps));
-    for (size_t k = 0; k < opt.param_groups().size(); ++k)
-      static_cast<torch::optim::AdamOptions&>(opt.param_groups()[k].options()).lr(base_lr[k] * scale);
+  auto one_step = [&](int step, double scale) -> StatusOr<perception::TrainingStep> {
     // Pick every example's senders first: the joint stage runs the backbone over all the
     // picked vehicles before the fusion.
     struct Pick {
@@ -352,23 +342,19 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     l.total.backward();
     torch::nn::utils::clip_grad_norm_(model->parameters(), 10.0);
     opt.step();
-    ++step;
-    if (ema_weights) ema_weights->Update(*model, step);
-    const double loss = l.total.item<double>();
-    ema = step == start_step + 1 ? loss : 0.95 * ema + 0.05 * loss;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (progress) progress({"train", step, o.steps, ema, (step - start_step) * o.batch / std::max(el, 1e-9), el});
-    if (step % 10 == 0 && log) {
-      log << nlohmann::json{{"step", step}, {"loss", loss}, {"loss_ema", ema}, {"cls", l.cls.item<double>()},
-                            {"box", l.box.item<double>()}, {"forecast", l.forecast.item<double>()}, {"lr_scale", scale},
-                            {"elapsed_s", el}}
-                 .dump()
-          << "\n";
-      log.flush();
-    }
-    if (step % o.checkpoint_every == 0) V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string(), write_ema));
-  }
-  V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, step, ckpt.string(), write_ema));
+    if (ema_weights) ema_weights->Update(*model, step + 1);
+    return perception::TrainingStep{l.total.item<double>(), {{"cls", l.cls.item<double>()}, {"box", l.box.item<double>()},
+                                                             {"forecast", l.forecast.item<double>()}, {"lr_scale", scale}}};
+  };
+  V2V_ASSIGN_OR_RETURN(
+      const perception::TrainingLoopResult loop,
+      perception::RunTrainingLoop(
+          lo, opt, resumed_step, one_step,
+          [&](const perception::TrainingTick& t) {
+            if (progress) progress({"train", t.step, t.total, t.loss_ema, t.samples_per_s, t.elapsed_s});
+          },
+          [&](int at) { return perception::SaveCheckpoint(*model, opt, at, ckpt.string(), write_ema); }));
+  V2V_RETURN_IF_ERROR(perception::SaveCheckpoint(*model, opt, loop.steps_done, ckpt.string(), write_ema));
   // The single-vehicle format of the model's backbone and output network: the lidar stage's
   // model; for a joint model the codec stage's --backbone (its z) for a codec matched to it.
   auto save_single = [&](const std::string& name) {
@@ -388,10 +374,10 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     V2V_RETURN_IF_ERROR(SaveFusedPnp(model, (fs::path(o.out_dir) / "model.pt").string()));
     if (model->backbone) V2V_RETURN_IF_ERROR(save_single("backbone.pt"));
   }
-  r.steps_done = step;
-  r.finished = step >= o.steps;
-  r.final_loss = ema;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.steps_done = loop.steps_done;
+  r.finished = loop.finished;
+  r.final_loss = loop.loss_ema;
+  r.seconds = loop.seconds;
   return r;
 }
 

@@ -17,6 +17,7 @@
 #include "perception/train/batch_loader.h"
 #include "perception/train/checkpoint.h"
 #include "perception/train/sample_builder.h"
+#include "perception/train/training_loop.h"
 #include "sim/labels.h"
 #include "sim/random.h"
 #include "sim/scene.h"
@@ -44,56 +45,45 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
     V2V_ASSIGN_OR_RETURN(net, LoadPnpNet(o.init, g, o.z_channels));
   }
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr).weight_decay(1e-5));
+  TrainingLoopOptions lo{o.steps, o.batch, o.time_budget_s, o.max_steps_this_run, o.checkpoint_every,
+                         (fs::path(o.out_dir) / "train_log.jsonl").string(), GroupRates(opt)};
   int step = 0;
   const fs::path ckpt = fs::path(o.out_dir) / "checkpoint.pt";
   if (o.resume && fs::exists(ckpt)) {
     V2V_ASSIGN_OR_RETURN(step, LoadCheckpoint(*net, opt, ckpt.string()));
   }
-  auto save_checkpoint = [&]() -> Status { return SaveCheckpoint(*net, opt, step, ckpt.string()); };
-  std::ofstream log(fs::path(o.out_dir) / "train_log.jsonl", std::ios::app);
   BatchLoader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch,
                      SamplePool{o.pool_snippets, o.pool_frames, o.pool_recording_vehicle_only});
   net->train();
-  const auto t0 = std::chrono::steady_clock::now();
-  TrainResult r;
-  double ema = 0;
-  const int start_step = step;
-  while (step < o.steps) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (o.time_budget_s > 0 && elapsed > o.time_budget_s) break;
-    if (o.max_steps_this_run > 0 && step - start_step >= o.max_steps_this_run) break;
-    // Cosine decay to 5 % of the initial rate.
-    const double lr = o.lr * (0.05 + 0.95 * 0.5 * (1 + std::cos(3.14159265358979 * step / o.steps)));
-    for (auto& group : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    Batch b = loader.Next();
-    const HeadOutput out = net->forward(b.bev);
-    const LossTerms l = PnpLoss(out, b.cls, b.box, b.fcst, o.box_beta);
-    opt.zero_grad();
-    l.total.backward();
-    torch::nn::utils::clip_grad_norm_(net->parameters(), 10.0);
-    opt.step();
-    ++step;
-    const double loss = l.total.item<double>();
-    ema = step == start_step + 1 ? loss : 0.95 * ema + 0.05 * loss;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    TrainProgress p{step, o.steps, ema, l.cls.item<double>(), l.box.item<double>(), l.forecast.item<double>(),
-                    (step - start_step) * o.batch / std::max(el, 1e-9), el};
-    if (progress) progress(p);
-    if (step % 10 == 0 && log) {
-      log << nlohmann::json{{"step", step}, {"loss", loss}, {"loss_ema", ema}, {"cls", p.cls}, {"box", p.box},
-                            {"forecast", p.forecast}, {"lr", lr}, {"samples_per_s", p.samples_per_s}, {"elapsed_s", el}}
-                 .dump()
-          << "\n";
-      log.flush();
-    }
-    if (step % o.checkpoint_every == 0) V2V_RETURN_IF_ERROR(save_checkpoint());
-  }
-  V2V_RETURN_IF_ERROR(save_checkpoint());
+  LossTerms last;
+  V2V_ASSIGN_OR_RETURN(
+      const TrainingLoopResult loop,
+      RunTrainingLoop(
+          lo, opt, step,
+          [&](int, double lr_scale) -> StatusOr<TrainingStep> {
+            Batch b = loader.Next();
+            const HeadOutput out = net->forward(b.bev);
+            last = PnpLoss(out, b.cls, b.box, b.fcst, o.box_beta);
+            opt.zero_grad();
+            last.total.backward();
+            torch::nn::utils::clip_grad_norm_(net->parameters(), 10.0);
+            opt.step();
+            return TrainingStep{last.total.item<double>(), {{"cls", last.cls.item<double>()}, {"box", last.box.item<double>()},
+                                                            {"forecast", last.forecast.item<double>()}, {"lr", o.lr * lr_scale}}};
+          },
+          [&](const TrainingTick& t) {
+            if (progress)
+              progress({t.step, t.total, t.loss_ema, last.cls.item<double>(), last.box.item<double>(), last.forecast.item<double>(),
+                        t.samples_per_s, t.elapsed_s});
+          },
+          [&](int at) { return SaveCheckpoint(*net, opt, at, ckpt.string()); }));
+  V2V_RETURN_IF_ERROR(SaveCheckpoint(*net, opt, loop.steps_done, ckpt.string()));
   V2V_RETURN_IF_ERROR(SavePnpNet(net, g, (fs::path(o.out_dir) / "model.pt").string()));
-  r.steps_done = step;
-  r.finished = step >= o.steps;
-  r.final_loss = ema;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  TrainResult r;
+  r.steps_done = loop.steps_done;
+  r.finished = loop.finished;
+  r.final_loss = loop.loss_ema;
+  r.seconds = loop.seconds;
   return r;
 }
 

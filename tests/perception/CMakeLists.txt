@@ -12,3 +12,6 @@ target_link_libraries(sparse_conv_test PRIVATE v2v_pnp_net)
 
 v2v_add_gtest(rate_plot_inputs_test UNIT rate_plot_inputs_test.cc)
 target_link_libraries(rate_plot_inputs_test PRIVATE v2v_metrics_plot)
+
+v2v_add_gtest(training_loop_test training_loop_test.cc)
+target_link_libraries(training_loop_test PRIVATE v2v_train nlohmann_json::nlohmann_json)
