@@ -25,18 +25,10 @@ void RunBenchSim(const GlobalOptions& g, const BenchSimArgs& a) {
   sim::SimBenchOptions o;
   o.sweeps = a.sweeps;
   o.snippets = a.snippets;
-  std::unique_ptr<ProgressBar> bar;
-  std::string stage;
-  o.progress = [&](const std::string& s, int done, int total) {
-    if (s != stage) {
-      if (bar) bar->Finish();
-      bar = std::make_unique<ProgressBar>(s, total);
-      stage = s;
-    }
-    bar->Update(done);
-  };
+  StagedProgress bar;
+  o.progress = [&](const std::string& stage, int done, int total) { bar.Update(stage, done, total); };
   auto bench = sim::RunSimBench(LoadSimConfigOrThrow(g), o);
-  if (bar) bar->Finish();
+  bar.Finish();
   Check(bench.status());
   std::printf("\n");
   EmitBenchReport(*bench, sim::SimBenchTable(*bench), a.out, DescribeHostCpu(), 2);

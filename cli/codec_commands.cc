@@ -88,18 +88,10 @@ void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
   compression::CodecSuiteOptions o;
   o.link_mbps = a.link_mbps;
   o.dump_dir = a.dump_dir;
-  std::unique_ptr<ProgressBar> bar;
-  std::string stage_shown;
-  o.progress = [&](const std::string& stage, int done, int total) {
-    if (stage != stage_shown) {
-      if (bar) bar->Finish();
-      bar = std::make_unique<ProgressBar>(stage, total);
-      stage_shown = stage;
-    }
-    bar->Update(done);
-  };
+  StagedProgress bar;
+  o.progress = [&](const std::string& stage, int done, int total) { bar.Update(stage, done, total); };
   auto j = compression::BenchCodecSuite(codecs, maps, sweeps, o);
-  if (bar) bar->Finish();
+  bar.Finish();
   Check(j.status());
   (*j)["split"] = "test";
   if (learned) (*j)["codec_weights"] = a.codec_weights;

@@ -4,12 +4,17 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <stdexcept>
 #include <string>
 
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "sim/sim_config.h"
+
+namespace v2v::runtime {
+class VehicleNode;
+}
 
 namespace v2v::cli {
 
@@ -32,6 +37,11 @@ sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g);
 // The BEV grid its "perception" section selects (perception/grid_config.h; default grid
 // without a config or section).
 perception::BevGrid LoadGridOrThrow(const GlobalOptions& g);
+
+// From now on SIGINT and SIGTERM set the returned flag and stop the node set with
+// SetNodeToStop (if any) — long commands end cleanly, writing what they have.
+const std::atomic<bool>* StopOnSignals();
+void SetNodeToStop(runtime::VehicleNode* node);  // nullptr: none
 
 // This binary (nodes and probe peers are more processes of it); throws when unknown.
 std::string SelfBinary();

@@ -94,18 +94,10 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   return f;
 }
 
-// Every method's detections and the shared ground truth, for `v2v score` or outside scorers.
 void DumpScoringFiles(const std::string& dir, const std::vector<std::pair<std::string, const std::vector<perception::EvalFrame>*>>& methods) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw CommandError("cannot create " + dir + ": " + ec.message());
+  Check(perception::WriteScoringDump(dir, methods));
   std::string names;
-  for (size_t i = 0; i < methods.size(); ++i) {
-    const std::string det = methods[i].first + "_det.json";
-    Check(perception::WriteScoringFiles(*methods[i].second, i == 0 ? (fs::path(dir) / "gt.json").string() : "",
-                                        (fs::path(dir) / det).string()));
-    names += (i ? ", " : "") + det;
-  }
+  for (const auto& m : methods) names += (names.empty() ? "" : ", ") + m.first + "_det.json";
   std::printf("wrote %s/gt.json and %s (score with v2v score --gt --det)\n", dir.c_str(), names.c_str());
 }
 

@@ -1,5 +1,6 @@
 // v2v: one binary, git-style subcommands. `v2v --help` lists them.
 #include <malloc.h>
+#include <signal.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -8,6 +9,30 @@
 #include "cli/commands.h"
 #include "core/executable_path.h"
 #include "core/model_paths.h"
+#include "runtime/node/vehicle_node.h"
+
+namespace {
+std::atomic<bool> g_stop_requested{false};
+std::atomic<v2v::runtime::VehicleNode*> g_node_to_stop{nullptr};
+extern "C" void OnStopSignal(int) {
+  g_stop_requested.store(true);
+  if (v2v::runtime::VehicleNode* n = g_node_to_stop.load()) n->Stop();  // an atomic store: signal-safe
+}
+}  // namespace
+
+const std::atomic<bool>* v2v::cli::StopOnSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  return &g_stop_requested;
+}
+
+void v2v::cli::SetNodeToStop(runtime::VehicleNode* node) {
+  g_node_to_stop.store(node);
+  if (node != nullptr && g_stop_requested.load()) node->Stop();  // a signal before the node existed
+}
 
 std::string v2v::cli::SelfBinary() {
   const std::string self = v2v::ExecutablePath();

@@ -48,18 +48,12 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     AddFusionTrainOptions(cmd, r->fusion);
     cmd->callback([&g, r, budget_min] {
       r->time_budget_s = *budget_min * 60.0;
-      std::unique_ptr<ProgressBar> bar;
-      std::string phase;
+      StagedProgress bar;
       auto summary = aggregation::RunTrainStage(LoadSimConfigOrThrow(g), LoadGridOrThrow(g), *r, [&](const aggregation::TrainStageProgress& p) {
-        if (p.phase != phase) {
-          if (bar) bar->Finish();
-          bar = std::make_unique<ProgressBar>(p.phase, p.total);
-          phase = p.phase;
-        }
-        bar->Update(p.done);
+        bar.Update(p.phase, p.done, p.total);
         if (!p.line.empty()) std::fprintf(stderr, "%s\n", p.line.c_str());
       });
-      if (bar) bar->Finish();
+      bar.Finish();
       Check(summary.status());
       std::printf("%s\n", summary->c_str());
     });

@@ -41,4 +41,17 @@ void ProgressBar::Finish() {
   if (tty_) std::fprintf(stderr, "\n");
 }
 
+void StagedProgress::Update(const std::string& stage, int done, int total) {
+  if (!bar_ || stage != stage_) {
+    if (bar_) bar_->Finish();
+    bar_ = std::make_unique<ProgressBar>(stage, total);
+    stage_ = stage;
+  }
+  bar_->Update(done);
+}
+
+void StagedProgress::Finish() {
+  if (bar_) bar_->Finish();
+}
+
 }  // namespace v2v::cli

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <memory>
 #include <string>
 
 namespace v2v::cli {
@@ -20,6 +21,18 @@ class ProgressBar {
   bool tty_;
   bool finished_ = false;
   std::chrono::steady_clock::time_point start_;
+};
+
+// Work in named stages, one bar each ("codec raw", then "draco 11 bits", ...): a new stage
+// finishes the previous bar and starts its own.
+class StagedProgress {
+ public:
+  void Update(const std::string& stage, int done, int total);
+  void Finish();  // the current bar, if any
+
+ private:
+  std::unique_ptr<ProgressBar> bar_;
+  std::string stage_;
 };
 
 }  // namespace v2v::cli

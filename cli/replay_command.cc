@@ -1,7 +1,5 @@
 // `v2v replay`: a fleet's recorded DDS traffic (`v2v fleet --record DIR`) republished onto DDS
 // at its recorded timing, for a fresh receiver or a foreign DDS program (runtime/record/dds_replay.h).
-#include <signal.h>
-
 #include <atomic>
 #include <cstdio>
 #include <memory>
@@ -15,9 +13,6 @@
 
 namespace v2v::cli {
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void OnReplaySignal(int) { g_stop.store(true); }
 
 struct ReplayArgs {
   std::vector<std::string> files;
@@ -74,13 +69,9 @@ void RunReplay(const ReplayArgs& a, CLI::App* cmd) {
     std::printf("%s\n", runtime::ReplayReportToJson(*load, plan).c_str());
     return;
   }
-  struct sigaction sa {};
-  sa.sa_handler = OnReplaySignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  const std::atomic<bool>* stop = StopOnSignals();
   ProgressBar bar("replay", static_cast<int>(load->samples.size()));
-  auto report = runtime::ReplayOntoDds(load->samples, o, &g_stop, [&](uint64_t n) { bar.Update(static_cast<int>(n)); });
+  auto report = runtime::ReplayOntoDds(load->samples, o, stop, [&](uint64_t n) { bar.Update(static_cast<int>(n)); });
   bar.Finish();
   Check(report.status());
   std::printf("%s\n", runtime::ReplayReportToJson(*load, *report).c_str());

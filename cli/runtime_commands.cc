@@ -1,35 +1,14 @@
 // `v2v node` (one SDV process) and `v2v fleet` (the launcher).
-#include <signal.h>
-#include <unistd.h>
-
-#include <atomic>
 #include <cstdio>
 #include <memory>
 #include <tuple>
 
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
-#include "runtime/node/vehicle_node.h"
 #include "vehicle/node_run.h"
 
 namespace v2v::cli {
 namespace {
-
-std::atomic<runtime::VehicleNode*> g_node{nullptr};
-std::atomic<bool> g_interrupt{false};
-
-extern "C" void OnNodeSignal(int) {
-  if (runtime::VehicleNode* n = g_node.load()) n->Stop();  // an atomic store: signal-safe
-}
-extern "C" void OnFleetSignal(int) { g_interrupt.store(true); }
-
-void InstallHandler(void (*fn)(int)) {
-  struct sigaction sa {};
-  sa.sa_handler = fn;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 // A CLI11 validator from vehicle::Ros2TopicNameError.
 std::string Ros2TopicName(const std::string& name) { return vehicle::Ros2TopicNameError(name); }
@@ -72,10 +51,8 @@ vehicle::NodeSpec SpecOfFlags(const GlobalOptions& g, const NodeFlags& f, CLI::A
 
 void RunNode(const GlobalOptions& g, const NodeFlags& f, CLI::App* cmd) {
   const vehicle::NodeSpec spec = SpecOfFlags(g, f, cmd);
-  auto summary = vehicle::RunVehicleNode(spec, [](runtime::VehicleNode* n) {
-    g_node.store(n);
-    if (n != nullptr) InstallHandler(OnNodeSignal);
-  });
+  StopOnSignals();
+  auto summary = vehicle::RunVehicleNode(spec, SetNodeToStop);
   Check(summary.status());
   std::printf("%s\n", runtime::NodeSummaryToJson(*summary).c_str());
 }
@@ -167,8 +144,7 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     cmd->add_option("--secure", a->secure_pki, "DDS Security (authenticated, access-controlled, encrypted) with the fleet PKI "
                                                "in this directory; made with deploy/security/make_fleet_pki.sh if missing; docs/security.md");
     cmd->callback([&g, a] {
-      InstallHandler(OnFleetSignal);
-      const FleetOutcome r = RunFleetOnce(g, *a, &g_interrupt);
+      const FleetOutcome r = RunFleetOnce(g, *a, StopOnSignals());
       if (!r.all_ok) throw CommandError("some vehicles did not finish cleanly (see the table)");
       if (!r.verified) throw CommandError("the fleet's output differs from the offline reference (see the report)");
     });

@@ -1,5 +1,4 @@
 // `v2v stress` (vehicle/stress_sweep.h): fleets swept along one axis for several methods.
-#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -21,23 +20,16 @@ struct StressArgs {
   bool from_reports = false;  // rebuild the table and plots from an earlier sweep's reports
 };
 
-std::atomic<bool> g_stop{false};
-extern "C" void OnStressSignal(int) { g_stop.store(true); }
-
 void RunStress(const GlobalOptions& g, StressArgs a) {
-  struct sigaction sa {};
-  sa.sa_handler = OnStressSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  const std::atomic<bool>* stop = StopOnSignals();
   a.sweep.run_tag = std::to_string(::getpid());
   auto md = vehicle::RunStressSweep(a.sweep, [&](const vehicle::FleetSpec& f, int k, int total) -> StatusOr<nlohmann::json> {
-    if (g_stop.load()) return FailedPreconditionError("interrupted");
+    if (stop->load()) return FailedPreconditionError("interrupted");
     std::printf("\n[stress %d/%d] %s (%s %s)\n", k + 1, total, f.pipeline.method.c_str(), a.sweep.axis.c_str(),
                 std::filesystem::path(f.out).filename().c_str());
     if (a.from_reports) std::printf("(from %s/report.json)\n", f.out.c_str());
     std::fflush(stdout);
-    if (!a.from_reports) return RunFleetOnce(g, f, &g_stop).report;
+    if (!a.from_reports) return RunFleetOnce(g, f, stop).report;
     auto text = ReadFile(f.out + "/report.json");
     const nlohmann::json j = text.ok() ? nlohmann::json::parse(*text, nullptr, false) : nlohmann::json();
     if (j.is_discarded() || !j.is_object() || !j.contains("totals")) return NotFoundError("--from-reports: no readable " + f.out + "/report.json");

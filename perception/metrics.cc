@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -294,6 +295,16 @@ Status WriteScoringFiles(const std::vector<EvalFrame>& frames, const std::string
   }
   if (!gt_path.empty()) V2V_RETURN_IF_ERROR(WriteFileAtomically(gt_path, gt.dump() + "\n"));
   return WriteFileAtomically(det_path, det.dump() + "\n");
+}
+
+Status WriteScoringDump(const std::string& dir, const std::vector<std::pair<std::string, const std::vector<EvalFrame>*>>& methods) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return IoError("cannot create " + dir + ": " + ec.message());
+  for (size_t i = 0; i < methods.size(); ++i)
+    V2V_RETURN_IF_ERROR(WriteScoringFiles(*methods[i].second, i == 0 ? (std::filesystem::path(dir) / "gt.json").string() : "",
+                                          (std::filesystem::path(dir) / (methods[i].first + "_det.json")).string()));
+  return Status::Ok();
 }
 
 std::vector<EvalFrame> DropBelowScore(std::vector<EvalFrame> frames, double min_score) {

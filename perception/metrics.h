@@ -21,6 +21,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/rotated_box.h"
@@ -102,6 +103,9 @@ StatusOr<std::vector<EvalFrame>> LoadScoringFiles(const std::string& gt_path, co
 // Writes `frames` in that format (atomically; LoadScoringFiles reads back the same metrics).
 // An empty gt_path writes only the detections.
 Status WriteScoringFiles(const std::vector<EvalFrame>& frames, const std::string& gt_path, const std::string& det_path);
+// Several methods' scored frames of the same ground truth as DIR/gt.json (from the first
+// method's frames) and DIR/METHOD_det.json each (`v2v eval --dump-scoring`); DIR is created.
+Status WriteScoringDump(const std::string& dir, const std::vector<std::pair<std::string, const std::vector<EvalFrame>*>>& methods);
 // The frames without the detections scoring below min_score (scoring at a fixed threshold).
 std::vector<EvalFrame> DropBelowScore(std::vector<EvalFrame> frames, double min_score);
 // The one metrics JSON schema (docs/metrics.md), used by `v2v eval`, `v2v score`, the fleet

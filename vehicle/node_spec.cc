@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "core/atomic_file.h"
+#include "core/number_list.h"
 
 namespace v2v::vehicle {
 namespace {
@@ -239,22 +240,9 @@ StatusOr<std::pair<double, double>> ParseFootprint(const std::string& s) {
 }
 
 StatusOr<std::vector<uint32_t>> ParseVehicleIds(const std::string& s) {
-  std::vector<uint32_t> ids;
-  std::stringstream ss(s);
-  std::string tok;
-  while (std::getline(ss, tok, ',')) {
-    if (tok.empty()) continue;
-    size_t used = 0;
-    unsigned long v = 0;
-    try {
-      v = std::stoul(tok, &used);
-    } catch (...) {
-      used = 0;
-    }
-    if (used != tok.size() || tok[0] == '-' || v > 0xffffffffUL) return InvalidArgumentError("bad vehicle id '" + tok + "'");
-    ids.push_back(static_cast<uint32_t>(v));
-  }
-  return ids;
+  auto values = ParseUnsignedList(s, 0xffffffffu, /*skip_empty=*/true);
+  if (!values.ok()) return InvalidArgumentError("bad vehicle id: " + values.status().message());
+  return std::vector<uint32_t>(values->begin(), values->end());
 }
 
 }  // namespace v2v::vehicle

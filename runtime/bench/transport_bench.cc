@@ -2,8 +2,8 @@
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
+#include "core/number_list.h"
 #include "core/stats.h"
 
 namespace v2v::runtime {
@@ -27,22 +27,13 @@ StatusOr<ProbeResult> Probe(const TransportBenchOptions& o, const ProbePeerComma
 }  // namespace
 
 StatusOr<std::vector<size_t>> ParseFrameSizes(const std::string& text) {
+  auto values = ParseUnsignedList(text, 4u << 20, /*skip_empty=*/false);
+  if (!values.ok()) return InvalidArgumentError("--sizes expects comma-separated byte counts up to 4194304: " + values.status().message());
   std::vector<size_t> sizes;
-  std::stringstream ss(text);
-  for (std::string tok; std::getline(ss, tok, ',');) {
-    size_t used = 0;
-    unsigned long v = 0;
-    try {
-      v = std::stoul(tok, &used);
-    } catch (...) {
-      used = 0;
-    }
-    if (used == 0 || used != tok.size() || tok[0] == '-')
-      return InvalidArgumentError("--sizes expects comma-separated byte counts, got '" + text + "'");
-    if (v == 0 || v > (4u << 20)) return InvalidArgumentError("--sizes: each size must be 1..4194304 bytes");
+  for (uint64_t v : *values) {
+    if (v == 0) return InvalidArgumentError("--sizes: each size must be 1..4194304 bytes");
     sizes.push_back(static_cast<size_t>(v));
   }
-  if (sizes.empty() || text.back() == ',') return InvalidArgumentError("--sizes expects comma-separated byte counts, got '" + text + "'");
   return sizes;
 }
 

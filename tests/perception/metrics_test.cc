@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -173,6 +174,20 @@ TEST(MetricsTest, ScoringFilesRoundTripAndBadFilesAreClearErrors) {
   EXPECT_EQ(LoadScoringFiles(gt, det).status().code(), StatusCode::kDataLoss);
   std::remove(gt.c_str());
   std::remove(det.c_str());
+}
+
+TEST(MetricsTest, AScoringDumpOfSeveralMethodsScoresBackToTheirMetrics) {
+  const std::string dir = ::testing::TempDir() + "dump_" + std::to_string(::getpid());
+  const std::vector<EvalFrame> good = {{"a", {Gt(0, 0), Gt(10, 0)}, {Det(0, 0, 0.9), Det(10, 0, 0.8)}}};
+  const std::vector<EvalFrame> half = {{"a", {Gt(0, 0), Gt(10, 0)}, {Det(0, 0, 0.9), Det(40, 0, 0.8)}}};
+  ASSERT_TRUE(WriteScoringDump(dir, {{"good", &good}, {"half", &half}}).ok());
+  for (const auto& [name, frames] : {std::make_pair("good", &good), std::make_pair("half", &half)}) {
+    auto back = LoadScoringFiles(dir + "/gt.json", dir + "/" + name + "_det.json");
+    ASSERT_TRUE(back.ok()) << back.status();
+    EXPECT_NEAR(Evaluate(*back).ap50.ap, Evaluate(*frames).ap50.ap, 1e-9) << name;
+  }
+  EXPECT_FALSE(WriteScoringDump("/proc/no/such/dir", {{"good", &good}}).ok());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
