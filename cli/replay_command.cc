@@ -53,20 +53,12 @@ void RunReplay(const ReplayArgs& a, CLI::App* cmd) {
   o.transport.domain_id = a.domain;
   o.transport.config_file = a.dds_config;
   o.time_scale = a.time_scale;
-  // Log time 0 (sim time 0 of the recorded run) is the epoch; by default the first sample goes
-  // out --start-in seconds from now.
-  const double first_s = static_cast<double>(load->samples.front().log_time_ns) * 1e-9 / a.time_scale;
-  o.epoch_unix_ns = a.epoch_ns != 0 ? a.epoch_ns
-                                    : runtime::SimClock::WallNowNs() + static_cast<int64_t>((a.start_in_s - first_s) * 1e9);
-  const double span_s =
-      static_cast<double>(load->samples.back().log_time_ns - load->samples.front().log_time_ns) * 1e-9 / a.time_scale;
+  o.epoch_unix_ns = runtime::ReplayEpochNs(*load, a.epoch_ns, a.start_in_s, a.time_scale, runtime::SimClock::WallNowNs());
   std::fprintf(stderr, "replay: %zu samples from %zu recordings over %.1f s, epoch %lld (pass --epoch-ns %lld to a `v2v node` "
-               "that should receive them in step)\n", load->samples.size(), a.files.size(), span_s,
+               "that should receive them in step)\n", load->samples.size(), a.files.size(), runtime::ReplaySpanS(*load, a.time_scale),
                static_cast<long long>(o.epoch_unix_ns), static_cast<long long>(o.epoch_unix_ns));
-  if (a.dry_run) {  // what would go out, per topic
-    runtime::ReplayReport plan;
-    for (const runtime::ReplaySample& s : load->samples) ++plan.per_topic[s.dds_topic];
-    std::printf("%s\n", runtime::ReplayReportToJson(*load, plan).c_str());
+  if (a.dry_run) {
+    std::printf("%s\n", runtime::ReplayReportToJson(*load, runtime::PlanReplay(*load)).c_str());
     return;
   }
   const std::atomic<bool>* stop = StopOnSignals();

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "perception/cairo_png.h"
+#include "perception/plot_axes.h"
 
 namespace v2v::perception {
 
@@ -50,35 +51,15 @@ Status WriteLinePlotPng(const std::vector<LineSeries>& series, const std::string
       cairo_move_to(cr, px(x) - 10, py(y_lo) + 16);
       cairo_show_text(cr, t);
     }
-  for (double a = y_lo; a <= y_hi + 1e-9; a += 5) {
-    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
-    cairo_move_to(cr, left, py(a));
-    cairo_line_to(cr, left + pw, py(a));
-    cairo_stroke(cr);
-    char t[16];
-    std::snprintf(t, sizeof(t), "%.0f", a);
-    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-    cairo_move_to(cr, left - 26, py(a) + 4);
-    cairo_show_text(cr, t);
-  }
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_rectangle(cr, left, top, pw, ph);
-  cairo_stroke(cr);
+  const PlotArea area{left, top, pw, ph};
+  DrawPercentAxis(cr, area, y_lo, y_hi, py);
   cairo_set_font_size(cr, 15);
   cairo_move_to(cr, left, 28);
   cairo_show_text(cr, title.c_str());
-  cairo_set_font_size(cr, 14);
-  cairo_move_to(cr, left + pw * 0.4, h - 18);
-  cairo_show_text(cr, x_label.c_str());
-  cairo_save(cr);
-  cairo_move_to(cr, 22, top + ph * 0.6);
-  cairo_rotate(cr, -1.5707963);
-  cairo_show_text(cr, y_label.c_str());
-  cairo_restore(cr);
-  const double colors[][3] = {{0.0, 0.45, 0.7}, {0.84, 0.37, 0.0}, {0.0, 0.62, 0.45}, {0.8, 0.47, 0.65}, {0.35, 0.35, 0.35}};
+  DrawAxisLabels(cr, area, h, 0.4, x_label, y_label);
   cairo_set_font_size(cr, 12);
   for (size_t s = 0; s < series.size(); ++s) {
-    const double* col = colors[s % 5];
+    const double* col = kSeriesColors[s % 5];
     cairo_set_source_rgb(cr, col[0], col[1], col[2]);
     cairo_set_line_width(cr, 2);
     for (size_t i = 0; i < series[s].x.size(); ++i) {
@@ -96,7 +77,7 @@ Status WriteLinePlotPng(const std::vector<LineSeries>& series, const std::string
   cairo_rectangle(cr, left + pw - 178, top + 2, 170, 18.0 * static_cast<double>(series.size()) + 4);
   cairo_fill(cr);
   for (size_t s = 0; s < series.size(); ++s) {
-    const double* col = colors[s % 5];
+    const double* col = kSeriesColors[s % 5];
     cairo_set_source_rgb(cr, col[0], col[1], col[2]);
     cairo_rectangle(cr, left + pw - 170, top + 12 + 18.0 * static_cast<double>(s) - 8, 12, 8);
     cairo_fill(cr);

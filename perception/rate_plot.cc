@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "perception/cairo_png.h"
+#include "perception/plot_axes.h"
 
 namespace v2v::perception {
 
@@ -53,29 +54,9 @@ Status WriteRateAccuracyPng(const std::vector<RateSeries>& series, const std::ve
     cairo_move_to(cr, px(b) - (e >= lx1 - 1e-9 ? 44 : 14), py(y_lo) + 16);
     cairo_show_text(cr, t);
   }
-  for (double a = y_lo; a <= y_hi + 1e-9; a += 5) {
-    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
-    cairo_move_to(cr, left, py(a));
-    cairo_line_to(cr, left + pw, py(a));
-    cairo_stroke(cr);
-    char t[16];
-    std::snprintf(t, sizeof(t), "%.0f", a);
-    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-    cairo_move_to(cr, left - 26, py(a) + 4);
-    cairo_show_text(cr, t);
-  }
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_rectangle(cr, left, top, pw, ph);
-  cairo_stroke(cr);
-  cairo_set_font_size(cr, 14);
-  cairo_move_to(cr, left + pw * 0.35, h - 18);
-  cairo_show_text(cr, "bytes per message (log scale)");
-  cairo_save(cr);
-  cairo_move_to(cr, 22, top + ph * 0.6);
-  cairo_rotate(cr, -1.5707963);
-  cairo_show_text(cr, y_label.c_str());
-  cairo_restore(cr);
-  const double colors[][3] = {{0.0, 0.45, 0.7}, {0.84, 0.37, 0.0}, {0.0, 0.62, 0.45}, {0.8, 0.47, 0.65}, {0.35, 0.35, 0.35}};
+  const PlotArea area{left, top, pw, ph};
+  DrawPercentAxis(cr, area, y_lo, y_hi, py);
+  DrawAxisLabels(cr, area, h, 0.35, "bytes per message (log scale)", y_label);
   cairo_set_font_size(cr, 12);
   int legend = 0;
   for (size_t r = 0; r < refs.size(); ++r) {
@@ -92,7 +73,7 @@ Status WriteRateAccuracyPng(const std::vector<RateSeries>& series, const std::ve
     cairo_show_text(cr, t);
   }
   for (size_t s = 0; s < series.size(); ++s) {
-    const double* col = colors[s % 5];
+    const double* col = kSeriesColors[s % 5];
     std::vector<RatePoint> pts = series[s].points;
     std::sort(pts.begin(), pts.end(), [](const RatePoint& a, const RatePoint& b) { return a.bytes < b.bytes; });
     cairo_set_source_rgb(cr, col[0], col[1], col[2]);

@@ -13,8 +13,7 @@ namespace {
 std::string OutDir(const TrainStageRequest& r) { return r.out_dir.empty() ? "deploy/models/" + r.stage : r.out_dir; }
 
 // The shared options over a stage's own defaults (0: keep the default).
-template <typename O>
-void ApplyShared(const TrainStageRequest& r, O& o) {
+void ApplyShared(const TrainStageRequest& r, perception::TrainRunOptions& o) {
   o.out_dir = OutDir(r);
   if (r.steps > 0) o.steps = r.steps;
   if (r.batch > 0) o.batch = r.batch;

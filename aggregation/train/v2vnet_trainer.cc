@@ -257,8 +257,7 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     groups.emplace_back(model->v2vnet->delay->parameters(), std::make_unique<torch::optim::AdamOptions>(o.lr));
   }
   torch::optim::Adam opt(groups, torch::optim::AdamOptions(o.lr));
-  const perception::TrainingLoopOptions lo{o.steps, o.batch, o.time_budget_s, o.max_steps_this_run, o.checkpoint_every,
-                                           (fs::path(o.out_dir) / "train_log.jsonl").string(), perception::GroupRates(opt)};
+  const perception::TrainingLoopOptions lo = perception::LoopOptionsOf(o, opt);
   // Optionally the shipped weights are a moving average of the trained ones; it lives in the
   // checkpoint, so a resumed run continues it exactly.
   std::unique_ptr<perception::WeightAverage> ema_weights;

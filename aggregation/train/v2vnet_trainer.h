@@ -35,31 +35,23 @@
 
 #include "core/status.h"
 #include "perception/bev_grid.h"
+#include "perception/train/train_run_options.h"
 #include "sim/sim_config.h"
 
 namespace v2v::aggregation {
 
-struct FusionTrainOptions {
-  std::string out_dir;
+struct FusionTrainOptions : perception::TrainRunOptions {
+  FusionTrainOptions() { steps = 1500, batch = 4, lr = 1e-3, seed = 11, checkpoint_every = 50; }
   std::string stage = "v2vnet";   // or "joint", "delay", "lidar"
   std::string backbone_weights;   // single-vehicle model.pt (backbone, and the head's init)
   std::string init;               // "delay", "joint": the model.pt to start from; "v2vnet":
                                   // optional warm start (may lack the sender geometry)
-  int steps = 1500;
-  int batch = 4;
-  double lr = 1e-3;
   double head_lr_scale = 0.3;     // output network learns slower than the new aggregation
   double backbone_lr_scale = 0.3; // "joint", "lidar": the backbone's learning rate relative to lr
   double box_beta = 1.0;          // smooth-l1 threshold of the box loss (perception::PnpLoss)
   double weight_ema = 0;          // > 0: model.pt holds this decay's moving average of the
                                   // trained weights (perception/train/weight_average.h);
                                   // model_last.pt the last ones; checkpoint.pt both
-  uint64_t seed = 11;
-  int checkpoint_every = 50;
-  bool resume = false;
-  int threads = 2;
-  double time_budget_s = 0;
-  int max_steps_this_run = 0;
   int cache_examples = 1200;
   int frames_per_snippet = 6;
   int max_senders = 6;

@@ -31,8 +31,7 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
   hc.w_channels = o.w_channels;
   compression::HyperpriorNet net(hc);
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr));
-  const TrainingLoopOptions lo{o.steps, o.batch, o.time_budget_s, o.max_steps_this_run, o.checkpoint_every,
-                               (fs::path(o.out_dir) / "train_log.jsonl").string(), GroupRates(opt)};
+  const TrainingLoopOptions lo = LoopOptionsOf(o, opt);
   int step = 0;
   if (!o.init.empty() && !(o.resume && fs::exists(fs::path(o.out_dir) / "checkpoint.pt"))) {
     try {

@@ -14,16 +14,14 @@
 
 #include "core/status.h"
 #include "perception/bev_grid.h"
+#include "perception/train/train_run_options.h"
 #include "sim/sim_config.h"
 
 namespace v2v::perception {
 
-struct CodecTrainOptions {
-  std::string out_dir;
+struct CodecTrainOptions : TrainRunOptions {
+  CodecTrainOptions() { steps = 3000, batch = 8, lr = 1e-3, seed = 2; }
   std::string backbone_weights;  // pretrain model.pt
-  int steps = 3000;
-  int batch = 8;
-  double lr = 1e-3;
   double lambda = 1.0;
   // > 0 adds the frozen output network's detection + forecast loss on z_hat to the
   // distortion (task-aware codec); 0 is pure reconstruction.
@@ -34,16 +32,10 @@ struct CodecTrainOptions {
   // Non-empty: initialise the codec from this model.pt / checkpoint.pt (fine-tuning a new
   // lambda from a trained codec); ignored when resuming.
   std::string init;
-  uint64_t seed = 2;
-  int checkpoint_every = 100;
-  bool resume = false;
-  int threads = 2;
-  double time_budget_s = 0.0;
   int z_channels = 64;
   int y_channels = 32;
   int w_channels = 16;
   int pool_snippets = 0;
-  int max_steps_this_run = 0;
 };
 
 struct CodecTrainProgress {

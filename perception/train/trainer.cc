@@ -45,8 +45,7 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
     V2V_ASSIGN_OR_RETURN(net, LoadPnpNet(o.init, g, o.z_channels));
   }
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr).weight_decay(1e-5));
-  TrainingLoopOptions lo{o.steps, o.batch, o.time_budget_s, o.max_steps_this_run, o.checkpoint_every,
-                         (fs::path(o.out_dir) / "train_log.jsonl").string(), GroupRates(opt)};
+  const TrainingLoopOptions lo = LoopOptionsOf(o, opt);
   int step = 0;
   const fs::path ckpt = fs::path(o.out_dir) / "checkpoint.pt";
   if (o.resume && fs::exists(ckpt)) {

@@ -15,26 +15,18 @@
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "perception/metrics.h"
+#include "perception/train/train_run_options.h"
 #include "sim/dataset.h"
 #include "sim/sim_config.h"
 
 namespace v2v::perception {
 
-struct TrainOptions {
-  std::string out_dir;
-  int steps = 3000;
-  int batch = 4;
-  double lr = 2e-3;
-  uint64_t seed = 1;
-  int checkpoint_every = 100;
-  bool resume = false;
-  int threads = 2;
-  double time_budget_s = 0.0;  // > 0: stop (with a checkpoint) when exceeded
+struct TrainOptions : TrainRunOptions {
+  TrainOptions() { steps = 3000, batch = 4, lr = 2e-3, seed = 1; }
   int z_channels = 64;
   int pool_snippets = 0;       // > 0: draw samples from only this many train snippets (tests)
   int pool_frames = 0;         // > 0: only the first this many of each snippet's frames 5, 15, ... (tests)
   bool pool_recording_vehicle_only = false;  // tests: the recording vehicle as every sample's viewpoint
-  int max_steps_this_run = 0;  // > 0: stop (with a checkpoint) after this many steps; --resume continues
   // A continuation (the care V2VNet's chain got, for No Fusion and Output Fusion): start from
   // this single-vehicle model.pt instead of random weights; box_beta is the box loss's
   // smooth-l1 threshold (PnpLoss; pretraining used 1).

@@ -13,6 +13,11 @@ std::vector<double> GroupRates(torch::optim::Optimizer& opt) {
   return rates;
 }
 
+TrainingLoopOptions LoopOptionsOf(const TrainRunOptions& o, torch::optim::Optimizer& opt) {
+  return {o.steps, o.batch, o.time_budget_s, o.max_steps_this_run, o.checkpoint_every,
+          o.out_dir.empty() ? std::string() : o.out_dir + "/train_log.jsonl", GroupRates(opt)};
+}
+
 StatusOr<TrainingLoopResult> RunTrainingLoop(const TrainingLoopOptions& o, torch::optim::Optimizer& opt, int start_step,
                                              const std::function<StatusOr<TrainingStep>(int step, double lr_scale)>& one_step,
                                              const std::function<void(const TrainingTick&)>& on_step,

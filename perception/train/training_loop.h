@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/status.h"
+#include "perception/train/train_run_options.h"
 
 namespace v2v::perception {
 
@@ -31,6 +32,9 @@ struct TrainingLoopOptions {
 };
 
 std::vector<double> GroupRates(torch::optim::Optimizer& opt);
+// A stage's loop: its run options, OUT/train_log.jsonl, `opt`'s rates as they are now (call
+// before loading a checkpoint).
+TrainingLoopOptions LoopOptionsOf(const TrainRunOptions& o, torch::optim::Optimizer& opt);
 
 struct TrainingStep {
   double loss = 0;     // this step's (the loop keeps its moving average)

@@ -151,4 +151,21 @@ std::string ReplayReportToJson(const ReplayLoad& load, const ReplayReport& r) {
   return j.dump();
 }
 
+int64_t ReplayEpochNs(const ReplayLoad& load, int64_t epoch_ns, double start_in_s, double time_scale, int64_t now_ns) {
+  if (epoch_ns != 0 || load.samples.empty()) return epoch_ns != 0 ? epoch_ns : now_ns;
+  const double first_s = static_cast<double>(load.samples.front().log_time_ns) * 1e-9 / time_scale;
+  return now_ns + static_cast<int64_t>((start_in_s - first_s) * 1e9);
+}
+
+double ReplaySpanS(const ReplayLoad& load, double time_scale) {
+  if (load.samples.empty()) return 0;
+  return static_cast<double>(load.samples.back().log_time_ns - load.samples.front().log_time_ns) * 1e-9 / time_scale;
+}
+
+ReplayReport PlanReplay(const ReplayLoad& load) {
+  ReplayReport plan;
+  for (const ReplaySample& s : load.samples) ++plan.per_topic[s.dds_topic];
+  return plan;
+}
+
 }  // namespace v2v::runtime

@@ -72,4 +72,12 @@ StatusOr<ReplayReport> ReplayOntoDds(const std::vector<ReplaySample>& samples, c
 
 std::string ReplayReportToJson(const ReplayLoad& load, const ReplayReport& report);
 
+// Wall time of recorded time 0 (sim time 0 of the recorded run): `epoch_ns` if non-zero, else
+// such that the first sample goes out `start_in_s` after `now_ns`. `load` holds samples.
+int64_t ReplayEpochNs(const ReplayLoad& load, int64_t epoch_ns, double start_in_s, double time_scale, int64_t now_ns);
+// Wall seconds from the first sample to the last.
+double ReplaySpanS(const ReplayLoad& load, double time_scale);
+// What a replay would publish, per topic (nothing sent: --dry-run).
+ReplayReport PlanReplay(const ReplayLoad& load);
+
 }  // namespace v2v::runtime

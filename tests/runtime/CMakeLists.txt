@@ -10,7 +10,7 @@ target_link_libraries(transport_probe_test PRIVATE GTest::gtest v2v_node nlohman
 v2v_target_warnings(transport_probe_test)
 gtest_discover_tests(transport_probe_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 120)
 
-v2v_add_gtest(fleet_progress_test UNIT fleet_progress_test.cc fleet_launcher_test.cc fleet_run_summary_test.cc)
+v2v_add_gtest(fleet_progress_test UNIT fleet_progress_test.cc fleet_launcher_test.cc fleet_run_summary_test.cc dds_replay_plan_test.cc)
 target_link_libraries(fleet_progress_test PRIVATE v2v_node nlohmann_json::nlohmann_json)
 
 # Multi-process integration tests (real processes over loopback DDS).
