@@ -5,29 +5,29 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <deque>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <map>
-#include <ctime>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <queue>
 #include <thread>
 #include <tuple>
 #include <type_traits>
-#include <nlohmann/json.hpp>
 
-#include "core/se3.h"
 #include "core/crc32c.h"
-#include "runtime/pose6.h"
-#include "runtime/predicted_objects.h"
-#include "runtime/record/node_recorder.h"
+#include "core/se3.h"
 #include "runtime/node/plausibility.h"
 #include "runtime/node/rate_limiter.h"
 #include "runtime/node/sender_bindings.h"
-#include "runtime/node/writer_registry.h"
 #include "runtime/node/sequence_claims.h"
+#include "runtime/node/writer_registry.h"
+#include "runtime/pose6.h"
+#include "runtime/predicted_objects.h"
+#include "runtime/record/node_recorder.h"
 #include "runtime/sim_clock.h"
 
 namespace v2v::runtime {

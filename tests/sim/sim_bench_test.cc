@@ -32,6 +32,9 @@ TEST(SimBenchTest, EveryStageIsMeasuredAndReported) {
   EXPECT_EQ((*j)["index"]["snippets"].get<int>(), 1);
   EXPECT_GT((*j)["index"]["samples"].get<int>(), 0);
   EXPECT_EQ(last.size(), 3u) << "two ray-casting stages and the index";
+  const std::string table = SimBenchTable(*j);
+  for (const char* row : {"| ray casting, 1 core |", "| 64x2048 sweep, dense scene, 2 threads |", "| label/track index, 1 snippets |"})
+    EXPECT_NE(table.find(row), std::string::npos) << row << "\n" << table;
   o.sweeps = 0;
   EXPECT_FALSE(RunSimBench(SimConfig(), o).ok());
 }
