@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <memory>
 
-#include "cli/commands.h"
 #include "cli/bench_output.h"
+#include "cli/commands.h"
 #include "cli/progress_bar.h"
 #include "core/model_paths.h"
 #include "perception/train/perception_bench.h"

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "cli/commands.h"
 #include "cli/bench_output.h"
+#include "cli/commands.h"
 #include "cli/progress_bar.h"
 #include "runtime/bench/transport_bench.h"
 #include "runtime/transport/transport.h"

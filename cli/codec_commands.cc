@@ -4,25 +4,21 @@
 // perception/train/feature_maps.h.
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "cli/commands.h"
 #include "cli/bench_output.h"
+#include "cli/commands.h"
 #include "cli/progress_bar.h"
 #include "compression/bitstream_container.h"
 #include "compression/codec_bench.h"
-#include "compression/draco_lidar_codec.h"
-#include "compression/feature_codec.h"
 #include "compression/learned/learned_codec.h"
-#include "core/atomic_file.h"
 #include "core/crc32c.h"
 #include "core/model_paths.h"
 #include "perception/rate_plot_inputs.h"
-#include "perception/train/feature_maps.h"
+#include "perception/train/codec_bench_run.h"
 
 namespace v2v::cli {
 namespace {
@@ -50,51 +46,16 @@ void RunInspect(const std::string& path, const std::string& codec_weights) {
 }
 
 struct BenchCodecArgs {
-  int snippets = 10;
-  int frame_stride = 50;
-  std::string weights = "deploy/models/pretrain/model.pt";
-  std::string codec_weights = "deploy/models/codec/model.pt";
-  double link_mbps = 25;
+  perception::CodecBenchRunOptions options;
   std::string out = "docs/bench/codec.json";
-  std::string dump_dir;  // non-empty: write each codec's first message here (for `v2v inspect`)
 };
 
-void RunBenchCodec(const GlobalOptions& g, const BenchCodecArgs& a) {
-  const sim::SimConfig config = LoadSimConfigOrThrow(g);
-  if (!std::filesystem::exists(ResolveModelPath(a.weights))) throw CommandError("weights not found: " + a.weights);
-  const perception::BevGrid grid = LoadGridOrThrow(g);
-  const int per = (config.NumFrames() - config.dataset.first_frame + a.frame_stride - 1) / a.frame_stride;
-  ProgressBar fbar("features (test split)", a.snippets * per);
-  auto frames = perception::ComputeFeatureMaps(config, grid, a.weights, sim::Split::kTest, a.snippets, a.frame_stride, 2,
-                                               [&](int d, int) { fbar.Update(d); });
-  fbar.Finish();
-  Check(frames.status());
-  compression::SetTorchThreads(1);  // coding times on one core
-  std::vector<std::unique_ptr<compression::FeatureCodec>> owned;
-  owned.push_back(compression::MakeRawCodec());
-  owned.push_back(compression::MakeQuantZstdCodec(3));
-  std::vector<compression::NamedFeatureCodec> codecs{{"raw", owned[0].get(), {}}, {"quantzstd", owned[1].get(), {}}};
-  const bool learned = std::filesystem::exists(ResolveModelPath(a.codec_weights));
-  if (learned) {
-    auto c = compression::LoadLearnedCodec(ResolveModelPath(a.codec_weights));
-    Check(c.status());
-    compression::LearnedCodec* l = c->get();
-    codecs.push_back({"learned", l, [l](const compression::FeatureMap& z) { return l->IdealBits(z); }});
-    owned.push_back(std::move(*c));
-  }
-  std::vector<const compression::FeatureMap*> maps;
-  std::vector<const std::vector<compression::LidarPoint>*> sweeps;
-  for (const auto& f : *frames) maps.push_back(&f.z), sweeps.push_back(&f.sweep);
-  compression::CodecSuiteOptions o;
-  o.link_mbps = a.link_mbps;
-  o.dump_dir = a.dump_dir;
+void RunBenchCodec(const GlobalOptions& g, BenchCodecArgs a) {
   StagedProgress bar;
-  o.progress = [&](const std::string& stage, int done, int total) { bar.Update(stage, done, total); };
-  auto j = compression::BenchCodecSuite(codecs, maps, sweeps, o);
+  a.options.progress = [&](const std::string& stage, int done, int total) { bar.Update(stage, done, total); };
+  auto j = perception::RunCodecBench(LoadSimConfigOrThrow(g), LoadGridOrThrow(g), a.options);
   bar.Finish();
   Check(j.status());
-  (*j)["split"] = "test";
-  if (learned) (*j)["codec_weights"] = a.codec_weights;
   std::printf("\n");
   EmitBenchReport(*j, compression::CodecSuiteTable(*j), a.out);
 }
@@ -132,13 +93,13 @@ void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g) {
   {
     auto* cmd = bench->add_subcommand("codec", "feature codecs on real z, rANS throughput and overhead, Draco on real sweeps");
     auto a = std::make_shared<BenchCodecArgs>();
-    cmd->add_option("--snippets", a->snippets, "test snippets")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--frame-stride", a->frame_stride, "frames between samples")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--weights", a->weights, "pretrained network (model.pt)")->capture_default_str();
-    cmd->add_option("--codec-weights", a->codec_weights, "learned codec (model.pt); skipped if missing")->capture_default_str();
-    cmd->add_option("--link-mbps", a->link_mbps, "link rate for the air-time column")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--snippets", a->options.snippets, "test snippets")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--frame-stride", a->options.frame_stride, "frames between samples")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--weights", a->options.weights, "pretrained network (model.pt)")->capture_default_str();
+    cmd->add_option("--codec-weights", a->options.codec_weights, "learned codec (model.pt); skipped if missing")->capture_default_str();
+    cmd->add_option("--link-mbps", a->options.link_mbps, "link rate for the air-time column")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--out", a->out, "JSON output")->capture_default_str();
-    cmd->add_option("--dump-dir", a->dump_dir, "also write each codec's first message (NAME.v2vb) here");
+    cmd->add_option("--dump-dir", a->options.dump_dir, "also write each codec's first message (NAME.v2vb) here");
     cmd->callback([&g, a] { RunBenchCodec(g, *a); });
   }
 }

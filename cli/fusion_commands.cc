@@ -10,8 +10,8 @@
 #include "cli/bench_output.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
-#include "perception/pr_plot.h"
 #include "core/model_paths.h"
+#include "perception/pr_plot.h"
 
 namespace v2v::cli {
 namespace {

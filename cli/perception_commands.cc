@@ -9,10 +9,10 @@
 #include "aggregation/method.h"
 #include "aggregation/train/train_stage.h"
 #include "cli/commands.h"
-#include "core/model_paths.h"
 #include "cli/fusion_commands.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
+#include "core/model_paths.h"
 #include "perception/pr_plot.h"
 #include "perception/train/nofusion_report.h"
 

@@ -14,6 +14,6 @@ target_include_directories(v2v_pnp_net SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 v2v_target_warnings(v2v_pnp_net)
 
 # Training and No-Fusion evaluation on V2V-Sim (glue between sim/ and perception/).
-add_library(v2v_train STATIC train/sample_builder.cc train/batch_loader.cc train/checkpoint.cc train/trainer.cc train/codec_trainer.cc train/feature_maps.cc train/perception_bench.cc train/weight_average.cc train/nofusion_report.cc train/training_loop.cc)
-target_link_libraries(v2v_train PUBLIC v2v_pnp_net v2v_sim v2v_learned_codec PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+add_library(v2v_train STATIC train/sample_builder.cc train/batch_loader.cc train/checkpoint.cc train/trainer.cc train/codec_trainer.cc train/feature_maps.cc train/perception_bench.cc train/weight_average.cc train/nofusion_report.cc train/training_loop.cc train/codec_bench_run.cc)
+target_link_libraries(v2v_train PUBLIC v2v_pnp_net v2v_sim v2v_learned_codec PRIVATE v2v_codec_bench nlohmann_json::nlohmann_json Threads::Threads)
 v2v_target_warnings(v2v_train)

@@ -1,0 +1,45 @@
+#include "perception/train/codec_bench_run.h"
+
+#include <filesystem>
+#include <memory>
+
+#include "compression/codec_bench.h"
+#include "compression/learned/learned_codec.h"
+#include "core/model_paths.h"
+#include "perception/train/feature_maps.h"
+
+namespace v2v::perception {
+
+StatusOr<nlohmann::json> RunCodecBench(const sim::SimConfig& c, const BevGrid& g, const CodecBenchRunOptions& o) {
+  if (!std::filesystem::exists(ResolveModelPath(o.weights))) return NotFoundError("weights not found: " + o.weights);
+  const int per = (c.NumFrames() - c.dataset.first_frame + o.frame_stride - 1) / o.frame_stride;
+  V2V_ASSIGN_OR_RETURN(const std::vector<FrameFeatures> frames,
+                       ComputeFeatureMaps(c, g, o.weights, sim::Split::kTest, o.snippets, o.frame_stride, 2, [&](int d, int) {
+                         if (o.progress) o.progress("features (test split)", d, o.snippets * per);
+                       }));
+  compression::SetTorchThreads(1);  // coding times on one core
+  std::vector<std::unique_ptr<compression::FeatureCodec>> owned;
+  owned.push_back(compression::MakeRawCodec());
+  owned.push_back(compression::MakeQuantZstdCodec(3));
+  std::vector<compression::NamedFeatureCodec> codecs{{"raw", owned[0].get(), {}}, {"quantzstd", owned[1].get(), {}}};
+  const bool learned = std::filesystem::exists(ResolveModelPath(o.codec_weights));
+  if (learned) {
+    V2V_ASSIGN_OR_RETURN(std::unique_ptr<compression::LearnedCodec> l, compression::LoadLearnedCodec(ResolveModelPath(o.codec_weights)));
+    compression::LearnedCodec* codec = l.get();
+    codecs.push_back({"learned", codec, [codec](const compression::FeatureMap& z) { return codec->IdealBits(z); }});
+    owned.push_back(std::move(l));
+  }
+  std::vector<const compression::FeatureMap*> maps;
+  std::vector<const std::vector<compression::LidarPoint>*> sweeps;
+  for (const FrameFeatures& f : frames) maps.push_back(&f.z), sweeps.push_back(&f.sweep);
+  compression::CodecSuiteOptions so;
+  so.link_mbps = o.link_mbps;
+  so.dump_dir = o.dump_dir;
+  so.progress = o.progress;
+  V2V_ASSIGN_OR_RETURN(nlohmann::json j, compression::BenchCodecSuite(codecs, maps, sweeps, so));
+  j["split"] = "test";
+  if (learned) j["codec_weights"] = o.codec_weights;
+  return j;
+}
+
+}  // namespace v2v::perception
