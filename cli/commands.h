@@ -10,6 +10,7 @@
 
 #include "core/status.h"
 #include "perception/bev_grid.h"
+#include "sim/dataset.h"
 #include "sim/sim_config.h"
 
 namespace v2v::runtime {
@@ -42,6 +43,9 @@ perception::BevGrid LoadGridOrThrow(const GlobalOptions& g);
 // SetNodeToStop (if any) — long commands end cleanly, writing what they have.
 const std::atomic<bool>* StopOnSignals();
 void SetNodeToStop(runtime::VehicleNode* node);  // nullptr: none
+
+// --split, parsed into `split` (whose value is the default).
+void AddSplitOption(CLI::App* cmd, sim::Split& split);
 
 // This binary (nodes and probe peers are more processes of it); throws when unknown.
 std::string SelfBinary();

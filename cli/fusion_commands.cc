@@ -29,13 +29,11 @@ std::vector<std::string> SplitList(const std::string& s) {
   return out;
 }
 
-int FramesPerSnippet(const sim::SimConfig& c, int stride) { return (c.NumFrames() - c.dataset.first_frame + stride - 1) / stride; }
-
 FusionEvalResult RunOne(const sim::SimConfig& c, const perception::BevGrid& grid, const FusionEvalOptions& o, const std::string& label) {
   for (const std::string& w : {o.backbone_weights})
     if (!fs::exists(ResolveModelPath(w))) throw CommandError("weights not found: " + w);
-  ProgressBar bar(label, std::min(o.snippets, sim::SplitSeeds(c.dataset, o.split).count) * FramesPerSnippet(c, o.frame_stride));
-  auto r = aggregation::EvaluateFusion(c, grid, o, [&](int d, int) { bar.Update(d); });
+  ProgressBar bar(label);
+  auto r = aggregation::EvaluateFusion(c, grid, o, [&](int d, int total) { bar.Update(d, total); });
   bar.Finish();
   Check(r.status());
   return *std::move(r);

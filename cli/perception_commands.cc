@@ -62,14 +62,13 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     auto* cmd = app.add_subcommand("eval", "evaluate a method on a V2V-Sim split: AP, l2, TCR (JSON + table + PR plot)");
     auto o = std::make_shared<perception::EvalOptions>();
     auto method = std::make_shared<std::string>("nofusion");
-    auto split = std::make_shared<std::string>("test");
     auto out = std::make_shared<std::string>();
     auto plot = std::make_shared<std::string>();
     o->weights = aggregation::MethodOptions().backbone_weights;  // the single-vehicle network No / Output Fusion run
     cmd->add_option("--method", *method,
                     aggregation::MethodNameList() + ", a comma-separated list of them, or all (the Table 1 methods on the same frames)")
         ->capture_default_str();
-    cmd->add_option("--split", *split, "train, val, test (development) or test2 (held out: score once per frozen recipe)")->capture_default_str()->check(CLI::IsMember({"train", "val", "test", "test2"}));
+    AddSplitOption(cmd, o->split);
     cmd->add_option("--weights", o->weights, "model.pt")->capture_default_str();
     cmd->add_option("--snippets", o->snippets, "snippets to evaluate")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--frame-stride", o->frame_stride, "frames between evaluated samples")->capture_default_str()->check(CLI::PositiveNumber);
@@ -84,13 +83,10 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
     auto fe = AddFusionEvalOptions(cmd);
     cmd->add_option("--dump-scoring", fe->dump_dir,
                     "write the scored frames here: gt.json and METHOD_det.json in v2v score's format (docs/metrics.md)");
-    cmd->callback([&g, o, fe, method, split, out, plot] {
+    cmd->callback([&g, o, fe, method, out, plot] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
-      auto s = sim::ParseSplit(*split);
-      Check(s.status());
-      o->split = *s;
       if (*method != "nofusion" || !fe->study.empty()) {
-        fe->options.split = *s;
+        fe->options.split = o->split;
         fe->options.snippets = o->snippets;
         fe->options.frame_stride = o->frame_stride;
         fe->options.threads = o->threads;
@@ -101,8 +97,8 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
       }
       if (!std::filesystem::exists(ResolveModelPath(o->weights))) throw CommandError("weights not found: " + o->weights);
       if (o->codec_weights.empty()) o->codec_weights = "deploy/models/codec/model.pt";
-      ProgressBar bar("eval", o->snippets * ((config.NumFrames() - config.dataset.first_frame + o->frame_stride - 1) / o->frame_stride));
-      auto r = perception::EvaluateNoFusion(config, LoadGridOrThrow(g), *o, [&](int d, int) { bar.Update(d); });
+      ProgressBar bar("eval");
+      auto r = perception::EvaluateNoFusion(config, LoadGridOrThrow(g), *o, [&](int d, int total) { bar.Update(d, total); });
       bar.Finish();
       Check(r.status());
       std::printf("%s", perception::NoFusionEvalSummary(*r, *o).c_str());

@@ -11,7 +11,8 @@ ProgressBar::ProgressBar(std::string label, int total)
     : label_(std::move(label)), total_(std::max(1, total)), tty_(::isatty(2) != 0),
       start_(std::chrono::steady_clock::now()) {}
 
-void ProgressBar::Update(int done) {
+void ProgressBar::Update(int done, int total) {
+  if (total > 0) total_ = total;
   const double frac = std::clamp(static_cast<double>(done) / total_, 0.0, 1.0);
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   // No rate until a second has passed: the bar often starts with the first item's report,
@@ -47,7 +48,7 @@ void StagedProgress::Update(const std::string& stage, int done, int total) {
     bar_ = std::make_unique<ProgressBar>(stage, total);
     stage_ = stage;
   }
-  bar_->Update(done);
+  bar_->Update(done, total);
 }
 
 void StagedProgress::Finish() {

@@ -10,8 +10,9 @@ namespace v2v::cli {
 
 class ProgressBar {
  public:
-  ProgressBar(std::string label, int total);
-  void Update(int done);
+  ProgressBar(std::string label, int total = 1);
+  // `total` > 0 replaces the total (work that reports "done of total" as it goes).
+  void Update(int done, int total = 0);
   void Finish();
 
  private:

@@ -37,6 +37,13 @@ perception::BevGrid LoadGridOrThrow(const GlobalOptions& g) {
   return c->grid;
 }
 
+void AddSplitOption(CLI::App* cmd, sim::Split& split) {
+  cmd->add_option_function<std::string>(
+         "--split", [&split](const std::string& name) { split = sim::ParseSplit(name).value(); },
+         "train, val, test (development) or test2 (held out: score once per frozen recipe); default " + std::string(sim::SplitName(split)))
+      ->check(CLI::IsMember({"train", "val", "test", "test2"}));
+}
+
 namespace {
 
 struct SceneArgs {
@@ -116,9 +123,9 @@ void RunRecordSweeps(const GlobalOptions& g, const RecordArgs& a) {
   sim::SimConfig config = LoadSimConfigOrThrow(g);
   if (a.sync_triggers) config.sdv.max_trigger_offset_s = 0;
   const sim::Scene scene = sim::GenerateScene(config, a.seed);
-  ProgressBar bar("record vehicle " + std::to_string(a.id), a.frames + a.past);
+  ProgressBar bar("record vehicle " + std::to_string(a.id));
   auto r = vehicle::RecordSimSweeps(scene, a.id, a.first_frame, a.frames, a.past, a.threads,
-                                    [&](int done, int) { bar.Update(done); });
+                                    [&](int done, int total) { bar.Update(done, total); });
   Check(r.status());
   bar.Finish();
   Check(vehicle::WriteSweepRecording(a.out, *r));
@@ -134,21 +141,17 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
 
   {
     auto* cmd = simcmd->add_subcommand("index", "generate a split's snippets and write the sample index (JSON)");
-    auto split = std::make_shared<std::string>("test");
+    auto split = std::make_shared<sim::Split>(sim::Split::kTest);
     auto snippets = std::make_shared<int>(-1);
     auto out = std::make_shared<std::string>();
-    cmd->add_option("--split", *split, "train, val, test (development) or test2 (held out: score once per frozen recipe)")->capture_default_str()->check(CLI::IsMember({"train", "val", "test", "test2"}));
+    AddSplitOption(cmd, *split);
     cmd->add_option("--snippets", *snippets, "at most this many snippets (default: the whole split)")
         ->check(CLI::PositiveNumber);
     cmd->add_option("--out", *out, "index file to write")->required();
     cmd->callback([&g, split, snippets, out] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
-      auto s = sim::ParseSplit(*split);
-      Check(s.status());
-      const int total = *snippets < 0 ? sim::SplitSeeds(config.dataset, *s).count
-                                      : std::min(*snippets, sim::SplitSeeds(config.dataset, *s).count);
-      ProgressBar bar("generating " + *split, total);
-      const sim::DatasetIndex index = sim::BuildIndex(config, *s, *snippets, [&](int d, int) { bar.Update(d); });
+      ProgressBar bar("generating " + std::string(sim::SplitName(*split)));
+      const sim::DatasetIndex index = sim::BuildIndex(config, *split, *snippets, [&](int d, int total) { bar.Update(d, total); });
       bar.Finish();
       Check(WriteFileAtomically(*out, sim::IndexToJson(index)));
       std::printf("wrote %s: %d snippets, %zu samples\n", out->c_str(), index.snippets, index.samples.size());
@@ -167,21 +170,17 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
   {
     auto* cmd = simcmd->add_subcommand("stats", "candidates per sample and LiDAR visibility of objects");
     auto o = std::make_shared<sim::DatasetStatsOptions>();
-    auto split = std::make_shared<std::string>("val");
     auto json_out = std::make_shared<std::string>();
-    cmd->add_option("--split", *split, "train, val, test (development) or test2 (held out: score once per frozen recipe)")->capture_default_str()->check(CLI::IsMember({"train", "val", "test", "test2"}));
+    o->split = sim::Split::kVal;
+    AddSplitOption(cmd, o->split);
     cmd->add_option("--snippets", o->snippets, "snippets to sample")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--samples", o->samples_per_snippet, "frames per snippet")->capture_default_str()->check(CLI::Range(1, 250));
     cmd->add_option("--threads", o->threads, "ray-casting threads")->capture_default_str()->check(CLI::Range(1, 64));
     cmd->add_option("--json", *json_out, "also write the statistics as JSON");
-    cmd->callback([&g, o, split, json_out] {
+    cmd->callback([&g, o, json_out] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
-      auto s = sim::ParseSplit(*split);
-      Check(s.status());
-      o->split = *s;
-      ProgressBar bar("stats " + *split, std::min(o->snippets, sim::SplitSeeds(config.dataset, *s).count) *
-                                              o->samples_per_snippet);
-      const sim::DatasetStats st = sim::ComputeDatasetStats(config, *o, [&](int d, int) { bar.Update(d); });
+      ProgressBar bar("stats " + std::string(sim::SplitName(o->split)));
+      const sim::DatasetStats st = sim::ComputeDatasetStats(config, *o, [&](int d, int total) { bar.Update(d, total); });
       bar.Finish();
       std::cout << sim::DatasetStatsTable(st);
       if (!json_out->empty()) Check(WriteFileAtomically(*json_out, sim::DatasetStatsToJson(st)));
