@@ -13,7 +13,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 tier="${1:-}"
-unit_targets=(core_test compression_test sim_test metrics_test runtime_logic_test transport_test ros2_sensor_input_test vehicle_node_test mcap_test fleet_progress_test)
+unit_targets=(core_test compression_test sim_test metrics_test rate_plot_inputs_test runtime_logic_test transport_test ros2_sensor_input_test vehicle_node_test mcap_test fleet_progress_test)
 threaded_targets=(runtime_logic_test transport_test vehicle_node_test)
 configure() {  # DIR FLAGS...
   local dir=$1; shift
