@@ -6,6 +6,7 @@
 
 #include "cli/bench_output.h"
 #include "cli/commands.h"
+#include "cli/fleet_run.h"
 #include "cli/progress_bar.h"
 #include "core/model_paths.h"
 #include "perception/train/perception_bench.h"
@@ -68,10 +69,7 @@ void AddVehicleBench(CLI::App* bench, const GlobalOptions& g) {
   cmd->add_option("--idle-ms", o->idle_ms, "sleep this long before each timed sweep, as a vehicle idles between its sweeps in a fleet")
       ->capture_default_str()->check(CLI::Range(0, 10000));
   cmd->add_flag("!--no-pin", o->pin, "do not bind the process to one CPU (threads may spread over the host)");
-  cmd->add_option("--backbone", o->backbone_weights, "the single-vehicle network (model.pt)")->capture_default_str();
-  cmd->add_option("--fusion-weights", o->fusion_weights, "V2VNet model.pt")->capture_default_str();
-  cmd->add_option("--codec-weights", o->codec_weights, "the learned codec")->capture_default_str();
-  cmd->add_option("--lidar-weights", o->lidar_weights, "LiDAR Fusion's detector")->capture_default_str();
+  AddMethodOptions(cmd, *o, /*codec=*/true);
   cmd->add_option("--out", *out, "JSON report (empty: none)")->capture_default_str();
   cmd->callback([&g, o, method, out] {
     auto m = aggregation::ParseMethod(*method);

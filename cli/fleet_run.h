@@ -10,7 +10,12 @@
 
 namespace v2v::cli {
 
+// The models and method settings (aggregation/method.h), shared by every command that runs
+// methods; `codec`: with --codec-weights.
+void AddMethodOptions(CLI::App* cmd, aggregation::MethodOptions& o, bool codec);
 void AddPipelineOptions(CLI::App* cmd, vehicle::PipelineSpec& p);
+// Seed, SDVs, frames, time scale, vendor, output directory, topic suffix (fleet and stress).
+void AddFleetShapeOptions(CLI::App* cmd, vehicle::FleetSpec& f);
 // Defaults: runtime/link/link_model.h, a 200 ms window.
 void AddLinkOptions(CLI::App* cmd, vehicle::LinkSpec& l);
 

@@ -8,6 +8,7 @@
 #include "aggregation/train/fusion_bench.h"
 #include "aggregation/train/fusion_study.h"
 #include "cli/bench_output.h"
+#include "cli/fleet_run.h"
 #include "cli/progress_bar.h"
 #include "core/atomic_file.h"
 #include "core/model_paths.h"
@@ -71,12 +72,7 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   cmd->add_option("--study", f->study, "run a study of the paper: table1, delay, pose-noise, density, compression, visibility, mixed")
       ->check(CLI::IsMember({"table1", "delay", "pose-noise", "density", "compression", "visibility", "mixed"}));
   cmd->add_option("--study-dir", f->out_dir, "studies write STUDY.json, STUDY.md and STUDY.png here")->capture_default_str();
-  cmd->add_option("--backbone", o.backbone_weights, "fusion methods: the single-vehicle network (model.pt) of No Fusion and Output Fusion")->capture_default_str();
-  cmd->add_option("--v2vnet-backbone", o.v2vnet_backbone_weights,
-                  "the frozen backbone of a V2VNet model without its own (the v2vnet stage's --backbone)")->capture_default_str();
-  cmd->add_option("--fusion-weights", o.fusion_weights, "V2VNet model.pt")->capture_default_str();
-  cmd->add_option("--lidar-weights", o.lidar_weights, "LiDAR Fusion's detector (model.pt of `v2v train --stage lidar`; empty: the single-vehicle network)")
-      ->capture_default_str();
+  AddMethodOptions(cmd, o, /*codec=*/false);  // eval's --codec-weights is its own (perception_commands.cc)
   cmd->add_option("--sdv-share", o.sdv_share, "share of the candidate vehicles that are SDVs")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--max-senders", o.max_senders, "at most this many senders per receiver")->capture_default_str()->check(CLI::Range(0, 15));
   cmd->add_option("--delay", o.delay_max_s, "senders' sweeps start U(0, this) s before the receiver's")->capture_default_str()->check(CLI::Range(0.0, 0.5));
@@ -84,11 +80,6 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   cmd->add_option("--heading-noise", o.heading_sigma_deg, "von Mises sigma (degrees) on the senders' reported headings")->capture_default_str()->check(CLI::Range(0.0, 45.0));
   cmd->add_option("--bootstrap", o.bootstrap_resamples, "paired bootstrap resamples over frames for the 95 % intervals of each fusion method against each baseline (0: none)")
       ->capture_default_str()->check(CLI::Range(0, 100000));
-  cmd->add_option("--output-min-score", o.output_min_score, "Output Fusion: the lowest score a sender sends")
-      ->capture_default_str()->check(CLI::Range(0.0, 0.99));
-  cmd->add_option("--output-nms-iou", o.output_nms_iou, "Output Fusion: the receiver's NMS IoU over its own and the received boxes")
-      ->capture_default_str()->check(CLI::Range(0.01, 0.99));
-  cmd->add_option("--draco-bits", o.draco_bits, "LiDAR Fusion: Draco position quantisation bits")->capture_default_str()->check(CLI::Range(6, 20));
   return f;
 }
 

@@ -118,23 +118,16 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     auto* cmd = app.add_subcommand("fleet", "run N SDV processes on one host, score them online, and report");
     auto a = std::make_shared<vehicle::FleetSpec>();
     AddPipelineOptions(cmd, a->pipeline);
+    AddFleetShapeOptions(cmd, *a);
     cmd->add_flag("--verify", a->verify, "after the run, recompute every vehicle's frames offline and require identical "
                                          "bitstreams and detections (needs --link ideal --sync-triggers; nofusion, v2vnet, v2vnet+codec)");
     cmd->add_flag("!--no-score", a->score, "do not score the detections online");
-    cmd->add_option("--seed", a->seed, "scenario (V2V-Sim snippet seed)")->capture_default_str();
-    cmd->add_option("--sdvs", a->sdvs, "number of SDVs (recording vehicle + nearest candidates)")->capture_default_str()->check(CLI::Range(1, 64));
-    cmd->add_option("--first-frame", a->first_frame, "first frame")->capture_default_str()->check(CLI::NonNegativeNumber);
-    cmd->add_option("--frames", a->frames, "number of sweeps")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--time-scale", a->time_scale, "sim seconds per wall second")->capture_default_str()->check(CLI::Range(0.01, 100.0));
     cmd->add_option("--startup", a->startup_s, "wall seconds for processes to load and discover (default: 3 for synthetic, 5 + 1.5 per SDV otherwise)")->check(CLI::Range(0.5, 120.0));
-    cmd->add_option("--dds", a->dds, "cyclone, fastdds or mixed")->capture_default_str()->check(CLI::IsMember({"cyclone", "fastdds", "mixed"}));
     cmd->add_option("--payload-bytes", a->payload_bytes, "frame size of --method synthetic")->capture_default_str()->check(CLI::Range(1, 4 << 20));
     AddLinkOptions(cmd, a->link);
-    cmd->add_option("--out", a->out, "output directory (metrics, logs, report.json)")->capture_default_str();
     cmd->add_option("--stall", a->stalls, "fault injection: SIGSTOP SDV INDEX at AT seconds, SIGCONT after FOR seconds (INDEX:AT:FOR, repeatable)");
     cmd->add_option("--skew", a->skews, "fault injection: SDV INDEX's clock runs MS sim milliseconds ahead (> 0) or behind (INDEX:MS, repeatable)");
     cmd->add_option("--kill", a->kills, "fault injection: SIGKILL SDV INDEX after SECONDS (INDEX:SECONDS, repeatable)");
-    cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates concurrent fleets)");
     cmd->add_option("--record", a->record_dir, "each vehicle records its run as DIR/vehicle_<id>.mcap (status, fused "
                                                "objects, transforms; Foxglove opens it: docs/recording.md)");
     cmd->add_flag("--ros2-objects", a->ros2_objects, "each vehicle also publishes Autoware PredictedObjects on "

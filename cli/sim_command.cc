@@ -46,14 +46,7 @@ void AddSplitOption(CLI::App* cmd, sim::Split& split) {
 
 namespace {
 
-struct SceneArgs {
-  int64_t seed = -1;  // -1: first seed of the test split
-  int frame = 150;
-  int max_sdvs = -1;  // other SDVs besides the ego; -1: every candidate
-  int threads = 2;
-};
-
-void AddSceneArgs(CLI::App* cmd, SceneArgs& a) {
+void AddSceneArgs(CLI::App* cmd, sim::SdvFrameOptions& a) {
   cmd->add_option("--seed", a.seed, "snippet seed (default: first seed of the test split)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--frame", a.frame, "frame index within the 25 s snippet (10 Hz)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--sdvs", a.max_sdvs, "SDVs besides the ego (default: every candidate within 70 m)")
@@ -61,51 +54,30 @@ void AddSceneArgs(CLI::App* cmd, SceneArgs& a) {
   cmd->add_option("--threads", a.threads, "ray-casting threads")->capture_default_str()->check(CLI::Range(1, 64));
 }
 
-struct LoadedFrame {
-  sim::Scene scene;
-  std::vector<int> sdvs;
-};
-
-LoadedFrame LoadFrame(const sim::SimConfig& config, const SceneArgs& a) {
-  if (a.frame >= config.NumFrames())
-    throw CommandError("--frame must be in [0, " + std::to_string(config.NumFrames()) + "), got " + std::to_string(a.frame));
-  const uint64_t seed = a.seed >= 0 ? static_cast<uint64_t>(a.seed) : config.dataset.test.first_seed;
-  LoadedFrame f{sim::GenerateScene(config, seed), {}};
-  f.sdvs = sim::SelectSdvs(f.scene, a.frame, 1.0, a.max_sdvs);
-  return f;
-}
-
-std::vector<sim::LidarSweep> CastAll(const LoadedFrame& f, int frame, int threads) {
-  const sim::RayCaster caster(f.scene);
-  std::vector<sim::LidarSweep> sweeps;
-  ProgressBar bar("ray casting", static_cast<int>(f.sdvs.size()));
-  for (int id : f.sdvs) {
-    sweeps.push_back(caster.CastFrame(id, frame, threads));
-    bar.Update(static_cast<int>(sweeps.size()));
-  }
+sim::SdvFrame CastFrame(const sim::SimConfig& config, const sim::SdvFrameOptions& a) {
+  ProgressBar bar("ray casting");
+  auto f = sim::CastSdvFrame(config, a, [&](int done, int total) { bar.Update(done, total); });
   bar.Finish();
-  return sweeps;
+  Check(f.status());
+  return *std::move(f);
 }
 
-void RunRender(const GlobalOptions& g, const SceneArgs& a, const std::string& out, bool ego_only_panel) {
-  const sim::SimConfig config = LoadSimConfigOrThrow(g);
-  const LoadedFrame f = LoadFrame(config, a);
-  const auto sweeps = CastAll(f, a.frame, a.threads);
+void RunRender(const GlobalOptions& g, const sim::SdvFrameOptions& a, const std::string& out, bool ego_only_panel) {
+  const sim::SdvFrame f = CastFrame(LoadSimConfigOrThrow(g), a);
   sim::BevRenderOptions o;
   o.both_panels = !ego_only_panel;
-  Check(sim::RenderBevPng(f.scene, a.frame, sweeps, out, o));
+  Check(sim::RenderBevPng(f.scene, f.frame, f.sweeps, out, o));
   std::printf("wrote %s (seed %llu, frame %d, %zu SDVs)\n", out.c_str(), static_cast<unsigned long long>(f.scene.seed),
-              a.frame, f.sdvs.size());
+              f.frame, f.sdvs.size());
 }
 
-void RunExport(const GlobalOptions& g, const SceneArgs& a, const std::string& out_dir) {
+void RunExport(const GlobalOptions& g, const sim::SdvFrameOptions& a, const std::string& out_dir) {
   const sim::SimConfig config = LoadSimConfigOrThrow(g);
   if (std::filesystem::exists(out_dir) && !(std::filesystem::is_directory(out_dir) && std::filesystem::is_empty(out_dir)))
     throw CommandError(out_dir + " exists and is not an empty directory");  // before the ray casting
-  const LoadedFrame f = LoadFrame(config, a);
-  const auto sweeps = CastAll(f, a.frame, a.threads);
-  Check(sim::ExportFrame(config, f.scene, a.frame, f.sdvs, sweeps, out_dir));
-  std::printf("wrote %zu sweeps (PCD) and labels.json to %s\n", sweeps.size(), std::filesystem::absolute(out_dir).c_str());
+  const sim::SdvFrame f = CastFrame(config, a);
+  Check(sim::ExportFrame(config, f.scene, f.frame, f.sdvs, f.sweeps, out_dir));
+  std::printf("wrote %zu sweeps (PCD) and labels.json to %s\n", f.sweeps.size(), std::filesystem::absolute(out_dir).c_str());
 }
 
 struct RecordArgs {
@@ -159,7 +131,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
   }
   {
     auto* cmd = simcmd->add_subcommand("render", "write a BEV picture (PNG) of one frame: ego-only vs all SDVs");
-    auto a = std::make_shared<SceneArgs>();
+    auto a = std::make_shared<sim::SdvFrameOptions>();
     auto out = std::make_shared<std::string>("bev.png");
     auto single = std::make_shared<bool>(false);
     AddSceneArgs(cmd, *a);
@@ -188,7 +160,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
   }
   {
     auto* cmd = simcmd->add_subcommand("export", "write every SDV's sweep of one frame as PCD plus labels.json");
-    auto a = std::make_shared<SceneArgs>();
+    auto a = std::make_shared<sim::SdvFrameOptions>();
     auto out = std::make_shared<std::string>();
     AddSceneArgs(cmd, *a);
     cmd->add_option("--out", *out, "directory to create (must not exist or be empty)")->required();

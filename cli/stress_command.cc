@@ -48,6 +48,7 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
   a->sweep.fleet.frames = 30;
   a->sweep.fleet.time_scale = 0.08;
   a->sweep.fleet.out = "out/stress";
+  AddFleetShapeOptions(cmd, a->sweep.fleet);
   cmd->add_option("--methods", a->sweep.methods, "methods to sweep")->capture_default_str()->delimiter(',')
       ->check(CLI::IsMember({"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "v2vnet+quant8", "mixed"}));
   cmd->add_option("--axis", a->sweep.axis, "what to sweep: rate (flat Mbps), range (m), fragment-loss, sdvs, window (ms), "
@@ -59,21 +60,11 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--values", a->sweep.values, "the axis values")->capture_default_str()->delimiter(',')->check(CLI::Range(0.0, 2000.0));
   cmd->add_option("--rate-mbps", a->sweep.fleet.link.rate_mbps, "flat channel rate for the other axes (default: the distance table)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--sdvs", a->sweep.fleet.sdvs, "SDVs per fleet")->capture_default_str()->check(CLI::Range(2, 64));
-  cmd->add_option("--frames", a->sweep.fleet.frames, "sweeps per fleet")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--time-scale", a->sweep.fleet.time_scale, "sim seconds per wall second")->capture_default_str()->check(CLI::Range(0.01, 100.0));
-  cmd->add_option("--seed", a->sweep.fleet.seed, "scenario")->capture_default_str();
-  cmd->add_option("--dds", a->sweep.fleet.dds, "cyclone, fastdds or mixed")->capture_default_str()->check(CLI::IsMember({"cyclone", "fastdds", "mixed"}));
-  cmd->add_option("--out", a->sweep.fleet.out, "output directory")->capture_default_str();
   cmd->add_option("--window-ms", a->sweep.fleet.link.window_ms, "fusion deadline after the sweep start, ms")->capture_default_str()->check(CLI::Range(100.0, 1000.0));
   cmd->add_option("--fragment-loss", a->sweep.fleet.link.fragment_loss, "flat loss per 1400-byte fragment")->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--range", a->sweep.fleet.link.range_m, "broadcast range, m")->check(CLI::Range(1.0, 2000.0));
   cmd->add_flag("--from-reports", a->from_reports, "do not run: rebuild stress.json, the table and plots from the reports in --out");
-  cmd->add_option("--backbone", a->sweep.fleet.pipeline.options.backbone_weights, "single-vehicle network")->capture_default_str();
-  cmd->add_option("--fusion-weights", a->sweep.fleet.pipeline.options.fusion_weights, "V2VNet weights")->capture_default_str();
-  cmd->add_option("--codec-weights", a->sweep.fleet.pipeline.options.codec_weights, "codec weights")->capture_default_str();
-  cmd->add_option("--lidar-weights", a->sweep.fleet.pipeline.options.lidar_weights, "LiDAR Fusion's detector (empty: the single-vehicle network)")
-      ->capture_default_str();
+  AddMethodOptions(cmd, a->sweep.fleet.pipeline.options, /*codec=*/true);
   cmd->callback([&g, a] { RunStress(g, *a); });
 }
 

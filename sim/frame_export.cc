@@ -7,8 +7,23 @@
 #include "core/atomic_file.h"
 #include "sim/labels.h"
 #include "sim/pcd_export.h"
+#include "sim/sdv_selection.h"
 
 namespace v2v::sim {
+
+StatusOr<SdvFrame> CastSdvFrame(const SimConfig& config, const SdvFrameOptions& o, const std::function<void(int, int)>& progress) {
+  if (o.frame < 0 || o.frame >= config.NumFrames())
+    return OutOfRangeError("--frame must be in [0, " + std::to_string(config.NumFrames()) + "), got " + std::to_string(o.frame));
+  const uint64_t seed = o.seed >= 0 ? static_cast<uint64_t>(o.seed) : config.dataset.test.first_seed;
+  SdvFrame f{GenerateScene(config, seed), o.frame, {}, {}};
+  f.sdvs = SelectSdvs(f.scene, o.frame, 1.0, o.max_sdvs);
+  const RayCaster caster(f.scene);
+  for (int id : f.sdvs) {
+    f.sweeps.push_back(caster.CastFrame(id, o.frame, o.threads));
+    if (progress) progress(static_cast<int>(f.sweeps.size()), static_cast<int>(f.sdvs.size()));
+  }
+  return f;
+}
 
 Status ExportFrame(const SimConfig& config, const Scene& scene, int frame, const std::vector<int>& sdvs,
                    const std::vector<LidarSweep>& sweeps, const std::string& out_dir) {

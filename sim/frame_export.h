@@ -4,6 +4,8 @@
 // failed export never leaves a directory that looks complete.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,23 @@
 #include "sim/sim_config.h"
 
 namespace v2v::sim {
+
+// One frame of a snippet with its SDVs' sweeps (what `v2v sim render` draws and export writes).
+struct SdvFrame {
+  Scene scene;
+  int frame = 0;
+  std::vector<int> sdvs;          // the recording vehicle first, then the other SDVs
+  std::vector<LidarSweep> sweeps;  // sweeps[k]: SDV sdvs[k]'s sweep of the frame
+};
+struct SdvFrameOptions {
+  int64_t seed = -1;  // -1: the first seed of the test split
+  int frame = 150;
+  int max_sdvs = -1;  // SDVs besides the recording vehicle; -1: every candidate within 70 m
+  int threads = 2;    // ray casting
+};
+// OutOfRange for a frame past the snippet. `progress(done, total)` per sweep cast.
+StatusOr<SdvFrame> CastSdvFrame(const SimConfig& config, const SdvFrameOptions& o,
+                                const std::function<void(int, int)>& progress = nullptr);
 
 // `sweeps[k]` is SDV `sdvs[k]`'s sweep of `frame`; the first SDV is the labels' ego.
 // `out_dir` must not exist or be an empty directory (FailedPrecondition otherwise).

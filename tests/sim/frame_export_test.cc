@@ -15,9 +15,20 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(FrameExportTest, WritesEverySweepLabelsAndConfigOrNothing) {
-  const Scene s = GenerateScene(SimConfig(), 51);
-  const RayCaster caster(s);
-  const LidarSweep sweep = caster.CastFrame(s.recording_actor, 12, 2);
+  SdvFrameOptions o;
+  o.seed = 51;
+  o.frame = 12;
+  o.max_sdvs = 0;  // the recording vehicle alone
+  int progress = 0;
+  auto f = CastSdvFrame(SimConfig(), o, [&](int done, int total) { progress = done * 10 + total; });
+  ASSERT_TRUE(f.ok()) << f.status();
+  const Scene& s = f->scene;
+  ASSERT_EQ(f->sdvs, std::vector<int>{s.recording_actor});
+  ASSERT_EQ(f->sweeps.size(), 1u);
+  EXPECT_EQ(progress, 11);
+  const LidarSweep& sweep = f->sweeps[0];
+  o.frame = SimConfig().NumFrames();
+  EXPECT_EQ(CastSdvFrame(SimConfig(), o).status().code(), StatusCode::kOutOfRange);
   const fs::path dir = fs::path(::testing::TempDir()) / ("frame_export_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   ASSERT_TRUE(ExportFrame(SimConfig(), s, 12, {s.recording_actor}, {sweep}, dir.string()).ok());
