@@ -195,6 +195,21 @@ TEST(McapJsTest, AFleetRecordingOpensInFoxglovesReaderWithValidSceneMessages) {
   } else {
     EXPECT_GT(offline["frames_scored"].get<int>(), online["frames_scored"].get<int>());
   }
+  // A run paired against itself: every (vehicle, frame) in both, every difference exactly 0, a tie.
+  const auto [self_code, self_text] =
+      v2v("score --mcap" + files_arg + " --against" + files_arg + " --bootstrap 200 --json " + (d / "paired.json").string());
+  ASSERT_EQ(self_code, 0) << self_text;
+  std::ifstream paired_in(d / "paired.json");
+  const nlohmann::json paired = nlohmann::json::parse(paired_in)["paired"];
+  EXPECT_EQ(paired["frames"], offline["frames_scored"]) << paired.dump();
+  ASSERT_FALSE(paired["differences"].empty()) << paired.dump();
+  for (const auto& [metric, d_metric] : paired["differences"].items()) {
+    EXPECT_EQ(d_metric["observed"].get<double>(), 0.0) << metric;
+    EXPECT_EQ(d_metric["ci95"][0].get<double>(), 0.0) << metric;
+    EXPECT_EQ(d_metric["ci95"][1].get<double>(), 0.0) << metric;
+    EXPECT_FALSE(d_metric["separated"].get<bool>()) << metric;
+  }
+  EXPECT_NE(self_text.find("(a tie)"), std::string::npos) << self_text;
   // Replayed onto DDS: the other vehicles' recorded frames reach a fresh node for the first
   // vehicle (the same scenario and options), which fuses them as that vehicle did in the fleet —
   // the same bytes in the same window give the same detections, where they arrive in time.
