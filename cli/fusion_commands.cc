@@ -96,24 +96,9 @@ void DumpMethods(const std::string& dir, const FusionEvalResult& r) {
   DumpScoringFiles(dir, dumped);
 }
 
-void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string& method, const std::string& out_json,
-                   const std::string& plot) {
-  if (!f.study.empty()) {
-    auto plan = aggregation::PlanStudy(f.study, f.options);
-    Check(plan.status());
-    auto md = aggregation::RunStudy(*plan, [&](const aggregation::StudyRun& run) -> StatusOr<FusionEvalResult> {
-      FusionEvalResult r = RunOne(c, f.grid, run.options, run.label);
-      std::printf("%s:\n%s", run.label.c_str(), aggregation::FusionEvalTable(r).c_str());
-      if (!f.dump_dir.empty() && plan->runs.size() == 1) DumpMethods(f.dump_dir, r);
-      return r;
-    }, f.out_dir);
-    Check(md.status());
-    std::printf("%s\nwrote %s/%s.{json,md,png}\n", md->c_str(), f.out_dir.c_str(), f.study.c_str());
-    return;
-  }
-  FusionEvalOptions o = f.options;
-  o.methods = method == "all" ? std::vector<std::string>{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"} : SplitList(method);
-  const FusionEvalResult r = RunOne(c, f.grid, o, "eval");
+// One evaluation's console report and its --out JSON, --plot PR curves and --dump-scoring files.
+void ReportOne(const FusionEvalResult& r, const FusionEvalOptions& o, const std::string& out_json, const std::string& plot,
+               const std::string& dump_dir) {
   std::printf("%d frames, %.2f senders per receiver on average:\n%s\nAP@0.5 by LiDAR points on the object (receiver's own sweep) and by speed (objects):\n%s",
               r.frames, r.mean_senders, aggregation::FusionEvalTable(r).c_str(), aggregation::VisibilityTable(r).c_str());
   if (!r.paired_differences.empty())
@@ -124,7 +109,31 @@ void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string&
   std::vector<std::pair<std::string, const perception::ApResult*>> curves;
   for (const auto& me : r.methods) curves.push_back({me.method + " IoU 0.7", &me.all.ap70});
   if (!plot.empty()) Check(perception::WritePrCurvePng(curves, plot));
-  if (!f.dump_dir.empty()) DumpMethods(f.dump_dir, r);
+  if (!dump_dir.empty()) DumpMethods(dump_dir, r);
+}
+
+void RunFusionEval(const sim::SimConfig& c, FusionEvalCli& f, const std::string& method, const std::string& out_json,
+                   const std::string& plot) {
+  if (!f.study.empty()) {
+    auto plan = aggregation::PlanStudy(f.study, f.options);
+    Check(plan.status());
+    const bool single = plan->runs.size() == 1;
+    if (!single && (!out_json.empty() || !plot.empty() || !f.dump_dir.empty()))
+      throw CommandError("--out, --plot and --dump-scoring are for one evaluation; the " + f.study + " study writes " + f.out_dir + "/" +
+                         f.study + ".{json,md,png}");
+    auto md = aggregation::RunStudy(*plan, [&](const aggregation::StudyRun& run) -> StatusOr<FusionEvalResult> {
+      FusionEvalResult r = RunOne(c, f.grid, run.options, run.label);
+      if (single) ReportOne(r, run.options, out_json, plot, f.dump_dir);
+      else std::printf("%s:\n%s", run.label.c_str(), aggregation::FusionEvalTable(r).c_str());
+      return r;
+    }, f.out_dir);
+    Check(md.status());
+    std::printf("%s\nwrote %s/%s.{json,md,png}\n", md->c_str(), f.out_dir.c_str(), f.study.c_str());
+    return;
+  }
+  FusionEvalOptions o = f.options;
+  o.methods = method == "all" ? std::vector<std::string>{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"} : SplitList(method);
+  ReportOne(RunOne(c, f.grid, o, "eval"), o, out_json, plot, f.dump_dir);
 }
 
 void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {

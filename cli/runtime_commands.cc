@@ -51,8 +51,11 @@ vehicle::NodeSpec SpecOfFlags(const GlobalOptions& g, const NodeFlags& f, CLI::A
 
 void RunNode(const GlobalOptions& g, const NodeFlags& f, CLI::App* cmd) {
   const vehicle::NodeSpec spec = SpecOfFlags(g, f, cmd);
-  StopOnSignals();
-  auto summary = vehicle::RunVehicleNode(spec, SetNodeToStop);
+  // Until the node exists a signal ends the process (a hung setup stays killable); then it stops the node.
+  auto summary = vehicle::RunVehicleNode(spec, [](runtime::VehicleNode* n) {
+    SetNodeToStop(n);
+    if (n != nullptr) StopOnSignals();
+  });
   Check(summary.status());
   std::printf("%s\n", runtime::NodeSummaryToJson(*summary).c_str());
 }

@@ -164,6 +164,7 @@ StatusOr<FleetOutcome> RunFleetSpec(const FleetSpec& f, const std::atomic<bool>*
   // network namespaces, the working directory is theirs too).
   const fs::path spec_dir = fs::absolute(fs::path(f.out) / "nodes");
   std::error_code ec;
+  fs::remove_all(spec_dir, ec);  // an earlier run's specs must never start a node of this one
   fs::create_directories(spec_dir, ec);
   if (ec) return IoError("cannot create " + spec_dir.string() + ": " + ec.message());
   std::vector<std::string> spec_errors;

@@ -122,7 +122,7 @@ Status ReadObject(const json& obj, const std::string& where, S& s, V&& visit) {
   });
   V2V_RETURN_IF_ERROR(status);
   for (auto it = obj.begin(); it != obj.end(); ++it)
-    if (known.count(it.key()) == 0 && it.key() != "pipeline" && it.key() != "link")
+    if (known.count(it.key()) == 0 && !(where.empty() && (it.key() == "pipeline" || it.key() == "link")))
       return InvalidArgumentError("node spec: unknown key " + where + it.key());
   return Status::Ok();
 }

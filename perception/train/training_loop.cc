@@ -23,6 +23,8 @@ StatusOr<TrainingLoopResult> RunTrainingLoop(const TrainingLoopOptions& o, torch
                                              const std::function<void(const TrainingTick&)>& on_step,
                                              const std::function<Status(int step)>& checkpoint) {
   if (o.base_lr.size() != opt.param_groups().size()) return InternalError("training loop: one base rate per parameter group");
+  if (o.checkpoint_every < 1 || o.steps < 1 || o.batch < 1)
+    return InvalidArgumentError("training loop: steps, batch and checkpoint_every must be >= 1");
   std::ofstream log;
   if (!o.log_path.empty()) log.open(o.log_path, std::ios::app);
   const auto t0 = std::chrono::steady_clock::now();

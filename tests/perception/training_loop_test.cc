@@ -88,6 +88,9 @@ TEST(TrainingLoopTest, AStepErrorEndsTheLoopAndRatesMustMatchTheGroups) {
   o.base_lr = {};
   EXPECT_EQ(f.Run(o).status().code(), StatusCode::kInternal);
   o.base_lr = GroupRates(f.opt);
+  o.checkpoint_every = 0;
+  EXPECT_EQ(f.Run(o).status().code(), StatusCode::kInvalidArgument);
+  o.checkpoint_every = 100;
   int calls = 0;
   auto r = RunTrainingLoop(
       o, f.opt, 0,

@@ -67,6 +67,7 @@ TEST(NodeSpecTest, BadSpecsNameWhatIsWrong) {
       {"[1, 2]", "the spec must be an object"},
       {R"({"idd": 3})", "unknown key idd"},
       {R"({"pipeline": {"metod": "output"}})", "unknown key pipeline.metod"},
+      {R"({"pipeline": {"link": {}}})", "unknown key pipeline.link"},
       {R"({"id": "three"})", "id has the wrong type"},
       {R"({"id": -1})", "id has the wrong type"},
       {R"({"id": 5000000000})", "id has the wrong type"},
