@@ -80,7 +80,11 @@ StatusOr<nlohmann::json> BenchFeatureCodec(FeatureCodec& codec, const std::vecto
   nlohmann::json j = {{"bytes_mean", mean},
                       {"bytes_p50", Quantile(bytes, 0.5)},
                       {"bytes_p95", Quantile(bytes, 0.95)},
+                      {"bytes_p99", Quantile(bytes, 0.99)},
                       {"bytes_max", Quantile(bytes, 1.0)},
+                      {"one_packet_share", static_cast<double>(std::count_if(bytes.begin(), bytes.end(), [](double b) {
+                                             return b <= static_cast<double>(kOnePacketBytes);
+                                           })) / static_cast<double>(bytes.size())},
                       {"bits_per_element", 8 * mean / elements},
                       {"ratio_vs_float32", 4.0 * elements / mean},
                       {"encode_ms", Mean(enc_ms)},
@@ -203,6 +207,10 @@ StatusOr<nlohmann::json> BenchCodecSuite(const std::vector<NamedFeatureCodec>& c
       V2V_RETURN_IF_ERROR(WriteFileAtomically(o.dump_dir + "/" + c.name + ".v2vb", std::string(first.begin(), first.end())));
     }
   }
+  if (j["feature_codecs"].contains("learned")) {
+    j["learned_bytes_p99"] = j["feature_codecs"]["learned"]["bytes_p99"];
+    j["one_packet_share"] = j["feature_codecs"]["learned"]["one_packet_share"];
+  }
   V2V_ASSIGN_OR_RETURN(j["rans"], BenchRans(o.rans_symbols));
   for (int bits : o.draco_bits) {
     const std::string stage = "draco " + std::to_string(bits) + " bits";
@@ -220,13 +228,14 @@ std::string CodecSuiteTable(const nlohmann::json& j) {
   const auto num = [](const nlohmann::json& v, const char* key) { return v.contains(key) && v[key].is_number() ? v[key].get<double>() : 0.0; };
   std::snprintf(b, sizeof b, "feature codecs on %.0f frames (z %.0f bytes as float32), one core:\n", num(j, "frames"), num(j, "z_float32_bytes"));
   t += b;
-  std::snprintf(b, sizeof b, "| codec | bytes/message (mean, p95) | bits/element | ratio vs float32 | encode ms | decode ms | air time @%.0f Mbps |\n"
-                "|---|---|---|---|---|---|---|\n", num(j, "link_mbps"));
+  std::snprintf(b, sizeof b, "| codec | bytes/message (mean, p95, p99) | one packet (<= %zu B) | bits/element | ratio vs float32 | encode ms | decode ms | air time @%.0f Mbps |\n"
+                "|---|---|---|---|---|---|---|---|\n", kOnePacketBytes, num(j, "link_mbps"));
   t += b;
   if (j.contains("feature_codecs"))
     for (const auto& [name, s] : j["feature_codecs"].items()) {
-      std::snprintf(b, sizeof b, "| %s | %.0f, %.0f | %.4f | %.0fx | %.2f | %.2f | %.2f ms |\n", name.c_str(), num(s, "bytes_mean"),
-                    num(s, "bytes_p95"), num(s, "bits_per_element"), num(s, "ratio_vs_float32"), num(s, "encode_ms"), num(s, "decode_ms"),
+      std::snprintf(b, sizeof b, "| %s | %.0f, %.0f, %.0f | %.1f %% | %.4f | %.0fx | %.2f | %.2f | %.2f ms |\n", name.c_str(),
+                    num(s, "bytes_mean"), num(s, "bytes_p95"), num(s, "bytes_p99"), 100 * num(s, "one_packet_share"),
+                    num(s, "bits_per_element"), num(s, "ratio_vs_float32"), num(s, "encode_ms"), num(s, "decode_ms"),
                     num(s, "air_time_ms_at_link"));
       t += b;
     }

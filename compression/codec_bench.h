@@ -19,6 +19,10 @@
 
 namespace v2v::compression {
 
+// The payload of one ETSI ITS-G5 GeoNetworking packet: a message up to this size is one
+// radio packet, a larger one is fragmented (and each fragment is another chance to lose it).
+inline constexpr size_t kOnePacketBytes = 1398;
+
 struct FeatureCodecBenchOptions {
   double link_mbps = 25;  // for the air-time figure
   // The ideal code length (bits) of a map under the codec's own tables (a learned codec's
@@ -28,7 +32,8 @@ struct FeatureCodecBenchOptions {
   std::vector<uint8_t>* first_message = nullptr;  // set to the first frame's bitstream
 };
 
-// Encodes and decodes every map (all of one shape): bytes mean / p50 / p95 / max,
+// Encodes and decodes every map (all of one shape): bytes mean / p50 / p95 / p99 / max,
+// one_packet_share (messages of at most kOnePacketBytes),
 // bits_per_element, ratio_vs_float32, encode_ms, decode_ms, air_time_ms_at_link
 // [, rans_overhead_vs_ideal_pct]. kInvalidArgument for no maps; a codec's error as is.
 StatusOr<nlohmann::json> BenchFeatureCodec(FeatureCodec& codec, const std::vector<const FeatureMap*>& maps,
@@ -61,7 +66,8 @@ struct CodecSuiteOptions {
   std::function<void(const std::string& stage, int done, int total)> progress;
 };
 // Report keys: frames, z_shape, z_float32_bytes, link_mbps, feature_codecs.NAME, rans,
-// draco.BITS_bits. kInvalidArgument without maps or with maps and sweeps of different counts.
+// draco.BITS_bits; with a codec named "learned" also learned_bytes_p99 and one_packet_share
+// (its messages that fit one packet). kInvalidArgument without maps or with maps and sweeps of different counts.
 StatusOr<nlohmann::json> BenchCodecSuite(const std::vector<NamedFeatureCodec>& codecs, const std::vector<const FeatureMap*>& maps,
                                          const std::vector<const std::vector<LidarPoint>*>& sweeps, const CodecSuiteOptions& options);
 // Markdown tables of such a report: feature codecs, the rANS line, Draco.

@@ -35,6 +35,8 @@ TEST(CodecBenchTest, AFeatureCodecIsMeasuredOnEveryMapAndItsFirstMessageKept) {
   const double bytes = static_cast<double>(raw->MaxBytes(maps[0].Shape()));  // raw: always the maximum
   EXPECT_DOUBLE_EQ((*j)["bytes_mean"].get<double>(), bytes);
   EXPECT_DOUBLE_EQ((*j)["bytes_max"].get<double>(), bytes);
+  EXPECT_DOUBLE_EQ((*j)["bytes_p99"].get<double>(), bytes);
+  EXPECT_DOUBLE_EQ((*j)["one_packet_share"].get<double>(), bytes <= kOnePacketBytes ? 1.0 : 0.0);
   EXPECT_DOUBLE_EQ((*j)["bits_per_element"].get<double>(), 8 * bytes / 256);
   EXPECT_DOUBLE_EQ((*j)["ratio_vs_float32"].get<double>(), 1024 / bytes);
   EXPECT_DOUBLE_EQ((*j)["air_time_ms_at_link"].get<double>(), 8 * bytes / 1e4);
@@ -105,6 +107,11 @@ TEST(CodecBenchTest, TheSuiteReportsEveryCodecRansAndDracoAndTabulatesThem) {
   EXPECT_NE(t.find("| quantzstd | "), std::string::npos) << t;
   EXPECT_NE(t.find("| 14_bits | "), std::string::npos) << t;
   EXPECT_NE(t.find("rANS: "), std::string::npos) << t;
+  EXPECT_FALSE(j->contains("one_packet_share")) << "only for the learned codec";
+  auto named = BenchCodecSuite({{"learned", raw.get(), {}}}, mp, sp, o);
+  ASSERT_TRUE(named.ok());
+  EXPECT_EQ((*named)["one_packet_share"], (*named)["feature_codecs"]["learned"]["one_packet_share"]);
+  EXPECT_EQ((*named)["learned_bytes_p99"], (*named)["feature_codecs"]["learned"]["bytes_p99"]);
   EXPECT_FALSE(BenchCodecSuite({}, mp, {}, o).ok());
 }
 
