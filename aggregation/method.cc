@@ -14,6 +14,12 @@ std::string MethodNameList() {
   return s;
 }
 
+std::vector<std::string> MethodNames() {
+  std::vector<std::string> names;
+  for (const MethodInfo& m : kMethods) names.push_back(m.name);
+  return names;
+}
+
 StatusOr<Method> ParseMethod(const std::string& name) {
   for (const MethodInfo& m : kMethods)
     if (name == m.name) return m.method;

@@ -41,6 +41,8 @@ inline const char* MethodName(Method m) { return Info(m).name; }
 StatusOr<Method> ParseMethod(const std::string& name);
 // "nofusion, output, ..." for help texts and errors.
 std::string MethodNameList();
+// {"nofusion", "output", ...}, in kMethods' order (valid values of a method option).
+std::vector<std::string> MethodNames();
 // Whether the method fuses (or, for mixed, a vehicle of it sends or decodes) `part`.
 bool Uses(Method m, Method part);
 

@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
 #include "cli/progress_bar.h"
+#include "cli/setting_options.h"
 #include "core/model_paths.h"
 #include "perception/train/perception_bench.h"
 #include "sim/sim_bench.h"
@@ -69,18 +70,15 @@ void AddVehicleBench(CLI::App* bench, const GlobalOptions& g) {
   cmd->add_option("--idle-ms", o->idle_ms, "sleep this long before each timed sweep, as a vehicle idles between its sweeps in a fleet")
       ->capture_default_str()->check(CLI::Range(0, 10000));
   cmd->add_flag("!--no-pin", o->pin, "do not bind the process to one CPU (threads may spread over the host)");
-  AddMethodOptions(cmd, *o, /*codec=*/true);
+  AddSettingOptions(cmd, vehicle::MethodSettings(*o));
   cmd->add_option("--out", *out, "JSON report (empty: none)")->capture_default_str();
   cmd->callback([&g, o, method, out] {
     auto m = aggregation::ParseMethod(*method);
     Check(m.status());
     o->method = *m;
     const sim::SimConfig c = LoadSimConfigOrThrow(g);
-    ProgressBar bar("bench vehicle " + *method, o->frames);
-    auto r = vehicle::BenchVehicle(c, LoadGridOrThrow(g), *o, [&](int d, int) { bar.Update(d); });
-    bar.Finish();
-    Check(r.status());
-    EmitBenchReport(vehicle::ReportVehicleBench(*r, *o), *out, r->host);
+    const auto r = WithProgress("bench vehicle " + *method, [&](auto progress) { return vehicle::BenchVehicle(c, LoadGridOrThrow(g), *o, progress); });
+    EmitBenchReport(vehicle::ReportVehicleBench(r, *o), *out, r.host);
   });
 }
 

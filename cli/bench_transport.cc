@@ -50,12 +50,10 @@ void RunBench(const BenchArgs& a) {
     if (std::system(("bash '" + script + "' '" + o.pki + "' 2 >/dev/null").c_str()) != 0)
       throw CommandError("cannot make the fleet PKI with " + script);
   }
-  ProgressBar bar(a.security ? "security runs" : "transport runs", static_cast<int>(o.sizes.size() * 4) * (a.security ? o.repeats : 1));
-  auto progress = [&bar](int done, int) { bar.Update(done); };
-  auto r = a.security ? runtime::BenchSecurity(o, PeerCommand(), progress) : runtime::BenchTransport(o, PeerCommand(), progress);
-  bar.Finish();
-  Check(r.status());
-  EmitBenchReport(*r, a.out, DescribeHostCpu(), 2);
+  const auto r = WithProgress(a.security ? "security runs" : "transport runs", [&](auto progress) {
+    return a.security ? runtime::BenchSecurity(o, PeerCommand(), progress) : runtime::BenchTransport(o, PeerCommand(), progress);
+  });
+  EmitBenchReport(r, a.out, DescribeHostCpu(), 2);
 }
 
 }  // namespace

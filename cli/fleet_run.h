@@ -1,5 +1,5 @@
-// The options `v2v node`, `v2v fleet` and `v2v stress` share (the pipeline and the link,
-// bound to vehicle/node_spec.h's structs), and one fleet run with its console output.
+// The fleet's shape options `v2v fleet` and `v2v stress` share, and one fleet run with its
+// console output. (The pipeline's and the link's flags: cli/setting_options.h.)
 #pragma once
 
 #include <atomic>
@@ -10,14 +10,8 @@
 
 namespace v2v::cli {
 
-// The models and method settings (aggregation/method.h), shared by every command that runs
-// methods; `codec`: with --codec-weights.
-void AddMethodOptions(CLI::App* cmd, aggregation::MethodOptions& o, bool codec);
-void AddPipelineOptions(CLI::App* cmd, vehicle::PipelineSpec& p);
 // Seed, SDVs, frames, time scale, vendor, output directory, topic suffix (fleet and stress).
 void AddFleetShapeOptions(CLI::App* cmd, vehicle::FleetSpec& f);
-// Defaults: runtime/link/link_model.h, a 200 ms window.
-void AddLinkOptions(CLI::App* cmd, vehicle::LinkSpec& l);
 
 struct FleetOutcome {
   nlohmann::json report;  // report.json as written

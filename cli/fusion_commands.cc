@@ -10,6 +10,7 @@
 #include "cli/bench_output.h"
 #include "cli/fleet_run.h"
 #include "cli/progress_bar.h"
+#include "cli/setting_options.h"
 #include "core/atomic_file.h"
 #include "core/model_paths.h"
 #include "perception/pr_plot.h"
@@ -33,11 +34,7 @@ std::vector<std::string> SplitList(const std::string& s) {
 FusionEvalResult RunOne(const sim::SimConfig& c, const perception::BevGrid& grid, const FusionEvalOptions& o, const std::string& label) {
   for (const std::string& w : {o.backbone_weights})
     if (!fs::exists(ResolveModelPath(w))) throw CommandError("weights not found: " + w);
-  ProgressBar bar(label);
-  auto r = aggregation::EvaluateFusion(c, grid, o, [&](int d, int total) { bar.Update(d, total); });
-  bar.Finish();
-  Check(r.status());
-  return *std::move(r);
+  return WithProgress(label, [&](auto progress) { return aggregation::EvaluateFusion(c, grid, o, progress); });
 }
 
 }  // namespace
@@ -72,7 +69,8 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   cmd->add_option("--study", f->study, "run a study of the paper: table1, delay, pose-noise, density, compression, visibility, mixed")
       ->check(CLI::IsMember({"table1", "delay", "pose-noise", "density", "compression", "visibility", "mixed"}));
   cmd->add_option("--study-dir", f->out_dir, "studies write STUDY.json, STUDY.md and STUDY.png here")->capture_default_str();
-  AddMethodOptions(cmd, o, /*codec=*/false);  // eval's --codec-weights is its own (perception_commands.cc)
+  // eval's --codec-weights is its own (perception_commands.cc)
+  AddSettingOptions(cmd, vehicle::WithoutSettings(vehicle::MethodSettings(o), {"codec_weights", "z_channels"}));
   cmd->add_option("--sdv-share", o.sdv_share, "share of the candidate vehicles that are SDVs")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--max-senders", o.max_senders, "at most this many senders per receiver")->capture_default_str()->check(CLI::Range(0, 15));
   cmd->add_option("--delay", o.delay_max_s, "senders' sweeps start U(0, this) s before the receiver's")->capture_default_str()->check(CLI::Range(0.0, 0.5));

@@ -97,15 +97,11 @@ void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
       }
       if (!std::filesystem::exists(ResolveModelPath(o->weights))) throw CommandError("weights not found: " + o->weights);
       if (o->codec_weights.empty()) o->codec_weights = "deploy/models/codec/model.pt";
-      ProgressBar bar("eval");
-      auto r = perception::EvaluateNoFusion(config, LoadGridOrThrow(g), *o, [&](int d, int total) { bar.Update(d, total); });
-      bar.Finish();
-      Check(r.status());
-      std::printf("%s", perception::NoFusionEvalSummary(*r, *o).c_str());
-      if (!out->empty()) Check(WriteFileAtomically(*out, perception::NoFusionEvalJson(*r, *o) + "\n"));
-      if (!plot->empty())
-        Check(perception::WritePrCurvePng({{"IoU 0.5", &r->all.ap50}, {"IoU 0.7", &r->all.ap70}}, *plot));
-      if (!fe->dump_dir.empty()) DumpScoringFiles(fe->dump_dir, {{"nofusion", &r->frames_all}});
+      const auto r = WithProgress("eval", [&](auto progress) { return perception::EvaluateNoFusion(config, LoadGridOrThrow(g), *o, progress); });
+      std::printf("%s", perception::NoFusionEvalSummary(r, *o).c_str());
+      if (!out->empty()) Check(WriteFileAtomically(*out, perception::NoFusionEvalJson(r, *o) + "\n"));
+      if (!plot->empty()) Check(perception::WritePrCurvePng({{"IoU 0.5", &r.all.ap50}, {"IoU 0.7", &r.all.ap70}}, *plot));
+      if (!fe->dump_dir.empty()) DumpScoringFiles(fe->dump_dir, {{"nofusion", &r.frames_all}});
     });
   }
 }

@@ -5,6 +5,9 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <utility>
+
+#include "cli/commands.h"
 
 namespace v2v::cli {
 
@@ -35,5 +38,16 @@ class StagedProgress {
   std::unique_ptr<ProgressBar> bar_;
   std::string stage_;
 };
+
+// Runs `work(progress)` — a library call given a `void(int done, int total)` callback that
+// returns StatusOr<T> — under a bar labelled `label`; returns the value or throws CommandError.
+template <typename Work>
+auto WithProgress(const std::string& label, Work&& work) {
+  ProgressBar bar(label);
+  auto r = work([&bar](int done, int total) { bar.Update(done, total); });
+  bar.Finish();
+  Check(r.status());
+  return *std::move(r);
+}
 
 }  // namespace v2v::cli

@@ -5,18 +5,15 @@
 
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
+#include "cli/setting_options.h"
 #include "vehicle/node_run.h"
 
 namespace v2v::cli {
 namespace {
 
-// A CLI11 validator from vehicle::Ros2TopicNameError.
-std::string Ros2TopicName(const std::string& name) { return vehicle::Ros2TopicNameError(name); }
-
 // The flags of `v2v node` that a spec file replaces.
 struct NodeFlags {
   vehicle::NodeSpec spec;
-  std::string fleet;  // "1,4,7"
   std::string footprint = "4.8x2.0";
   std::string spec_file;
 };
@@ -34,9 +31,6 @@ vehicle::NodeSpec SpecOfFlags(const GlobalOptions& g, const NodeFlags& f, CLI::A
   }
   vehicle::NodeSpec s = f.spec;
   s.config = g.config_path;
-  auto fleet = vehicle::ParseVehicleIds(f.fleet);
-  if (!fleet.ok()) throw CommandError(fleet.status().message() + " in --fleet");
-  s.fleet = *fleet;
   auto footprint = vehicle::ParseFootprint(f.footprint);
   Check(footprint.status());
   std::tie(s.footprint_length_m, s.footprint_width_m) = *footprint;
@@ -67,51 +61,13 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     auto* cmd = app.add_subcommand("node", "run one SDV: sense, perceive, publish, receive, model the link, fuse, publish detections");
     auto flags = std::make_shared<NodeFlags>();
     vehicle::NodeSpec* a = &flags->spec;
-    AddPipelineOptions(cmd, a->pipeline);
     cmd->add_option("--spec", flags->spec_file, "run the node spec in this JSON file (docs/node_spec.md; what `v2v fleet` writes to "
                     "OUT/nodes/vehicle_<id>.json) instead of these flags")->check(CLI::ExistingFile);
-    cmd->add_option("--seed", a->seed, "scenario (V2V-Sim snippet seed)")->capture_default_str();
-    cmd->add_option("--id", a->id, "this vehicle's actor id (required without --spec)");
-    cmd->add_option("--fleet", flags->fleet, "comma-separated ids of all SDVs (known senders)");
-    cmd->add_option("--first-frame", a->first_frame, "first frame")->capture_default_str()->check(CLI::NonNegativeNumber);
-    cmd->add_option("--frames", a->frames, "number of sweeps (--sensor dds: end after this many; default: at SIGTERM)")
-        ->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--epoch-ns", a->epoch_ns, "unix ns of sim time 0 (default: now + 1 s)");
-    cmd->add_option("--time-scale", a->time_scale, "sim seconds per wall second")->capture_default_str()->check(CLI::Range(0.01, 100.0));
-    cmd->add_option("--dds", a->dds, "cyclone or fastdds")->capture_default_str()->check(CLI::IsMember({"cyclone", "fastdds"}));
-    cmd->add_option("--payload-bytes", a->payload_bytes, "frame size of --method synthetic")->capture_default_str()->check(CLI::Range(1, 4 << 20));
-    AddLinkOptions(cmd, a->link);
-    cmd->add_option("--metrics", a->metrics, "JSON-lines metrics file");
-    cmd->add_option("--topic-suffix", a->topic_suffix, "appended to topic names (isolates runs)");
-    cmd->add_option("--writer-registry", a->writer_registry, "a directory the fleet's nodes share: name this node's DDS writers there "
-                    "and accept each --fleet id only from the writers its file names (`v2v fleet` passes OUT/writers; "
-                    "default: ids bind to the first writer accepted)");
-    cmd->add_option("--dds-config", a->dds_config, "vendor XML (default: the built-in loopback config, deploy/dds/)")->check(CLI::ExistingFile);
-    cmd->add_option("--domain", a->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
-    cmd->add_option("--ros2-objects", a->ros2_objects, "also publish the fused objects as Autoware PredictedObjects on this ROS 2 "
-                                                        "topic (e.g. /perception/object_recognition/objects; DDS topic rt/...); docs/integration.md")
-        ->check(Ros2TopicName);
-    cmd->add_option("--ros2-min-score", a->ros2_min_score, "leave boxes scored below this out of --ros2-objects (0: every box, "
-                                                            "as on v2v_detections)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
-    cmd->add_option("--secure", a->secure, "DDS Security with identity vehicle_<id> from this fleet PKI directory "
-                                           "(deploy/security/make_fleet_pki.sh); docs/security.md")->check(CLI::ExistingDirectory);
-    cmd->add_option("--sensor", a->sensor, "where the vehicle senses: sim (V2V-Sim), dds (ROS 2 PointCloud2 + Odometry of a "
-                                           "vehicle stack; wall clock) or recording (--recording)")
-        ->capture_default_str()->check(CLI::IsMember({"sim", "dds", "recording"}));
-    cmd->add_option("--recording", a->recording, "sweep recording to replay (`v2v sim record-sweeps`, `--record`); its first "
-                                                 "sweep starts 1 s from now unless --epoch-ns")->check(CLI::ExistingDirectory);
-    cmd->add_option("--mcap", a->mcap, "record the run as an MCAP file Foxglove opens (per sweep: status, fused objects, "
-                                       "transform; docs/recording.md)");
-    cmd->add_option("--record-sweeps", a->record_sweeps, "also write the sweeps the node senses (any --sensor) as a sweep recording into this "
-                                           "new directory, for `--sensor recording` (~2 MB per sweep)");
-    cmd->add_option("--cloud-topic", a->cloud_topic, "--sensor dds: the LiDAR's sensor_msgs/PointCloud2 ROS 2 topic")
-        ->capture_default_str()->check(Ros2TopicName);
-    cmd->add_option("--odometry-topic", a->odometry_topic, "--sensor dds: the localiser's nav_msgs/Odometry ROS 2 topic")
-        ->capture_default_str()->check(Ros2TopicName);
+    AddSettingOptions(cmd, vehicle::PipelineSettings(a->pipeline));
+    AddSettingOptions(cmd, vehicle::TopLevelSettings(*a));
+    AddSettingOptions(cmd, vehicle::LinkSettings(a->link));
     cmd->add_option("--footprint", flags->footprint, "--sensor dds: the vehicle's own box, LENGTHxWIDTH metres (its fusion ignores it)")
         ->capture_default_str();
-    cmd->add_option("--sensor-period-ms", a->sensor_period_ms, "--sensor dds: the LiDAR's sweep period")
-        ->capture_default_str()->check(CLI::Range(10.0, 1000.0));
     cmd->callback([&g, flags, cmd] {
       if (flags->spec_file.empty() && cmd->count("--id") == 0) throw CommandError("--id is required (or --spec FILE)");
       RunNode(g, *flags, cmd);
@@ -120,14 +76,14 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
   {
     auto* cmd = app.add_subcommand("fleet", "run N SDV processes on one host, score them online, and report");
     auto a = std::make_shared<vehicle::FleetSpec>();
-    AddPipelineOptions(cmd, a->pipeline);
+    AddSettingOptions(cmd, vehicle::PipelineSettings(a->pipeline));
     AddFleetShapeOptions(cmd, *a);
     cmd->add_flag("--verify", a->verify, "after the run, recompute every vehicle's frames offline and require identical "
-                                         "bitstreams and detections (needs --link ideal --sync-triggers; nofusion, v2vnet, v2vnet+codec)");
+                                         "bitstreams and detections (needs --link ideal --sync-triggers; every method)");
     cmd->add_flag("!--no-score", a->score, "do not score the detections online");
     cmd->add_option("--startup", a->startup_s, "wall seconds for processes to load and discover (default: 3 for synthetic, 5 + 1.5 per SDV otherwise)")->check(CLI::Range(0.5, 120.0));
     cmd->add_option("--payload-bytes", a->payload_bytes, "frame size of --method synthetic")->capture_default_str()->check(CLI::Range(1, 4 << 20));
-    AddLinkOptions(cmd, a->link);
+    AddSettingOptions(cmd, vehicle::LinkSettings(a->link));
     cmd->add_option("--stall", a->stalls, "fault injection: SIGSTOP SDV INDEX at AT seconds, SIGCONT after FOR seconds (INDEX:AT:FOR, repeatable)");
     cmd->add_option("--skew", a->skews, "fault injection: SDV INDEX's clock runs MS sim milliseconds ahead (> 0) or behind (INDEX:MS, repeatable)");
     cmd->add_option("--kill", a->kills, "fault injection: SIGKILL SDV INDEX after SECONDS (INDEX:SECONDS, repeatable)");

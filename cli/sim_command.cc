@@ -55,11 +55,7 @@ void AddSceneArgs(CLI::App* cmd, sim::SdvFrameOptions& a) {
 }
 
 sim::SdvFrame CastFrame(const sim::SimConfig& config, const sim::SdvFrameOptions& a) {
-  ProgressBar bar("ray casting");
-  auto f = sim::CastSdvFrame(config, a, [&](int done, int total) { bar.Update(done, total); });
-  bar.Finish();
-  Check(f.status());
-  return *std::move(f);
+  return WithProgress("ray casting", [&](auto progress) { return sim::CastSdvFrame(config, a, progress); });
 }
 
 void RunRender(const GlobalOptions& g, const sim::SdvFrameOptions& a, const std::string& out, bool ego_only_panel) {
@@ -95,13 +91,11 @@ void RunRecordSweeps(const GlobalOptions& g, const RecordArgs& a) {
   sim::SimConfig config = LoadSimConfigOrThrow(g);
   if (a.sync_triggers) config.sdv.max_trigger_offset_s = 0;
   const sim::Scene scene = sim::GenerateScene(config, a.seed);
-  ProgressBar bar("record vehicle " + std::to_string(a.id));
-  auto r = vehicle::RecordSimSweeps(scene, a.id, a.first_frame, a.frames, a.past, a.threads,
-                                    [&](int done, int total) { bar.Update(done, total); });
-  Check(r.status());
-  bar.Finish();
-  Check(vehicle::WriteSweepRecording(a.out, *r));
-  std::printf("wrote %zu sweeps of vehicle %d (frames %d..%d, scheduled from %d) to %s/sweeps.txt\n", r->sweeps.size(), a.id,
+  const auto r = WithProgress("record vehicle " + std::to_string(a.id), [&](auto progress) {
+    return vehicle::RecordSimSweeps(scene, a.id, a.first_frame, a.frames, a.past, a.threads, progress);
+  });
+  Check(vehicle::WriteSweepRecording(a.out, r));
+  std::printf("wrote %zu sweeps of vehicle %d (frames %d..%d, scheduled from %d) to %s/sweeps.txt\n", r.sweeps.size(), a.id,
               a.first_frame - a.past, a.first_frame + a.frames - 1, a.first_frame, a.out.c_str());
 }
 

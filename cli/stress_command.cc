@@ -9,6 +9,7 @@
 
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
+#include "cli/setting_options.h"
 #include "core/atomic_file.h"
 #include "vehicle/stress_sweep.h"
 
@@ -50,7 +51,7 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
   a->sweep.fleet.out = "out/stress";
   AddFleetShapeOptions(cmd, a->sweep.fleet);
   cmd->add_option("--methods", a->sweep.methods, "methods to sweep")->capture_default_str()->delimiter(',')
-      ->check(CLI::IsMember({"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec", "v2vnet+quant8", "mixed"}));
+      ->check(CLI::IsMember(aggregation::MethodNames()));
   cmd->add_option("--axis", a->sweep.axis, "what to sweep: rate (flat Mbps), range (m), fragment-loss, sdvs, window (ms), "
                                      "jitter (ms), codec-lambda (learned codec models of --lambda-models)")
       ->capture_default_str()
@@ -58,13 +59,10 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--lambda-models", a->sweep.lambda_models, "directory whose manifest.json maps lambda to codec models")
       ->capture_default_str();
   cmd->add_option("--values", a->sweep.values, "the axis values")->capture_default_str()->delimiter(',')->check(CLI::Range(0.0, 2000.0));
-  cmd->add_option("--rate-mbps", a->sweep.fleet.link.rate_mbps, "flat channel rate for the other axes (default: the distance table)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--window-ms", a->sweep.fleet.link.window_ms, "fusion deadline after the sweep start, ms")->capture_default_str()->check(CLI::Range(100.0, 1000.0));
-  cmd->add_option("--fragment-loss", a->sweep.fleet.link.fragment_loss, "flat loss per 1400-byte fragment")->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--range", a->sweep.fleet.link.range_m, "broadcast range, m")->check(CLI::Range(1.0, 2000.0));
+  // The link's settings the axes do not sweep (each axis overrides its own).
+  AddSettingOptions(cmd, vehicle::OnlySettings(vehicle::LinkSettings(a->sweep.fleet.link), {"rate_mbps", "window_ms", "fragment_loss", "range_m"}));
   cmd->add_flag("--from-reports", a->from_reports, "do not run: rebuild stress.json, the table and plots from the reports in --out");
-  AddMethodOptions(cmd, a->sweep.fleet.pipeline.options, /*codec=*/true);
+  AddSettingOptions(cmd, vehicle::MethodSettings(a->sweep.fleet.pipeline.options));
   cmd->callback([&g, a] { RunStress(g, *a); });
 }
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "perception/cairo_png.h"
+#include "core/png_canvas.h"
 #include "perception/plot_axes.h"
 
 namespace v2v::perception {
@@ -28,10 +28,8 @@ Status WriteLinePlotPng(const std::vector<LineSeries>& series, const std::string
   y_hi = std::min(100.0, std::ceil((y_hi + 2) / 5) * 5);
   if (y_hi <= y_lo) y_hi = y_lo + 5;
   const int w = 720, h = 520, left = 70, right = 20, top = 50, bottom = 60;
-  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
-  cairo_t* cr = cairo_create(surface);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
+  PngCanvas canvas(w, h);
+  cairo_t* cr = canvas.cr();
   const double pw = w - left - right, ph = h - top - bottom;
   auto px = [&](double x) { return left + (x - x_lo) / (x_hi - x_lo) * pw; };
   auto py = [&](double a) { return top + (1.0 - (a - y_lo) / (y_hi - y_lo)) * ph; };
@@ -84,10 +82,7 @@ Status WriteLinePlotPng(const std::vector<LineSeries>& series, const std::string
     cairo_move_to(cr, left + pw - 152, top + 12 + 18.0 * static_cast<double>(s));
     cairo_show_text(cr, series[s].name.c_str());
   }
-  cairo_destroy(cr);
-  const Status st = WriteSurfacePng(surface, path);
-  cairo_surface_destroy(surface);
-  return st;
+  return canvas.WritePng(path);
 }
 
 }  // namespace v2v::perception

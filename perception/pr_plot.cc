@@ -4,16 +4,14 @@
 
 #include <cstdio>
 
-#include "perception/cairo_png.h"
+#include "core/png_canvas.h"
 
 namespace v2v::perception {
 
 Status WritePrCurvePng(const std::vector<std::pair<std::string, const ApResult*>>& curves, const std::string& path) {
   const int w = 640, h = 520, left = 70, right = 20, top = 40, bottom = 60;
-  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
-  cairo_t* cr = cairo_create(surface);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
+  PngCanvas canvas(w, h);
+  cairo_t* cr = canvas.cr();
   const double pw = w - left - right, ph = h - top - bottom;
   auto px = [&](double r) { return left + r * pw; };
   auto py = [&](double p) { return top + (1.0 - p) * ph; };
@@ -65,10 +63,7 @@ Status WritePrCurvePng(const std::vector<std::pair<std::string, const ApResult*>
     cairo_move_to(cr, px(0.05), py(0.04) - 18.0 * static_cast<double>(curves.size() - 1 - c));
     cairo_show_text(cr, label);
   }
-  cairo_destroy(cr);
-  const Status st = WriteSurfacePng(surface, path);
-  cairo_surface_destroy(surface);
-  return st;
+  return canvas.WritePng(path);
 }
 
 }  // namespace v2v::perception

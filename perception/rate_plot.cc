@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "perception/cairo_png.h"
+#include "core/png_canvas.h"
 #include "perception/plot_axes.h"
 
 namespace v2v::perception {
@@ -26,10 +26,8 @@ Status WriteRateAccuracyPng(const std::vector<RateSeries>& series, const std::ve
   y_lo = std::max(0.0, std::floor((y_lo - 2) / 5) * 5);
   y_hi = std::min(100.0, std::ceil((y_hi + 2) / 5) * 5);
   const int w = 720, h = 520, left = 70, right = 20, top = 40, bottom = 60;
-  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
-  cairo_t* cr = cairo_create(surface);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
+  PngCanvas canvas(w, h);
+  cairo_t* cr = canvas.cr();
   const double pw = w - left - right, ph = h - top - bottom;
   auto px = [&](double bytes) { return left + (std::log10(bytes) - lx0) / (lx1 - lx0) * pw; };
   auto py = [&](double a) { return top + (1.0 - (a - y_lo) / (y_hi - y_lo)) * ph; };
@@ -94,10 +92,7 @@ Status WriteRateAccuracyPng(const std::vector<RateSeries>& series, const std::ve
     cairo_move_to(cr, left + pw - 220, top + 20 + 18.0 * legend++);
     cairo_show_text(cr, series[s].name.c_str());
   }
-  cairo_destroy(cr);
-  const Status st = WriteSurfacePng(surface, path);
-  cairo_surface_destroy(surface);
-  return st;
+  return canvas.WritePng(path);
 }
 
 }  // namespace v2v::perception

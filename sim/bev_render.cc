@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/atomic_file.h"
+#include "core/png_canvas.h"
 #include "sim/labels.h"
 
 namespace v2v::sim {
@@ -144,10 +144,8 @@ Status RenderBevPng(const Scene& scene, int frame, const std::vector<LidarSweep>
   const int panels = o.both_panels ? 2 : 1;
   const double gap = 12, footer = 34;
   const int width = static_cast<int>(panels * pw + (panels - 1) * gap), height = static_cast<int>(ph + footer);
-  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
-  cairo_t* cr = cairo_create(surface);
-  cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
-  cairo_paint(cr);
+  PngCanvas canvas(width, height, 0, 0, 0);
+  cairo_t* cr = canvas.cr();
   double x = 0;
   if (o.both_panels) {
     Panel ego(cr, 0, 0, o);
@@ -172,14 +170,7 @@ Status RenderBevPng(const Scene& scene, int frame, const std::vector<LidarSweep>
   cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
   cairo_move_to(cr, 10, ph + 22);
   cairo_show_text(cr, footer_text);
-  cairo_destroy(cr);
-  const Status st = WriteViaTempFile(png_path, [&](const std::string& tmp) -> Status {
-    const cairo_status_t cs = cairo_surface_write_to_png(surface, tmp.c_str());
-    if (cs != CAIRO_STATUS_SUCCESS) return IoError("cannot write " + png_path + ": " + cairo_status_to_string(cs));
-    return Status::Ok();
-  });
-  cairo_surface_destroy(surface);
-  return st;
+  return canvas.WritePng(png_path);
 }
 
 }  // namespace v2v::sim

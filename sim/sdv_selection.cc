@@ -31,4 +31,15 @@ std::vector<int> SelectSdvs(const Scene& scene, int frame, double share, int max
   return cands;
 }
 
+std::vector<int> NearestSdvs(const Scene& scene, int frame, int count) {
+  std::vector<int> cands = CandidatesAt(scene, frame);
+  const SimTime t = scene.FrameTime(frame);
+  const Eigen::Vector2d ego = scene.actors[static_cast<size_t>(scene.recording_actor)].track.PoseAt(t).translation();
+  auto distance = [&](int a) { return (scene.actors[static_cast<size_t>(a)].track.PoseAt(t).translation() - ego).norm(); };
+  std::stable_sort(cands.begin(), cands.end(), [&](int x, int y) { return distance(x) < distance(y); });
+  cands.insert(cands.begin(), scene.recording_actor);
+  cands.resize(std::min(cands.size(), static_cast<size_t>(std::max(count, 1))));
+  return cands;
+}
+
 }  // namespace v2v::sim

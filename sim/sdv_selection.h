@@ -18,4 +18,8 @@ std::vector<int> CandidatesAt(const Scene& scene, int frame);
 // candidates (at most max_extra; -1 = no cap) chosen by a seeded shuffle, sorted by id.
 std::vector<int> SelectSdvs(const Scene& scene, int frame, double share, int max_extra = -1);
 
+// A fleet's SDVs (`v2v fleet --sdvs`): the recording vehicle first, then its candidates at
+// `frame` by distance, nearest first, `count` vehicles in all (fewer if fewer are in range).
+std::vector<int> NearestSdvs(const Scene& scene, int frame, int count);
+
 }  // namespace v2v::sim

@@ -24,19 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The recording vehicle and its nearest candidates at the first frame, at most `count`.
-std::vector<uint32_t> SelectSdvs(const sim::Scene& scene, int frame, int count) {
-  std::vector<int> cands = sim::CandidatesAt(scene, frame);
-  const auto t = scene.FrameTime(frame);
-  const Eigen::Vector2d ego = scene.actors[static_cast<size_t>(scene.recording_actor)].track.PoseAt(t).translation();
-  auto distance = [&](int a) { return (scene.actors[static_cast<size_t>(a)].track.PoseAt(t).translation() - ego).norm(); };
-  std::sort(cands.begin(), cands.end(), [&](int x, int y) { return distance(x) < distance(y); });
-  std::vector<uint32_t> sdvs{static_cast<uint32_t>(scene.recording_actor)};
-  for (int c : cands)
-    if (static_cast<int>(sdvs.size()) < count) sdvs.push_back(static_cast<uint32_t>(c));
-  return sdvs;
-}
-
 // The fleet PKI in `dir` with an identity for every SDV, made (or extended: the script keeps
 // an existing CA) with the PKI script where one is missing. Returns the absolute directory,
 // since nodes may run elsewhere (network namespaces).
@@ -128,7 +115,7 @@ StatusOr<FleetOutcome> RunFleetSpec(const FleetSpec& f, const std::atomic<bool>*
                                 "secure handshake (docs/security.md)");
   const sim::Scene scene = sim::GenerateScene(config.sim, f.seed);
   runtime::FleetOptions o;
-  o.sdvs = SelectSdvs(scene, f.first_frame, f.sdvs);
+  for (int id : sim::NearestSdvs(scene, f.first_frame, f.sdvs)) o.sdvs.push_back(static_cast<uint32_t>(id));
   if (static_cast<int>(o.sdvs.size()) < f.sdvs && cb.log)
     cb.log("fleet: only " + std::to_string(o.sdvs.size()) + " SDV candidates within 70 m at frame " + std::to_string(f.first_frame));
   V2V_RETURN_IF_ERROR(ParseFaults(f, o));

@@ -27,7 +27,8 @@ StatusOr<std::unique_ptr<runtime::SensorSource>> MakeSensor(const NodeSpec& s, c
     d.odometry_topic = s.odometry_topic;
     d.period_ns = static_cast<int64_t>(s.sensor_period_ms * 1e6);
     d.footprint = RotatedBox{Eigen::Vector2d::Zero(), s.footprint_length_m, s.footprint_width_m, 0.0};
-    o.epoch_unix_ns = 0, o.time_scale = 1.0;
+    o.epoch_unix_ns = 0;  // a live sensor runs on the wall clock
+    o.time_scale = 1.0;
     o.max_sweeps = s.frames;
     V2V_ASSIGN_OR_RETURN(auto source, runtime::DdsSensorSource::Create(d));
     return std::unique_ptr<runtime::SensorSource>(std::move(source));

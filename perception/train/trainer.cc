@@ -54,7 +54,7 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
   BatchLoader loader(c, g, o.seed, o.batch, static_cast<int64_t>(step) * o.batch,
                      SamplePool{o.pool_snippets, o.pool_frames, o.pool_recording_vehicle_only});
   net->train();
-  LossTerms last;
+  double cls = 0, box = 0, forecast = 0;  // the last step's terms, read off the tensors once
   V2V_ASSIGN_OR_RETURN(
       const TrainingLoopResult loop,
       RunTrainingLoop(
@@ -62,18 +62,19 @@ StatusOr<TrainResult> TrainPretrain(const sim::SimConfig& c, const BevGrid& g, c
           [&](int, double lr_scale) -> StatusOr<TrainingStep> {
             Batch b = loader.Next();
             const HeadOutput out = net->forward(b.bev);
-            last = PnpLoss(out, b.cls, b.box, b.fcst, o.box_beta);
+            const LossTerms loss = PnpLoss(out, b.cls, b.box, b.fcst, o.box_beta);
             opt.zero_grad();
-            last.total.backward();
+            loss.total.backward();
             torch::nn::utils::clip_grad_norm_(net->parameters(), 10.0);
             opt.step();
-            return TrainingStep{last.total.item<double>(), {{"cls", last.cls.item<double>()}, {"box", last.box.item<double>()},
-                                                            {"forecast", last.forecast.item<double>()}, {"lr", o.lr * lr_scale}}};
+            cls = loss.cls.item<double>();
+            box = loss.box.item<double>();
+            forecast = loss.forecast.item<double>();
+            return TrainingStep{loss.total.item<double>(), {{"cls", cls}, {"box", box}, {"forecast", forecast}, {"lr", o.lr * lr_scale}}};
           },
           [&](const TrainingTick& t) {
             if (progress)
-              progress({t.step, t.total, t.loss_ema, last.cls.item<double>(), last.box.item<double>(), last.forecast.item<double>(),
-                        t.samples_per_s, t.elapsed_s});
+              progress({t.step, t.total, t.loss_ema, cls, box, forecast, t.samples_per_s, t.elapsed_s});
           },
           [&](int at) { return SaveCheckpoint(*net, opt, at, ckpt.string()); }));
   V2V_RETURN_IF_ERROR(SaveCheckpoint(*net, opt, loop.steps_done, ckpt.string()));

@@ -37,5 +37,22 @@ TEST(SdvSelectionTest, ShareAndCapAndDeterminism) {
   EXPECT_EQ(SelectSdvs(s, 10, 0.0).size(), 1u);
 }
 
+TEST(SdvSelectionTest, NearestSdvsAreTheRecordingVehicleThenCandidatesByDistance) {
+  const Scene s = GenerateScene(SimConfig(), 43);
+  const int frame = 20;
+  const std::vector<int> cands = CandidatesAt(s, frame);
+  ASSERT_GE(cands.size(), 3u);
+  const Eigen::Vector2d ego = s.actors[static_cast<size_t>(s.recording_actor)].track.PoseAt(s.FrameTime(frame)).translation();
+  auto distance = [&](int a) { return (s.actors[static_cast<size_t>(a)].track.PoseAt(s.FrameTime(frame)).translation() - ego).norm(); };
+  const std::vector<int> three = NearestSdvs(s, frame, 3);
+  ASSERT_EQ(three.size(), 3u);
+  EXPECT_EQ(three[0], s.recording_actor);
+  EXPECT_LE(distance(three[1]), distance(three[2]));
+  for (int c : cands)  // no candidate left out is nearer than the farthest one taken
+    if (std::find(three.begin(), three.end(), c) == three.end()) EXPECT_GE(distance(c), distance(three[2])) << c;
+  EXPECT_EQ(NearestSdvs(s, frame, 1), std::vector<int>{s.recording_actor});
+  EXPECT_EQ(NearestSdvs(s, frame, 1000).size(), cands.size() + 1) << "at most every candidate in range";
+}
+
 }  // namespace
 }  // namespace v2v::sim

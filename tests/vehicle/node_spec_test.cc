@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
+#include <type_traits>
+#include <variant>
 
 #include "runtime/fleet/fleet_launcher.h"
 #include "vehicle/fleet_run.h"
+#include "vehicle/node_settings.h"
 
 namespace v2v::vehicle {
 namespace {
@@ -74,7 +78,10 @@ TEST(NodeSpecTest, BadSpecsNameWhatIsWrong) {
       {R"({"frames": 2.5})", "frames has the wrong type"},
       {R"({"fleet": [1, "x"]})", "fleet has the wrong type"},
       {R"({"link": 3})", "link must be an object"},
-      {R"({"pipeline": {"method": "telepathy"}})", "unknown method"},
+      {R"({"pipeline": {"method": "telepathy"}})", "pipeline.method must be one of"},
+      {R"({"pipeline": {"draco_bits": 40}})", "pipeline.draco_bits must be in [1, 30]"},
+      {R"({"frames": 0})", "frames must be at least 1"},
+      {R"({"link": {"fragment_loss": 2}})", "link.fragment_loss must be in"},
       {R"({"dds": "zenoh"})", "dds must be"},
       {R"({"time_scale": 0})", "time_scale must be in"},
       {R"({"link": {"window_ms": 50}})", "link.window_ms must be in"},
@@ -87,6 +94,56 @@ TEST(NodeSpecTest, BadSpecsNameWhatIsWrong) {
     ASSERT_FALSE(s.ok()) << text;
     EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument) << text;
     EXPECT_NE(s.status().message().find(want), std::string::npos) << text << " -> " << s.status().message();
+  }
+}
+
+// One list per group declares each setting (vehicle/node_settings.h): the file has exactly
+// their keys, no key or flag is declared twice, every range is enforced and every "not set"
+// value passes.
+TEST(NodeSpecTest, EverySettingIsDeclaredOnceAndChecked) {
+  NodeSpec s;
+  const nlohmann::json written = nlohmann::json::parse(NodeSpecToJson(s));
+  std::set<std::string> flags;
+  const std::vector<std::pair<std::string, std::vector<NodeSetting>>> groups = {
+      {"", TopLevelSettings(s)}, {"pipeline", PipelineSettings(s.pipeline)}, {"link", LinkSettings(s.link)}};
+  size_t top_level_keys = 0;
+  for (const auto& [group, settings] : groups) {
+    const nlohmann::json& obj = group.empty() ? written : written[group];
+    std::set<std::string> keys;
+    for (const NodeSetting& setting : settings) {
+      EXPECT_TRUE(keys.insert(setting.key).second) << "key declared twice: " << setting.key;
+      EXPECT_TRUE(obj.contains(setting.key)) << setting.key;
+      if (setting.flag != nullptr) EXPECT_TRUE(flags.insert(setting.flag).second) << "flag declared twice: " << setting.flag;
+      EXPECT_FALSE(setting.help.empty()) << setting.key;
+    }
+    if (group.empty()) top_level_keys = keys.size();
+    else EXPECT_EQ(obj.size(), keys.size()) << group;
+  }
+  EXPECT_EQ(written.size(), top_level_keys + 2) << "the top level holds its settings, pipeline and link";
+  ASSERT_TRUE(ValidateNodeSpec(s).ok()) << ValidateNodeSpec(s);
+
+  // Out of range by a little on either side is refused, naming the key; the "not set" value passes.
+  for (const auto& [group, settings] : groups) {
+    for (size_t i = 0; i < settings.size(); ++i) {
+      if (settings[i].values != NodeSetting::Values::kRange) continue;
+      for (double v : {settings[i].lo - 1, settings[i].hi + 1}) {
+        NodeSpec bad;
+        std::vector<NodeSetting> same = group.empty() ? TopLevelSettings(bad) : group == "pipeline" ? PipelineSettings(bad.pipeline) : LinkSettings(bad.link);
+        const bool is_unsigned = std::holds_alternative<uint64_t*>(same[i].field) || std::holds_alternative<uint32_t*>(same[i].field);
+        if (v < 0 && is_unsigned) continue;  // does not fit the field
+        std::visit([v](auto* field) {
+          using T = std::remove_pointer_t<decltype(field)>;
+          if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) *field = static_cast<T>(v);
+        }, same[i].field);
+        const Status st = ValidateNodeSpec(bad);
+        if (same[i].IsUnset()) {
+          EXPECT_TRUE(st.ok()) << same[i].key << " = " << v << " means not set: " << st;
+        } else {
+          EXPECT_FALSE(st.ok()) << same[i].key << " = " << v;
+          EXPECT_NE(st.message().find(same[i].key), std::string::npos) << st;
+        }
+      }
+    }
   }
 }
 
