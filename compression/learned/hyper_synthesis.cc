@@ -15,6 +15,14 @@ namespace {
 // computed on the padded row stride: one long loop per input channel over the whole plane,
 // with the nine taps in registers, vectorised across elements without changing any
 // element's order.
+//
+// Built once per ISA and picked at load time (GCC function multiversioning): wider vectors
+// compute more elements per instruction, each with the same IEEE multiplies and adds in the
+// same order (no FMA: -ffp-contract=off), so every clone gives the same bits — a sender on an
+// AVX-512 host and a receiver on an SSE2-only one agree.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
 void Conv3x3(const Conv3x3Weights& cw, const std::vector<float>& in, int h, int w, std::vector<float>* out) {
   const int P = w + 2;  // padded row stride
   const size_t plane = static_cast<size_t>(h) * w, padded = static_cast<size_t>(h + 2) * P;
@@ -25,32 +33,71 @@ void Conv3x3(const Conv3x3Weights& cw, const std::vector<float>& in, int h, int 
   // Output (y, x) sits at y * P + x; the last valid one is (h - 1) * P + w - 1, whose farthest
   // tap is the padded plane's last element.
   const size_t n = static_cast<size_t>(h - 1) * P + w;
-  std::vector<float> acc(n);
   out->assign(static_cast<size_t>(cw.out) * plane, 0.0f);
-  for (int co = 0; co < cw.out; ++co) {
-    std::fill(acc.begin(), acc.end(), cw.bias[co]);
+  // Four output channels at a time share each input load; every one still sums bias, then
+  // input channel by input channel, each channel's nine taps in order.
+  constexpr int kBlock = 4;
+  std::vector<float> acc(kBlock * n);
+  for (int co0 = 0; co0 < cw.out; co0 += kBlock) {
+    const int nb = std::min(kBlock, cw.out - co0);
+    for (int b = 0; b < nb; ++b) std::fill_n(acc.data() + b * n, n, cw.bias[co0 + b]);
     for (int ci = 0; ci < cw.in; ++ci) {
       const float* s = pad.data() + ci * padded;
-      const float* k = cw.weight.data() + (static_cast<size_t>(co) * cw.in + ci) * 9;
-      const float k0 = k[0], k1 = k[1], k2 = k[2], k3 = k[3], k4 = k[4], k5 = k[5], k6 = k[6], k7 = k[7], k8 = k[8];
-      const float *r0 = s, *r1 = s + P, *r2 = s + 2 * P;
-      float* a = acc.data();
-      for (size_t i = 0; i < n; ++i) {
-        float v = a[i];
-        v += k0 * r0[i];
-        v += k1 * r0[i + 1];
-        v += k2 * r0[i + 2];
-        v += k3 * r1[i];
-        v += k4 * r1[i + 1];
-        v += k5 * r1[i + 2];
-        v += k6 * r2[i];
-        v += k7 * r2[i + 1];
-        v += k8 * r2[i + 2];
-        a[i] = v;
+      const float* __restrict r0 = s;
+      const float* __restrict r1 = s + P;
+      const float* __restrict r2 = s + 2 * P;
+      if (nb == kBlock) {
+        const float* k = cw.weight.data() + (static_cast<size_t>(co0) * cw.in + ci) * 9;
+        const size_t step = static_cast<size_t>(cw.in) * 9;  // to the next output channel's taps
+        float kk[kBlock][9];
+        for (int b = 0; b < kBlock; ++b) std::copy_n(k + b * step, 9, kk[b]);
+        float* __restrict a0 = acc.data();
+        float* __restrict a1 = acc.data() + n;
+        float* __restrict a2 = acc.data() + 2 * n;
+        float* __restrict a3 = acc.data() + 3 * n;
+        for (size_t i = 0; i < n; ++i) {
+          const float x0 = r0[i], x1 = r0[i + 1], x2 = r0[i + 2], x3 = r1[i], x4 = r1[i + 1], x5 = r1[i + 2], x6 = r2[i],
+                      x7 = r2[i + 1], x8 = r2[i + 2];
+          float* const as[kBlock] = {a0, a1, a2, a3};
+          for (int b = 0; b < kBlock; ++b) {
+            float v = as[b][i];
+            v += kk[b][0] * x0;
+            v += kk[b][1] * x1;
+            v += kk[b][2] * x2;
+            v += kk[b][3] * x3;
+            v += kk[b][4] * x4;
+            v += kk[b][5] * x5;
+            v += kk[b][6] * x6;
+            v += kk[b][7] * x7;
+            v += kk[b][8] * x8;
+            as[b][i] = v;
+          }
+        }
+        continue;
+      }
+      for (int b = 0; b < nb; ++b) {
+        const float* k = cw.weight.data() + (static_cast<size_t>(co0 + b) * cw.in + ci) * 9;
+        const float k0 = k[0], k1 = k[1], k2 = k[2], k3 = k[3], k4 = k[4], k5 = k[5], k6 = k[6], k7 = k[7], k8 = k[8];
+        float* __restrict a = acc.data() + b * n;
+        for (size_t i = 0; i < n; ++i) {
+          float v = a[i];
+          v += k0 * r0[i];
+          v += k1 * r0[i + 1];
+          v += k2 * r0[i + 2];
+          v += k3 * r1[i];
+          v += k4 * r1[i + 1];
+          v += k5 * r1[i + 2];
+          v += k6 * r2[i];
+          v += k7 * r2[i + 1];
+          v += k8 * r2[i + 2];
+          a[i] = v;
+        }
       }
     }
-    float* o = out->data() + co * plane;
-    for (int y = 0; y < h; ++y) std::copy_n(acc.data() + static_cast<size_t>(y) * P, w, o + static_cast<size_t>(y) * w);
+    for (int b = 0; b < nb; ++b) {
+      float* o = out->data() + static_cast<size_t>(co0 + b) * plane;
+      for (int y = 0; y < h; ++y) std::copy_n(acc.data() + b * n + static_cast<size_t>(y) * P, w, o + static_cast<size_t>(y) * w);
+    }
   }
 }
 

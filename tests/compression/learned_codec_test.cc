@@ -2,6 +2,8 @@
 // hyper-synthesis against torch, cross-process / cross-thread decode determinism, and the
 // shipped model reproducing its manifest's bytes on a fixed test frame.
 #include <gtest/gtest.h>
+
+#include <tuple>
 #include <torch/torch.h>
 #include <unistd.h>
 
@@ -223,10 +225,12 @@ TEST(HyperSynthesis, FastConvolutionGivesTheCanonicalOrdersFloatsExactly) {
     for (float& v : c.bias) v = n(rng);
     return c;
   };
-  for (const auto& [h, w] : std::vector<std::pair<int, int>>{{25, 10}, {1, 1}, {1, 7}, {6, 1}, {3, 4}}) {
-    const HyperSynthesisWeights hs{random_conv(16, 4 * 8), random_conv(8, 32)};
-    ASSERT_TRUE(hs.Validate(16, 32).ok());
-    std::vector<int32_t> w_hat(static_cast<size_t>(16) * h * w);
+  // The shipped shape, and one whose output channels do not fill the 4-channel blocks.
+  for (const auto& [h, w, wc, hidden, yc] : std::vector<std::tuple<int, int, int, int, int>>{
+           {25, 10, 16, 8, 32}, {1, 1, 16, 8, 32}, {1, 7, 16, 8, 32}, {6, 1, 16, 8, 32}, {3, 4, 16, 8, 32}, {9, 5, 5, 3, 7}}) {
+    const HyperSynthesisWeights hs{random_conv(wc, 4 * hidden), random_conv(hidden, yc)};
+    ASSERT_TRUE(hs.Validate(wc, yc).ok());
+    std::vector<int32_t> w_hat(static_cast<size_t>(wc) * h * w);
     for (int32_t& v : w_hat) v = static_cast<int32_t>(rng() % 13) - 6;
     const std::vector<float> fast = HyperSynthesisLogScale(hs, w_hat, h, w), slow = CanonicalLogScale(hs, w_hat, h, w);
     ASSERT_EQ(fast.size(), slow.size());
