@@ -62,6 +62,15 @@ Status CheckDracoHeader(const uint8_t* data, size_t size, uint32_t expected) {
   uint32_t n = 0;
   for (int b = 0; b < 4; ++b) n |= static_cast<uint32_t>(data[kHeader + b]) << (8 * b);
   if (n != expected) return DataLossError("Draco point count differs from the message header");
+  // The kd-tree section repeats the point count (after the attribute metadata our encoder
+  // writes for its two attributes, the compression level and the bit length), and Draco
+  // decodes that many points whatever the header says: a fuzzed ~3e9 there took ~10 s
+  // (CI's libFuzzer run; now in fuzz/corpus/fuzz_draco/). It must equal the message's too.
+  constexpr size_t kKdTreeCount = 32;
+  if (size < kKdTreeCount + 4) return DataLossError("Draco buffer is truncated");
+  uint32_t kd = 0;
+  for (int b = 0; b < 4; ++b) kd |= static_cast<uint32_t>(data[kKdTreeCount + b]) << (8 * b);
+  if (kd != expected) return DataLossError("Draco kd-tree point count differs from the message header");
   return Status::Ok();
 }
 

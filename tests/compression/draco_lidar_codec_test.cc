@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <random>
 #include <tuple>
@@ -54,6 +55,37 @@ TEST(DracoLidar, RoundTripWithinTheQuantisationBound) {
   }
   EXPECT_LE(worst, bound);
   EXPECT_LE(worst_i, 1.0f / 255 + 1e-3f);
+}
+
+// Every quantisation the encoder accepts and several cloud sizes decode (the kd-tree's own
+// point count sits where CheckDracoHeader reads it), and a buffer whose kd-tree section
+// declares another count — a fuzzed ~3e9 made Draco spin for ~10 s (in the fuzz corpus now) — is
+// refused before Draco runs.
+TEST(DracoLidar, EveryQuantisationDecodesAndAForgedKdTreeCountIsRefused) {
+  for (int bits : {6, 8, 11, 14, 16, 20})
+    for (int n : {1, 17, 3000}) {
+      DracoOptions o;
+      o.position_bits = bits;
+      auto bytes = EncodeLidarDraco(Cloud(n, static_cast<uint64_t>(bits * 100 + n)), o);
+      ASSERT_TRUE(bytes.ok()) << bytes.status();
+      auto back = DecodeLidarDraco(bytes->data(), bytes->size());
+      ASSERT_TRUE(back.ok()) << bits << " bits, " << n << " points: " << back.status();
+      EXPECT_EQ(back->size(), static_cast<size_t>(n));
+      // The Draco buffer ends the container; its kd-tree count is 32 bytes into it.
+      const size_t draco_at = [&] {
+        for (size_t i = 0; i + 5 <= bytes->size(); ++i)
+          if (std::memcmp(bytes->data() + i, "DRACO", 5) == 0) return i;
+        return bytes->size();
+      }();
+      ASSERT_LT(draco_at + 36, bytes->size());
+      const std::vector<uint8_t> draco(bytes->begin() + static_cast<std::ptrdiff_t>(draco_at), bytes->end());
+      ASSERT_TRUE(DecodeDracoBuffer(draco.data(), draco.size(), static_cast<uint32_t>(n)).ok());
+      std::vector<uint8_t> forged = draco;
+      forged[35] = 0xb5;
+      auto bad = DecodeDracoBuffer(forged.data(), forged.size(), static_cast<uint32_t>(n));
+      ASSERT_FALSE(bad.ok());
+      EXPECT_NE(bad.status().message().find("kd-tree point count"), std::string::npos) << bad.status();
+    }
 }
 
 TEST(DracoLidar, EmptyCloudRoundTrips) {
