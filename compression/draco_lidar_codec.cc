@@ -53,24 +53,26 @@ namespace {
 // count makes it allocate tens of GB (found by fuzz/fuzz_draco). So the header is checked
 // against what our encoder writes before Draco sees the buffer: "DRACO", version 2.x, point
 // cloud (0), kd-tree method (1), no flags (no metadata), then the int32 point count.
+uint32_t Le32(const uint8_t* p) {
+  uint32_t v = 0;
+  for (int b = 0; b < 4; ++b) v |= static_cast<uint32_t>(p[b]) << (8 * b);
+  return v;
+}
+
 Status CheckDracoHeader(const uint8_t* data, size_t size, uint32_t expected) {
   constexpr size_t kHeader = 11;
   if (size < kHeader + 4 || std::memcmp(data, "DRACO", 5) != 0) return DataLossError("not a Draco buffer");
   if (data[5] != 2) return DataLossError("unsupported Draco version " + std::to_string(data[5]));
   if (data[7] != 0 || data[8] != 1) return DataLossError("Draco buffer is not a kd-tree point cloud");
   if (data[9] != 0 || data[10] != 0) return DataLossError("Draco buffer carries flags/metadata this codec never writes");
-  uint32_t n = 0;
-  for (int b = 0; b < 4; ++b) n |= static_cast<uint32_t>(data[kHeader + b]) << (8 * b);
-  if (n != expected) return DataLossError("Draco point count differs from the message header");
+  if (Le32(data + kHeader) != expected) return DataLossError("Draco point count differs from the message header");
   // The kd-tree section repeats the point count (after the attribute metadata our encoder
   // writes for its two attributes, the compression level and the bit length), and Draco
   // decodes that many points whatever the header says: a fuzzed ~3e9 there took ~10 s
   // (CI's libFuzzer run; now in fuzz/corpus/fuzz_draco/). It must equal the message's too.
   constexpr size_t kKdTreeCount = 32;
   if (size < kKdTreeCount + 4) return DataLossError("Draco buffer is truncated");
-  uint32_t kd = 0;
-  for (int b = 0; b < 4; ++b) kd |= static_cast<uint32_t>(data[kKdTreeCount + b]) << (8 * b);
-  if (kd != expected) return DataLossError("Draco kd-tree point count differs from the message header");
+  if (Le32(data + kKdTreeCount) != expected) return DataLossError("Draco kd-tree point count differs from the message header");
   return Status::Ok();
 }
 
@@ -116,9 +118,7 @@ StatusOr<std::vector<LidarPoint>> DecodeLidarDraco(const uint8_t* data, size_t s
   if (c.header.codec != CodecId::kDracoLidar) return InvalidArgumentError("not a Draco LiDAR bitstream");
   if (c.sections.size() != 2 || c.header.section_lengths[0] != 6 || !(c.header.tensor == Shape3{4, 1, 1}))
     return DataLossError("Draco LiDAR bitstream has the wrong layout");
-  uint32_t n = 0;
-  for (int b = 0; b < 4; ++b) n |= static_cast<uint32_t>(c.sections[0][b]) << (8 * b);
-  return DecodeDracoBuffer(c.sections[1], c.header.section_lengths[1], n);
+  return DecodeDracoBuffer(c.sections[1], c.header.section_lengths[1], Le32(c.sections[0]));
 }
 
 }  // namespace v2v::compression
