@@ -10,8 +10,8 @@ v2v_target_warnings(v2v_aggregation)
 
 # The one implementation of every fusion method (sender and receiver), used by the offline
 # evaluation, the vehicle node and the offline reference; and the method registry.
-add_library(v2v_fusion_method STATIC method.cc vehicle_sweeps.cc fusion_method.cc)
-target_link_libraries(v2v_fusion_method PUBLIC v2v_aggregation v2v_output_fusion v2v_compression v2v_learned_codec v2v_runtime)
+add_library(v2v_fusion_method STATIC method.cc method_settings.cc vehicle_sweeps.cc fusion_method.cc)
+target_link_libraries(v2v_fusion_method PUBLIC v2v_settings v2v_aggregation v2v_output_fusion v2v_compression v2v_learned_codec v2v_runtime)
 v2v_target_warnings(v2v_fusion_method)
 
 # Glue between sim/ and the fusion methods: multi-vehicle examples, training stages,

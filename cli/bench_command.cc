@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
 #include "cli/progress_bar.h"
+#include "aggregation/method_settings.h"
 #include "cli/setting_options.h"
 #include "core/model_paths.h"
 #include "perception/train/perception_bench.h"
@@ -70,7 +71,7 @@ void AddVehicleBench(CLI::App* bench, const GlobalOptions& g) {
   cmd->add_option("--idle-ms", o->idle_ms, "sleep this long before each timed sweep, as a vehicle idles between its sweeps in a fleet")
       ->capture_default_str()->check(CLI::Range(0, 10000));
   cmd->add_flag("!--no-pin", o->pin, "do not bind the process to one CPU (threads may spread over the host)");
-  AddSettingOptions(cmd, vehicle::MethodSettings(*o));
+  AddSettingOptions(cmd, aggregation::MethodSettings(*o));
   cmd->add_option("--out", *out, "JSON report (empty: none)")->capture_default_str();
   cmd->callback([&g, o, method, out] {
     auto m = aggregation::ParseMethod(*method);

@@ -1,5 +1,4 @@
-// The fleet's shape options `v2v fleet` and `v2v stress` share, and one fleet run with its
-// console output. (The pipeline's and the link's flags: cli/setting_options.h.)
+// One fleet run with its console output (`v2v fleet` and `v2v stress`).
 #pragma once
 
 #include <atomic>
@@ -9,9 +8,6 @@
 #include "vehicle/fleet_run.h"
 
 namespace v2v::cli {
-
-// Seed, SDVs, frames, time scale, vendor, output directory, topic suffix (fleet and stress).
-void AddFleetShapeOptions(CLI::App* cmd, vehicle::FleetSpec& f);
 
 struct FleetOutcome {
   nlohmann::json report;  // report.json as written

@@ -10,6 +10,7 @@
 #include "cli/bench_output.h"
 #include "cli/fleet_run.h"
 #include "cli/progress_bar.h"
+#include "aggregation/method_settings.h"
 #include "cli/setting_options.h"
 #include "core/atomic_file.h"
 #include "core/model_paths.h"
@@ -70,7 +71,7 @@ std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
       ->check(CLI::IsMember({"table1", "delay", "pose-noise", "density", "compression", "visibility", "mixed"}));
   cmd->add_option("--study-dir", f->out_dir, "studies write STUDY.json, STUDY.md and STUDY.png here")->capture_default_str();
   // eval's --codec-weights is its own (perception_commands.cc)
-  AddSettingOptions(cmd, vehicle::WithoutSettings(vehicle::MethodSettings(o), {"codec_weights", "z_channels"}));
+  AddSettingOptions(cmd, WithoutSettings(aggregation::MethodSettings(o), {"codec_weights", "z_channels"}));
   cmd->add_option("--sdv-share", o.sdv_share, "share of the candidate vehicles that are SDVs")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--max-senders", o.max_senders, "at most this many senders per receiver")->capture_default_str()->check(CLI::Range(0, 15));
   cmd->add_option("--delay", o.delay_max_s, "senders' sweeps start U(0, this) s before the receiver's")->capture_default_str()->check(CLI::Range(0.0, 0.5));

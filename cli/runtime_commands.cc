@@ -6,6 +6,7 @@
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
 #include "cli/setting_options.h"
+#include "vehicle/node_settings.h"
 #include "vehicle/node_run.h"
 
 namespace v2v::cli {
@@ -20,13 +21,9 @@ struct NodeFlags {
 
 vehicle::NodeSpec SpecOfFlags(const GlobalOptions& g, const NodeFlags& f, CLI::App* cmd) {
   if (!f.spec_file.empty()) {
-    for (const CLI::Option* opt : cmd->get_options())
-      if (opt->count() > 0 && !opt->check_lname("spec"))
-        throw CommandError("--spec takes every setting from " + f.spec_file + "; drop " + opt->get_name());
     auto s = vehicle::ReadNodeSpec(f.spec_file);
     Check(s.status());
-    if (!g.config_path.empty() && g.config_path != s->config)
-      throw CommandError("--config " + g.config_path + " differs from the spec's config '" + s->config + "'");
+    RequireOnlySpec(cmd, g, f.spec_file, s->config);
     return *s;
   }
   vehicle::NodeSpec s = f.spec;
@@ -76,26 +73,19 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
   {
     auto* cmd = app.add_subcommand("fleet", "run N SDV processes on one host, score them online, and report");
     auto a = std::make_shared<vehicle::FleetSpec>();
+    auto spec_file = std::make_shared<std::string>();
+    cmd->add_option("--spec", *spec_file, "run the fleet spec in this JSON file (what each run writes to OUT/fleet.json) instead of "
+                    "these flags")->check(CLI::ExistingFile);
     AddSettingOptions(cmd, vehicle::PipelineSettings(a->pipeline));
-    AddFleetShapeOptions(cmd, *a);
-    cmd->add_flag("--verify", a->verify, "after the run, recompute every vehicle's frames offline and require identical "
-                                         "bitstreams and detections (needs --link ideal --sync-triggers; every method)");
-    cmd->add_flag("!--no-score", a->score, "do not score the detections online");
-    cmd->add_option("--startup", a->startup_s, "wall seconds for processes to load and discover (default: 3 for synthetic, 5 + 1.5 per SDV otherwise)")->check(CLI::Range(0.5, 120.0));
-    cmd->add_option("--payload-bytes", a->payload_bytes, "frame size of --method synthetic")->capture_default_str()->check(CLI::Range(1, 4 << 20));
+    AddSettingOptions(cmd, vehicle::FleetSettings(*a));
     AddSettingOptions(cmd, vehicle::LinkSettings(a->link));
-    cmd->add_option("--stall", a->stalls, "fault injection: SIGSTOP SDV INDEX at AT seconds, SIGCONT after FOR seconds (INDEX:AT:FOR, repeatable)");
-    cmd->add_option("--skew", a->skews, "fault injection: SDV INDEX's clock runs MS sim milliseconds ahead (> 0) or behind (INDEX:MS, repeatable)");
-    cmd->add_option("--kill", a->kills, "fault injection: SIGKILL SDV INDEX after SECONDS (INDEX:SECONDS, repeatable)");
-    cmd->add_option("--record", a->record_dir, "each vehicle records its run as DIR/vehicle_<id>.mcap (status, fused "
-                                               "objects, transforms; Foxglove opens it: docs/recording.md)");
-    cmd->add_flag("--ros2-objects", a->ros2_objects, "each vehicle also publishes Autoware PredictedObjects on "
-                                                     "/v2v<suffix>/vehicle_<id>/perception/object_recognition/objects (docs/integration.md)");
-    cmd->add_option("--netns-prefix", a->netns_prefix, "run node i in network namespace PREFIXi (see deploy/netns/fleet_netns.sh)");
-    cmd->add_option("--dds-config", a->dds_config, "vendor XML for every node (with --netns-prefix: the generated one)")->check(CLI::ExistingFile);
-    cmd->add_option("--secure", a->secure_pki, "DDS Security (authenticated, access-controlled, encrypted) with the fleet PKI "
-                                               "in this directory; made with deploy/security/make_fleet_pki.sh if missing; docs/security.md");
-    cmd->callback([&g, a] {
+    cmd->callback([&g, a, spec_file, cmd] {
+      if (!spec_file->empty()) {
+        auto s = vehicle::ReadFleetSpec(*spec_file);
+        Check(s.status());
+        RequireOnlySpec(cmd, g, *spec_file, s->config);
+        *a = *s;
+      }
       const FleetOutcome r = RunFleetOnce(g, *a, StopOnSignals());
       if (!r.all_ok) throw CommandError("some vehicles did not finish cleanly (see the table)");
       if (!r.verified) throw CommandError("the fleet's output differs from the offline reference (see the report)");

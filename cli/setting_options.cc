@@ -4,13 +4,12 @@
 #include <type_traits>
 #include <variant>
 
-#include "vehicle/node_spec.h"
+#include "vehicle/node_spec.h"  // ParseVehicleIds
 
 namespace v2v::cli {
 
-void AddSettingOptions(CLI::App* cmd, const std::vector<vehicle::NodeSetting>& settings) {
-  using vehicle::NodeSetting;
-  for (const NodeSetting& s : settings) {
+void AddSettingOptions(CLI::App* cmd, const std::vector<Setting>& settings) {
+  for (const Setting& s : settings) {
     if (s.flag == nullptr) continue;
     CLI::Option* opt = std::visit(
         [&](auto* field) -> CLI::Option* {
@@ -31,24 +30,33 @@ void AddSettingOptions(CLI::App* cmd, const std::vector<vehicle::NodeSetting>& s
           }
         },
         s.field);
-    if (!s.has_unset && !std::holds_alternative<bool*>(s.field) && !std::holds_alternative<std::vector<uint32_t>*>(s.field))
+    if (!s.has_unset && !std::holds_alternative<bool*>(s.field) && !std::holds_alternative<std::vector<uint32_t>*>(s.field) &&
+        !std::holds_alternative<std::vector<std::string>*>(s.field))
       opt->capture_default_str();
-    if (s.path == NodeSetting::Path::kExistingFile) opt->check(CLI::ExistingFile);
-    if (s.path == NodeSetting::Path::kExistingDirectory) opt->check(CLI::ExistingDirectory);
+    if (s.path == Setting::Path::kExistingFile) opt->check(CLI::ExistingFile);
+    if (s.path == Setting::Path::kExistingDirectory) opt->check(CLI::ExistingDirectory);
     switch (s.values) {
-      case NodeSetting::Values::kAny:
+      case Setting::Values::kAny:
         break;
-      case NodeSetting::Values::kRange:
+      case Setting::Values::kRange:
         opt->check(CLI::Range(s.lo, s.hi));
         break;
-      case NodeSetting::Values::kOneOf:
+      case Setting::Values::kOneOf:
         opt->check(CLI::IsMember(s.one_of));
         break;
-      case NodeSetting::Values::kRos2Topic:
-        opt->check([](const std::string& name) { return vehicle::Ros2TopicNameError(name); });
+      case Setting::Values::kChecked:
+        opt->check([check = s.check](const std::string& value) { return check(value); });
         break;
     }
   }
+}
+
+void RequireOnlySpec(CLI::App* cmd, const GlobalOptions& g, const std::string& spec_file, const std::string& spec_config) {
+  for (const CLI::Option* opt : cmd->get_options())
+    if (opt->count() > 0 && !opt->check_lname("spec"))
+      throw CommandError("--spec takes every setting from " + spec_file + "; drop " + opt->get_name());
+  if (!g.config_path.empty() && g.config_path != spec_config)
+    throw CommandError("--config " + g.config_path + " differs from the spec's config '" + spec_config + "'");
 }
 
 }  // namespace v2v::cli

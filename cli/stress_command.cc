@@ -9,7 +9,9 @@
 
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
+#include "aggregation/method_settings.h"
 #include "cli/setting_options.h"
+#include "vehicle/node_settings.h"
 #include "core/atomic_file.h"
 #include "vehicle/stress_sweep.h"
 
@@ -49,7 +51,8 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
   a->sweep.fleet.frames = 30;
   a->sweep.fleet.time_scale = 0.08;
   a->sweep.fleet.out = "out/stress";
-  AddFleetShapeOptions(cmd, a->sweep.fleet);
+  AddSettingOptions(cmd, OnlySettings(vehicle::FleetSettings(a->sweep.fleet),
+                                      {"seed", "sdvs", "first_frame", "frames", "time_scale", "dds", "out", "topic_suffix"}));
   cmd->add_option("--methods", a->sweep.methods, "methods to sweep")->capture_default_str()->delimiter(',')
       ->check(CLI::IsMember(aggregation::MethodNames()));
   cmd->add_option("--axis", a->sweep.axis, "what to sweep: rate (flat Mbps), range (m), fragment-loss, sdvs, window (ms), "
@@ -60,9 +63,9 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
       ->capture_default_str();
   cmd->add_option("--values", a->sweep.values, "the axis values")->capture_default_str()->delimiter(',')->check(CLI::Range(0.0, 2000.0));
   // The link's settings the axes do not sweep (each axis overrides its own).
-  AddSettingOptions(cmd, vehicle::OnlySettings(vehicle::LinkSettings(a->sweep.fleet.link), {"rate_mbps", "window_ms", "fragment_loss", "range_m"}));
+  AddSettingOptions(cmd, OnlySettings(vehicle::LinkSettings(a->sweep.fleet.link), {"rate_mbps", "window_ms", "fragment_loss", "range_m"}));
   cmd->add_flag("--from-reports", a->from_reports, "do not run: rebuild stress.json, the table and plots from the reports in --out");
-  AddSettingOptions(cmd, vehicle::MethodSettings(a->sweep.fleet.pipeline.options));
+  AddSettingOptions(cmd, aggregation::MethodSettings(a->sweep.fleet.pipeline.options));
   cmd->callback([&g, a] { RunStress(g, *a); });
 }
 

@@ -108,11 +108,7 @@ StatusOr<FleetOutcome> RunFleetSpec(const FleetSpec& f, const std::atomic<bool>*
   if (f.first_frame < 0 || f.frames < 1 || f.first_frame + f.frames > config.sim.NumFrames())
     return InvalidArgumentError("--first-frame + --frames must be at most " + std::to_string(config.sim.NumFrames()));
   if (f.node_binary.empty()) return InvalidArgumentError("fleet: no node binary");
-  if (!f.secure_pki.empty() && f.ros2_objects)
-    return InvalidArgumentError("--ros2-objects and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");
-  if (!f.secure_pki.empty() && f.dds == "mixed")
-    return InvalidArgumentError("--secure needs one vendor: Cyclone DDS 0.10 and Fast DDS 2.9 do not complete each other's "
-                                "secure handshake (docs/security.md)");
+  V2V_RETURN_IF_ERROR(ValidateFleetSpec(f));
   const sim::Scene scene = sim::GenerateScene(config.sim, f.seed);
   runtime::FleetOptions o;
   for (int id : sim::NearestSdvs(scene, f.first_frame, f.sdvs)) o.sdvs.push_back(static_cast<uint32_t>(id));
@@ -146,6 +142,13 @@ StatusOr<FleetOutcome> RunFleetSpec(const FleetSpec& f, const std::atomic<bool>*
   if (!f.secure_pki.empty()) {
     V2V_ASSIGN_OR_RETURN(pki, EnsureFleetPki(f, o.sdvs, cb));
     V2V_ASSIGN_OR_RETURN(observer, runtime::FleetPkiIdentity(pki, "observer"));
+  }
+  // The run's own spec first: `v2v fleet --spec OUT/fleet.json` repeats it.
+  {
+    std::error_code ec;
+    fs::create_directories(f.out, ec);
+    if (ec) return IoError("cannot create " + f.out + ": " + ec.message());
+    V2V_RETURN_IF_ERROR(WriteFileAtomically((fs::path(f.out) / "fleet.json").string(), FleetSpecToJson(f) + "\n"));
   }
   // Each node runs `v2v node --spec` on the spec written for it (absolute: nodes may run in
   // network namespaces, the working directory is theirs too).

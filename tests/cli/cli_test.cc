@@ -205,6 +205,37 @@ TEST(CliTest, FleetAndStressOptionErrorsAreClear) {
   fs::remove_all(d);
 }
 
+// Each fleet run writes its spec to OUT/fleet.json; `v2v fleet --spec` runs it again and
+// takes nothing else.
+TEST(CliTest, FleetSpecFileRunsTheSameFleetAgain) {
+  const fs::path d = TempDir("fleet_spec");
+  const std::string out = (d / "run").string();
+  const CliRun first = V2v("fleet --method synthetic --sdvs 2 --frames 3 --payload-bytes 2000 --topic-suffix _cli_spec" +
+                           std::to_string(::getpid()) + " --out " + out);
+  ASSERT_EQ(first.code, 0) << first.output;
+  std::ifstream in(out + "/fleet.json");
+  const nlohmann::json spec = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_FALSE(spec.is_discarded());
+  EXPECT_EQ(spec.value("payload_bytes", 0), 2000);
+  EXPECT_EQ(spec.value("sdvs", 0), 2);
+  EXPECT_EQ(spec["pipeline"].value("method", ""), "synthetic");
+  fs::copy_file(out + "/fleet.json", d / "spec.json");
+  fs::remove_all(out);
+  const CliRun again = V2v("fleet --spec " + (d / "spec.json").string());
+  ASSERT_EQ(again.code, 0) << again.output;
+  std::ifstream in2(out + "/fleet.json");
+  EXPECT_EQ(nlohmann::json::parse(in2, nullptr, false), spec) << "the same spec, run again";
+  EXPECT_TRUE(fs::exists(out + "/report.json"));
+  const CliRun mixed = V2v("fleet --spec " + (d / "spec.json").string() + " --sdvs 3");
+  EXPECT_EQ(mixed.code, 1);
+  EXPECT_NE(mixed.output.find("drop --sdvs"), std::string::npos) << mixed.output;
+  std::ofstream(d / "bad.json") << R"({"sdvs": 2, "pipeline": {"metod": "output"}})";
+  const CliRun bad = V2v("fleet --spec " + (d / "bad.json").string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.output.find("unknown key pipeline.metod"), std::string::npos) << bad.output;
+  fs::remove_all(d);
+}
+
 // A node's sensor options: each misuse is a one-line error before anything starts.
 TEST(CliTest, NodeSensorMisuseIsAClearError) {
   const fs::path d = TempDir("sensor");

@@ -14,6 +14,6 @@ gtest_discover_tests(fleet_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integ
 v2v_add_gtest(sweep_recording_test sweep_recording_test.cc)
 target_link_libraries(sweep_recording_test PRIVATE v2v_vehicle)
 
-v2v_add_gtest(vehicle_library_test node_spec_test.cc stress_sweep_test.cc experiment_config_test.cc)
+v2v_add_gtest(vehicle_library_test node_spec_test.cc fleet_spec_test.cc stress_sweep_test.cc experiment_config_test.cc)
 target_link_libraries(vehicle_library_test PRIVATE v2v_vehicle nlohmann_json::nlohmann_json)
 target_compile_definitions(vehicle_library_test PRIVATE V2V_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -104,13 +104,13 @@ TEST(NodeSpecTest, EverySettingIsDeclaredOnceAndChecked) {
   NodeSpec s;
   const nlohmann::json written = nlohmann::json::parse(NodeSpecToJson(s));
   std::set<std::string> flags;
-  const std::vector<std::pair<std::string, std::vector<NodeSetting>>> groups = {
+  const std::vector<std::pair<std::string, std::vector<Setting>>> groups = {
       {"", TopLevelSettings(s)}, {"pipeline", PipelineSettings(s.pipeline)}, {"link", LinkSettings(s.link)}};
   size_t top_level_keys = 0;
   for (const auto& [group, settings] : groups) {
     const nlohmann::json& obj = group.empty() ? written : written[group];
     std::set<std::string> keys;
-    for (const NodeSetting& setting : settings) {
+    for (const Setting& setting : settings) {
       EXPECT_TRUE(keys.insert(setting.key).second) << "key declared twice: " << setting.key;
       EXPECT_TRUE(obj.contains(setting.key)) << setting.key;
       if (setting.flag != nullptr) EXPECT_TRUE(flags.insert(setting.flag).second) << "flag declared twice: " << setting.flag;
@@ -125,10 +125,10 @@ TEST(NodeSpecTest, EverySettingIsDeclaredOnceAndChecked) {
   // Out of range by a little on either side is refused, naming the key; the "not set" value passes.
   for (const auto& [group, settings] : groups) {
     for (size_t i = 0; i < settings.size(); ++i) {
-      if (settings[i].values != NodeSetting::Values::kRange) continue;
+      if (settings[i].values != Setting::Values::kRange) continue;
       for (double v : {settings[i].lo - 1, settings[i].hi + 1}) {
         NodeSpec bad;
-        std::vector<NodeSetting> same = group.empty() ? TopLevelSettings(bad) : group == "pipeline" ? PipelineSettings(bad.pipeline) : LinkSettings(bad.link);
+        std::vector<Setting> same = group.empty() ? TopLevelSettings(bad) : group == "pipeline" ? PipelineSettings(bad.pipeline) : LinkSettings(bad.link);
         const bool is_unsigned = std::holds_alternative<uint64_t*>(same[i].field) || std::holds_alternative<uint32_t*>(same[i].field);
         if (v < 0 && is_unsigned) continue;  // does not fit the field
         std::visit([v](auto* field) {

@@ -1,0 +1,25 @@
+#include "aggregation/method_settings.h"
+
+namespace v2v::aggregation {
+
+std::vector<Setting> MethodSettings(MethodOptions& o) {
+  return {
+      Setting("backbone_weights", "--backbone", "the single-vehicle network (model.pt) of No Fusion, Output Fusion and the senders' z",
+              &o.backbone_weights),
+      Setting("v2vnet_backbone_weights", "--v2vnet-backbone",
+              "the frozen backbone of a V2VNet model without its own (the v2vnet stage's --backbone)", &o.v2vnet_backbone_weights),
+      Setting("fusion_weights", "--fusion-weights", "V2VNet model.pt (aggregation + output network)", &o.fusion_weights),
+      Setting("codec_weights", "--codec-weights", "the learned feature codec (model.pt)", &o.codec_weights),
+      Setting("lidar_weights", "--lidar-weights",
+              "LiDAR Fusion's detector (`v2v train --stage lidar`; empty: the single-vehicle network)", &o.lidar_weights),
+      Setting("draco_bits", "--draco-bits", "LiDAR Fusion: Draco position bits", &o.draco_bits).Range(1, 30),
+      Setting("output_min_score", "--output-min-score", "Output Fusion: the lowest score a vehicle sends", &o.output_min_score)
+          .Range(0, 0.99),
+      Setting("output_nms_iou", "--output-nms-iou", "Output Fusion: the receiver's NMS IoU over its own and the received boxes",
+              &o.output_nms_iou)
+          .Range(0.01, 0.99),
+      Setting("z_channels", nullptr, "channels of z (the shipped networks': 64)", &o.z_channels).Range(1, 1024),
+  };
+}
+
+}  // namespace v2v::aggregation

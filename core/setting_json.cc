@@ -1,0 +1,73 @@
+#include "core/setting_json.h"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <type_traits>
+#include <variant>
+
+namespace v2v {
+namespace {
+
+using nlohmann::json;
+
+// One value of the expected JSON type; integers must be integers and fit.
+template <typename T>
+bool ReadValue(const json& v, T& out) {
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!v.is_boolean()) return false;
+    out = v.get<bool>();
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    if (!v.is_string()) return false;
+    out = v.get<std::string>();
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!v.is_number()) return false;
+    out = v.get<T>();
+  } else if constexpr (std::is_integral_v<T>) {
+    if (!v.is_number_integer()) return false;
+    if (std::is_unsigned_v<T> && !v.is_number_unsigned()) return false;
+    if (v.is_number_unsigned() ? v.get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<T>::max())
+                               : (v.get<int64_t>() < static_cast<int64_t>(std::numeric_limits<T>::min()) ||
+                                  v.get<int64_t>() > static_cast<int64_t>(std::numeric_limits<T>::max())))
+      return false;
+    out = v.get<T>();
+  } else {  // a std::vector of one of the above
+    if (!v.is_array()) return false;
+    T values;
+    for (const json& e : v) {
+      typename T::value_type x{};
+      if (!ReadValue(e, x)) return false;
+      values.push_back(x);
+    }
+    out = std::move(values);
+  }
+  return true;
+}
+
+}  // namespace
+
+nlohmann::ordered_json SettingsToJson(const std::vector<Setting>& settings) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const Setting& s : settings) std::visit([&](auto* field) { j[s.key] = *field; }, s.field);
+  return j;
+}
+
+Status ReadSettings(const json& obj, const std::string& what, const std::string& where, const std::vector<Setting>& settings,
+                    std::initializer_list<const char*> nested) {
+  if (!obj.is_object())
+    return InvalidArgumentError(what + ": " + (where.empty() ? "the spec" : where.substr(0, where.size() - 1)) + " must be an object");
+  std::set<std::string> known(nested.begin(), nested.end());
+  for (const Setting& s : settings) {
+    known.insert(s.key);
+    auto it = obj.find(s.key);
+    if (it == obj.end()) continue;
+    if (!std::visit([&](auto* field) { return ReadValue(*it, *field); }, s.field))
+      return InvalidArgumentError(what + ": " + where + s.key + " has the wrong type or range: " + it->dump());
+  }
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (known.count(it.key()) == 0) return InvalidArgumentError(what + ": unknown key " + where + it.key());
+  return Status::Ok();
+}
+
+}  // namespace v2v
