@@ -16,7 +16,7 @@ v2v_target_warnings(v2v_fusion_method)
 
 # Glue between sim/ and the fusion methods: multi-vehicle examples, training stages,
 # offline evaluation of every method.
-add_library(v2v_fusion_train STATIC train/fusion_example.cc train/v2vnet_trainer.cc train/fusion_eval.cc train/fusion_bench.cc train/train_stage.cc)
+add_library(v2v_fusion_train STATIC train/fusion_example.cc train/v2vnet_trainer.cc train/fusion_eval.cc train/fusion_bench.cc train/train_stage.cc train/train_settings.cc train/eval_settings.cc)
 target_link_libraries(v2v_fusion_train PUBLIC v2v_fusion_method v2v_aggregation v2v_output_fusion v2v_train v2v_compression v2v_learned_codec
                       PRIVATE nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_fusion_train)

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "aggregation/train/fusion_bench.h"
+#include "aggregation/train/eval_settings.h"
 #include "aggregation/train/fusion_study.h"
 #include "cli/bench_output.h"
 #include "cli/fleet_run.h"
@@ -40,45 +41,14 @@ FusionEvalResult RunOne(const sim::SimConfig& c, const perception::BevGrid& grid
 
 }  // namespace
 
-void AddFusionTrainOptions(CLI::App* cmd, aggregation::FusionTrainOptions& f) {
-  auto* o = &f;
-  cmd->add_option("--rounds", o->rounds, "v2vnet: message-passing rounds L")->capture_default_str()->check(CLI::Range(0, 8));
-  cmd->add_flag("--full-graph", o->full_graph, "v2vnet: update every node each round (the paper's graph; O(N^2) messages) instead of the star around the receiver");
-  cmd->add_option("--sender-geometry", o->sender_geometry,
-                  "v2vnet: the message CNN's sender half is steered by the relative heading and sees each cell's sub-cell offset (aggregation/v2vnet.h)")
-      ->capture_default_str();
-  cmd->add_option("--cache-examples", o->cache_examples,
-                  "v2vnet/joint/delay: multi-vehicle examples precomputed (z of the frozen backbone; joint: BEV occupancy, 320 KB a vehicle) and sampled by the steps")
-      ->capture_default_str()->check(CLI::Range(1, 100000));
-  cmd->add_option("--backbone-lr-scale", o->backbone_lr_scale, "joint: the backbone's learning rate relative to --lr")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--box-beta", o->box_beta,
-                  "pretrain/v2vnet/joint/delay/lidar: smooth-l1 threshold of the box loss, in the targets' units (centre offsets in cells); below 1 it keeps pulling at sub-cell errors")
-      ->capture_default_str()->check(CLI::Range(0.01, 10.0));
-  cmd->add_option("--weight-ema", o->weight_ema,
-                  "v2vnet/joint/delay: ship a moving average of the trained weights with this decay per step, e.g. 0.995 (0: the last weights); model_last.pt keeps the last ones, the checkpoint both")
-      ->capture_default_str()->check(CLI::Range(0.0, 0.9999));
-  cmd->add_option("--draco-bits", o->draco_bits, "lidar: Draco position bits of the senders' sweeps (as v2v eval)")
-      ->capture_default_str()->check(CLI::Range(6, 20));
-  cmd->add_option("--max-delay", o->max_delay_s, "delay: senders' sweeps start U(0, this) seconds before the receiver's")
-      ->capture_default_str()->check(CLI::Range(0.0, 0.5));
-}
-
 std::shared_ptr<FusionEvalCli> AddFusionEvalOptions(CLI::App* cmd) {
   auto f = std::make_shared<FusionEvalCli>();
   auto& o = f->options;
   cmd->add_option("--study", f->study, "run a study of the paper: table1, delay, pose-noise, density, compression, visibility, mixed")
       ->check(CLI::IsMember({"table1", "delay", "pose-noise", "density", "compression", "visibility", "mixed"}));
   cmd->add_option("--study-dir", f->out_dir, "studies write STUDY.json, STUDY.md and STUDY.png here")->capture_default_str();
-  // eval's --codec-weights is its own (perception_commands.cc)
   AddSettingOptions(cmd, WithoutSettings(aggregation::MethodSettings(o), {"codec_weights", "z_channels"}));
-  cmd->add_option("--sdv-share", o.sdv_share, "share of the candidate vehicles that are SDVs")->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--max-senders", o.max_senders, "at most this many senders per receiver")->capture_default_str()->check(CLI::Range(0, 15));
-  cmd->add_option("--delay", o.delay_max_s, "senders' sweeps start U(0, this) s before the receiver's")->capture_default_str()->check(CLI::Range(0.0, 0.5));
-  cmd->add_option("--pose-noise", o.pose_sigma_m, "Gaussian sigma (m, per axis) on the senders' reported positions")->capture_default_str()->check(CLI::Range(0.0, 5.0));
-  cmd->add_option("--heading-noise", o.heading_sigma_deg, "von Mises sigma (degrees) on the senders' reported headings")->capture_default_str()->check(CLI::Range(0.0, 45.0));
-  cmd->add_option("--bootstrap", o.bootstrap_resamples, "paired bootstrap resamples over frames for the 95 % intervals of each fusion method against each baseline (0: none)")
-      ->capture_default_str()->check(CLI::Range(0, 100000));
+  AddSettingOptions(cmd, aggregation::FusionScenarioSettings(o));
   return f;
 }
 

@@ -1,6 +1,6 @@
-// The fusion half of `v2v train` (stages v2vnet, delay) and `v2v eval` (methods output,
-// lidar, v2vnet, v2vnet+codec and the paper's studies): options registered on the existing
-// subcommands, run when their stage / method / study is chosen.
+// The fusion half of `v2v eval` (methods output, lidar, v2vnet, v2vnet+codec and the paper's
+// studies): options registered on the eval subcommand, run when a fusion method or a study
+// is chosen.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -10,13 +10,9 @@
 #include <vector>
 
 #include "aggregation/train/fusion_eval.h"
-#include "aggregation/train/v2vnet_trainer.h"
 #include "cli/commands.h"
 
 namespace v2v::cli {
-
-// The fusion stages' own options of `v2v train`, bound to `f`.
-void AddFusionTrainOptions(CLI::App* train, aggregation::FusionTrainOptions& f);
 
 struct FusionEvalCli {
   aggregation::FusionEvalOptions options;

@@ -7,10 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "aggregation/method.h"
-#include "aggregation/train/train_stage.h"
+#include "aggregation/train/train_settings.h"
 #include "cli/commands.h"
 #include "cli/fusion_commands.h"
 #include "cli/progress_bar.h"
+#include "cli/setting_options.h"
 #include "core/atomic_file.h"
 #include "core/model_paths.h"
 #include "perception/pr_plot.h"
@@ -20,34 +21,11 @@ namespace v2v::cli {
 
 void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g) {
   {
-    auto* cmd = app.add_subcommand("train", "train on V2V-Sim: stage pretrain (single-vehicle P&P network), codec (learned feature codec, backbone frozen), v2vnet (aggregation + output network, backbone frozen), joint (backbone + aggregation + output network, from a v2vnet model) delay (delay compensation only) or lidar (LiDAR Fusion's detector: the single-vehicle network fine-tuned on merged multi-vehicle sweeps)");
+    auto* cmd = app.add_subcommand("train", "train on V2V-Sim, one stage of the shipped chain (--stage); the run's settings go to "
+                                            "OUT/train_request.json beside its weights");
     auto r = std::make_shared<aggregation::TrainStageRequest>();
-    auto budget_min = std::make_shared<double>(0.0);
-    cmd->add_option("--stage", r->stage, "training stage: pretrain | codec | v2vnet | joint | delay | lidar")->capture_default_str()
-        ->check(CLI::IsMember(std::vector<std::string>(aggregation::kTrainStages.begin(), aggregation::kTrainStages.end())));
-    cmd->add_option("--out", r->out_dir, "output directory (model.pt, checkpoint.pt, train_log.jsonl); default deploy/models/STAGE");
-    cmd->add_option("--steps", r->steps, "optimiser steps (default: pretrain 3000, codec 3000, v2vnet/joint/delay/lidar 1500)")->check(CLI::Range(1, 10000000));
-    cmd->add_option("--batch", r->batch, "samples per step (default: pretrain 4, codec 8, v2vnet/joint/delay 4)")->check(CLI::Range(1, 64));
-    cmd->add_option("--lr", r->lr, "initial learning rate, cosine decay (default: pretrain 2e-3, codec 1e-3, v2vnet/joint/delay 1e-3)")->check(CLI::PositiveNumber);
-    cmd->add_option("--seed", r->seed, "data and initialisation seed (default: pretrain 1, codec 2, v2vnet/joint/delay 11)");
-    cmd->add_option("--threads", r->threads, "torch threads")->capture_default_str()->check(CLI::Range(1, 64));
-    cmd->add_option("--checkpoint-every", r->checkpoint_every, "steps between checkpoints")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--time-budget-min", *budget_min, "stop (checkpointed) after this many minutes; --resume continues")->check(CLI::NonNegativeNumber);
-    cmd->add_flag("--resume", r->resume, "continue from OUT/checkpoint.pt");
-    cmd->add_option("--stop-after-steps", r->stop_after_steps,
-                    "stop (checkpointed) after this many steps of this run, e.g. to reproduce a run a time budget ended")
-        ->check(CLI::PositiveNumber);
-    auto& co = r->codec;
-    cmd->add_option("--lambda", co.lambda, "codec: distortion weight (rate + lambda * relative MSE)")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--task-weight", co.task_weight, "codec: weight of the frozen output network's loss on z_hat in the distortion (0: reconstruction only)")
-        ->capture_default_str()->check(CLI::NonNegativeNumber);
-    cmd->add_option("--object-weight", co.object_weight, "codec: reconstruction weight of cells on/next to objects vs others")
-        ->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--init", r->init, "pretrain: continue this single-vehicle model.pt (e.g. deploy/models/pretrain/model.pt with --box-beta); codec: start from this codec model.pt / checkpoint.pt (fine-tune another lambda); joint: the v2vnet model.pt (default deploy/models/v2vnet_long3); delay: the V2VNet model.pt to compensate (default deploy/models/box_beta3); v2vnet: optional warm start from a V2VNet model.pt (one with its own backbone, from the joint stage, keeps it frozen)");
-    cmd->add_option("--backbone", r->backbone, "codec, v2vnet, delay: frozen pretrained network (model.pt; codec: a joint model's backbone.pt for a codec matched to it); joint: the backbone's starting point; lidar: the network it fine-tunes")->capture_default_str();
-    AddFusionTrainOptions(cmd, r->fusion);
-    cmd->callback([&g, r, budget_min] {
-      r->time_budget_s = *budget_min * 60.0;
+    AddSettingOptions(cmd, aggregation::TrainStageSettings(*r));
+    cmd->callback([&g, r] {
       StagedProgress bar;
       auto summary = aggregation::RunTrainStage(LoadSimConfigOrThrow(g), LoadGridOrThrow(g), *r, [&](const aggregation::TrainStageProgress& p) {
         bar.Update(p.phase, p.done, p.total);

@@ -20,8 +20,8 @@ v2v_target_warnings(v2v_runtime)
 # The vehicle node, its MCAP recorder and the fleet launcher: the runtime's wiring. What senses is behind
 # node/sensor_source.h (V2V-Sim's implementation is vehicle/sim_sensor_source.h).
 add_library(v2v_node STATIC node/sweep_processor.cc node/ros2_sensor_input.cc node/dds_sensor_source.cc node/vehicle_node.cc node/writer_registry.cc
-  record/foxglove_scene.cc record/detection_json.cc record/node_recorder.cc record/dds_replay.cc fleet/fleet_launcher.cc fleet/fleet_progress.cc fleet/fleet_run_summary.cc bench/transport_probe.cc bench/transport_bench.cc)
-target_link_libraries(v2v_node PUBLIC v2v_runtime PRIVATE v2v_mcap nlohmann_json::nlohmann_json OpenSSL::Crypto)
+  record/foxglove_scene.cc record/detection_json.cc record/node_recorder.cc record/dds_replay.cc record/replay_run.cc fleet/fleet_launcher.cc fleet/fleet_progress.cc fleet/fleet_run_summary.cc bench/transport_probe.cc bench/transport_bench.cc)
+target_link_libraries(v2v_node PUBLIC v2v_runtime v2v_settings PRIVATE v2v_mcap nlohmann_json::nlohmann_json OpenSSL::Crypto)
 v2v_target_warnings(v2v_node)
 
 # Each vendor backend is its own library so vendor headers stay in one translation unit.

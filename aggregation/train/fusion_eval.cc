@@ -10,7 +10,9 @@
 #include <sstream>
 
 #include "aggregation/fusion_method.h"
+#include "aggregation/train/eval_settings.h"
 #include "aggregation/train/fusion_example.h"
+#include "core/setting_json.h"
 #include "runtime/pose6.h"
 #include "sim/labels.h"
 #include "sim/noise.h"
@@ -175,11 +177,9 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
   j["senders_histogram"] = r.senders_histogram;
   j["rejected_senders"] = r.rejected_senders;
   if (!r.v2vnet_graph.empty()) j["v2vnet_graph"] = r.v2vnet_graph;
-  j["options"] = {{"split", sim::SplitName(o.split)}, {"snippets", o.snippets}, {"frame_stride", o.frame_stride},
-                  {"sdv_share", o.sdv_share}, {"max_senders", o.max_senders}, {"delay_max_s", o.delay_max_s},
-                  {"pose_sigma_m", o.pose_sigma_m}, {"heading_sigma_deg", o.heading_sigma_deg}, {"draco_bits", o.draco_bits}, {"output_min_score", o.output_min_score}, {"output_nms_iou", o.output_nms_iou},
-                  {"seed", o.seed}, {"backbone_weights", o.backbone_weights}, {"fusion_weights", o.fusion_weights}, {"lidar_weights", o.lidar_weights},
-                  {"codec_weights", o.codec_weights}, {"threads", o.threads}};
+  FusionEvalOptions settings_of = o;  // the settings bind mutable fields
+  j["options"] = SettingsToJson(FusionEvalSettings(settings_of));
+  j["options"]["split"] = sim::SplitName(o.split);
   for (const MethodEval& me : r.methods) {
     nlohmann::json m = nlohmann::json::parse(perception::MetricsToJson(me.all, false));
     m["method"] = me.method;
@@ -200,7 +200,6 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
   for (const perception::PairedDifference& d : r.paired_differences)
     j["paired_differences"].push_back({{"method", d.method}, {"baseline", d.baseline}, {"metric", d.metric},
                                        {"observed", d.observed}, {"mean", d.mean}, {"ci95", {d.ci95_lo, d.ci95_hi}}});
-  j["options"]["bootstrap_resamples"] = o.bootstrap_resamples;
   return j.dump(2);
 }
 

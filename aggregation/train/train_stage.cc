@@ -5,7 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "aggregation/train/train_settings.h"
+#include "core/atomic_file.h"
 #include "core/model_paths.h"
+#include "core/setting_json.h"
 
 namespace v2v::aggregation {
 namespace {
@@ -22,7 +25,7 @@ void ApplyShared(const TrainStageRequest& r, perception::TrainRunOptions& o) {
   o.threads = r.threads;
   o.checkpoint_every = r.checkpoint_every;
   o.resume = r.resume;
-  o.time_budget_s = r.time_budget_s;
+  o.time_budget_s = r.time_budget_min * 60.0;
   o.max_steps_this_run = r.stop_after_steps;
 }
 
@@ -70,8 +73,10 @@ FusionTrainOptions FusionOptionsOf(const TrainStageRequest& r) {
   return o;
 }
 
-StatusOr<std::string> RunTrainStage(const sim::SimConfig& c, const perception::BevGrid& g, const TrainStageRequest& r,
-                                    const std::function<void(const TrainStageProgress&)>& progress) {
+namespace {
+
+StatusOr<std::string> RunStage(const sim::SimConfig& c, const perception::BevGrid& g, const TrainStageRequest& r,
+                               const std::function<void(const TrainStageProgress&)>& progress) {
   auto report = [&](TrainStageProgress p) {
     if (progress) progress(p);
   };
@@ -120,6 +125,19 @@ StatusOr<std::string> RunTrainStage(const sim::SimConfig& c, const perception::B
   return Line("%s after %d steps (%.0f s training, %.0f s building %d examples, %.2f senders each); loss %.4f; model: %s/model.pt",
               t.finished ? "finished" : "stopped (budget or --stop-after-steps)", t.steps_done, t.seconds, t.cache_seconds,
               t.cache_examples, t.mean_senders, t.final_loss, dir.c_str());
+}
+
+}  // namespace
+
+StatusOr<std::string> RunTrainStage(const sim::SimConfig& c, const perception::BevGrid& g, const TrainStageRequest& request,
+                                    const std::function<void(const TrainStageProgress&)>& progress) {
+  TrainStageRequest r = request;  // the settings bind mutable fields
+  const std::vector<Setting> settings = TrainStageSettings(r);
+  if (const std::string e = FirstSettingError(settings); !e.empty()) return InvalidArgumentError("train: " + e);
+  V2V_ASSIGN_OR_RETURN(const std::string summary, RunStage(c, g, r, progress));
+  // Beside the weights it made (or checkpointed): every setting of this run.
+  V2V_RETURN_IF_ERROR(WriteFileAtomically(OutDir(r) + "/train_request.json", SettingsToJson(settings).dump(1) + "\n"));
+  return summary;
 }
 
 }  // namespace v2v::aggregation

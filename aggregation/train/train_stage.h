@@ -28,7 +28,7 @@ struct TrainStageRequest {
   int threads = 2;
   int checkpoint_every = 100;  // the fusion stages checkpoint at least every 50 steps
   bool resume = false;
-  double time_budget_s = 0;  // > 0: stop, checkpointed, after this long
+  double time_budget_min = 0;  // > 0: stop, checkpointed, after this many minutes
   int stop_after_steps = 0;  // > 0: stop, checkpointed, after this many steps of this run
   // pretrain: continue this model.pt; codec: start from this codec; joint, delay: the model to
   // start from ("" = the shipped chain's); v2vnet: optional warm start.

@@ -3,6 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "aggregation/train/train_settings.h"
+
 namespace v2v::aggregation {
 namespace {
 
@@ -10,7 +17,7 @@ TEST(TrainStageTest, SharedOptionsOverrideOnlyWhenGiven) {
   TrainStageRequest r;
   r.stage = "codec";
   r.threads = 3;
-  r.time_budget_s = 60;
+  r.time_budget_min = 1;
   const perception::CodecTrainOptions defaults;
   perception::CodecTrainOptions c = CodecOptionsOf(r);
   EXPECT_EQ(c.steps, defaults.steps);
@@ -70,6 +77,52 @@ TEST(TrainStageTest, MissingWeightsAndUnknownStagesFailBeforeAnyWork) {
   EXPECT_EQ(RunTrainStage(c, g, r).status().code(), StatusCode::kNotFound);
   r.stage = "telepathy";
   EXPECT_EQ(RunTrainStage(c, g, r).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_FALSE(std::filesystem::exists(r.out_dir + "/train_request.json"));
+}
+
+// Each setting of `v2v train` is declared once; a value out of range fails before any work,
+// naming its key.
+TEST(TrainStageTest, SettingsAreDeclaredOnceAndCheckedBeforeAnyWork) {
+  TrainStageRequest r;
+  std::set<std::string> keys, flags;
+  for (const Setting& s : TrainStageSettings(r)) {
+    EXPECT_TRUE(keys.insert(s.key).second) << s.key;
+    EXPECT_TRUE(flags.insert(s.flag).second) << s.flag;
+    EXPECT_FALSE(s.help.empty()) << s.key;
+  }
+  EXPECT_EQ(FirstSettingError(TrainStageSettings(r)), "") << "the defaults are valid";
+  r.out_dir = ::testing::TempDir() + "/train_stage_bad_settings";
+  r.fusion.box_beta = 0;
+  auto s = RunTrainStage(sim::SimConfig{}, perception::BevGrid{}, r);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.status().message().find("box_beta must be in"), std::string::npos) << s.status();
+  r.fusion.box_beta = 1;
+  r.stage = "telepathy";
+  EXPECT_NE(RunTrainStage(sim::SimConfig{}, perception::BevGrid{}, r).status().message().find("stage must be one of"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(r.out_dir));
+}
+
+// A run records every setting beside the weights it made.
+TEST(TrainStageTest, ARunWritesItsRequestBesideTheWeights) {
+  TrainStageRequest r;
+  r.stage = "pretrain";
+  r.out_dir = ::testing::TempDir() + "/train_stage_request";
+  std::filesystem::remove_all(r.out_dir);
+  r.steps = 1;
+  r.batch = 1;
+  r.threads = 1;
+  r.fusion.box_beta = 0.5;
+  auto s = RunTrainStage(sim::SimConfig{}, perception::BevGrid{}, r);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_TRUE(std::filesystem::exists(r.out_dir + "/model.pt"));
+  std::ifstream in(r.out_dir + "/train_request.json");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j.value("stage", ""), "pretrain");
+  EXPECT_EQ(j.value("steps", 0), 1);
+  EXPECT_DOUBLE_EQ(j.value("box_beta", 0.0), 0.5);
+  EXPECT_EQ(j.size(), TrainStageSettings(r).size());
+  std::filesystem::remove_all(r.out_dir);
 }
 
 }  // namespace
