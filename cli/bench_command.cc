@@ -1,7 +1,6 @@
 // `v2v bench ...`: measured numbers for the README (speed is measured here, never asserted
 // in tests). Writes JSON and prints a table.
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
 #include "cli/bench_output.h"
@@ -11,6 +10,7 @@
 #include "aggregation/method_settings.h"
 #include "cli/setting_options.h"
 #include "core/model_paths.h"
+#include "aggregation/train/fusion_bench.h"
 #include "perception/train/perception_bench.h"
 #include "sim/sim_bench.h"
 #include "vehicle/vehicle_bench.h"
@@ -49,7 +49,7 @@ void AddPerceptionBench(CLI::App* bench, const GlobalOptions& g) {
   cmd->add_option("--out", *out, "JSON report")->capture_default_str();
   cmd->callback([&g, o, out] {
     const sim::SimConfig c = LoadSimConfigOrThrow(g);
-    if (!std::filesystem::exists(ResolveModelPath(o->weights))) throw CommandError("weights not found: " + o->weights);
+    NeedWeights(o->weights);
     auto r = perception::BenchPerception(c, LoadGridOrThrow(g), *o);
     Check(r.status());
     EmitBenchReport(perception::ReportPerceptionBench(*r, *o), *out);
@@ -80,6 +80,27 @@ void AddVehicleBench(CLI::App* bench, const GlobalOptions& g) {
     const sim::SimConfig c = LoadSimConfigOrThrow(g);
     const auto r = WithProgress("bench vehicle " + *method, [&](auto progress) { return vehicle::BenchVehicle(c, LoadGridOrThrow(g), *o, progress); });
     EmitBenchReport(vehicle::ReportVehicleBench(r, *o), *out, r.host);
+  });
+}
+
+void AddFusionBench(CLI::App* bench, const GlobalOptions& g) {
+  auto* cmd = bench->add_subcommand("fusion", "V2VNet at the receiver on one core: aggregation of 0..6 real feature maps + output network, vs No Fusion");
+  auto o = std::make_shared<aggregation::FusionBenchOptions>();
+  auto out = std::make_shared<std::string>("docs/bench/fusion.json");
+  cmd->add_option("--backbone", o->backbone_weights, "single-vehicle model.pt")->capture_default_str();
+  cmd->add_option("--fusion-weights", o->fusion_weights, "V2VNet model.pt")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "torch threads")->capture_default_str()->check(CLI::Range(1, 64));
+  cmd->add_option("--reps", o->reps, "repetitions per measurement (median reported)")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_flag("--full-graph", o->full_graph, "also time the full graph (every node updated) with the same weights");
+  cmd->add_option("--compare-weights", o->compare_weights,
+                  "also time the aggregation with this V2VNet model.pt against --fusion-weights, alternating in the same process");
+  cmd->add_option("--out", *out, "JSON report")->capture_default_str();
+  cmd->callback([&g, o, out] {
+    const sim::SimConfig c = LoadSimConfigOrThrow(g);
+    for (const std::string& w : {o->backbone_weights, o->fusion_weights, o->compare_weights}) NeedWeights(w);
+    auto r = aggregation::BenchFusion(c, LoadGridOrThrow(g), *o);
+    Check(r.status());
+    EmitBenchReport(aggregation::ReportFusionBench(*r, *o), *out);
   });
 }
 

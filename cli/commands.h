@@ -49,6 +49,8 @@ void AddSplitOption(CLI::App* cmd, sim::Split& split);
 
 // This binary (nodes and probe peers are more processes of it); throws when unknown.
 std::string SelfBinary();
+// Throws unless the weights at `path` (resolved as core/model_paths.h does) exist; "" passes.
+void NeedWeights(const std::string& path);
 
 void AddSimCommand(CLI::App& app, const GlobalOptions& g);
 void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
@@ -61,8 +63,7 @@ void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g);
 void AddScoreCommand(CLI::App& app);
 // `v2v replay` (cli/replay_command.cc).
 void AddReplayCommand(CLI::App& app);
-void AddPerceptionCommands(CLI::App& app, const GlobalOptions& g);
-// `v2v bench fusion`.
-void AddFusionBench(CLI::App* bench, const GlobalOptions& g);
+void AddTrainCommand(CLI::App& app, const GlobalOptions& g);
+void AddEvalCommand(CLI::App& app, const GlobalOptions& g);
 
 }  // namespace v2v::cli

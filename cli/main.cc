@@ -1,6 +1,7 @@
 // v2v: one binary, git-style subcommands. `v2v --help` lists them.
 #include <malloc.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -40,6 +41,10 @@ std::string v2v::cli::SelfBinary() {
   return self;
 }
 
+void v2v::cli::NeedWeights(const std::string& path) {
+  if (!path.empty() && ::access(v2v::ResolveModelPath(path).c_str(), R_OK) != 0) throw CommandError("weights not found: " + path);
+}
+
 int main(int argc, char** argv) {
   // Frames of 0.3-3 MB are allocated and freed every sweep. glibc serves such sizes with
   // fresh mmaps, and page faults are slow on this class of VM (measured: they dominated
@@ -64,7 +69,8 @@ int main(int argc, char** argv) {
   v2v::cli::AddStressCommand(app, global);
   v2v::cli::AddScoreCommand(app);
   v2v::cli::AddReplayCommand(app);
-  v2v::cli::AddPerceptionCommands(app, global);
+  v2v::cli::AddTrainCommand(app, global);
+  v2v::cli::AddEvalCommand(app, global);
   v2v::cli::AddBenchCommand(app, global);
   try {
     app.parse(argc, argv);

@@ -1,6 +1,4 @@
 // `v2v sim ...`: generate, inspect and export V2V-Sim data.
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -9,16 +7,13 @@
 
 #include "cli/commands.h"
 #include "cli/progress_bar.h"
+#include "cli/setting_options.h"
 #include "core/atomic_file.h"
 #include "perception/grid_config.h"
 #include "sim/bev_render.h"
 #include "sim/dataset.h"
 #include "sim/dataset_stats.h"
 #include "sim/frame_export.h"
-#include "sim/labels.h"
-#include "sim/lidar.h"
-#include "sim/scene.h"
-#include "sim/sdv_selection.h"
 #include "vehicle/experiment_config.h"
 #include "vehicle/sweep_recording.h"
 
@@ -46,57 +41,13 @@ void AddSplitOption(CLI::App* cmd, sim::Split& split) {
 
 namespace {
 
-void AddSceneArgs(CLI::App* cmd, sim::SdvFrameOptions& a) {
-  cmd->add_option("--seed", a.seed, "snippet seed (default: first seed of the test split)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--frame", a.frame, "frame index within the 25 s snippet (10 Hz)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  cmd->add_option("--sdvs", a.max_sdvs, "SDVs besides the ego (default: every candidate within 70 m)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--threads", a.threads, "ray-casting threads")->capture_default_str()->check(CLI::Range(1, 64));
-}
-
-sim::SdvFrame CastFrame(const sim::SimConfig& config, const sim::SdvFrameOptions& a) {
-  return WithProgress("ray casting", [&](auto progress) { return sim::CastSdvFrame(config, a, progress); });
-}
-
 void RunRender(const GlobalOptions& g, const sim::SdvFrameOptions& a, const std::string& out, bool ego_only_panel) {
-  const sim::SdvFrame f = CastFrame(LoadSimConfigOrThrow(g), a);
+  const sim::SdvFrame f = WithProgress("ray casting", [&](auto progress) { return sim::CastSdvFrame(LoadSimConfigOrThrow(g), a, progress); });
   sim::BevRenderOptions o;
   o.both_panels = !ego_only_panel;
   Check(sim::RenderBevPng(f.scene, f.frame, f.sweeps, out, o));
   std::printf("wrote %s (seed %llu, frame %d, %zu SDVs)\n", out.c_str(), static_cast<unsigned long long>(f.scene.seed),
               f.frame, f.sdvs.size());
-}
-
-void RunExport(const GlobalOptions& g, const sim::SdvFrameOptions& a, const std::string& out_dir) {
-  const sim::SimConfig config = LoadSimConfigOrThrow(g);
-  if (std::filesystem::exists(out_dir) && !(std::filesystem::is_directory(out_dir) && std::filesystem::is_empty(out_dir)))
-    throw CommandError(out_dir + " exists and is not an empty directory");  // before the ray casting
-  const sim::SdvFrame f = CastFrame(config, a);
-  Check(sim::ExportFrame(config, f.scene, f.frame, f.sdvs, f.sweeps, out_dir));
-  std::printf("wrote %zu sweeps (PCD) and labels.json to %s\n", f.sweeps.size(), std::filesystem::absolute(out_dir).c_str());
-}
-
-struct RecordArgs {
-  uint64_t seed = 300000;
-  int id = -1;
-  int first_frame = 4;
-  int frames = 50;
-  int past = 4;
-  bool sync_triggers = false;
-  int threads = 2;
-  std::string out;
-};
-
-void RunRecordSweeps(const GlobalOptions& g, const RecordArgs& a) {
-  sim::SimConfig config = LoadSimConfigOrThrow(g);
-  if (a.sync_triggers) config.sdv.max_trigger_offset_s = 0;
-  const sim::Scene scene = sim::GenerateScene(config, a.seed);
-  const auto r = WithProgress("record vehicle " + std::to_string(a.id), [&](auto progress) {
-    return vehicle::RecordSimSweeps(scene, a.id, a.first_frame, a.frames, a.past, a.threads, progress);
-  });
-  Check(vehicle::WriteSweepRecording(a.out, r));
-  std::printf("wrote %zu sweeps of vehicle %d (frames %d..%d, scheduled from %d) to %s/sweeps.txt\n", r.sweeps.size(), a.id,
-              a.first_frame - a.past, a.first_frame + a.frames - 1, a.first_frame, a.out.c_str());
 }
 
 }  // namespace
@@ -128,7 +79,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     auto a = std::make_shared<sim::SdvFrameOptions>();
     auto out = std::make_shared<std::string>("bev.png");
     auto single = std::make_shared<bool>(false);
-    AddSceneArgs(cmd, *a);
+    AddSettingOptions(cmd, sim::SdvFrameSettings(*a));
     cmd->add_option("--out", *out, "PNG file to write")->capture_default_str();
     cmd->add_flag("--single-panel", *single, "only the all-SDVs panel");
     cmd->callback([&g, a, out, single] { RunRender(g, *a, *out, *single); });
@@ -139,9 +90,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     auto json_out = std::make_shared<std::string>();
     o->split = sim::Split::kVal;
     AddSplitOption(cmd, o->split);
-    cmd->add_option("--snippets", o->snippets, "snippets to sample")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--samples", o->samples_per_snippet, "frames per snippet")->capture_default_str()->check(CLI::Range(1, 250));
-    cmd->add_option("--threads", o->threads, "ray-casting threads")->capture_default_str()->check(CLI::Range(1, 64));
+    AddSettingOptions(cmd, sim::DatasetStatsSettings(*o));
     cmd->add_option("--json", *json_out, "also write the statistics as JSON");
     cmd->callback([&g, o, json_out] {
       const sim::SimConfig config = LoadSimConfigOrThrow(g);
@@ -156,23 +105,27 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     auto* cmd = simcmd->add_subcommand("export", "write every SDV's sweep of one frame as PCD plus labels.json");
     auto a = std::make_shared<sim::SdvFrameOptions>();
     auto out = std::make_shared<std::string>();
-    AddSceneArgs(cmd, *a);
+    AddSettingOptions(cmd, sim::SdvFrameSettings(*a));
     cmd->add_option("--out", *out, "directory to create (must not exist or be empty)")->required();
-    cmd->callback([&g, a, out] { RunExport(g, *a, *out); });
+    cmd->callback([&g, a, out] {
+      const sim::SdvFrame f = WithProgress("ray casting", [&](auto p) { return sim::CastAndExportFrame(LoadSimConfigOrThrow(g), *a, *out, p); });
+      std::printf("wrote %zu sweeps (PCD) and labels.json to %s\n", f.sweeps.size(), std::filesystem::absolute(*out).c_str());
+    });
   }
   {
     auto* cmd = simcmd->add_subcommand("record-sweeps", "write one SDV's sweeps and poses as a sweep recording (PCD files + "
                                                         "sweeps.txt) that `v2v node --sensor recording` replays or a DDS program publishes");
-    auto a = std::make_shared<RecordArgs>();
-    cmd->add_option("--seed", a->seed, "scenario (V2V-Sim snippet seed)")->capture_default_str();
-    cmd->add_option("--id", a->id, "the vehicle's actor id (as `v2v node --id`)")->required()->check(CLI::NonNegativeNumber);
-    cmd->add_option("--first-frame", a->first_frame, "first scheduled frame")->capture_default_str()->check(CLI::NonNegativeNumber);
-    cmd->add_option("--frames", a->frames, "scheduled sweeps")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--past", a->past, "earlier sweeps recorded as the first ones' history")->capture_default_str()->check(CLI::Range(0, 16));
-    cmd->add_flag("--sync-triggers", a->sync_triggers, "every SDV's LiDAR sweeps at the same instants (as `v2v fleet --sync-triggers`)");
-    cmd->add_option("--threads", a->threads, "ray-casting threads")->capture_default_str()->check(CLI::Range(1, 64));
-    cmd->add_option("--out", a->out, "directory to write (created; must not hold a recording)")->required();
-    cmd->callback([&g, a] { RunRecordSweeps(g, *a); });
+    auto a = std::make_shared<vehicle::SimSweepRecordingRequest>();
+    AddSettingOptions(cmd, vehicle::SimSweepRecordingSettings(*a));
+    cmd->get_option("--id")->required();
+    cmd->get_option("--out")->required();
+    cmd->callback([&g, a] {
+      const auto r = WithProgress("record vehicle " + std::to_string(a->id), [&](auto progress) {
+        return vehicle::RecordSimSweepsTo(LoadSimConfigOrThrow(g), *a, progress);
+      });
+      std::printf("wrote %zu sweeps of vehicle %d (frames %d..%d, scheduled from %d) to %s/sweeps.txt\n", r.sweeps.size(), a->id,
+                  a->first_frame - a->past, a->first_frame + a->frames - 1, a->first_frame, a->out.c_str());
+    });
   }
   {
     auto* cmd = simcmd->add_subcommand("config", "print the resolved config, sim and perception sections (defaults merged with --config)");

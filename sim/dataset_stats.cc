@@ -13,6 +13,14 @@
 
 namespace v2v::sim {
 
+std::vector<Setting> DatasetStatsSettings(DatasetStatsOptions& o) {
+  return {
+      Setting("snippets", "--snippets", "snippets to sample", &o.snippets).Range(1, 1e6),
+      Setting("samples_per_snippet", "--samples", "frames per snippet", &o.samples_per_snippet).Range(1, 250),
+      Setting("threads", "--threads", "ray-casting threads", &o.threads).Range(1, 64),
+  };
+}
+
 int VisibilityBin(int points) { return points <= 0 ? 0 : (points <= 6 ? 1 : (points <= 20 ? 2 : 3)); }
 const char* VisibilityBinName(int bin) {
   static const char* kNames[] = {"0", "1-6", "7-20", ">20"};

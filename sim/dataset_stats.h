@@ -6,7 +6,9 @@
 #include <array>
 #include <functional>
 #include <string>
+#include <vector>
 
+#include "core/setting.h"
 #include "sim/dataset.h"
 #include "sim/sim_config.h"
 
@@ -18,6 +20,8 @@ struct DatasetStatsOptions {
   int samples_per_snippet = 3;
   int threads = 2;
 };
+// --snippets, --samples, --threads (core/setting.h; the split is not a setting).
+std::vector<Setting> DatasetStatsSettings(DatasetStatsOptions& o);
 
 // Point-count bins of the paper's visibility study: 0, 1-6, 7-20, > 20.
 constexpr int kNumVisibilityBins = 4;

@@ -11,6 +11,15 @@
 
 namespace v2v::sim {
 
+std::vector<Setting> SdvFrameSettings(SdvFrameOptions& o) {
+  return {
+      Setting("seed", "--seed", "snippet seed (default: first seed of the test split)", &o.seed).Range(0, 9.2e18).Unset(-1),
+      Setting("frame", "--frame", "frame index within the 25 s snippet (10 Hz)", &o.frame).Range(0, 1e6),
+      Setting("max_sdvs", "--sdvs", "SDVs besides the ego (default: every candidate within 70 m)", &o.max_sdvs).Range(0, 1e6).Unset(-1),
+      Setting("threads", "--threads", "ray-casting threads", &o.threads).Range(1, 64),
+  };
+}
+
 StatusOr<SdvFrame> CastSdvFrame(const SimConfig& config, const SdvFrameOptions& o, const std::function<void(int, int)>& progress) {
   if (o.frame < 0 || o.frame >= config.NumFrames())
     return OutOfRangeError("--frame must be in [0, " + std::to_string(config.NumFrames()) + "), got " + std::to_string(o.frame));
@@ -54,6 +63,17 @@ Status ExportFrame(const SimConfig& config, const Scene& scene, int frame, const
   const Status s = write_all();
   if (!s.ok()) fs::remove_all(staging, ec);
   return s;
+}
+
+StatusOr<SdvFrame> CastAndExportFrame(const SimConfig& config, const SdvFrameOptions& o, const std::string& out_dir,
+                                      const std::function<void(int, int)>& progress) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && !(fs::is_directory(out_dir, ec) && fs::is_empty(out_dir, ec)))
+    return FailedPreconditionError(out_dir + " exists and is not an empty directory");  // before the ray casting
+  V2V_ASSIGN_OR_RETURN(SdvFrame f, CastSdvFrame(config, o, progress));
+  V2V_RETURN_IF_ERROR(ExportFrame(config, f.scene, f.frame, f.sdvs, f.sweeps, out_dir));
+  return f;
 }
 
 }  // namespace v2v::sim

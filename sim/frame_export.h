@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/setting.h"
 #include "core/status.h"
 #include "sim/lidar.h"
 #include "sim/scene.h"
@@ -29,6 +30,8 @@ struct SdvFrameOptions {
   int max_sdvs = -1;  // SDVs besides the recording vehicle; -1: every candidate within 70 m
   int threads = 2;    // ray casting
 };
+// --seed, --frame, --sdvs, --threads (core/setting.h).
+std::vector<Setting> SdvFrameSettings(SdvFrameOptions& o);
 // OutOfRange for a frame past the snippet. `progress(done, total)` per sweep cast.
 StatusOr<SdvFrame> CastSdvFrame(const SimConfig& config, const SdvFrameOptions& o,
                                 const std::function<void(int, int)>& progress = nullptr);
@@ -37,5 +40,8 @@ StatusOr<SdvFrame> CastSdvFrame(const SimConfig& config, const SdvFrameOptions& 
 // `out_dir` must not exist or be an empty directory (FailedPrecondition otherwise).
 Status ExportFrame(const SimConfig& config, const Scene& scene, int frame, const std::vector<int>& sdvs,
                    const std::vector<LidarSweep>& sweeps, const std::string& out_dir);
+// Casts the frame `o` names and exports it; `out_dir` is checked before the ray casting.
+StatusOr<SdvFrame> CastAndExportFrame(const SimConfig& config, const SdvFrameOptions& o, const std::string& out_dir,
+                                      const std::function<void(int, int)>& progress = nullptr);
 
 }  // namespace v2v::sim

@@ -150,6 +150,32 @@ StatusOr<SweepRecording> RecordSimSweeps(const sim::Scene& scene, int actor, int
   return r;
 }
 
+std::vector<Setting> SimSweepRecordingSettings(SimSweepRecordingRequest& r) {
+  return {
+      Setting("seed", "--seed", "scenario (V2V-Sim snippet seed)", &r.seed),
+      Setting("id", "--id", "the vehicle's actor id (as `v2v node --id`)", &r.id).Range(0, 1e9).Unset(-1),
+      Setting("first_frame", "--first-frame", "first scheduled frame", &r.first_frame).Range(0, 1e6),
+      Setting("frames", "--frames", "scheduled sweeps", &r.frames).Range(1, 1e6),
+      Setting("past", "--past", "earlier sweeps recorded as the first ones' history", &r.past).Range(0, 16),
+      Setting("sync_triggers", "--sync-triggers", "every SDV's LiDAR sweeps at the same instants (as `v2v fleet --sync-triggers`)",
+              &r.sync_triggers),
+      Setting("threads", "--threads", "ray-casting threads", &r.threads).Range(1, 64),
+      Setting("out", "--out", "directory to write (created; must not hold a recording)", &r.out),
+  };
+}
+
+StatusOr<SweepRecording> RecordSimSweepsTo(sim::SimConfig config, const SimSweepRecordingRequest& r,
+                                           const std::function<void(int, int)>& progress) {
+  SimSweepRecordingRequest checked = r;  // the settings bind mutable fields
+  if (const std::string e = FirstSettingError(SimSweepRecordingSettings(checked)); !e.empty()) return InvalidArgumentError("record: " + e);
+  if (r.id < 0) return InvalidArgumentError("record: which vehicle (an actor id) is not set");
+  if (r.sync_triggers) config.sdv.max_trigger_offset_s = 0;
+  const sim::Scene scene = sim::GenerateScene(config, r.seed);
+  V2V_ASSIGN_OR_RETURN(SweepRecording rec, RecordSimSweeps(scene, r.id, r.first_frame, r.frames, r.past, r.threads, progress));
+  V2V_RETURN_IF_ERROR(WriteSweepRecording(r.out, rec));
+  return rec;
+}
+
 std::unique_ptr<runtime::RecordedSensorSource> ReplaySource(SweepRecording r) {
   std::vector<runtime::SweepSlot> schedule;
   std::vector<runtime::SensorSweep> sweeps;

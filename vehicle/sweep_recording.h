@@ -23,9 +23,11 @@
 #include <vector>
 
 #include "core/rotated_box.h"
+#include "core/setting.h"
 #include "core/status.h"
 #include "runtime/node/sensor_source.h"
 #include "sim/scene.h"
+#include "sim/sim_config.h"
 
 namespace v2v::vehicle {
 
@@ -70,6 +72,22 @@ StatusOr<SweepRecording> ReadSweepRecording(const std::string& dir);
 // `progress(done, total)` after each sweep, if given.
 StatusOr<SweepRecording> RecordSimSweeps(const sim::Scene& scene, int actor, int first_frame, int num_frames, int past,
                                          int threads, const std::function<void(int, int)>& progress = nullptr);
+
+// `v2v sim record-sweeps`: one SDV's sweeps of a scenario, written as a recording.
+struct SimSweepRecordingRequest {
+  uint64_t seed = 300000;
+  int id = -1;  // the vehicle's actor id
+  int first_frame = 4;
+  int frames = 50;
+  int past = 4;
+  bool sync_triggers = false;  // every SDV sweeps at the frame time (as `v2v fleet --sync-triggers`)
+  int threads = 2;
+  std::string out;
+};
+std::vector<Setting> SimSweepRecordingSettings(SimSweepRecordingRequest& r);
+// Generates the scenario of `config`, records the sweeps and writes them to `r.out`.
+StatusOr<SweepRecording> RecordSimSweepsTo(sim::SimConfig config, const SimSweepRecordingRequest& r,
+                                           const std::function<void(int, int)>& progress = nullptr);
 
 // A node's sensor replaying `r`: the sweeps from schedule_from on are its schedule; the earlier
 // ones are their history.

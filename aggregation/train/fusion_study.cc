@@ -203,4 +203,30 @@ std::string VisibilityTable(const FusionEvalResult& r) {
   return s.str();
 }
 
+StatusOr<std::string> ReportFusionEval(const FusionEvalResult& r, const FusionEvalOptions& o, const EvalOutputs& out) {
+  if (!out.json.empty()) V2V_RETURN_IF_ERROR(WriteFileAtomically(out.json, FusionEvalToJson(r, o) + "\n"));
+  std::vector<std::pair<std::string, const perception::ApResult*>> curves;
+  std::vector<std::pair<std::string, const std::vector<perception::EvalFrame>*>> dumped;
+  for (const MethodEval& me : r.methods) {
+    curves.push_back({me.method + " IoU 0.7", &me.all.ap70});
+    dumped.push_back({me.method, &me.frames});
+  }
+  if (!out.plot.empty()) V2V_RETURN_IF_ERROR(perception::WritePrCurvePng(curves, out.plot));
+  if (!out.dump_dir.empty()) V2V_RETURN_IF_ERROR(perception::WriteScoringDump(out.dump_dir, dumped));
+  std::ostringstream s;
+  char line[256];
+  std::snprintf(line, sizeof line, "%d frames, %.2f senders per receiver on average:\n", r.frames, r.mean_senders);
+  s << line << FusionEvalTable(r)
+    << "\nAP@0.5 by LiDAR points on the object (receiver's own sweep) and by speed (objects):\n" << VisibilityTable(r);
+  if (!r.paired_differences.empty())
+    s << "\nPaired differences over frames, observed [95 % bootstrap interval, " << o.bootstrap_resamples << " resamples]:\n"
+      << PairedDifferencesTable(r);
+  for (const MethodEval& me : r.methods) {
+    std::snprintf(line, sizeof line, "%s: %.1f ms per frame at the receiver (%d threads)\n", me.method.c_str(), me.ms_receiver, o.threads);
+    s << line;
+  }
+  if (!out.dump_dir.empty()) s << "wrote " << out.dump_dir << "/gt.json and METHOD_det.json (score with v2v score --gt --det)\n";
+  return s.str();
+}
+
 }  // namespace v2v::aggregation

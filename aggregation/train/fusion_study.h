@@ -41,6 +41,16 @@ using StudyEvaluator = std::function<StatusOr<FusionEvalResult>(const StudyRun&)
 // is returned and nothing is written.
 StatusOr<std::string> RunStudy(const StudyPlan& plan, const StudyEvaluator& evaluate, const std::string& dir);
 
+// Where one evaluation's results go besides the console ("" = not written).
+struct EvalOutputs {
+  std::string json;      // FusionEvalToJson
+  std::string plot;      // PR curves at IoU 0.7 (PNG)
+  std::string dump_dir;  // gt.json + METHOD_det.json in `v2v score`'s format (perception/metrics.h)
+};
+// One evaluation's console report (tables by method, visibility and speed, paired
+// differences, receiver times) after writing its files.
+StatusOr<std::string> ReportFusionEval(const FusionEvalResult& r, const FusionEvalOptions& o, const EvalOutputs& out);
+
 // Markdown table: method | AP@0.5 (ground truth count) per LiDAR-point bucket and per speed bucket.
 std::string VisibilityTable(const FusionEvalResult& r);
 

@@ -1,0 +1,109 @@
+// `v2v eval`: a method (or the Table 1 methods, or one of the paper's studies) on a V2V-Sim
+// split — No Fusion through perception/train/trainer.h (with its feature codecs), the fusion
+// methods through aggregation/train/fusion_eval.h, the studies through fusion_study.h.
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "aggregation/method_settings.h"
+#include "aggregation/train/eval_settings.h"
+#include "aggregation/train/fusion_study.h"
+#include "cli/commands.h"
+#include "cli/progress_bar.h"
+#include "cli/setting_options.h"
+#include "core/atomic_file.h"
+#include "perception/pr_plot.h"
+#include "perception/train/nofusion_report.h"
+
+namespace v2v::cli {
+namespace {
+
+struct EvalArgs {
+  perception::EvalOptions nofusion;       // --method nofusion; its split is every method's
+  aggregation::FusionEvalOptions fusion;  // the fusion methods and studies; its frames and threads are every method's
+  std::string method = "nofusion";
+  std::string study;  // empty: one evaluation of `method`
+  std::string study_dir = "docs/studies";
+  aggregation::EvalOutputs out;
+};
+
+void RunNoFusion(const GlobalOptions& g, EvalArgs& a) {
+  perception::EvalOptions& o = a.nofusion;
+  o.snippets = a.fusion.snippets, o.frame_stride = a.fusion.frame_stride, o.threads = a.fusion.threads;
+  NeedWeights(o.weights);
+  if (o.codec_weights.empty()) o.codec_weights = "deploy/models/codec/model.pt";  // the pretrained backbone's codec
+  const auto r = WithProgress("eval", [&](auto p) { return perception::EvaluateNoFusion(LoadSimConfigOrThrow(g), LoadGridOrThrow(g), o, p); });
+  std::printf("%s", perception::NoFusionEvalSummary(r, o).c_str());
+  if (!a.out.json.empty()) Check(WriteFileAtomically(a.out.json, perception::NoFusionEvalJson(r, o) + "\n"));
+  if (!a.out.plot.empty()) Check(perception::WritePrCurvePng({{"IoU 0.5", &r.all.ap50}, {"IoU 0.7", &r.all.ap70}}, a.out.plot));
+  if (!a.out.dump_dir.empty()) Check(perception::WriteScoringDump(a.out.dump_dir, {{"nofusion", &r.frames_all}}));
+}
+
+void RunFusion(const GlobalOptions& g, EvalArgs& a) {
+  aggregation::FusionEvalOptions& o = a.fusion;
+  o.split = a.nofusion.split;
+  if (!a.nofusion.codec_weights.empty()) o.codec_weights = a.nofusion.codec_weights;
+  NeedWeights(o.backbone_weights);
+  const sim::SimConfig config = LoadSimConfigOrThrow(g);
+  const perception::BevGrid grid = LoadGridOrThrow(g);
+  auto evaluate = [&](const aggregation::FusionEvalOptions& run, const std::string& label) {
+    return WithProgress(label, [&](auto p) { return aggregation::EvaluateFusion(config, grid, run, p); });
+  };
+  if (a.study.empty()) {
+    o.methods.clear();
+    std::stringstream list(a.method == "all" ? "nofusion,output,lidar,v2vnet,v2vnet+codec" : a.method);
+    for (std::string m; std::getline(list, m, ',');)
+      if (!m.empty()) o.methods.push_back(m);
+    auto report = aggregation::ReportFusionEval(evaluate(o, "eval"), o, a.out);
+    Check(report.status());
+    std::printf("%s", report->c_str());
+    return;
+  }
+  auto plan = aggregation::PlanStudy(a.study, o);
+  Check(plan.status());
+  const bool single = plan->runs.size() == 1;
+  if (!single && (!a.out.json.empty() || !a.out.plot.empty() || !a.out.dump_dir.empty()))
+    throw CommandError("--out, --plot and --dump-scoring are for one evaluation; the " + a.study + " study writes " + a.study_dir + "/" +
+                       a.study + ".{json,md,png}");
+  auto md = aggregation::RunStudy(*plan, [&](const aggregation::StudyRun& run) -> StatusOr<aggregation::FusionEvalResult> {
+    aggregation::FusionEvalResult r = evaluate(run.options, run.label);
+    if (!single) std::printf("%s:\n%s", run.label.c_str(), aggregation::FusionEvalTable(r).c_str());
+    if (!single) return r;
+    V2V_ASSIGN_OR_RETURN(const std::string report, aggregation::ReportFusionEval(r, run.options, a.out));
+    std::printf("%s", report.c_str());
+    return r;
+  }, a.study_dir);
+  Check(md.status());
+  std::printf("%s\nwrote %s/%s.{json,md,png}\n", md->c_str(), a.study_dir.c_str(), a.study.c_str());
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app, const GlobalOptions& g) {
+  auto* cmd = app.add_subcommand("eval", "evaluate a method on a V2V-Sim split: AP, l2, TCR (JSON + table + PR plot)");
+  auto a = std::make_shared<EvalArgs>();
+  a->nofusion.weights = aggregation::MethodOptions().backbone_weights;  // the single-vehicle network No / Output Fusion run
+  cmd->add_option("--method", a->method, aggregation::MethodNameList() + ", a comma-separated list of them, or all (the Table 1 "
+                                         "methods on the same frames)")->capture_default_str();
+  AddSplitOption(cmd, a->nofusion.split);
+  cmd->add_option("--weights", a->nofusion.weights, "No Fusion: model.pt")->capture_default_str();
+  a->fusion.snippets = a->nofusion.snippets;  // every method's frames: No Fusion's defaults
+  AddSettingOptions(cmd, OnlySettings(aggregation::FusionEvalSettings(a->fusion), {"snippets", "frame_stride", "threads"}));
+  cmd->add_option("--out", a->out.json, "write metrics JSON here");
+  cmd->add_option("--plot", a->out.plot, "write PR curves (PNG) here");
+  cmd->add_option("--dump-scoring", a->out.dump_dir, "write the scored frames here: gt.json and METHOD_det.json in v2v score's format "
+                                                     "(docs/metrics.md)");
+  cmd->add_option("--codec", a->nofusion.codec, "No Fusion: send z through a feature codec first: none, raw, quantzstd, learned")
+      ->capture_default_str()->check(CLI::IsMember({"none", "raw", "quantzstd", "learned"}));
+  cmd->add_option("--codec-weights", a->nofusion.codec_weights,
+                  "learned codec model.pt (default: deploy/models/codec for No Fusion with --codec learned, whose z is the "
+                  "pretrained backbone's; deploy/models/codec_joint for V2VNet + codec, matched to the shipped V2VNet's backbone)");
+  cmd->add_option("--study", a->study, "run a study of the paper: table1, delay, pose-noise, density, compression, visibility, mixed")
+      ->check(CLI::IsMember(std::vector<std::string>(aggregation::kStudies.begin(), aggregation::kStudies.end())));
+  cmd->add_option("--study-dir", a->study_dir, "studies write STUDY.json, STUDY.md and STUDY.png here")->capture_default_str();
+  AddSettingOptions(cmd, WithoutSettings(aggregation::MethodSettings(a->fusion), {"codec_weights", "z_channels"}));
+  AddSettingOptions(cmd, aggregation::FusionScenarioSettings(a->fusion));
+  cmd->callback([&g, a] { a->method == "nofusion" && a->study.empty() ? RunNoFusion(g, *a) : RunFusion(g, *a); });
+}
+
+}  // namespace v2v::cli
