@@ -21,7 +21,7 @@ set_source_files_properties(learned/hyper_synthesis.cc PROPERTIES COMPILE_OPTION
 v2v_target_warnings(v2v_hyper_synthesis)
 
 # The learned hyperprior codec (libtorch). Its public header (learned_codec.h) is torch-free.
-add_library(v2v_learned_codec STATIC learned/hyperprior_net.cc learned/codec_export.cc learned/learned_codec.cc)
+add_library(v2v_learned_codec STATIC learned/hyperprior_net.cc learned/codec_export.cc learned/learned_codec.cc learned/bitstream_inspect.cc)
 target_link_libraries(v2v_learned_codec PUBLIC v2v_compression v2v_hyper_synthesis ${TORCH_LIBRARIES})
 target_include_directories(v2v_learned_codec SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 target_sources(v2v_learned_codec PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES learned/learned_codec.h)

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "core/setting_json.h"
 #include "sim/dataset.h"
 #include "sim/lidar.h"
 #include "sim/scene.h"
@@ -17,12 +18,21 @@ double SecondsSince(std::chrono::steady_clock::time_point a) {
 
 }  // namespace
 
+std::vector<Setting> SimBenchSettings(SimBenchOptions& o) {
+  return {
+      Setting("sweeps", "--sweeps", "sweeps to time per thread count", &o.sweeps).Range(1, 10000),
+      Setting("snippets", "--snippets", "snippets to index", &o.snippets).Range(1, 100000),
+  };
+}
+
 StatusOr<nlohmann::json> RunSimBench(const SimConfig& config, const SimBenchOptions& o) {
   if (o.sweeps < 1 || o.snippets < 1) return InvalidArgumentError("sim bench: sweeps and snippets must be >= 1");
   auto progress = [&](const std::string& stage, int done, int total) {
     if (o.progress) o.progress(stage, done, total);
   };
   nlohmann::json j;
+  SimBenchOptions settings_of = o;  // the settings bind mutable fields
+  j["options"] = SettingsToJson(SimBenchSettings(settings_of));
   SimConfig dense = config;
   dense.traffic.vehicles_per_km_lane *= 2.0;
   const Scene scene = GenerateScene(dense, config.dataset.test.first_seed);

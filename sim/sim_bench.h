@@ -6,9 +6,11 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "core/setting.h"
 #include "core/status.h"
 #include "sim/sim_config.h"
 
@@ -20,6 +22,8 @@ struct SimBenchOptions {
   // Called as each stage advances: its label, units done, units in all.
   std::function<void(const std::string& stage, int done, int total)> progress;
 };
+// Its settings (core/setting.h): the CLI's flags and the report's "options".
+std::vector<Setting> SimBenchSettings(SimBenchOptions& o);
 
 // kInvalidArgument for sweeps or snippets < 1.
 StatusOr<nlohmann::json> RunSimBench(const SimConfig& config, const SimBenchOptions& options);

@@ -12,7 +12,9 @@
 #include <thread>
 
 #include "aggregation/fusion_method.h"
+#include "aggregation/method_settings.h"
 #include "aggregation/train/fusion_example.h"
+#include "core/setting_json.h"
 #include "core/stats.h"
 #include "runtime/pose6.h"
 #include "sim/dataset.h"
@@ -154,6 +156,21 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
   return r;
 }
 
+std::vector<Setting> VehicleBenchSettings(VehicleBenchOptions& o) {
+  std::vector<Setting> s = {
+      Setting("frames", "--frames", "test-split frames, one per snippet (the snippet's frame with the most senders)", &o.frames)
+          .Range(1, 1000),
+      Setting("reps", "--reps", "timed sweeps per frame", &o.reps).Range(1, 1000),
+      Setting("senders", "--senders", "received messages to fuse per sweep (fewer where a frame has fewer SDVs in range)", &o.senders)
+          .Range(0, 15),
+      Setting("idle_ms", "--idle-ms", "sleep this long before each timed sweep, as a vehicle idles between its sweeps in a fleet",
+              &o.idle_ms)
+          .Range(0, 10000),
+      Setting("pin", "!--no-pin", "do not bind the process to one CPU (threads may spread over the host)", &o.pin),
+  };
+  return JoinSettings(std::move(s), aggregation::MethodSettings(o));
+}
+
 BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOptions& o) {
   auto quantiles = [](const StageQuantiles& q) { return nlohmann::json{{"p50", q.p50}, {"p95", q.p95}, {"mean", q.mean}}; };
   std::string t;
@@ -181,7 +198,10 @@ BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOp
       {"sense_ms", quantiles(r.sense)}, {"budget_ms", 50}, {"mean_message_bytes", r.mean_message_bytes},
       {"mean_points_per_sweep", r.mean_points_per_sweep}, {"mean_detections", r.mean_detections},
       {"weights", {{"backbone", o.backbone_weights}, {"fusion", o.fusion_weights}, {"codec", o.codec_weights}}}};
-  return {j.dump(1), t};
+  nlohmann::ordered_json out = j;
+  VehicleBenchOptions settings_of = o;  // the settings bind mutable fields
+  out["options"] = SettingsToJson(VehicleBenchSettings(settings_of));
+  return {out.dump(1), t};
 }
 
 }  // namespace v2v::vehicle

@@ -11,6 +11,7 @@
 
 #include "aggregation/method.h"
 #include "core/host_cpu.h"
+#include "core/setting.h"
 #include "core/status.h"
 #include "core/bench_report.h"
 #include "perception/bev_grid.h"
@@ -26,6 +27,9 @@ struct VehicleBenchOptions : aggregation::MethodOptions {
   bool pin = true;    // bind the process to the CPU it starts on: "one core" for every thread torch may start
   int idle_ms = 0;    // sleep between timed sweeps, as a node idles until its next sweep (caches and clocks go cold)
 };
+
+// Every setting but the method (core/setting.h): the CLI's flags and the report's "options".
+std::vector<Setting> VehicleBenchSettings(VehicleBenchOptions& o);
 
 struct StageQuantiles {
   std::string stage;

@@ -10,6 +10,7 @@
 
 #include "aggregation/fused_pnp.h"
 #include "aggregation/train/fusion_example.h"
+#include "core/setting_json.h"
 #include "core/stats.h"
 #include "perception/targets.h"
 #include "sim/dataset.h"
@@ -125,8 +126,24 @@ StatusOr<FusionBenchResult> BenchFusion(const sim::SimConfig& c, const perceptio
   return r;
 }
 
+std::vector<Setting> FusionBenchSettings(FusionBenchOptions& o) {
+  return {
+      Setting("backbone_weights", "--backbone", "single-vehicle model.pt", &o.backbone_weights),
+      Setting("fusion_weights", "--fusion-weights", "V2VNet model.pt", &o.fusion_weights),
+      Setting("threads", "--threads", "torch threads", &o.threads).Range(1, 64),
+      Setting("reps", "--reps", "repetitions per measurement (median reported)", &o.reps).Range(1, 1000),
+      Setting("max_senders", nullptr, "senders of the largest row (rows 0..this)", &o.max_senders).Range(0, 15),
+      Setting("full_graph", "--full-graph", "also time the full graph (every node updated) with the same weights", &o.full_graph),
+      Setting("compare_weights", "--compare-weights",
+              "also time the aggregation with this V2VNet model.pt against --fusion-weights, alternating in the same process",
+              &o.compare_weights),
+  };
+}
+
 BenchReport ReportFusionBench(const FusionBenchResult& r, const FusionBenchOptions& o) {
   nlohmann::json j;
+  FusionBenchOptions settings_of = o;  // the settings bind mutable fields
+  j["options"] = SettingsToJson(FusionBenchSettings(settings_of));
   j["threads"] = o.threads;
   j["reps"] = o.reps;
   j["rounds"] = r.rounds;

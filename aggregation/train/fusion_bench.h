@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/bench_report.h"
+#include "core/setting.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "sim/sim_config.h"
@@ -22,6 +23,9 @@ struct FusionBenchOptions {
   bool full_graph = false;  // also time the full graph with the same weights
   std::string compare_weights;  // optional: another V2VNet model.pt timed against fusion_weights, alternating
 };
+
+// Its settings (core/setting.h): the CLI's flags and the report's "options".
+std::vector<Setting> FusionBenchSettings(FusionBenchOptions& o);
 
 struct FusionBenchRow {
   int senders = 0;

@@ -6,9 +6,21 @@
 #include "compression/codec_bench.h"
 #include "compression/learned/learned_codec.h"
 #include "core/model_paths.h"
+#include "core/setting_json.h"
 #include "perception/train/feature_maps.h"
 
 namespace v2v::perception {
+
+std::vector<Setting> CodecBenchRunSettings(CodecBenchRunOptions& o) {
+  return {
+      Setting("snippets", "--snippets", "test snippets", &o.snippets).Range(1, 1e6),
+      Setting("frame_stride", "--frame-stride", "frames between samples", &o.frame_stride).Range(1, 1e6),
+      Setting("weights", "--weights", "pretrained network (model.pt)", &o.weights),
+      Setting("codec_weights", "--codec-weights", "learned codec (model.pt); skipped if missing", &o.codec_weights),
+      Setting("link_mbps", "--link-mbps", "link rate for the air-time column", &o.link_mbps).Range(1e-6, 1e6),
+      Setting("dump_dir", "--dump-dir", "also write each codec's first message (NAME.v2vb) here", &o.dump_dir),
+  };
+}
 
 StatusOr<nlohmann::json> RunCodecBench(const sim::SimConfig& c, const BevGrid& g, const CodecBenchRunOptions& o) {
   if (!std::filesystem::exists(ResolveModelPath(o.weights))) return NotFoundError("weights not found: " + o.weights);
@@ -38,6 +50,8 @@ StatusOr<nlohmann::json> RunCodecBench(const sim::SimConfig& c, const BevGrid& g
   so.progress = o.progress;
   V2V_ASSIGN_OR_RETURN(nlohmann::json j, compression::BenchCodecSuite(codecs, maps, sweeps, so));
   j["split"] = "test";
+  CodecBenchRunOptions settings_of = o;  // the settings bind mutable fields
+  j["options"] = SettingsToJson(CodecBenchRunSettings(settings_of));
   if (learned) j["codec_weights"] = o.codec_weights;
   return j;
 }

@@ -7,7 +7,9 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "core/setting.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "sim/sim_config.h"
@@ -23,6 +25,8 @@ struct CodecBenchRunOptions {
   std::string dump_dir;  // non-empty: each codec's first message as DIR/NAME.v2vb
   std::function<void(const std::string& stage, int done, int total)> progress;
 };
+// Its settings (core/setting.h): the CLI's flags and the report's "options".
+std::vector<Setting> CodecBenchRunSettings(CodecBenchRunOptions& o);
 
 // docs/bench/codec.json without "host". NotFound when the backbone weights are missing.
 StatusOr<nlohmann::json> RunCodecBench(const sim::SimConfig& c, const BevGrid& g, const CodecBenchRunOptions& o);

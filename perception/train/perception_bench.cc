@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "core/setting_json.h"
 #include "core/stats.h"
 #include "perception/pnp_net.h"
 #include "perception/train/sample_builder.h"
@@ -96,6 +97,15 @@ StatusOr<PerceptionBenchResult> BenchPerception(const sim::SimConfig& c, const B
   return r;
 }
 
+std::vector<Setting> PerceptionBenchSettings(PerceptionBenchOptions& o) {
+  return {
+      Setting("weights", "--weights", "single-vehicle model.pt", &o.weights),
+      Setting("frames", "--frames", "real test-split frames (one per snippet)", &o.frames).Range(1, 1000),
+      Setting("reps", "--reps", "timed repetitions per frame and variant (median reported)", &o.reps).Range(1, 1000),
+      Setting("threads", "--threads", "torch threads", &o.threads).Range(1, 64),
+  };
+}
+
 BenchReport ReportPerceptionBench(const PerceptionBenchResult& r, const PerceptionBenchOptions& o) {
   const double total = r.ms_voxelize + r.ms_backbone_sparse + r.ms_head + r.ms_decode;
   const double ratio = r.ms_backbone_sparse / std::max(1e-9, r.ms_backbone_dense);
@@ -108,7 +118,9 @@ BenchReport ReportPerceptionBench(const PerceptionBenchResult& r, const Percepti
                 "max |z difference| %.2g\n",
                 r.frames, r.reps, r.threads, 100 * r.input_density, r.ms_voxelize, r.ms_backbone_sparse, r.ms_head, r.ms_decode, total,
                 r.ms_backbone_dense, r.ms_backbone_sparse, ratio, r.ms_first_layer_dense, r.ms_first_layer_sparse, r.max_abs_z_difference);
+  PerceptionBenchOptions settings_of = o;  // the settings bind mutable fields
   const nlohmann::json j{{"frames", r.frames}, {"reps", r.reps}, {"threads", r.threads}, {"weights", o.weights},
+                         {"options", SettingsToJson(PerceptionBenchSettings(settings_of))},
                          {"input_density", r.input_density},
                          {"ms", {{"voxelize", r.ms_voxelize}, {"backbone", r.ms_backbone_sparse}, {"output_network", r.ms_head},
                                  {"decode", r.ms_decode}, {"inference", total}}},

@@ -5,8 +5,10 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/bench_report.h"
+#include "core/setting.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
 #include "sim/sim_config.h"
@@ -19,6 +21,9 @@ struct PerceptionBenchOptions {
   int reps = 5;      // timed repetitions per frame and variant
   int threads = 1;
 };
+
+// Its settings (core/setting.h): the CLI's flags and the report's "options".
+std::vector<Setting> PerceptionBenchSettings(PerceptionBenchOptions& o);
 
 struct PerceptionBenchResult {
   int frames = 0, reps = 0, threads = 1;

@@ -1,6 +1,7 @@
 #include "runtime/bench/transport_bench.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 
 #include "core/number_list.h"
@@ -69,8 +70,19 @@ StatusOr<BenchReport> BenchTransport(const TransportBenchOptions& o, const Probe
   return BenchReport{j.dump(2), t};
 }
 
+std::vector<Setting> TransportBenchSettings(TransportBenchOptions& o, bool security) {
+  std::vector<Setting> s = {Setting("frames", "--frames", "frames per run (10 Hz)", &o.frames).Range(5, 10000)};
+  if (!security) return s;
+  s.push_back(Setting("repeats", "--repeats", "alternating plain/secure runs per vendor and size", &o.repeats).Range(1, 100));
+  s.push_back(Setting("pki", "--pki", "fleet PKI directory (made if missing)", &o.pki));
+  return s;
+}
+
 StatusOr<BenchReport> BenchSecurity(const TransportBenchOptions& o, const ProbePeerCommand& peer,
                                              const std::function<void(int, int)>& progress) {
+  // Two vehicles' identities (the probe's writer and reader) in the fleet's PKI layout.
+  if (!o.pki_script.empty() && std::system(("bash '" + o.pki_script + "' '" + o.pki + "' 2 >/dev/null").c_str()) != 0)
+    return FailedPreconditionError("cannot make the fleet PKI with " + o.pki_script);
   json results = json::array();
   std::string t = "| vendor | frame | mode | median ms | p99 ms | loss | writer CPU ms/frame | reader CPU ms/frame | "
                   "latency ratio | CPU ratio |\n|---|---|---|---|---|---|---|---|---|---|\n";

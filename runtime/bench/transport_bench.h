@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/bench_report.h"
+#include "core/setting.h"
 #include "core/status.h"
 #include "runtime/bench/transport_probe.h"
 
@@ -18,9 +19,13 @@ struct TransportBenchOptions {
   std::vector<size_t> sizes{30'000, 300'000, 1'000'000, 3'000'000};
   int frames = 50;      // per run, at 10 Hz
   int repeats = 1;      // security: alternating plain / secure runs per vendor and size
-  std::string pki;      // security: the fleet PKI (made by the caller)
+  std::string pki;         // security: the fleet PKI directory
+  std::string pki_script;  // security: deploy/security/make_fleet_pki.sh, run on `pki` first ("" = the PKI exists)
   std::string topic_prefix = "bench";  // runs' topics: <prefix>_<vendor>_<size>_...
 };
+// --frames, --repeats (security), --pki (security) (core/setting.h); the sizes are a list
+// the CLI parses (ParseFrameSizes).
+std::vector<Setting> TransportBenchSettings(TransportBenchOptions& o, bool security);
 
 // "30000,300000" -> sizes; each in 1..4 MiB.
 StatusOr<std::vector<size_t>> ParseFrameSizes(const std::string& text);
