@@ -25,14 +25,23 @@ void AddSettingOptions(CLI::App* cmd, const std::vector<Setting>& settings) {
                   *field = *ids;
                 },
                 s.help);
+          } else if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
+            return cmd->add_option(s.flag, *field, s.help)->delimiter(',');  // "3,6,12" or repeated
           } else {
             return cmd->add_option(s.flag, *field, s.help);
           }
         },
         s.field);
-    if (!s.has_unset && !std::holds_alternative<bool*>(s.field) && !std::holds_alternative<std::vector<uint32_t>*>(s.field) &&
-        !std::holds_alternative<std::vector<std::string>*>(s.field))
-      opt->capture_default_str();
+    const bool empty_list = std::visit(
+        [](auto* field) {
+          using T = std::remove_pointer_t<decltype(field)>;
+          if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>> ||
+                        std::is_same_v<T, std::vector<uint32_t>>)
+            return field->empty();
+          return false;
+        },
+        s.field);
+    if (!s.has_unset && !std::holds_alternative<bool*>(s.field) && !empty_list) opt->capture_default_str();
     if (s.path == Setting::Path::kExistingFile) opt->check(CLI::ExistingFile);
     if (s.path == Setting::Path::kExistingDirectory) opt->check(CLI::ExistingDirectory);
     switch (s.values) {

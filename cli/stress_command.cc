@@ -53,15 +53,7 @@ void AddStressCommand(CLI::App& app, const GlobalOptions& g) {
   a->sweep.fleet.out = "out/stress";
   AddSettingOptions(cmd, OnlySettings(vehicle::FleetSettings(a->sweep.fleet),
                                       {"seed", "sdvs", "first_frame", "frames", "time_scale", "dds", "out", "topic_suffix"}));
-  cmd->add_option("--methods", a->sweep.methods, "methods to sweep")->capture_default_str()->delimiter(',')
-      ->check(CLI::IsMember(aggregation::MethodNames()));
-  cmd->add_option("--axis", a->sweep.axis, "what to sweep: rate (flat Mbps), range (m), fragment-loss, sdvs, window (ms), "
-                                     "jitter (ms), codec-lambda (learned codec models of --lambda-models)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"rate", "range", "fragment-loss", "sdvs", "window", "jitter", "codec-lambda"}));
-  cmd->add_option("--lambda-models", a->sweep.lambda_models, "directory whose manifest.json maps lambda to codec models")
-      ->capture_default_str();
-  cmd->add_option("--values", a->sweep.values, "the axis values")->capture_default_str()->delimiter(',')->check(CLI::Range(0.0, 2000.0));
+  AddSettingOptions(cmd, vehicle::StressSettings(a->sweep));
   // The link's settings the axes do not sweep (each axis overrides its own).
   AddSettingOptions(cmd, OnlySettings(vehicle::LinkSettings(a->sweep.fleet.link), {"rate_mbps", "window_ms", "fragment_loss", "range_m"}));
   cmd->add_flag("--from-reports", a->from_reports, "do not run: rebuild stress.json, the table and plots from the reports in --out");

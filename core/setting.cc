@@ -83,17 +83,28 @@ std::string Setting::Error(const std::string& prefix) const {
     case Values::kAny:
       return "";
     case Values::kRange: {
-      if (!NumberOf(field, &v) || (v >= lo && v <= hi)) return "";
-      std::ostringstream s;
-      s << name << " must be in [" << lo << ", " << hi << "], got " << v;
-      return s.str();
+      std::vector<double> numbers;
+      if (auto* list = std::get_if<std::vector<double>*>(&field)) numbers = **list;
+      else if (NumberOf(field, &v)) numbers = {v};
+      for (double x : numbers) {
+        if (x >= lo && x <= hi) continue;
+        std::ostringstream s;
+        s << name << " must be in [" << lo << ", " << hi << "], got " << x;
+        return s.str();
+      }
+      return "";
     }
     case Values::kOneOf: {
-      const std::string& value = *std::get<std::string*>(field);
-      if (std::find(one_of.begin(), one_of.end(), value) != one_of.end()) return "";
-      std::string list;
-      for (const std::string& o : one_of) list += (list.empty() ? "" : ", ") + o;
-      return name + " must be one of " + list + ", got '" + value + "'";
+      std::vector<std::string> values;
+      if (auto* list = std::get_if<std::vector<std::string>*>(&field)) values = **list;
+      else values = {*std::get<std::string*>(field)};
+      for (const std::string& value : values) {
+        if (std::find(one_of.begin(), one_of.end(), value) != one_of.end()) continue;
+        std::string names;
+        for (const std::string& o : one_of) names += (names.empty() ? "" : ", ") + o;
+        return name + " must be one of " + names + ", got '" + value + "'";
+      }
+      return "";
     }
     case Values::kChecked: {
       const std::string e = check(*std::get<std::string*>(field));

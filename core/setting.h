@@ -17,8 +17,10 @@
 namespace v2v {
 
 struct Setting {
+  // Lists: a range applies to each number of a std::vector<double>, one-of to each string of
+  // a std::vector<std::string>.
   using Field = std::variant<bool*, int*, uint32_t*, uint64_t*, int64_t*, float*, double*, std::string*, std::vector<uint32_t>*,
-                             std::vector<std::string>*>;
+                             std::vector<double>*, std::vector<std::string>*>;
   enum class Values { kAny, kRange, kOneOf, kChecked };
   // "" or why `value` is not valid (Values::kChecked strings).
   using StringCheck = std::string (*)(const std::string& value);

@@ -6,6 +6,7 @@
 
 #include "core/atomic_file.h"
 #include "core/model_paths.h"
+#include "core/setting_json.h"
 #include "perception/line_plot.h"
 #include "runtime/fleet/fleet_run_summary.h"
 
@@ -46,6 +47,21 @@ std::string PointName(const std::string& axis, const std::string& method, double
 
 }  // namespace
 
+std::vector<Setting> StressSettings(StressSweepOptions& o) {
+  std::vector<std::string> axes;
+  for (const StressAxis& a : kStressAxes) axes.push_back(a.name);
+  return {
+      Setting("methods", "--methods", "methods to sweep", &o.methods).OneOf(aggregation::MethodNames()),
+      Setting("axis", "--axis",
+              "what to sweep: rate (flat Mbps), range (m), fragment-loss, sdvs, window (ms), jitter (ms), codec-lambda (learned codec "
+              "models of --lambda-models)",
+              &o.axis)
+          .OneOf(axes),
+      Setting("values", "--values", "the axis values", &o.values).Range(0, 2000),
+      Setting("lambda_models", "--lambda-models", "directory whose manifest.json maps lambda to codec models", &o.lambda_models),
+  };
+}
+
 StatusOr<FleetSpec> StressPointSpec(const StressSweepOptions& o, const std::string& method, double value, int index) {
   if (FindAxis(o.axis) == nullptr) return InvalidArgumentError("unknown --axis " + o.axis);
   FleetSpec f = o.fleet;
@@ -66,6 +82,8 @@ StatusOr<FleetSpec> StressPointSpec(const StressSweepOptions& o, const std::stri
 }
 
 StatusOr<std::string> RunStressSweep(const StressSweepOptions& o, const StressFleetRunner& run) {
+  StressSweepOptions checked = o;  // the settings bind mutable fields
+  if (const std::string e = FirstSettingError(StressSettings(checked)); !e.empty()) return InvalidArgumentError("stress: " + e);
   const StressAxis* ax = FindAxis(o.axis);
   if (ax == nullptr) return InvalidArgumentError("unknown --axis " + o.axis);
   const fs::path root = o.fleet.out;
@@ -106,8 +124,11 @@ StatusOr<std::string> RunStressSweep(const StressSweepOptions& o, const StressFl
     delivered.push_back(ds);
     ap.push_back(as);
   }
+  StressSweepOptions settings_of = o;  // the settings bind mutable fields
   const nlohmann::json j{{"axis", o.axis}, {"sdvs", o.fleet.sdvs}, {"frames", o.fleet.frames}, {"time_scale", o.fleet.time_scale},
-                         {"seed", o.fleet.seed}, {"dds", o.fleet.dds}, {"points", points}};
+                         {"seed", o.fleet.seed}, {"dds", o.fleet.dds}, {"points", points},
+                         {"options", SettingsToJson(StressSettings(settings_of))},
+                         {"fleet", nlohmann::json::parse(FleetSpecToJson(o.fleet))}};
   V2V_RETURN_IF_ERROR(WriteFileAtomically((root / "stress.json").string(), j.dump(2) + "\n"));
   V2V_RETURN_IF_ERROR(WriteFileAtomically((root / "stress.md").string(), md.str()));
   const std::string n = o.axis == "sdvs" ? std::string("") : std::to_string(o.fleet.sdvs) + " SDVs: ";

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/setting.h"
 #include "core/status.h"
 #include "vehicle/fleet_run.h"
 
@@ -35,6 +36,9 @@ struct StressSweepOptions {
   std::string lambda_models = "deploy/models/codec_sweep";  // axis codec-lambda: manifest.json maps lambda to models
   std::string run_tag;  // made part of each point's topic suffix (isolates concurrent sweeps)
 };
+
+// --methods, --axis, --values, --lambda-models (core/setting.h): the CLI's flags and stress.json's "options".
+std::vector<Setting> StressSettings(StressSweepOptions& o);
 
 // One point's fleet: `method` at `value` of the axis on the radio link, its own out directory
 // (ROOT/<method>_<value><unit>) and topics. Errors: unknown axis; codec-lambda without a model.

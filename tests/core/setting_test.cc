@@ -20,6 +20,8 @@ struct Options {
   std::string name = "a";
   std::vector<uint32_t> ids = {1, 2};
   std::vector<std::string> faults;
+  std::vector<double> levels = {0.5};
+  std::vector<std::string> kinds = {"a"};
 };
 
 std::string NoSpaces(const std::string& v) { return v.find(' ') == std::string::npos ? "" : "no spaces, got '" + v + "'"; }
@@ -34,7 +36,9 @@ std::vector<Setting> SettingsOf(Options& o) {
           Setting("rate", "--rate", "a rate", &o.rate).Range(0.5, 4).Unset(-1),
           Setting("name", "--name", "a name", &o.name).Checked(NoSpaces),
           Setting("ids", "--ids", "ids", &o.ids),
-          Setting("faults", "--fault", "faults", &o.faults)};
+          Setting("faults", "--fault", "faults", &o.faults),
+          Setting("levels", "--levels", "levels", &o.levels).Range(0, 1),
+          Setting("kinds", "--kinds", "kinds", &o.kinds).OneOf({"a", "b"})};
 }
 
 TEST(SettingTest, EveryFieldTypeRoundTripsThroughJson) {
@@ -49,6 +53,8 @@ TEST(SettingTest, EveryFieldTypeRoundTripsThroughJson) {
   o.name = "b_c";
   o.ids = {};
   o.faults = {"1:2", "3:4:5"};
+  o.levels = {0.25, 1};
+  o.kinds = {};
   const nlohmann::ordered_json j = SettingsToJson(SettingsOf(o));
   Options back;
   ASSERT_TRUE(ReadSettings(nlohmann::json::parse(j.dump()), "test", "", SettingsOf(back)).ok());
@@ -94,6 +100,12 @@ TEST(SettingTest, RangesChecksAndUnsetValues) {
   o.rate = 1;
   o.name = "a b";
   EXPECT_EQ(FirstSettingError(SettingsOf(o)), "name: no spaces, got 'a b'");
+  o.name = "ab";
+  o.levels = {0, 1, 1.5};
+  EXPECT_EQ(FirstSettingError(SettingsOf(o)), "levels must be in [0, 1], got 1.5") << "each number of a list";
+  o.levels = {};
+  o.kinds = {"b", "c"};
+  EXPECT_EQ(FirstSettingError(SettingsOf(o)), "kinds must be one of a, b, got 'c'") << "each string of a list";
   EXPECT_EQ(OnlySettings(SettingsOf(o), {"gain", "count"}).size(), 2u);
   EXPECT_EQ(OnlySettings(SettingsOf(o), {"gain", "count"})[0].key, std::string("count")) << "in the list's order";
   EXPECT_EQ(WithoutSettings(SettingsOf(o), {"gain"}).size(), SettingsOf(o).size() - 1);

@@ -74,6 +74,8 @@ TEST(StressSweepTest, TheSweepTabulatesAndPlotsEveryPoint) {
   ASSERT_EQ(j["points"].size(), 4u);
   EXPECT_DOUBLE_EQ(j["points"][1]["ap70"].get<double>(), 10);
   EXPECT_EQ(j["points"][1]["report"], "output_10Mbps/report.json");
+  EXPECT_EQ(j["options"]["methods"], (std::vector<std::string>{"output", "v2vnet+codec"})) << "the sweep records its settings";
+  EXPECT_EQ(j["fleet"]["out"], o.fleet.out) << "and its fleets' base spec";
   EXPECT_GT(fs::file_size(fs::path(o.fleet.out) / "stress_ap.png"), 1000u);
   EXPECT_GT(fs::file_size(fs::path(o.fleet.out) / "stress_delivered.png"), 1000u);
 }
@@ -87,6 +89,13 @@ TEST(StressSweepTest, ARunnerErrorOrABadReportEndsTheSweep) {
   auto bad = RunStressSweep(o, [](const FleetSpec&, int, int) -> StatusOr<nlohmann::json> { return nlohmann::json::array(); });
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
   EXPECT_FALSE(fs::exists(fs::path(o.fleet.out) / "stress.json"));
+  o.values = {1, 2001};
+  auto out_of_range = RunStressSweep(o, [](const FleetSpec&, int, int) -> StatusOr<nlohmann::json> { return nlohmann::json::object(); });
+  EXPECT_NE(out_of_range.status().message().find("values must be in [0, 2000], got 2001"), std::string::npos) << out_of_range.status();
+  o.values = {1};
+  o.methods = {"output", "telepathy"};
+  auto unknown = RunStressSweep(o, [](const FleetSpec&, int, int) -> StatusOr<nlohmann::json> { return nlohmann::json::object(); });
+  EXPECT_NE(unknown.status().message().find("got 'telepathy'"), std::string::npos) << unknown.status();
 }
 
 }  // namespace
