@@ -1,5 +1,6 @@
 #include "aggregation/method.h"
 
+#include <algorithm>
 #include <iterator>
 
 #include "sim/random.h"
@@ -17,6 +18,23 @@ std::string MethodNameList() {
 std::vector<std::string> MethodNames() {
   std::vector<std::string> names;
   for (const MethodInfo& m : kMethods) names.push_back(m.name);
+  return names;
+}
+
+StatusOr<std::vector<std::string>> ParseMethodList(const std::string& text) {
+  if (text == "all") return std::vector<std::string>{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
+  std::vector<std::string> names;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t end = std::min(text.find(',', start), text.size());
+    const std::string name = text.substr(start, end - start);
+    if (!name.empty()) {
+      V2V_RETURN_IF_ERROR(ParseMethod(name).status());
+      names.push_back(name);
+    }
+    start = end + 1;
+  }
+  if (names.empty()) return InvalidArgumentError("no method in '" + text + "' (" + MethodNameList() + ", or all)");
   return names;
 }
 

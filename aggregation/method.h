@@ -43,6 +43,9 @@ StatusOr<Method> ParseMethod(const std::string& name);
 std::string MethodNameList();
 // {"nofusion", "output", ...}, in kMethods' order (valid values of a method option).
 std::vector<std::string> MethodNames();
+// "output,v2vnet" -> {"output", "v2vnet"}, each a method name; "all" -> the Table 1 methods
+// (nofusion, output, lidar, v2vnet, v2vnet+codec). InvalidArgument names an unknown one.
+StatusOr<std::vector<std::string>> ParseMethodList(const std::string& text);
 // Whether the method fuses (or, for mixed, a vehicle of it sends or decodes) `part`.
 bool Uses(Method m, Method part);
 

@@ -20,7 +20,7 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
            [&g](sim::SimBenchOptions o, const std::string& out) {
              StagedProgress bar;
              o.progress = [&](const std::string& stage, int done, int total) { bar.Update(stage, done, total); };
-             auto r = sim::RunSimBench(LoadSimConfigOrThrow(g), o);
+             auto r = sim::RunSimBench(LoadConfigOrThrow(g).sim, o);
              bar.Finish();
              Check(r.status());
              EmitBenchReport(*r, sim::SimBenchTable(*r), out, DescribeHostCpu(), 2);
@@ -30,7 +30,8 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
   AddBenchSubcommand(bench, "fusion", "V2VNet at the receiver on one core: aggregation of 0..6 real feature maps + output network, vs No Fusion",
            &aggregation::FusionBenchSettings, "docs/bench/fusion.json", [&g](const aggregation::FusionBenchOptions& o, const std::string& out) {
              for (const std::string& w : {o.backbone_weights, o.fusion_weights, o.compare_weights}) NeedWeights(w);
-             auto r = aggregation::BenchFusion(LoadSimConfigOrThrow(g), LoadGridOrThrow(g), o);
+             const vehicle::ExperimentConfig c = LoadConfigOrThrow(g);
+             auto r = aggregation::BenchFusion(c.sim, c.grid, o);
              Check(r.status());
              EmitBenchReport(aggregation::ReportFusionBench(*r, o), out);
            });
@@ -38,7 +39,8 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
            &perception::PerceptionBenchSettings, "docs/bench/perception.json",
            [&g](const perception::PerceptionBenchOptions& o, const std::string& out) {
              NeedWeights(o.weights);
-             auto r = perception::BenchPerception(LoadSimConfigOrThrow(g), LoadGridOrThrow(g), o);
+             const vehicle::ExperimentConfig c = LoadConfigOrThrow(g);
+             auto r = perception::BenchPerception(c.sim, c.grid, o);
              Check(r.status());
              EmitBenchReport(perception::ReportPerceptionBench(*r, o), out);
            });
@@ -54,8 +56,8 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
     auto m = aggregation::ParseMethod(*method);
     Check(m.status());
     o->method = *m;
-    const sim::SimConfig c = LoadSimConfigOrThrow(g);
-    const auto r = WithProgress("bench vehicle " + *method, [&](auto progress) { return vehicle::BenchVehicle(c, LoadGridOrThrow(g), *o, progress); });
+    const vehicle::ExperimentConfig c = LoadConfigOrThrow(g);
+    const auto r = WithProgress("bench vehicle " + *method, [&](auto progress) { return vehicle::BenchVehicle(c.sim, c.grid, *o, progress); });
     EmitBenchReport(vehicle::ReportVehicleBench(r, *o), *out, r.host);
   });
 }

@@ -60,7 +60,8 @@ void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g) {
                      &perception::CodecBenchRunSettings, "docs/bench/codec.json", [&g](perception::CodecBenchRunOptions o, const std::string& out) {
                        StagedProgress bar;
                        o.progress = [&](const std::string& stage, int done, int total) { bar.Update(stage, done, total); };
-                       auto j = perception::RunCodecBench(LoadSimConfigOrThrow(g), LoadGridOrThrow(g), o);
+                       const vehicle::ExperimentConfig c = LoadConfigOrThrow(g);
+                       auto j = perception::RunCodecBench(c.sim, c.grid, o);
                        bar.Finish();
                        Check(j.status());
                        EmitBenchReport(*j, compression::CodecSuiteTable(*j), out);

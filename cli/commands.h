@@ -9,9 +9,8 @@
 #include <string>
 
 #include "core/status.h"
-#include "perception/bev_grid.h"
 #include "sim/dataset.h"
-#include "sim/sim_config.h"
+#include "vehicle/experiment_config.h"
 
 namespace v2v::runtime {
 class VehicleNode;
@@ -33,11 +32,9 @@ struct GlobalOptions {
   std::string config_path;  // empty: built-in defaults (== deploy/configs/default.json)
 };
 
-// The sim section of the config named by --config (or the defaults).
-sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g);
-// The BEV grid its "perception" section selects (perception/grid_config.h; default grid
-// without a config or section).
-perception::BevGrid LoadGridOrThrow(const GlobalOptions& g);
+// The config named by --config (or the defaults): its sim section and the BEV grid its
+// "perception" section selects (vehicle/experiment_config.h), checked before any work.
+vehicle::ExperimentConfig LoadConfigOrThrow(const GlobalOptions& g);
 
 // From now on SIGINT and SIGTERM set the returned flag and stop the node set with
 // SetNodeToStop (if any) — long commands end cleanly, writing what they have.
@@ -52,18 +49,18 @@ std::string SelfBinary();
 // Throws unless the weights at `path` (resolved as core/model_paths.h does) exist; "" passes.
 void NeedWeights(const std::string& path);
 
+// Each in its own file: sim, node + fleet (runtime_commands.cc), stress, score, replay, train,
+// eval, bench (bench_command.cc; its transport/security and codec subcommands, with inspect
+// and plot, in bench_transport.cc and codec_commands.cc).
 void AddSimCommand(CLI::App& app, const GlobalOptions& g);
-void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
 void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g);
-// `v2v stress`: fleets swept over the channel rate (cli/stress_command.cc).
 void AddStressCommand(CLI::App& app, const GlobalOptions& g);
-void AddBenchTransportCommands(CLI::App* bench);
-// `v2v inspect` and `v2v bench codec`.
-void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g);
 void AddScoreCommand(CLI::App& app);
-// `v2v replay` (cli/replay_command.cc).
 void AddReplayCommand(CLI::App& app);
 void AddTrainCommand(CLI::App& app, const GlobalOptions& g);
 void AddEvalCommand(CLI::App& app, const GlobalOptions& g);
+void AddBenchCommand(CLI::App& app, const GlobalOptions& g);
+void AddBenchTransportCommands(CLI::App* bench);
+void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g);
 
 }  // namespace v2v::cli

@@ -3,7 +3,6 @@
 // methods through aggregation/train/fusion_eval.h, the studies through fusion_study.h.
 #include <cstdio>
 #include <memory>
-#include <sstream>
 
 #include "aggregation/method_settings.h"
 #include "aggregation/train/eval_settings.h"
@@ -32,7 +31,8 @@ void RunNoFusion(const GlobalOptions& g, EvalArgs& a) {
   o.snippets = a.fusion.snippets, o.frame_stride = a.fusion.frame_stride, o.threads = a.fusion.threads;
   NeedWeights(o.weights);
   if (o.codec_weights.empty()) o.codec_weights = "deploy/models/codec/model.pt";  // the pretrained backbone's codec
-  const auto r = WithProgress("eval", [&](auto p) { return perception::EvaluateNoFusion(LoadSimConfigOrThrow(g), LoadGridOrThrow(g), o, p); });
+  const vehicle::ExperimentConfig c = LoadConfigOrThrow(g);
+  const auto r = WithProgress("eval", [&](auto p) { return perception::EvaluateNoFusion(c.sim, c.grid, o, p); });
   std::printf("%s", perception::NoFusionEvalSummary(r, o).c_str());
   if (!a.out.json.empty()) Check(WriteFileAtomically(a.out.json, perception::NoFusionEvalJson(r, o) + "\n"));
   if (!a.out.plot.empty()) Check(perception::WritePrCurvePng({{"IoU 0.5", &r.all.ap50}, {"IoU 0.7", &r.all.ap70}}, a.out.plot));
@@ -44,37 +44,23 @@ void RunFusion(const GlobalOptions& g, EvalArgs& a) {
   o.split = a.nofusion.split;
   if (!a.nofusion.codec_weights.empty()) o.codec_weights = a.nofusion.codec_weights;
   NeedWeights(o.backbone_weights);
-  const sim::SimConfig config = LoadSimConfigOrThrow(g);
-  const perception::BevGrid grid = LoadGridOrThrow(g);
-  auto evaluate = [&](const aggregation::FusionEvalOptions& run, const std::string& label) {
-    return WithProgress(label, [&](auto p) { return aggregation::EvaluateFusion(config, grid, run, p); });
-  };
   if (a.study.empty()) {
-    o.methods.clear();
-    std::stringstream list(a.method == "all" ? "nofusion,output,lidar,v2vnet,v2vnet+codec" : a.method);
-    for (std::string m; std::getline(list, m, ',');)
-      if (!m.empty()) o.methods.push_back(m);
-    auto report = aggregation::ReportFusionEval(evaluate(o, "eval"), o, a.out);
-    Check(report.status());
-    std::printf("%s", report->c_str());
-    return;
+    auto methods = aggregation::ParseMethodList(a.method);
+    Check(methods.status());
+    o.methods = *methods;
   }
-  auto plan = aggregation::PlanStudy(a.study, o);
-  Check(plan.status());
-  const bool single = plan->runs.size() == 1;
-  if (!single && (!a.out.json.empty() || !a.out.plot.empty() || !a.out.dump_dir.empty()))
-    throw CommandError("--out, --plot and --dump-scoring are for one evaluation; the " + a.study + " study writes " + a.study_dir + "/" +
-                       a.study + ".{json,md,png}");
-  auto md = aggregation::RunStudy(*plan, [&](const aggregation::StudyRun& run) -> StatusOr<aggregation::FusionEvalResult> {
-    aggregation::FusionEvalResult r = evaluate(run.options, run.label);
-    if (!single) std::printf("%s:\n%s", run.label.c_str(), aggregation::FusionEvalTable(r).c_str());
-    if (!single) return r;
-    V2V_ASSIGN_OR_RETURN(const std::string report, aggregation::ReportFusionEval(r, run.options, a.out));
-    std::printf("%s", report.c_str());
-    return r;
-  }, a.study_dir);
-  Check(md.status());
-  std::printf("%s\nwrote %s/%s.{json,md,png}\n", md->c_str(), a.study_dir.c_str(), a.study.c_str());
+  const vehicle::ExperimentConfig c = LoadConfigOrThrow(g);
+  auto text = aggregation::EvaluateOrStudy(
+      a.study, o, a.out, a.study_dir,
+      [&](const aggregation::FusionEvalOptions& run, const std::string& label) {
+        ProgressBar bar(label);
+        auto r = aggregation::EvaluateFusion(c.sim, c.grid, run, [&](int done, int total) { bar.Update(done, total); });
+        bar.Finish();
+        return r;
+      },
+      [](const std::string& t) { std::printf("%s", t.c_str()); });
+  Check(text.status());
+  std::printf("%s", text->c_str());
 }
 
 }  // namespace

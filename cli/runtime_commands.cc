@@ -26,6 +26,7 @@ vehicle::NodeSpec SpecOfFlags(const GlobalOptions& g, const NodeFlags& f, CLI::A
     RequireOnlySpec(cmd, g, f.spec_file, s->config);
     return *s;
   }
+  if (cmd->count("--id") == 0) throw CommandError("--id is required (or --spec FILE)");
   vehicle::NodeSpec s = f.spec;
   s.config = g.config_path;
   auto footprint = vehicle::ParseFootprint(f.footprint);
@@ -36,7 +37,6 @@ vehicle::NodeSpec SpecOfFlags(const GlobalOptions& g, const NodeFlags& f, CLI::A
       if (cmd->count(opt) > 0) throw CommandError(std::string(opt) + " does not apply to --sensor dds (a live sensor runs on the wall clock)");
     if (cmd->count("--frames") == 0) s.frames = 0;  // until SIGTERM
   }
-  if (s.sensor == "recording" && s.recording.empty()) throw CommandError("--sensor recording needs --recording DIR (`v2v sim record-sweeps` writes one)");
   return s;
 }
 
@@ -65,10 +65,7 @@ void AddRuntimeCommands(CLI::App& app, const GlobalOptions& g) {
     AddSettingOptions(cmd, vehicle::LinkSettings(a->link));
     cmd->add_option("--footprint", flags->footprint, "--sensor dds: the vehicle's own box, LENGTHxWIDTH metres (its fusion ignores it)")
         ->capture_default_str();
-    cmd->callback([&g, flags, cmd] {
-      if (flags->spec_file.empty() && cmd->count("--id") == 0) throw CommandError("--id is required (or --spec FILE)");
-      RunNode(g, *flags, cmd);
-    });
+    cmd->callback([&g, flags, cmd] { RunNode(g, *flags, cmd); });
   }
   {
     auto* cmd = app.add_subcommand("fleet", "run N SDV processes on one host, score them online, and report");

@@ -13,22 +13,6 @@
 #include "vehicle/recorded_score.h"
 
 namespace v2v::cli {
-namespace {
-
-// `files` scored; with `against`, also paired with that run's recordings (files - against).
-void ScoreRecordings(const std::vector<std::string>& files, const std::vector<std::string>& against, int resamples,
-                     const std::string& json_path, double min_score) {
-  if (min_score > 0) throw CommandError("score --mcap scores every box, as the fleet does (--min-score does not apply)");
-  std::vector<std::string> warnings;
-  auto r = vehicle::ScoreRecordedRun(files, against, resamples, &warnings);
-  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  Check(r.status());
-  std::cout << r->text;
-  if (!json_path.empty()) Check(WriteFileAtomically(json_path, r->json + "\n"));
-}
-
-}  // namespace
-
 void AddScoreCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("score", "score detections against ground truth: AP@0.5/0.7, l2 at 1/2/3 s, TCR");
   struct Args {
@@ -54,15 +38,24 @@ void AddScoreCommand(CLI::App& app) {
   cmd->add_option("--min-score", a->min_score, "drop detections scoring below this first (score at a fixed threshold)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->callback([a] {
-    if (!a->mcap.empty()) return ScoreRecordings(a->mcap, a->against, a->resamples, a->json, a->min_score);
-    if (a->gt.empty() || a->det.empty()) throw CommandError("score: give --gt and --det, or --mcap");
-    auto frames = perception::LoadScoringFiles(a->gt, a->det);
-    Check(frames.status());
-    const perception::Metrics m = perception::Evaluate(perception::DropBelowScore(*std::move(frames), a->min_score));
-    std::cout << perception::MetricsTable(m);
-    if (!a->json.empty()) Check(WriteFileAtomically(a->json, perception::MetricsToJson(m) + "\n"));
-    if (!a->plot.empty())
-      Check(perception::WritePrCurvePng({{"IoU 0.5", &m.ap50}, {"IoU 0.7", &m.ap70}}, a->plot));
+    std::string text, json;
+    if (!a->mcap.empty()) {  // the run's recordings; with --against, paired with that run's
+      if (a->min_score > 0) throw CommandError("score --mcap scores every box, as the fleet does (--min-score does not apply)");
+      std::vector<std::string> warnings;
+      auto r = vehicle::ScoreRecordedRun(a->mcap, a->against, a->resamples, &warnings);
+      for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+      Check(r.status());
+      text = r->text, json = r->json;
+    } else {
+      if (a->gt.empty() || a->det.empty()) throw CommandError("score: give --gt and --det, or --mcap");
+      auto frames = perception::LoadScoringFiles(a->gt, a->det);
+      Check(frames.status());
+      const perception::Metrics m = perception::Evaluate(perception::DropBelowScore(*std::move(frames), a->min_score));
+      text = perception::MetricsTable(m), json = perception::MetricsToJson(m);
+      if (!a->plot.empty()) Check(perception::WritePrCurvePng({{"IoU 0.5", &m.ap50}, {"IoU 0.7", &m.ap70}}, a->plot));
+    }
+    std::cout << text;
+    if (!a->json.empty()) Check(WriteFileAtomically(a->json, json + "\n"));
   });
 }
 

@@ -3,13 +3,11 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "cli/progress_bar.h"
 #include "cli/setting_options.h"
 #include "core/atomic_file.h"
-#include "perception/grid_config.h"
 #include "sim/bev_render.h"
 #include "sim/dataset.h"
 #include "sim/dataset_stats.h"
@@ -19,17 +17,10 @@
 
 namespace v2v::cli {
 
-// Both sections are validated here, so any command refuses a bad config before it starts work.
-sim::SimConfig LoadSimConfigOrThrow(const GlobalOptions& g) {
+vehicle::ExperimentConfig LoadConfigOrThrow(const GlobalOptions& g) {
   auto c = vehicle::LoadExperimentConfig(g.config_path);
   Check(c.status());
-  return c->sim;
-}
-
-perception::BevGrid LoadGridOrThrow(const GlobalOptions& g) {
-  auto c = vehicle::LoadExperimentConfig(g.config_path);
-  Check(c.status());
-  return c->grid;
+  return *c;
 }
 
 void AddSplitOption(CLI::App* cmd, sim::Split& split) {
@@ -42,7 +33,7 @@ void AddSplitOption(CLI::App* cmd, sim::Split& split) {
 namespace {
 
 void RunRender(const GlobalOptions& g, const sim::SdvFrameOptions& a, const std::string& out, bool ego_only_panel) {
-  const sim::SdvFrame f = WithProgress("ray casting", [&](auto progress) { return sim::CastSdvFrame(LoadSimConfigOrThrow(g), a, progress); });
+  const sim::SdvFrame f = WithProgress("ray casting", [&](auto progress) { return sim::CastSdvFrame(LoadConfigOrThrow(g).sim, a, progress); });
   sim::BevRenderOptions o;
   o.both_panels = !ego_only_panel;
   Check(sim::RenderBevPng(f.scene, f.frame, f.sweeps, out, o));
@@ -66,7 +57,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
         ->check(CLI::PositiveNumber);
     cmd->add_option("--out", *out, "index file to write")->required();
     cmd->callback([&g, split, snippets, out] {
-      const sim::SimConfig config = LoadSimConfigOrThrow(g);
+      const sim::SimConfig config = LoadConfigOrThrow(g).sim;
       ProgressBar bar("generating " + std::string(sim::SplitName(*split)));
       const sim::DatasetIndex index = sim::BuildIndex(config, *split, *snippets, [&](int d, int total) { bar.Update(d, total); });
       bar.Finish();
@@ -93,7 +84,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     AddSettingOptions(cmd, sim::DatasetStatsSettings(*o));
     cmd->add_option("--json", *json_out, "also write the statistics as JSON");
     cmd->callback([&g, o, json_out] {
-      const sim::SimConfig config = LoadSimConfigOrThrow(g);
+      const sim::SimConfig config = LoadConfigOrThrow(g).sim;
       ProgressBar bar("stats " + std::string(sim::SplitName(o->split)));
       const sim::DatasetStats st = sim::ComputeDatasetStats(config, *o, [&](int d, int total) { bar.Update(d, total); });
       bar.Finish();
@@ -108,7 +99,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     AddSettingOptions(cmd, sim::SdvFrameSettings(*a));
     cmd->add_option("--out", *out, "directory to create (must not exist or be empty)")->required();
     cmd->callback([&g, a, out] {
-      const sim::SdvFrame f = WithProgress("ray casting", [&](auto p) { return sim::CastAndExportFrame(LoadSimConfigOrThrow(g), *a, *out, p); });
+      const sim::SdvFrame f = WithProgress("ray casting", [&](auto p) { return sim::CastAndExportFrame(LoadConfigOrThrow(g).sim, *a, *out, p); });
       std::printf("wrote %zu sweeps (PCD) and labels.json to %s\n", f.sweeps.size(), std::filesystem::absolute(*out).c_str());
     });
   }
@@ -121,7 +112,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     cmd->get_option("--out")->required();
     cmd->callback([&g, a] {
       const auto r = WithProgress("record vehicle " + std::to_string(a->id), [&](auto progress) {
-        return vehicle::RecordSimSweepsTo(LoadSimConfigOrThrow(g), *a, progress);
+        return vehicle::RecordSimSweepsTo(LoadConfigOrThrow(g).sim, *a, progress);
       });
       std::printf("wrote %zu sweeps of vehicle %d (frames %d..%d, scheduled from %d) to %s/sweeps.txt\n", r.sweeps.size(), a->id,
                   a->first_frame - a->past, a->first_frame + a->frames - 1, a->first_frame, a->out.c_str());
@@ -129,11 +120,7 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
   }
   {
     auto* cmd = simcmd->add_subcommand("config", "print the resolved config, sim and perception sections (defaults merged with --config)");
-    cmd->callback([&g] {
-      nlohmann::ordered_json j = nlohmann::ordered_json::parse(sim::SimConfigToJsonText(LoadSimConfigOrThrow(g)));
-      j["perception"] = nlohmann::ordered_json::parse(perception::BevGridToConfigJson(LoadGridOrThrow(g)));
-      std::cout << j.dump(2) << "\n";
-    });
+    cmd->callback([&g] { std::cout << vehicle::ExperimentConfigToJson(LoadConfigOrThrow(g)) << "\n"; });
   }
 }
 

@@ -7,12 +7,11 @@
 #include <iostream>
 #include <memory>
 
+#include "aggregation/method_settings.h"
 #include "cli/commands.h"
 #include "cli/fleet_run.h"
-#include "aggregation/method_settings.h"
 #include "cli/setting_options.h"
 #include "vehicle/node_settings.h"
-#include "core/atomic_file.h"
 #include "vehicle/stress_sweep.h"
 
 namespace v2v::cli {
@@ -32,11 +31,7 @@ void RunStress(const GlobalOptions& g, StressArgs a) {
                 std::filesystem::path(f.out).filename().c_str());
     if (a.from_reports) std::printf("(from %s/report.json)\n", f.out.c_str());
     std::fflush(stdout);
-    if (!a.from_reports) return RunFleetOnce(g, f, stop).report;
-    auto text = ReadFile(f.out + "/report.json");
-    const nlohmann::json j = text.ok() ? nlohmann::json::parse(*text, nullptr, false) : nlohmann::json();
-    if (j.is_discarded() || !j.is_object() || !j.contains("totals")) return NotFoundError("--from-reports: no readable " + f.out + "/report.json");
-    return j;
+    return a.from_reports ? vehicle::ReadStressPointReport(f) : RunFleetOnce(g, f, stop).report;
   });
   Check(md.status());
   std::cout << "\n" << *md << "written: " << a.sweep.fleet.out << "/stress.{json,md}, stress_delivered.png, stress_ap.png\n";

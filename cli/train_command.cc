@@ -16,7 +16,8 @@ void AddTrainCommand(CLI::App& app, const GlobalOptions& g) {
   AddSettingOptions(cmd, aggregation::TrainStageSettings(*r));
   cmd->callback([&g, r] {
     StagedProgress bar;
-    auto summary = aggregation::RunTrainStage(LoadSimConfigOrThrow(g), LoadGridOrThrow(g), *r, [&](const aggregation::TrainStageProgress& p) {
+    const vehicle::ExperimentConfig c = LoadConfigOrThrow(g);
+    auto summary = aggregation::RunTrainStage(c.sim, c.grid, *r, [&](const aggregation::TrainStageProgress& p) {
       bar.Update(p.phase, p.done, p.total);
       if (!p.line.empty()) std::fprintf(stderr, "%s\n", p.line.c_str());
     });

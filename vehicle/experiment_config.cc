@@ -1,5 +1,7 @@
 #include "vehicle/experiment_config.h"
 
+#include <nlohmann/json.hpp>
+
 #include "core/atomic_file.h"
 #include "perception/grid_config.h"
 
@@ -17,6 +19,12 @@ StatusOr<ExperimentConfig> LoadExperimentConfig(const std::string& path) {
     return InvalidArgumentError(path + ": perception.grid.past_sweeps needs sim.dataset.first_frame >= past_sweeps - 1");
   e.grid = *grid;
   return e;
+}
+
+std::string ExperimentConfigToJson(const ExperimentConfig& c) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(sim::SimConfigToJsonText(c.sim));
+  j["perception"] = nlohmann::ordered_json::parse(perception::BevGridToConfigJson(c.grid));
+  return j.dump(2);
 }
 
 }  // namespace v2v::vehicle

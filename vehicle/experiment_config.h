@@ -20,5 +20,8 @@ struct ExperimentConfig {
 // Errors name the file: a missing or malformed file, a bad section, or a grid that stacks
 // more past sweeps than the dataset's first frame has.
 StatusOr<ExperimentConfig> LoadExperimentConfig(const std::string& path);
+// The resolved config as one JSON file (`v2v sim config`): its sim section and its grid as a
+// perception section; loading it gives the same config.
+std::string ExperimentConfigToJson(const ExperimentConfig& c);
 
 }  // namespace v2v::vehicle

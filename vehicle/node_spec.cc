@@ -19,7 +19,7 @@ Status ValidateNodeSpec(const NodeSpec& spec) {
     if (!e.empty()) return InvalidArgumentError("node spec: " + e);
   if (s.frames < 1 && s.sensor != "dds") return InvalidArgumentError("node spec: frames must be at least 1 (0, until stopped, is for sensor dds)");
   if (s.sensor == "recording" && s.recording.empty())
-    return InvalidArgumentError("sensor recording needs a recording directory (`v2v sim record-sweeps` writes one)");
+    return InvalidArgumentError("sensor recording needs a recording directory (--recording DIR; `v2v sim record-sweeps` writes one)");
   if (!s.secure.empty() && (s.sensor == "dds" || !s.ros2_objects.empty()))
     return InvalidArgumentError(std::string(s.sensor == "dds" ? "--sensor dds" : "--ros2-objects") +
                                 " and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");

@@ -81,6 +81,14 @@ StatusOr<FleetSpec> StressPointSpec(const StressSweepOptions& o, const std::stri
   return f;
 }
 
+StatusOr<nlohmann::json> ReadStressPointReport(const FleetSpec& point) {
+  const std::string path = point.out + "/report.json";
+  auto text = ReadFile(path);
+  const nlohmann::json j = text.ok() ? nlohmann::json::parse(*text, nullptr, false) : nlohmann::json();
+  if (j.is_discarded() || !j.is_object() || !j.contains("totals")) return NotFoundError("--from-reports: no readable " + path);
+  return j;
+}
+
 StatusOr<std::string> RunStressSweep(const StressSweepOptions& o, const StressFleetRunner& run) {
   StressSweepOptions checked = o;  // the settings bind mutable fields
   if (const std::string e = FirstSettingError(StressSettings(checked)); !e.empty()) return InvalidArgumentError("stress: " + e);

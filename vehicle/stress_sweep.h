@@ -47,6 +47,10 @@ StatusOr<FleetSpec> StressPointSpec(const StressSweepOptions& o, const std::stri
 // The report.json of one point's fleet (or an error, which ends the sweep).
 using StressFleetRunner = std::function<StatusOr<nlohmann::json>(const FleetSpec& fleet, int index, int total)>;
 
+// The report an earlier sweep's point left in OUT/report.json (`v2v stress --from-reports`):
+// NotFound unless it is a fleet report.
+StatusOr<nlohmann::json> ReadStressPointReport(const FleetSpec& point);
+
 // Runs every method x value and writes the sweep's files; returns stress.md's table.
 StatusOr<std::string> RunStressSweep(const StressSweepOptions& o, const StressFleetRunner& run);
 

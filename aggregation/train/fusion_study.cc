@@ -229,4 +229,29 @@ StatusOr<std::string> ReportFusionEval(const FusionEvalResult& r, const FusionEv
   return s.str();
 }
 
+StatusOr<std::string> EvaluateOrStudy(const std::string& study, const FusionEvalOptions& o, const EvalOutputs& out,
+                                      const std::string& study_dir, const LabelledEvaluator& evaluate,
+                                      const std::function<void(const std::string&)>& print) {
+  if (study.empty()) {
+    V2V_ASSIGN_OR_RETURN(const FusionEvalResult r, evaluate(o, "eval"));
+    return ReportFusionEval(r, o, out);
+  }
+  V2V_ASSIGN_OR_RETURN(const StudyPlan plan, PlanStudy(study, o));
+  const bool single = plan.runs.size() == 1;
+  if (!single && (!out.json.empty() || !out.plot.empty() || !out.dump_dir.empty()))
+    return InvalidArgumentError("--out, --plot and --dump-scoring are for one evaluation; the " + study + " study writes " + study_dir +
+                                "/" + study + ".{json,md,png}");
+  V2V_ASSIGN_OR_RETURN(const std::string md, RunStudy(plan, [&](const StudyRun& run) -> StatusOr<FusionEvalResult> {
+    V2V_ASSIGN_OR_RETURN(FusionEvalResult r, evaluate(run.options, run.label));
+    if (single) {
+      V2V_ASSIGN_OR_RETURN(const std::string report, ReportFusionEval(r, run.options, out));
+      print(report);
+    } else {
+      print(run.label + ":\n" + FusionEvalTable(r));
+    }
+    return r;
+  }, study_dir));
+  return md + "\nwrote " + study_dir + "/" + study + ".{json,md,png}\n";
+}
+
 }  // namespace v2v::aggregation

@@ -51,6 +51,15 @@ struct EvalOutputs {
 // differences, receiver times) after writing its files.
 StatusOr<std::string> ReportFusionEval(const FusionEvalResult& r, const FusionEvalOptions& o, const EvalOutputs& out);
 
+// `v2v eval` of the fusion methods: one evaluation of o.methods (study "") reported with
+// ReportFusionEval, or the study's plan run with RunStudy into `study_dir`. `evaluate` runs
+// each evaluation (the caller adds its progress); `print` gets each run's text as it comes.
+// A study of several evaluations takes no `out` files. Returns the closing text.
+using LabelledEvaluator = std::function<StatusOr<FusionEvalResult>(const FusionEvalOptions&, const std::string& label)>;
+StatusOr<std::string> EvaluateOrStudy(const std::string& study, const FusionEvalOptions& o, const EvalOutputs& out,
+                                      const std::string& study_dir, const LabelledEvaluator& evaluate,
+                                      const std::function<void(const std::string&)>& print);
+
 // Markdown table: method | AP@0.5 (ground truth count) per LiDAR-point bucket and per speed bucket.
 std::string VisibilityTable(const FusionEvalResult& r);
 

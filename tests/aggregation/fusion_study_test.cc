@@ -147,6 +147,44 @@ TEST(FusionStudyTest, AFailedEvaluationWritesNothing) {
   EXPECT_FALSE(fs::exists(dir));
 }
 
+// `v2v eval` of fusion methods: one evaluation writes the files it is asked for and reports;
+// a study of several evaluations refuses one evaluation's files and prints each run's table.
+TEST(FusionStudyTest, EvaluateOrStudyReportsOneEvaluationOrRunsTheStudy) {
+  const fs::path dir = FreshDir("evaluate_or_study");
+  FusionEvalOptions o;
+  o.methods = {"output", "v2vnet"};
+  EvalOutputs out;
+  out.json = (dir / "one.json").string();
+  fs::create_directories(dir);
+  auto fake = [](const FusionEvalOptions& run, const std::string&) -> StatusOr<FusionEvalResult> { return FakeResult({"", 0, run}); };
+  std::vector<std::string> printed;
+  auto print = [&](const std::string& t) { printed.push_back(t); };
+  auto one = EvaluateOrStudy("", o, out, dir.string(), fake, print);
+  ASSERT_TRUE(one.ok()) << one.status();
+  EXPECT_NE(one->find("| v2vnet |"), std::string::npos) << *one;
+  std::ifstream in(out.json);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["methods"].size(), 2u);
+  EXPECT_EQ(j["options"]["split"], "test");
+  EXPECT_TRUE(j["options"].contains("output_min_score")) << "every setting recorded";
+  auto refused = EvaluateOrStudy("delay", o, out, dir.string(), fake, print);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("are for one evaluation"), std::string::npos);
+  auto study = EvaluateOrStudy("delay", o, EvalOutputs{}, dir.string(), fake, print);
+  ASSERT_TRUE(study.ok()) << study.status();
+  EXPECT_EQ(printed.size(), PlanStudy("delay", o)->runs.size()) << "one table per level";
+  EXPECT_TRUE(fs::exists(dir / "delay.md"));
+  EXPECT_EQ(EvaluateOrStudy("telepathy", o, EvalOutputs{}, dir.string(), fake, print).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(FusionStudyTest, MethodListsAreCheckedByName) {
+  EXPECT_EQ(*ParseMethodList("output,,v2vnet"), (std::vector<std::string>{"output", "v2vnet"}));
+  EXPECT_EQ(ParseMethodList("all")->size(), 5u);
+  EXPECT_NE(ParseMethodList("output,zip").status().message().find("unknown method 'zip'"), std::string::npos);
+  EXPECT_FALSE(ParseMethodList(",").ok());
+}
+
 TEST(FusionBenchReportTest, RowsCarryTheirTotalAgainstNoFusion) {
   FusionBenchResult r;
   r.ms_nofusion_output_network = 8;

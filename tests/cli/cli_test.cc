@@ -245,7 +245,7 @@ TEST(CliTest, NodeSensorMisuseIsAClearError) {
       {"node --id 1 --sensor dds --footprint 4x", "--footprint wants LENGTHxWIDTH"},
       {"node --id 1 --sensor dds --cloud-topic points", "not a ROS 2 topic name"},
       {"node --id 1 --sensor dds --secure " + d.string(), "--sensor dds and --secure"},
-      {"node --id 1 --sensor recording", "needs --recording DIR"},
+      {"node --id 1 --sensor recording", "needs a recording directory (--recording DIR"},
       {"node --id 1 --sensor recording --recording " + d.string(), "sweeps.txt"},
       {"node --id 1 --sensor lidar", "--sensor"},
       {"sim record-sweeps --id 1 --first-frame 2 --past 4 --out " + (d / "r").string(), "do not fit before frame 2"},

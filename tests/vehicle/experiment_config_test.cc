@@ -32,5 +32,17 @@ TEST(ExperimentConfigTest, DefaultsEqualTheShippedFileAndBadFilesNameThemselves)
   EXPECT_NE(refused.status().message().find("past_sweeps"), std::string::npos) << refused.status();
 }
 
+// `v2v sim config`'s output is a config file that loads back to the same config.
+TEST(ExperimentConfigTest, TheResolvedConfigLoadsBackUnchanged) {
+  auto shipped = LoadExperimentConfig(std::string(V2V_SOURCE_DIR) + "/deploy/configs/default.json");
+  ASSERT_TRUE(shipped.ok());
+  const std::string path = ::testing::TempDir() + "/experiment_config_resolved.json";
+  std::ofstream(path) << ExperimentConfigToJson(*shipped);
+  auto back = LoadExperimentConfig(path);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(ExperimentConfigToJson(*back), ExperimentConfigToJson(*shipped));
+  EXPECT_NE(ExperimentConfigToJson(*back).find("\"perception\""), std::string::npos);
+}
+
 }  // namespace
 }  // namespace v2v::vehicle

@@ -80,6 +80,20 @@ TEST(StressSweepTest, TheSweepTabulatesAndPlotsEveryPoint) {
   EXPECT_GT(fs::file_size(fs::path(o.fleet.out) / "stress_delivered.png"), 1000u);
 }
 
+TEST(StressSweepTest, APointsEarlierReportIsReadBackOrRefused) {
+  FleetSpec f;
+  f.out = (fs::path(::testing::TempDir()) / "stress_point_report").string();
+  fs::remove_all(f.out);
+  EXPECT_EQ(ReadStressPointReport(f).status().code(), StatusCode::kNotFound);
+  fs::create_directories(f.out);
+  std::ofstream(f.out + "/report.json") << "{\"nodes\": []}";
+  EXPECT_EQ(ReadStressPointReport(f).status().code(), StatusCode::kNotFound) << "not a fleet report";
+  std::ofstream(f.out + "/report.json") << FakeReport(6).dump();
+  auto j = ReadStressPointReport(f);
+  ASSERT_TRUE(j.ok()) << j.status();
+  EXPECT_TRUE(j->contains("totals"));
+}
+
 TEST(StressSweepTest, ARunnerErrorOrABadReportEndsTheSweep) {
   StressSweepOptions o;
   o.fleet.out = (fs::path(::testing::TempDir()) / "stress_sweep_error").string();
