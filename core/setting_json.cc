@@ -54,7 +54,7 @@ nlohmann::ordered_json SettingsToJson(const std::vector<Setting>& settings) {
 }
 
 Status ReadSettings(const json& obj, const std::string& what, const std::string& where, const std::vector<Setting>& settings,
-                    std::initializer_list<const char*> nested) {
+                    const std::vector<std::string>& nested) {
   if (!obj.is_object())
     return InvalidArgumentError(what + ": " + (where.empty() ? "the spec" : where.substr(0, where.size() - 1)) + " must be an object");
   std::set<std::string> known(nested.begin(), nested.end());
@@ -67,6 +67,43 @@ Status ReadSettings(const json& obj, const std::string& what, const std::string&
   }
   for (auto it = obj.begin(); it != obj.end(); ++it)
     if (known.count(it.key()) == 0) return InvalidArgumentError(what + ": unknown key " + where + it.key());
+  return Status::Ok();
+}
+
+std::string FirstSettingError(const std::vector<SettingGroup>& groups) {
+  for (const SettingGroup& g : groups) {
+    std::string e = FirstSettingError(g.settings, g.name.empty() ? "" : g.name + ".");
+    if (!e.empty()) return e;
+  }
+  return "";
+}
+
+nlohmann::ordered_json SettingGroupsToJson(const std::vector<SettingGroup>& groups) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const SettingGroup& g : groups) {
+    nlohmann::ordered_json o = SettingsToJson(g.settings);
+    if (g.name.empty()) {
+      for (auto it = o.begin(); it != o.end(); ++it) j[it.key()] = it.value();
+    } else {
+      j[g.name] = std::move(o);
+    }
+  }
+  return j;
+}
+
+Status ReadSettingGroups(const std::string& text, const std::string& what, const std::vector<SettingGroup>& groups) {
+  const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) return InvalidArgumentError(what + ": not JSON");
+  std::vector<std::string> nested;
+  for (const SettingGroup& g : groups)
+    if (!g.name.empty()) nested.push_back(g.name);
+  for (const SettingGroup& g : groups) {
+    if (g.name.empty()) {
+      V2V_RETURN_IF_ERROR(ReadSettings(j, what, "", g.settings, nested));
+    } else if (j.is_object() && j.contains(g.name)) {
+      V2V_RETURN_IF_ERROR(ReadSettings(j[g.name], what, g.name + ".", g.settings));
+    }
+  }
   return Status::Ok();
 }
 

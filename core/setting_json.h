@@ -3,7 +3,6 @@
 // refuses unknown keys and values of the wrong type (an integer must be an integer that fits).
 #pragma once
 
-#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -20,6 +19,18 @@ nlohmann::ordered_json SettingsToJson(const std::vector<Setting>& settings);
 // the caller reads (sub-objects), not unknown. Values are not range-checked here (the
 // caller validates the whole spec: FirstSettingError).
 Status ReadSettings(const nlohmann::json& obj, const std::string& what, const std::string& where,
-                    const std::vector<Setting>& settings, std::initializer_list<const char*> nested = {});
+                    const std::vector<Setting>& settings, const std::vector<std::string>& nested = {});
+
+// A spec file's settings: its top level's (name "") and named sub-objects' ("pipeline").
+struct SettingGroup {
+  std::string name;
+  std::vector<Setting> settings;
+};
+// The first error of any group, its key after "NAME." ("" if none).
+std::string FirstSettingError(const std::vector<SettingGroup>& groups);
+nlohmann::ordered_json SettingGroupsToJson(const std::vector<SettingGroup>& groups);
+// Parses `text` and reads each group (a sub-object may be missing: its defaults stay);
+// errors name `what` ("node spec"). Values are not checked here (FirstSettingError).
+Status ReadSettingGroups(const std::string& text, const std::string& what, const std::vector<SettingGroup>& groups);
 
 }  // namespace v2v

@@ -1,7 +1,5 @@
 #include "vehicle/fleet_spec.h"
 
-#include <nlohmann/json.hpp>
-
 #include "core/atomic_file.h"
 #include "core/setting_json.h"
 #include "vehicle/node_settings.h"
@@ -53,11 +51,17 @@ std::vector<Setting> FleetSettings(FleetSpec& f) {
   };
 }
 
+namespace {
+
+std::vector<SettingGroup> Groups(FleetSpec& f) {
+  return {{"", FleetSettings(f)}, {"pipeline", PipelineSettings(f.pipeline)}, {"link", LinkSettings(f.link)}};
+}
+
+}  // namespace
+
 Status ValidateFleetSpec(const FleetSpec& spec) {
   FleetSpec f = spec;  // the settings bind mutable fields
-  for (const std::string& e : {FirstSettingError(FleetSettings(f)), FirstSettingError(PipelineSettings(f.pipeline), "pipeline."),
-                                FirstSettingError(LinkSettings(f.link), "link.")})
-    if (!e.empty()) return InvalidArgumentError("fleet spec: " + e);
+  if (const std::string e = FirstSettingError(Groups(f)); !e.empty()) return InvalidArgumentError("fleet spec: " + e);
   if (!f.secure_pki.empty() && f.ros2_objects)
     return InvalidArgumentError("--ros2-objects and --secure: the fleet permissions grant the v2v topics only, not rt/ topics (docs/security.md)");
   if (!f.secure_pki.empty() && f.dds == "mixed")
@@ -68,19 +72,12 @@ Status ValidateFleetSpec(const FleetSpec& spec) {
 
 std::string FleetSpecToJson(const FleetSpec& spec) {
   FleetSpec f = spec;
-  nlohmann::ordered_json j = SettingsToJson(FleetSettings(f));
-  j["pipeline"] = SettingsToJson(PipelineSettings(f.pipeline));
-  j["link"] = SettingsToJson(LinkSettings(f.link));
-  return j.dump(1);
+  return SettingGroupsToJson(Groups(f)).dump(1);
 }
 
 StatusOr<FleetSpec> FleetSpecFromJson(const std::string& text) {
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return InvalidArgumentError("fleet spec: not JSON");
   FleetSpec f;
-  V2V_RETURN_IF_ERROR(ReadSettings(j, "fleet spec", "", FleetSettings(f), {"pipeline", "link"}));
-  if (j.contains("pipeline")) V2V_RETURN_IF_ERROR(ReadSettings(j["pipeline"], "fleet spec", "pipeline.", PipelineSettings(f.pipeline)));
-  if (j.contains("link")) V2V_RETURN_IF_ERROR(ReadSettings(j["link"], "fleet spec", "link.", LinkSettings(f.link)));
+  V2V_RETURN_IF_ERROR(ReadSettingGroups(text, "fleet spec", Groups(f)));
   V2V_RETURN_IF_ERROR(ValidateFleetSpec(f));
   return f;
 }

@@ -2,21 +2,25 @@
 
 #include <cctype>
 #include <cstdio>
-#include <nlohmann/json.hpp>
 #include <utility>
 
 #include "core/atomic_file.h"
-#include "core/setting_json.h"
 #include "core/number_list.h"
+#include "core/setting_json.h"
 #include "vehicle/node_settings.h"
 
 namespace v2v::vehicle {
+namespace {
+
+std::vector<SettingGroup> Groups(NodeSpec& s) {
+  return {{"", TopLevelSettings(s)}, {"pipeline", PipelineSettings(s.pipeline)}, {"link", LinkSettings(s.link)}};
+}
+
+}  // namespace
 
 Status ValidateNodeSpec(const NodeSpec& spec) {
   NodeSpec s = spec;  // the settings bind mutable fields (one list for reading, writing and checking)
-  for (const std::string& e : {FirstSettingError(TopLevelSettings(s)), FirstSettingError(PipelineSettings(s.pipeline), "pipeline."),
-                                FirstSettingError(LinkSettings(s.link), "link.")})
-    if (!e.empty()) return InvalidArgumentError("node spec: " + e);
+  if (const std::string e = FirstSettingError(Groups(s)); !e.empty()) return InvalidArgumentError("node spec: " + e);
   if (s.frames < 1 && s.sensor != "dds") return InvalidArgumentError("node spec: frames must be at least 1 (0, until stopped, is for sensor dds)");
   if (s.sensor == "recording" && s.recording.empty())
     return InvalidArgumentError("sensor recording needs a recording directory (--recording DIR; `v2v sim record-sweeps` writes one)");
@@ -28,19 +32,12 @@ Status ValidateNodeSpec(const NodeSpec& spec) {
 
 std::string NodeSpecToJson(const NodeSpec& spec) {
   NodeSpec s = spec;
-  nlohmann::ordered_json j = SettingsToJson(TopLevelSettings(s));
-  j["pipeline"] = SettingsToJson(PipelineSettings(s.pipeline));
-  j["link"] = SettingsToJson(LinkSettings(s.link));
-  return j.dump(1);
+  return SettingGroupsToJson(Groups(s)).dump(1);
 }
 
 StatusOr<NodeSpec> NodeSpecFromJson(const std::string& text) {
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return InvalidArgumentError("node spec: not JSON");
   NodeSpec s;
-  V2V_RETURN_IF_ERROR(ReadSettings(j, "node spec", "", TopLevelSettings(s), {"pipeline", "link"}));
-  if (j.contains("pipeline")) V2V_RETURN_IF_ERROR(ReadSettings(j["pipeline"], "node spec", "pipeline.", PipelineSettings(s.pipeline)));
-  if (j.contains("link")) V2V_RETURN_IF_ERROR(ReadSettings(j["link"], "node spec", "link.", LinkSettings(s.link)));
+  V2V_RETURN_IF_ERROR(ReadSettingGroups(text, "node spec", Groups(s)));
   V2V_RETURN_IF_ERROR(ValidateNodeSpec(s));
   return s;
 }
