@@ -37,6 +37,7 @@ void RunNoFusion(const GlobalOptions& g, EvalArgs& a) {
   if (!a.out.json.empty()) Check(WriteFileAtomically(a.out.json, perception::NoFusionEvalJson(r, o) + "\n"));
   if (!a.out.plot.empty()) Check(perception::WritePrCurvePng({{"IoU 0.5", &r.all.ap50}, {"IoU 0.7", &r.all.ap70}}, a.out.plot));
   if (!a.out.dump_dir.empty()) Check(perception::WriteScoringDump(a.out.dump_dir, {{"nofusion", &r.frames_all}}));
+  if (!a.out.dump_dir.empty()) std::printf("wrote %s/gt.json and nofusion_det.json (score with v2v score --gt --det)\n", a.out.dump_dir.c_str());
 }
 
 void RunFusion(const GlobalOptions& g, EvalArgs& a) {

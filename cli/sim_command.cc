@@ -30,19 +30,6 @@ void AddSplitOption(CLI::App* cmd, sim::Split& split) {
       ->check(CLI::IsMember({"train", "val", "test", "test2"}));
 }
 
-namespace {
-
-void RunRender(const GlobalOptions& g, const sim::SdvFrameOptions& a, const std::string& out, bool ego_only_panel) {
-  const sim::SdvFrame f = WithProgress("ray casting", [&](auto progress) { return sim::CastSdvFrame(LoadConfigOrThrow(g).sim, a, progress); });
-  sim::BevRenderOptions o;
-  o.both_panels = !ego_only_panel;
-  Check(sim::RenderBevPng(f.scene, f.frame, f.sweeps, out, o));
-  std::printf("wrote %s (seed %llu, frame %d, %zu SDVs)\n", out.c_str(), static_cast<unsigned long long>(f.scene.seed),
-              f.frame, f.sdvs.size());
-}
-
-}  // namespace
-
 void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
   CLI::App* simcmd = app.add_subcommand("sim", "V2V-Sim: procedural multi-vehicle LiDAR scenes");
   simcmd->require_subcommand(1);
@@ -73,7 +60,14 @@ void AddSimCommand(CLI::App& app, const GlobalOptions& g) {
     AddSettingOptions(cmd, sim::SdvFrameSettings(*a));
     cmd->add_option("--out", *out, "PNG file to write")->capture_default_str();
     cmd->add_flag("--single-panel", *single, "only the all-SDVs panel");
-    cmd->callback([&g, a, out, single] { RunRender(g, *a, *out, *single); });
+    cmd->callback([&g, a, out, single] {
+      const sim::SdvFrame f = WithProgress("ray casting", [&](auto p) { return sim::CastSdvFrame(LoadConfigOrThrow(g).sim, *a, p); });
+      sim::BevRenderOptions o;
+      o.both_panels = !*single;
+      Check(sim::RenderBevPng(f.scene, f.frame, f.sweeps, *out, o));
+      std::printf("wrote %s (seed %llu, frame %d, %zu SDVs)\n", out->c_str(), static_cast<unsigned long long>(f.scene.seed), f.frame,
+                  f.sdvs.size());
+    });
   }
   {
     auto* cmd = simcmd->add_subcommand("stats", "candidates per sample and LiDAR visibility of objects");
