@@ -21,9 +21,10 @@ namespace {
 void RunInspect(const std::string& path, const std::string& codec_weights) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw CommandError("cannot open " + path);
-  auto text = compression::InspectBitstream({std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()}, codec_weights);
-  if (!text.ok()) throw CommandError(path + ": " + text.status().message());
-  std::printf("%s", text->c_str());
+  auto r = compression::InspectBitstream({std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()}, codec_weights);
+  if (!r.ok()) throw CommandError(path + ": " + r.status().message());
+  std::printf("%s", r->text.c_str());
+  Check(r->decode);
 }
 
 void RunPlotRate(const std::vector<std::string>& inputs, const std::string& metric, const std::string& out) {

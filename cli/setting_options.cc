@@ -8,6 +8,9 @@
 
 namespace v2v::cli {
 
+template <typename T> constexpr bool kIsList = false;  // internal linkage (const)
+template <typename T> constexpr bool kIsList<std::vector<T>> = true;
+
 void AddSettingOptions(CLI::App* cmd, const std::vector<Setting>& settings) {
   for (const Setting& s : settings) {
     if (s.flag == nullptr) continue;
@@ -15,6 +18,8 @@ void AddSettingOptions(CLI::App* cmd, const std::vector<Setting>& settings) {
         [&](auto* field) -> CLI::Option* {
           using T = std::remove_pointer_t<decltype(field)>;
           if constexpr (std::is_same_v<T, bool>) {
+            // A setting that defaults to true and is not a "!--no-..." flag takes a value ("--x false").
+            if (*field && s.flag[0] != '!') return cmd->add_option(s.flag, *field, s.help);
             return cmd->add_flag(s.flag, *field, s.help);
           } else if constexpr (std::is_same_v<T, std::vector<uint32_t>>) {  // "1,4,7"
             return cmd->add_option_function<std::string>(
@@ -24,8 +29,9 @@ void AddSettingOptions(CLI::App* cmd, const std::vector<Setting>& settings) {
                   if (!ids.ok()) throw CommandError(ids.status().message() + " in " + flag);
                   *field = *ids;
                 },
-                s.help);
-          } else if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
+                s.help)
+                ->join(',');  // repeated ("--exclude 1 --exclude 2") or a list ("1,2")
+          } else if constexpr (kIsList<T>) {  // of numbers or strings
             return cmd->add_option(s.flag, *field, s.help)->delimiter(',');  // "3,6,12" or repeated
           } else {
             return cmd->add_option(s.flag, *field, s.help);
@@ -33,15 +39,9 @@ void AddSettingOptions(CLI::App* cmd, const std::vector<Setting>& settings) {
         },
         s.field);
     const bool empty_list = std::visit(
-        [](auto* field) {
-          using T = std::remove_pointer_t<decltype(field)>;
-          if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>> ||
-                        std::is_same_v<T, std::vector<uint32_t>>)
-            return field->empty();
-          return false;
-        },
-        s.field);
-    if (!s.has_unset && !std::holds_alternative<bool*>(s.field) && !empty_list) opt->capture_default_str();
+        [](auto* f) { if constexpr (kIsList<std::remove_pointer_t<decltype(f)>>) return f->empty(); else return false; }, s.field);
+    const bool plain_flag = std::holds_alternative<bool*>(s.field) && !(*std::get<bool*>(s.field) && s.flag[0] != '!');
+    if (!s.has_unset && !plain_flag && !empty_list) opt->capture_default_str();
     if (s.path == Setting::Path::kExistingFile) opt->check(CLI::ExistingFile);
     if (s.path == Setting::Path::kExistingDirectory) opt->check(CLI::ExistingDirectory);
     switch (s.values) {

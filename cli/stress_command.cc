@@ -25,6 +25,7 @@ struct StressArgs {
 void RunStress(const GlobalOptions& g, StressArgs a) {
   const std::atomic<bool>* stop = StopOnSignals();
   a.sweep.run_tag = std::to_string(::getpid());
+  a.sweep.fleet.config = g.config_path;  // stress.json records it
   auto md = vehicle::RunStressSweep(a.sweep, [&](const vehicle::FleetSpec& f, int k, int total) -> StatusOr<nlohmann::json> {
     if (stop->load()) return FailedPreconditionError("interrupted");
     std::printf("\n[stress %d/%d] %s (%s %s)\n", k + 1, total, f.pipeline.method.c_str(), a.sweep.axis.c_str(),

@@ -225,7 +225,11 @@ StatusOr<std::string> ReportFusionEval(const FusionEvalResult& r, const FusionEv
     std::snprintf(line, sizeof line, "%s: %.1f ms per frame at the receiver (%d threads)\n", me.method.c_str(), me.ms_receiver, o.threads);
     s << line;
   }
-  if (!out.dump_dir.empty()) s << "wrote " << out.dump_dir << "/gt.json and METHOD_det.json (score with v2v score --gt --det)\n";
+  if (!out.dump_dir.empty()) {
+    s << "wrote " << out.dump_dir << "/gt.json and";
+    for (size_t k = 0; k < dumped.size(); ++k) s << (k == 0 ? " " : ", ") << dumped[k].first << "_det.json";
+    s << " (score with v2v score --gt --det)\n";
+  }
   return s.str();
 }
 

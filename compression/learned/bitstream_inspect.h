@@ -12,8 +12,11 @@
 
 namespace v2v::compression {
 
-// `codec_weights` "" = the container only. Errors: not a container, a learned message the
-// weights do not decode.
-StatusOr<std::string> InspectBitstream(const std::vector<uint8_t>& bytes, const std::string& codec_weights);
+struct BitstreamInspection {
+  std::string text;  // the container's description, then the decoded summary if decoded
+  Status decode;     // why the features were not decoded (weights that do not load or decode)
+};
+// `codec_weights` "" = the container only. Errors: not a container.
+StatusOr<BitstreamInspection> InspectBitstream(const std::vector<uint8_t>& bytes, const std::string& codec_weights);
 
 }  // namespace v2v::compression

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/number_list.h"
+#include "core/setting_json.h"
 #include "core/stats.h"
 
 namespace v2v::runtime {
@@ -66,7 +67,9 @@ StatusOr<BenchReport> BenchTransport(const TransportBenchOptions& o, const Probe
       }
     }
   }
-  const json j{{"frames_per_run", o.frames}, {"rate_hz", 10}, {"qos", "best effort, keep last 64"}, {"results", results}};
+  TransportBenchOptions settings_of = o;  // the settings bind mutable fields
+  const json j{{"frames_per_run", o.frames}, {"rate_hz", 10}, {"qos", "best effort, keep last 64"}, {"results", results},
+               {"options", SettingsToJson(TransportBenchSettings(settings_of, false))}};
   return BenchReport{j.dump(2), t};
 }
 
@@ -132,13 +135,15 @@ StatusOr<BenchReport> BenchSecurity(const TransportBenchOptions& o, const ProbeP
       }
     }
   }
+  TransportBenchOptions settings_of = o;  // the settings bind mutable fields
   const json j{{"frames_per_run", o.frames},
                {"repeats", o.repeats},
                {"rate_hz", 10},
                {"qos", "best effort, keep last 64"},
                {"governance", "discovery+liveliness ENCRYPT, data ENCRYPT (AES-GCM), rtps NONE, read/write access control"},
                {"cpu", "process CPU (all DDS threads): writer while publishing, reader from its first frame to its last"},
-               {"results", results}};
+               {"results", results},
+               {"options", SettingsToJson(TransportBenchSettings(settings_of, true))}};
   return BenchReport{j.dump(2), t};
 }
 

@@ -41,6 +41,20 @@ TEST(CliTest, UnknownOptionOrMissingSubcommandFails) {
   EXPECT_NE(V2v("sim index --split nowhere --out x.json").code, 0);
 }
 
+// Flags made from settings parse as their old hand-written options did: a setting that
+// defaults to true takes a value, an id list may be given as a list or repeated.
+TEST(CliTest, SettingFlagsTakeTheirValues) {
+  for (const char* args : {"train --sender-geometry false --threads 99", "train --sender-geometry true --threads 99"}) {
+    const CliRun r = V2v(args);
+    EXPECT_NE(r.code, 0) << args;
+    EXPECT_NE(r.output.find("Value 99 not in range"), std::string::npos) << args << ": parsed up to the bad --threads: " << r.output;
+  }
+  const CliRun repeated = V2v("replay --exclude 1 --exclude 2 --dry-run " + std::string(V2V_SOURCE_DIR) + "/README.md");
+  EXPECT_NE(repeated.output.find("not an MCAP file"), std::string::npos) << "the flags parsed: " << repeated.output;
+  EXPECT_NE(V2v("replay --exclude 1,x --dry-run " + std::string(V2V_SOURCE_DIR) + "/README.md").output.find("bad vehicle id"),
+            std::string::npos);
+}
+
 TEST(CliTest, OutOfRangeFrameIsAClearError) {
   const CliRun r = V2v("sim render --frame 999 --out /tmp/never.png");
   EXPECT_EQ(r.code, 1);
