@@ -56,15 +56,19 @@ Status WriteLinePlotPng(const std::vector<LineSeries>& series, const std::string
   cairo_show_text(cr, title.c_str());
   DrawAxisLabels(cr, area, h, 0.4, x_label, y_label);
   cairo_set_font_size(cr, 12);
+  auto color = [&](size_t s) { return kSeriesColors[(series[s].color >= 0 ? static_cast<size_t>(series[s].color) : s) % 5]; };
+  const double dash[] = {6, 4};
   for (size_t s = 0; s < series.size(); ++s) {
-    const double* col = kSeriesColors[s % 5];
+    const double* col = color(s);
     cairo_set_source_rgb(cr, col[0], col[1], col[2]);
     cairo_set_line_width(cr, 2);
+    cairo_set_dash(cr, dash, series[s].dashed ? 2 : 0, 0);
     for (size_t i = 0; i < series[s].x.size(); ++i) {
       if (i == 0) cairo_move_to(cr, px(series[s].x[i]), py(series[s].y[i]));
       else cairo_line_to(cr, px(series[s].x[i]), py(series[s].y[i]));
     }
     cairo_stroke(cr);
+    cairo_set_dash(cr, dash, 0, 0);
     for (size_t i = 0; i < series[s].x.size(); ++i) {
       cairo_arc(cr, px(series[s].x[i]), py(series[s].y[i]), 4, 0, 6.2832);
       cairo_fill(cr);
@@ -75,10 +79,15 @@ Status WriteLinePlotPng(const std::vector<LineSeries>& series, const std::string
   cairo_rectangle(cr, left + pw - 178, top + 2, 170, 18.0 * static_cast<double>(series.size()) + 4);
   cairo_fill(cr);
   for (size_t s = 0; s < series.size(); ++s) {
-    const double* col = kSeriesColors[s % 5];
+    const double* col = color(s);
     cairo_set_source_rgb(cr, col[0], col[1], col[2]);
-    cairo_rectangle(cr, left + pw - 170, top + 12 + 18.0 * static_cast<double>(s) - 8, 12, 8);
-    cairo_fill(cr);
+    const double y = top + 12 + 18.0 * static_cast<double>(s) - 4;
+    cairo_set_line_width(cr, 3);
+    cairo_set_dash(cr, dash, series[s].dashed ? 2 : 0, 0);
+    cairo_move_to(cr, left + pw - 172, y);
+    cairo_line_to(cr, left + pw - 156, y);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, dash, 0, 0);
     cairo_move_to(cr, left + pw - 152, top + 12 + 18.0 * static_cast<double>(s));
     cairo_show_text(cr, series[s].name.c_str());
   }

@@ -12,6 +12,8 @@ namespace v2v::perception {
 struct LineSeries {
   std::string name;
   std::vector<double> x, y;  // same length; y in percent
+  bool dashed = false;
+  int color = -1;  // index into kSeriesColors; -1: the series' position
 };
 
 Status WriteLinePlotPng(const std::vector<LineSeries>& series, const std::string& title, const std::string& x_label,

@@ -30,7 +30,7 @@ using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
 int Bucket(int points) { return points == 0 ? 0 : points <= 6 ? 1 : points <= 20 ? 2 : 3; }
-int SpeedBucket(double v) { return v < 1 ? 0 : v <= 10 ? 1 : 2; }
+int SpeedBucket(double v) { return v < kMovingMps ? 0 : v <= 10 ? 1 : 2; }
 
 // Ground truth of the frame restricted by `in_set`; detections whose best match is an
 // excluded box (the receiver itself, an SDV, or an object outside the set) are dropped
@@ -63,7 +63,10 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
 
   FusionEvalResult r;
   r.v2vnet_graph = models->V2VNetGraph();
-  for (const std::string& m : o.methods) r.methods.push_back(MethodEval{m, {}, {}, 0, 0, 0, {}});
+  for (const std::string& m : o.methods) {
+    r.methods.emplace_back();
+    r.methods.back().method = m;
+  }
   std::vector<std::array<std::vector<EvalFrame>, 4>> bucket_frames(r.methods.size());
   std::vector<std::array<std::vector<EvalFrame>, 3>> speed_frames(r.methods.size());
   const sim::SplitRange& range = sim::SplitSeeds(c.dataset, o.split);
@@ -138,6 +141,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
         for (int b = 0; b < 3; ++b)
           speed_frames[static_cast<size_t>(m)][static_cast<size_t>(b)].push_back(
               ScoreFrame(ex, dets, [&](size_t k) { return SpeedBucket(ex.speed_mps[k]) == b; }));
+        me.moving_frames.push_back(ScoreFrame(ex, dets, [&](size_t k) { return ex.speed_mps[k] >= kMovingMps; }));
       }
       ++r.frames;
       if (progress) progress(++done, n * per);
@@ -149,12 +153,16 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
     me.all = perception::Evaluate(me.frames);
     for (int b = 0; b < 4; ++b) me.by_points[static_cast<size_t>(b)] = perception::Evaluate(bucket_frames[m][static_cast<size_t>(b)]);
     for (int b = 0; b < 3; ++b) me.by_speed[static_cast<size_t>(b)] = perception::Evaluate(speed_frames[m][static_cast<size_t>(b)]);
+    me.moving = perception::Evaluate(me.moving_frames);
     if (me.messages > 0) me.bytes_per_message /= static_cast<double>(me.messages);
     if (r.frames > 0) me.ms_receiver /= r.frames;
   }
   if (o.bootstrap_resamples > 0) {
-    std::vector<std::pair<std::string, const std::vector<EvalFrame>*>> frames;
-    for (const MethodEval& me : r.methods) frames.emplace_back(me.method, &me.frames);
+    std::vector<std::pair<std::string, const std::vector<EvalFrame>*>> frames, moving;
+    for (const MethodEval& me : r.methods) {
+      frames.emplace_back(me.method, &me.frames);
+      moving.emplace_back(me.method, &me.moving_frames);
+    }
     std::vector<std::pair<std::string, std::string>> pairs;
     auto is_baseline = [](const std::string& m) {
       const StatusOr<Method> x = ParseMethod(m);
@@ -166,6 +174,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
     perception::BootstrapOptions bo;
     bo.resamples = o.bootstrap_resamples;
     V2V_ASSIGN_OR_RETURN(r.paired_differences, perception::PairedBootstrap(frames, pairs, bo));
+    V2V_ASSIGN_OR_RETURN(r.paired_differences_moving, perception::PairedBootstrap(moving, pairs, bo));
   }
   return r;
 }
@@ -194,12 +203,19 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
       m["by_speed"][kSpeedBuckets[static_cast<size_t>(b)]] = {
           {"ap50", 100 * me.by_speed[static_cast<size_t>(b)].ap50.ap}, {"ap70", 100 * me.by_speed[static_cast<size_t>(b)].ap70.ap},
           {"objects", me.by_speed[static_cast<size_t>(b)].ap50.num_ground_truth}};
+    m["moving"] = {{"min_speed_mps", kMovingMps}, {"ap50", 100 * me.moving.ap50.ap}, {"ap70", 100 * me.moving.ap70.ap},
+                   {"objects", me.moving.ap50.num_ground_truth}};
     j["methods"].push_back(m);
   }
-  j["paired_differences"] = nlohmann::json::array();
-  for (const perception::PairedDifference& d : r.paired_differences)
-    j["paired_differences"].push_back({{"method", d.method}, {"baseline", d.baseline}, {"metric", d.metric},
-                                       {"observed", d.observed}, {"mean", d.mean}, {"ci95", {d.ci95_lo, d.ci95_hi}}});
+  auto differences = [](const std::vector<perception::PairedDifference>& ds) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const perception::PairedDifference& d : ds)
+      a.push_back({{"method", d.method}, {"baseline", d.baseline}, {"metric", d.metric},
+                   {"observed", d.observed}, {"mean", d.mean}, {"ci95", {d.ci95_lo, d.ci95_hi}}});
+    return a;
+  };
+  j["paired_differences"] = differences(r.paired_differences);
+  j["paired_differences_moving"] = differences(r.paired_differences_moving);
   return j.dump(2);
 }
 
@@ -214,20 +230,24 @@ std::string FusionEvalTable(const FusionEvalResult& r) {
                   me.all.forecast.l2_3s, me.all.forecast.tcr_percent, 100 * me.by_points[0].ap50.ap, me.bytes_per_message);
     s << buf;
   }
+  if (!r.methods.empty())  // the same frames, hence objects, for every method
+    s << "\n" << r.methods[0].all.ap50.num_ground_truth << " objects scored in " << r.frames << " frames ("
+      << r.methods[0].moving.ap50.num_ground_truth << " of them moving).\n";
   bool v2vnet = false;
   for (const MethodEval& me : r.methods) v2vnet |= me.method.rfind("v2vnet", 0) == 0 || me.method == "mixed";
   if (v2vnet && !r.v2vnet_graph.empty()) s << "\nV2VNet rows: the graph of the evaluated model is a " << r.v2vnet_graph << ".\n";
   return s.str();
 }
 
-std::string PairedDifferencesTable(const FusionEvalResult& r) {
+std::string PairedDifferencesTable(const FusionEvalResult& r, bool moving) {
+  const std::vector<perception::PairedDifference>& d = moving ? r.paired_differences_moving : r.paired_differences;
   std::ostringstream s;
   s << "| method - baseline | AP@0.5 | AP@0.7 | l2 3 s (m) |\n|---|---|---|---|\n";
   // Three rows a pair, in kPairedMetrics' order (ap50, ap70, l2_3s).
-  for (size_t i = 0; i + 3 <= r.paired_differences.size(); i += 3) {
-    s << "| " << r.paired_differences[i].method << " - " << r.paired_differences[i].baseline << " |";
+  for (size_t i = 0; i + 3 <= d.size(); i += 3) {
+    s << "| " << d[i].method << " - " << d[i].baseline << " |";
     for (size_t k = i; k < i + 3; ++k) {
-      const perception::PairedDifference& x = r.paired_differences[k];
+      const perception::PairedDifference& x = d[k];
       char buf[96];
       const char* fmt = x.metric == "l2_3s" ? " %+.3f [%+.3f, %+.3f] |" : " %+.1f [%+.1f, %+.1f] |";
       std::snprintf(buf, sizeof buf, fmt, x.observed, x.ci95_lo, x.ci95_hi);

@@ -50,16 +50,21 @@ struct FusionEvalOptions : MethodOptions {
 
 inline constexpr std::array<const char*, 4> kPointBuckets{"0", "1-6", "7-20", ">20"};
 inline constexpr std::array<const char*, 3> kSpeedBuckets{"0-1 m/s", "1-10 m/s", ">10 m/s"};
+// An object is moving from this speed on (the second speed bucket's lower edge): what delay
+// compensation is for, so the delay study reports it apart.
+inline constexpr double kMovingMps = 1.0;
 
 struct MethodEval {
   std::string method;
   perception::Metrics all;
   std::array<perception::Metrics, 4> by_points;  // kPointBuckets
   std::array<perception::Metrics, 3> by_speed;   // kSpeedBuckets
+  perception::Metrics moving;                    // objects at >= kMovingMps only (the rest ignored)
   double bytes_per_message = 0;  // mean over messages sent
   int64_t messages = 0;
   double ms_receiver = 0;        // per frame: the receiver's fusion + output network + decoding
   std::vector<perception::EvalFrame> frames;
+  std::vector<perception::EvalFrame> moving_frames;  // the same frames scored on moving objects only
 };
 
 struct FusionEvalResult {
@@ -72,17 +77,20 @@ struct FusionEvalResult {
   // Every evaluated method that is not a baseline (MethodInfo::baseline) against every evaluated baseline, on
   // AP@0.5, AP@0.7 (points) and l2 at 3 s (m), with 95 % intervals over frames.
   std::vector<perception::PairedDifference> paired_differences;
+  std::vector<perception::PairedDifference> paired_differences_moving;  // the same on moving objects only
 };
 
 StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const perception::BevGrid& g, const FusionEvalOptions& o,
                                           const std::function<void(int, int)>& progress = nullptr);
 
 // {"frames", "options", "methods": [{"method", "ap50", "ap70", "l2", "tcr", "by_points", ...}],
-//  "paired_differences": [{"method", "baseline", "metric", "observed", "mean", "ci95": [lo, hi]}]}.
+//  "paired_differences": [{"method", "baseline", "metric", "observed", "mean", "ci95": [lo, hi]}],
+//  "paired_differences_moving": the same on moving objects only}.
 std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions& o);
 // Markdown table: method | AP@0.5 | AP@0.7 | l2 1/2/3 s | TCR | bytes/message.
 std::string FusionEvalTable(const FusionEvalResult& r);
-// Markdown table: method - baseline | AP@0.5 | AP@0.7 | l2 3 s, each "observed [lo, hi]".
-std::string PairedDifferencesTable(const FusionEvalResult& r);
+// Markdown table: method - baseline | AP@0.5 | AP@0.7 | l2 3 s, each "observed [lo, hi]"
+// (r.paired_differences, or with `moving` r.paired_differences_moving).
+std::string PairedDifferencesTable(const FusionEvalResult& r, bool moving = false);
 
 }  // namespace v2v::aggregation

@@ -49,31 +49,84 @@ Status WriteSingle(const StudyPlan& p, const FusionEvalResult& r, const fs::path
   return perception::WritePrCurvePng(PrCurves(r), (dir / (p.study + ".png")).string());
 }
 
-// A sweep: AP@0.5 / AP@0.7 per method per level; the figure plots AP@0.7 against the level.
+// The AP@0.7 paired differences of one evaluation (all objects or moving ones only).
+std::vector<const perception::PairedDifference*> Ap70Differences(const FusionEvalResult& r, bool moving) {
+  std::vector<const perception::PairedDifference*> d;
+  for (const auto& x : moving ? r.paired_differences_moving : r.paired_differences)
+    if (x.metric == "ap70") d.push_back(&x);
+  return d;
+}
+
+// One sweep table: per level the objects scored, AP@0.5 / AP@0.7 per method and each fusion
+// method's AP@0.7 difference to each baseline with its 95 % interval; `moving`: on moving
+// objects only.
+Status SweepTable(const StudyPlan& p, const std::vector<FusionEvalResult>& results, bool moving, std::ostringstream& s) {
+  const std::vector<std::string>& methods = p.runs[0].options.methods;
+  const std::vector<const perception::PairedDifference*> pairs = Ap70Differences(results[0], moving);
+  s << "| " << p.x_label << " | objects |";
+  for (const auto& m : methods) s << " " << m << " AP@0.5 / 0.7 |";
+  for (const auto* d : pairs) s << " " << d->method << " - " << d->baseline << " AP@0.7 [95 %] |";
+  s << "\n|---|---|";
+  for (size_t i = 0; i < methods.size() + pairs.size(); ++i) s << "---|";
+  s << "\n";
+  for (size_t i = 0; i < p.runs.size(); ++i) {
+    const StudyRun& run = p.runs[i];
+    std::ostringstream row;
+    int objects = -1;
+    for (const std::string& m : methods) {
+      const MethodEval* me = Find(results[i], m);
+      if (me == nullptr) return InternalError("the " + run.label + " evaluation lacks method " + m);
+      const perception::Metrics& x = moving ? me->moving : me->all;
+      objects = x.ap50.num_ground_truth;  // the same frames, hence objects, for every method
+      row << Cell(" %.1f / %.1f |", 100 * x.ap50.ap, 100 * x.ap70.ap);
+    }
+    const std::vector<const perception::PairedDifference*> d = Ap70Differences(results[i], moving);
+    if (d.size() != pairs.size()) return InternalError("the " + run.label + " evaluation has other method pairs");
+    for (const auto* x : d) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, " %+.1f [%+.1f, %+.1f] |", x->observed, x->ci95_lo, x->ci95_hi);
+      row << buf;
+    }
+    s << "| " << run.x << " | " << objects << " |" << row.str() << "\n";
+  }
+  return Status::Ok();
+}
+
+// A sweep: the table above per level; the figure plots AP@0.7 against the level. The delay
+// study also scores moving objects only (what delay compensation is for): a second table and
+// a dashed line per method.
 Status WriteSweep(const StudyPlan& p, const std::vector<FusionEvalResult>& results, const fs::path& dir, std::string* md) {
   const std::vector<std::string>& methods = p.runs[0].options.methods;
+  const bool with_moving = p.study == "delay";
   nlohmann::json j;
   j["study"] = p.study;
   std::vector<perception::LineSeries> series;
   for (const std::string& m : methods) series.push_back({m, {}, {}});
-  std::ostringstream s;
-  s << "| " << p.x_label << " |";
-  for (const auto& m : methods) s << " " << m << " AP@0.5 / 0.7 |";
-  s << "\n|---|";
-  for (size_t i = 0; i < methods.size(); ++i) s << "---|";
-  s << "\n";
+  for (size_t k = 0; with_moving && k < methods.size(); ++k) {
+    series.push_back({methods[k] + " (moving)", {}, {}});
+    series.back().dashed = true;
+    series.back().color = static_cast<int>(k);
+  }
   for (size_t i = 0; i < p.runs.size(); ++i) {
-    const StudyRun& run = p.runs[i];
-    j["levels"].push_back({{"x", run.x}, {"result", nlohmann::json::parse(FusionEvalToJson(results[i], run.options))}});
-    s << "| " << run.x << " |";
+    j["levels"].push_back({{"x", p.runs[i].x}, {"result", nlohmann::json::parse(FusionEvalToJson(results[i], p.runs[i].options))}});
     for (size_t k = 0; k < methods.size(); ++k) {
       const MethodEval* me = Find(results[i], methods[k]);
-      if (me == nullptr) return InternalError("the " + run.label + " evaluation lacks method " + methods[k]);
-      series[k].x.push_back(run.x);
+      if (me == nullptr) return InternalError("the " + p.runs[i].label + " evaluation lacks method " + methods[k]);
+      series[k].x.push_back(p.runs[i].x);
       series[k].y.push_back(100 * me->all.ap70.ap);
-      s << Cell(" %.1f / %.1f |", 100 * me->all.ap50.ap, 100 * me->all.ap70.ap);
+      if (!with_moving) continue;
+      series[methods.size() + k].x.push_back(p.runs[i].x);
+      series[methods.size() + k].y.push_back(100 * me->moving.ap70.ap);
     }
-    s << "\n";
+  }
+  std::ostringstream s;
+  s << "All objects:\n\n";
+  V2V_RETURN_IF_ERROR(SweepTable(p, results, false, s));
+  if (with_moving) {
+    char head[96];
+    std::snprintf(head, sizeof head, "\nMoving objects only (>= %.0f m/s; the others ignored):\n\n", kMovingMps);
+    s << head;
+    V2V_RETURN_IF_ERROR(SweepTable(p, results, true, s));
   }
   *md = s.str();
   V2V_RETURN_IF_ERROR(WriteFileAtomically((dir / (p.study + ".json")).string(), j.dump(1) + "\n"));
@@ -221,6 +274,8 @@ StatusOr<std::string> ReportFusionEval(const FusionEvalResult& r, const FusionEv
   if (!r.paired_differences.empty())
     s << "\nPaired differences over frames, observed [95 % bootstrap interval, " << o.bootstrap_resamples << " resamples]:\n"
       << PairedDifferencesTable(r);
+  if (!r.paired_differences_moving.empty())
+    s << "\nThe same on moving objects only (>= " << kMovingMps << " m/s):\n" << PairedDifferencesTable(r, true);
   for (const MethodEval& me : r.methods) {
     std::snprintf(line, sizeof line, "%s: %.1f ms per frame at the receiver (%d threads)\n", me.method.c_str(), me.ms_receiver, o.threads);
     s << line;

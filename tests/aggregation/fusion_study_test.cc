@@ -31,9 +31,17 @@ FusionEvalResult FakeResult(const StudyRun& run) {
     me.method = m;
     me.all.ap50.ap = 0.9;
     me.all.ap70.ap = 0.5 - run.options.delay_max_s - 0.1 * run.options.sdv_share;
-    me.all.ap70.num_ground_truth = 10;
+    me.all.ap50.num_ground_truth = me.all.ap70.num_ground_truth = 10;
+    me.moving.ap50.ap = 0.5;
+    me.moving.ap70.ap = 0.2 - run.options.delay_max_s;
+    me.moving.ap50.num_ground_truth = me.moving.ap70.num_ground_truth = 4;
     me.bytes_per_message = m == "lidar" ? 1000.0 * run.options.draco_bits : 500;
     r.methods.push_back(me);
+  }
+  // One fusion method against one baseline, on all objects and on moving ones.
+  for (const char* metric : {"ap50", "ap70", "l2_3s"}) {
+    r.paired_differences.push_back({"v2vnet", "output", metric, 1.0, 1.0, 0.5, 1.5});
+    r.paired_differences_moving.push_back({"v2vnet", "output", metric, -2.0, -2.0, -3.0, -1.0});
   }
   return r;
 }
@@ -96,12 +104,24 @@ TEST(FusionStudyTest, SweepReportHasARowPerLevelAndAFigure) {
   ASSERT_TRUE(md.ok()) << md.status();
   EXPECT_EQ(calls, 5);
   EXPECT_EQ(Slurp(dir / "delay.md"), *md);
-  EXPECT_NE(md->find("| 0.1 | 90.0 / 30.0 | 90.0 / 30.0 | 90.0 / 30.0 |"), std::string::npos) << *md;
+  // Per level: the objects scored, every method, the fusion method against the baseline
+  // with its interval; then the same on moving objects only.
+  EXPECT_NE(md->find("| 0.1 | 10 | 90.0 / 30.0 | 90.0 / 30.0 | 90.0 / 30.0 | +1.0 [+0.5, +1.5] |"), std::string::npos) << *md;
+  EXPECT_NE(md->find("v2vnet - output AP@0.7 [95 %] |"), std::string::npos) << *md;
+  const size_t moving = md->find("Moving objects only");
+  ASSERT_NE(moving, std::string::npos) << *md;
+  EXPECT_NE(md->find("| 0.1 | 4 | 50.0 / 10.0 | 50.0 / 10.0 | 50.0 / 10.0 | -2.0 [-3.0, -1.0] |", moving), std::string::npos) << *md;
   const nlohmann::json j = nlohmann::json::parse(Slurp(dir / "delay.json"));
   ASSERT_EQ(j["levels"].size(), 5u);
   EXPECT_DOUBLE_EQ(j["levels"][4]["x"].get<double>(), 0.1);
   EXPECT_TRUE(j["levels"][4]["result"].contains("methods"));
   EXPECT_GT(fs::file_size(dir / "delay.png"), 1000u);
+
+  // Only the delay study scores moving objects apart.
+  auto pose = RunStudy(*PlanStudy("pose-noise", FusionEvalOptions{}), FakeResult, FreshDir("pose").string());
+  ASSERT_TRUE(pose.ok()) << pose.status();
+  EXPECT_EQ(pose->find("Moving objects only"), std::string::npos) << *pose;
+  EXPECT_NE(pose->find("| 10 |"), std::string::npos) << *pose;
 }
 
 TEST(FusionStudyTest, CompressionReportPlacesLidarAtEachQuantisation) {
