@@ -45,6 +45,18 @@ bool ReadValue(const json& v, T& out) {
   return true;
 }
 
+// What a field of type T takes, for "KEY must be ..." messages.
+template <typename T>
+std::string Expected() {
+  if constexpr (std::is_same_v<T, bool>) return "true or false";
+  else if constexpr (std::is_same_v<T, std::string>) return "a string";
+  else if constexpr (std::is_floating_point_v<T>) return "a number";
+  else if constexpr (std::is_integral_v<T>)
+    return std::string(std::is_unsigned_v<T> ? "a non-negative integer" : "an integer") + " (" +
+           std::to_string(std::numeric_limits<T>::digits + (std::is_signed_v<T> ? 1 : 0)) + " bits)";
+  else return "a list, each " + Expected<typename T::value_type>();
+}
+
 }  // namespace
 
 nlohmann::ordered_json SettingsToJson(const std::vector<Setting>& settings) {
@@ -62,8 +74,13 @@ Status ReadSettings(const json& obj, const std::string& what, const std::string&
     known.insert(s.key);
     auto it = obj.find(s.key);
     if (it == obj.end()) continue;
-    if (!std::visit([&](auto* field) { return ReadValue(*it, *field); }, s.field))
-      return InvalidArgumentError(what + ": " + where + s.key + " has the wrong type or range: " + it->dump());
+    std::string expected;
+    std::visit(
+        [&](auto* field) {
+          if (!ReadValue(*it, *field)) expected = Expected<std::remove_pointer_t<decltype(field)>>();
+        },
+        s.field);
+    if (!expected.empty()) return InvalidArgumentError(what + ": " + where + s.key + " must be " + expected + ", got " + it->dump());
   }
   for (auto it = obj.begin(); it != obj.end(); ++it)
     if (known.count(it.key()) == 0) return InvalidArgumentError(what + ": unknown key " + where + it.key());

@@ -1,6 +1,6 @@
 # perception: metrics (no tensors) first; the network, voxeliser and training follow.
 add_library(v2v_metrics STATIC metrics.cc bev_grid.cc grid_config.cc targets.cc own_footprint.cc paired_bootstrap.cc)
-target_link_libraries(v2v_metrics PUBLIC v2v_core PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(v2v_metrics PUBLIC v2v_core PRIVATE v2v_settings nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_metrics)
 
 add_library(v2v_metrics_plot STATIC pr_plot.cc rate_plot.cc rate_plot_inputs.cc line_plot.cc)

@@ -4,6 +4,9 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "core/setting.h"
+#include "core/setting_json.h"
+
 namespace v2v::perception {
 namespace {
 
@@ -11,10 +14,23 @@ using json = nlohmann::json;
 
 bool Whole(double v) { return std::abs(v - std::round(v)) < 1e-6; }
 
+// The grid's configurable fields (core/setting.h): read, checked and written from this list.
+std::vector<Setting> GridSettings(BevGrid& g) {
+  return {
+      Setting("cell_m", nullptr, "voxel size (m); z cells are 4x that", &g.cell_m).Range(0.1, 2.0),
+      Setting("z_min", nullptr, "lowest height voxelised (m, ego frame)", &g.z_min),
+      Setting("z_max", nullptr, "height above which points are dropped (m)", &g.z_max),
+      Setting("z_slices", nullptr, "height slices between z_min and z_max", &g.z_slices).Range(1, 32),
+      Setting("past_sweeps", nullptr, "sweeps stacked in the channels, the current one included", &g.past_sweeps).Range(1, 10),
+  };
+}
+
 }  // namespace
 
-Status ValidateBevGrid(const BevGrid& g) {
-  if (!(g.cell_m >= 0.1 && g.cell_m <= 2.0)) return InvalidArgumentError("perception.grid.cell_m must be in [0.1, 2] m");
+Status ValidateBevGrid(const BevGrid& grid) {
+  BevGrid g = grid;  // the settings bind mutable fields
+  const std::string e = FirstSettingError(GridSettings(g), "perception.grid.");
+  if (!e.empty()) return InvalidArgumentError(e);
   const double rows = (g.x_max - g.x_min) / g.cell_m, cols = (g.y_max - g.y_min) / g.cell_m;
   if (!Whole(rows) || !Whole(cols) || static_cast<int>(std::round(rows)) % g.downsample != 0 ||
       static_cast<int>(std::round(cols)) % g.downsample != 0)
@@ -22,8 +38,6 @@ Status ValidateBevGrid(const BevGrid& g) {
                                 std::to_string(g.downsample) + " cells each way (e.g. 0.25, 0.4, 0.5, 1.0)");
   if (!(std::isfinite(g.z_min) && std::isfinite(g.z_max) && g.z_min < g.z_max && g.z_max - g.z_min <= 20.0))
     return InvalidArgumentError("perception.grid needs z_min < z_max, at most 20 m apart");
-  if (g.z_slices < 1 || g.z_slices > 32) return InvalidArgumentError("perception.grid.z_slices must be in [1, 32]");
-  if (g.past_sweeps < 1 || g.past_sweeps > 10) return InvalidArgumentError("perception.grid.past_sweeps must be in [1, 10]");
   return Status::Ok();
 }
 
@@ -33,32 +47,17 @@ StatusOr<BevGrid> BevGridFromConfigText(const std::string& text) {
   BevGrid g;
   auto p = root.find("perception");
   if (p == root.end()) return g;
-  if (!p->is_object()) return InvalidArgumentError("perception must be an object");
-  for (auto k = p->begin(); k != p->end(); ++k)
-    if (k.key() != "grid") return InvalidArgumentError("unknown config key perception." + k.key());
+  V2V_RETURN_IF_ERROR(ReadSettings(*p, "config", "perception.", {}, {"grid"}));
   auto s = p->find("grid");
   if (s == p->end()) return g;
-  if (!s->is_object()) return InvalidArgumentError("perception.grid must be an object");
-  for (auto k = s->begin(); k != s->end(); ++k) {
-    const std::string key = "perception.grid." + k.key();
-    if (k.key() == "cell_m" || k.key() == "z_min" || k.key() == "z_max") {
-      if (!k->is_number()) return InvalidArgumentError(key + " must be a number");
-      (k.key() == "cell_m" ? g.cell_m : k.key() == "z_min" ? g.z_min : g.z_max) = k->get<double>();
-    } else if (k.key() == "z_slices" || k.key() == "past_sweeps") {
-      if (!k->is_number_integer()) return InvalidArgumentError(key + " must be an integer");
-      (k.key() == "z_slices" ? g.z_slices : g.past_sweeps) = k->get<int>();
-    } else {
-      return InvalidArgumentError("unknown config key " + key);
-    }
-  }
+  V2V_RETURN_IF_ERROR(ReadSettings(*s, "config", "perception.grid.", GridSettings(g)));
   V2V_RETURN_IF_ERROR(ValidateBevGrid(g));
   return g;
 }
 
-std::string BevGridToConfigJson(const BevGrid& g) {
-  return json{{"grid", {{"cell_m", g.cell_m}, {"z_min", g.z_min}, {"z_max", g.z_max}, {"z_slices", g.z_slices},
-                        {"past_sweeps", g.past_sweeps}}}}
-      .dump();
+std::string BevGridToConfigJson(const BevGrid& grid) {
+  BevGrid g = grid;
+  return nlohmann::ordered_json{{"grid", SettingsToJson(GridSettings(g))}}.dump();
 }
 
 std::vector<double> GridRecord(const BevGrid& g) {

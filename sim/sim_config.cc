@@ -1,178 +1,132 @@
 #include "sim/sim_config.h"
 
 #include <nlohmann/json.hpp>
-#include <set>
+#include <algorithm>
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/setting.h"
+#include "core/setting_json.h"
 
 namespace v2v::sim {
 namespace {
 
 using nlohmann::json;
 
-// One table of fields per options struct, walked by three visitors (validate, parse,
-// write), so a key, its range and its default can never disagree between them.
-template <typename V>
-void VisitCity(CityOptions& o, V& v) {
-  v("blocks_x", o.blocks_x, 1, 12);
-  v("blocks_y", o.blocks_y, 1, 12);
-  v("block_size_m", o.block_size_m, 60.0, 400.0);
-  v("lanes_per_direction", o.lanes_per_direction, 1, 4);
-  v("lane_width_m", o.lane_width_m, 2.5, 5.0);
-  v("shoulder_m", o.shoulder_m, 0.0, 5.0);
-  v("corner_radius_m", o.corner_radius_m, 1.0, 15.0);
-  v("sidewalk_m", o.sidewalk_m, 0.5, 20.0);
-  v("building_min_height_m", o.building_min_height_m, 2.0, 200.0);
-  v("building_max_height_m", o.building_max_height_m, 2.0, 300.0);
-  v("empty_lot_probability", o.empty_lot_probability, 0.0, 1.0);
-  v("parked_probability", o.parked_probability, 0.0, 1.0);
+// Each section's settings (core/setting.h), declared once: read, validated and written
+// from these lists, so a key, its range and its default cannot disagree.
+std::vector<Setting> CitySettings(CityOptions& o) {
+  return {
+      Setting("blocks_x", nullptr, "city blocks along x (roads = blocks + 1)", &o.blocks_x).Range(1, 12),
+      Setting("blocks_y", nullptr, "city blocks along y", &o.blocks_y).Range(1, 12),
+      Setting("block_size_m", nullptr, "road centreline spacing (m)", &o.block_size_m).Range(60, 400),
+      Setting("lanes_per_direction", nullptr, "lanes per direction, right-hand traffic", &o.lanes_per_direction).Range(1, 4),
+      Setting("lane_width_m", nullptr, "lane width (m)", &o.lane_width_m).Range(2.5, 5),
+      Setting("shoulder_m", nullptr, "parking lane beside the outer lane (m)", &o.shoulder_m).Range(0, 5),
+      Setting("corner_radius_m", nullptr, "intersection box = road half width + this (m)", &o.corner_radius_m).Range(1, 15),
+      Setting("sidewalk_m", nullptr, "gap between road edge and buildings (m)", &o.sidewalk_m).Range(0.5, 20),
+      Setting("building_min_height_m", nullptr, "lowest building (m)", &o.building_min_height_m).Range(2, 200),
+      Setting("building_max_height_m", nullptr, "highest building (m)", &o.building_max_height_m).Range(2, 300),
+      Setting("empty_lot_probability", nullptr, "lots left open (plazas, car parks)", &o.empty_lot_probability).Range(0, 1),
+      Setting("parked_probability", nullptr, "chance a curb slot holds a parked vehicle", &o.parked_probability).Range(0, 1),
+  };
 }
-template <typename V>
-void VisitTraffic(TrafficOptions& o, V& v) {
-  v("vehicles_per_km_lane", o.vehicles_per_km_lane, 0.0, 120.0);
-  v("speed_min_mps", o.speed_min_mps, 1.0, 20.0);
-  v("speed_max_mps", o.speed_max_mps, 1.0, 20.0);
-  v("van_share", o.van_share, 0.0, 1.0);
-  v("truck_share", o.truck_share, 0.0, 1.0);
-  v("green_s", o.green_s, 2.0, 60.0);
-  v("warmup_s", o.warmup_s, 0.0, 120.0);
+std::vector<Setting> TrafficSettings(TrafficOptions& o) {
+  return {
+      Setting("vehicles_per_km_lane", nullptr, "density of moving vehicles", &o.vehicles_per_km_lane).Range(0, 120),
+      Setting("speed_min_mps", nullptr, "lowest desired speed drawn per vehicle (m/s)", &o.speed_min_mps).Range(1, 20),
+      Setting("speed_max_mps", nullptr, "highest desired speed drawn per vehicle (m/s)", &o.speed_max_mps).Range(1, 20),
+      Setting("van_share", nullptr, "share of vans", &o.van_share).Range(0, 1),
+      Setting("truck_share", nullptr, "share of trucks and buses", &o.truck_share).Range(0, 1),
+      Setting("green_s", nullptr, "signal phase per approach (s)", &o.green_s).Range(2, 60),
+      Setting("warmup_s", nullptr, "traffic settles this long before the snippet starts (s)", &o.warmup_s).Range(0, 120),
+  };
 }
-template <typename V>
-void VisitSnippet(SnippetOptions& o, V& v) {
-  v("duration_s", o.duration_s, 1.0, 120.0);
-  v("frame_rate_hz", o.frame_rate_hz, 1, 20);
+std::vector<Setting> SnippetSettings(SnippetOptions& o) {
+  return {
+      Setting("duration_s", nullptr, "snippet length (s)", &o.duration_s).Range(1, 120),
+      Setting("frame_rate_hz", nullptr, "frames (sweeps) per second", &o.frame_rate_hz).Range(1, 20),
+  };
 }
-template <typename V>
-void VisitLidar(LidarOptions& o, V& v) {
-  v("beams", o.beams, 1, 256);
-  v("columns", o.columns, 16, 8192);
-  v("fov_up_deg", o.fov_up_deg, -45.0, 45.0);
-  v("fov_down_deg", o.fov_down_deg, -89.0, 45.0);
-  v("rotation_hz", o.rotation_hz, 1.0, 40.0);
-  v("max_range_m", o.max_range_m, 10.0, 500.0);
-  v("min_range_m", o.min_range_m, 0.0, 10.0);
-  v("mount_above_roof_m", o.mount_above_roof_m, 0.0, 2.0);
-  v("range_noise_m", o.range_noise_m, 0.0, 1.0);
-  v("dropout", o.dropout, 0.0, 0.99);
-  v("rolling_shutter", o.rolling_shutter);
+std::vector<Setting> LidarSettings(LidarOptions& o) {
+  return {
+      Setting("beams", nullptr, "laser beams", &o.beams).Range(1, 256),
+      Setting("columns", nullptr, "azimuth steps per revolution", &o.columns).Range(16, 8192),
+      Setting("fov_up_deg", nullptr, "highest beam's elevation (deg)", &o.fov_up_deg).Range(-45, 45),
+      Setting("fov_down_deg", nullptr, "lowest beam's elevation (deg)", &o.fov_down_deg).Range(-89, 45),
+      Setting("rotation_hz", nullptr, "revolutions per second", &o.rotation_hz).Range(1, 40),
+      Setting("max_range_m", nullptr, "farthest return (m)", &o.max_range_m).Range(10, 500),
+      Setting("min_range_m", nullptr, "nearest return (m)", &o.min_range_m).Range(0, 10),
+      Setting("mount_above_roof_m", nullptr, "sensor height above the roof (m)", &o.mount_above_roof_m).Range(0, 2),
+      Setting("range_noise_m", nullptr, "Gaussian sigma along the ray (m)", &o.range_noise_m).Range(0, 1),
+      Setting("dropout", nullptr, "probability a return is lost", &o.dropout).Range(0, 0.99),
+      Setting("rolling_shutter", nullptr, "each column sees actors where they are when it fires", &o.rolling_shutter),
+  };
 }
-template <typename V>
-void VisitSdv(SdvOptions& o, V& v) {
-  v("candidate_radius_m", o.candidate_radius_m, 1.0, 500.0);
-  v("max_trigger_offset_s", o.max_trigger_offset_s, 0.0, 1.0);
+std::vector<Setting> SdvSettings(SdvOptions& o) {
+  return {
+      Setting("candidate_radius_m", nullptr, "SDV candidates within this of the recording vehicle (m)", &o.candidate_radius_m)
+          .Range(1, 500),
+      Setting("max_trigger_offset_s", nullptr, "each SDV's sweep starts at most this after the frame (s)", &o.max_trigger_offset_s)
+          .Range(0, 1),
+  };
 }
-template <typename V>
-void VisitSplit(SplitRange& o, V& v) {
-  v("first_seed", o.first_seed);
-  v("count", o.count, 0, 1000000);
+std::vector<Setting> SplitSettings(SplitRange& o) {
+  return {
+      Setting("first_seed", nullptr, "the split's first snippet seed", &o.first_seed),
+      Setting("count", nullptr, "snippets in the split", &o.count).Range(0, 1000000),
+  };
+}
+std::vector<Setting> DatasetSettings(DatasetOptions& o) {
+  return {
+      Setting("frame_stride", nullptr, "frames subsampled from each snippet (10: one sample per second)", &o.frame_stride),
+      Setting("first_frame", nullptr, "first sampled frame (leaves room for the past sweeps)", &o.first_frame),
+  };
 }
 
+// The config's sections as (path, settings), in file order; the dataset's splits nested.
+std::vector<std::pair<std::string, std::vector<Setting>>> Sections(SimConfig& c) {
+  return {{"sim.city", CitySettings(c.city)},
+          {"sim.traffic", TrafficSettings(c.traffic)},
+          {"sim.snippet", SnippetSettings(c.snippet)},
+          {"sim.lidar", LidarSettings(c.lidar)},
+          {"sim.sdv", SdvSettings(c.sdv)},
+          {"sim.dataset", DatasetSettings(c.dataset)},
+          {"sim.dataset.train", SplitSettings(c.dataset.train)},
+          {"sim.dataset.val", SplitSettings(c.dataset.val)},
+          {"sim.dataset.test", SplitSettings(c.dataset.test)},
+          {"sim.dataset.test2", SplitSettings(c.dataset.test2)}};
+}
 
-// Validates ranges.
-struct RangeCheck {
-  std::string prefix;
-  Status status;
-  template <typename T>
-  void operator()(const char* key, T& value, T lo, T hi) {
-    if (!status.ok()) return;
-    if (!(value >= lo && value <= hi)) {
-      std::ostringstream m;
-      m << prefix << key << " must be in [" << lo << ", " << hi << "], got " << value;
-      status = InvalidArgumentError(m.str());
-    }
+// The sections directly under `path` ("sim" -> city, ..., dataset), by their last name.
+std::vector<std::string> ChildrenOf(const std::vector<std::pair<std::string, std::vector<Setting>>>& sections,
+                                    const std::string& path) {
+  std::vector<std::string> names;
+  for (const auto& [p, settings] : sections)
+    if (p.rfind(path + ".", 0) == 0 && p.find('.', path.size() + 1) == std::string::npos) names.push_back(p.substr(path.size() + 1));
+  return names;
+}
+
+const json* Child(const json& parent, const std::string& path) {
+  const json* j = &parent;
+  for (size_t a = 0; a <= path.size();) {
+    const size_t b = std::min(path.find('.', a), path.size());
+    auto it = j->find(path.substr(a, b - a));
+    if (it == j->end()) return nullptr;
+    j = &*it;
+    a = b + 1;
   }
-  template <typename T>
-  void operator()(const char*, T&) {}
-};
-
-// Reads values from a JSON object, rejecting unknown keys and wrong types.
-struct JsonReader {
-  const json& object;
-  std::string prefix;
-  Status status;
-  std::set<std::string> seen;
-
-  template <typename T>
-  void Read(const char* key, T& value) {
-    if (!status.ok()) return;
-    seen.insert(key);
-    auto it = object.find(key);
-    if (it == object.end()) return;
-    if constexpr (std::is_same_v<T, bool>) {
-      if (!it->is_boolean()) { status = InvalidArgumentError(prefix + key + " must be true or false"); return; }
-      value = it->template get<bool>();
-    } else if constexpr (std::is_integral_v<T>) {
-      if (!it->is_number_integer() && !it->is_number_unsigned()) {
-        status = InvalidArgumentError(prefix + key + " must be an integer");
-        return;
-      }
-      if (std::is_unsigned_v<T> && it->is_number_integer() && it->template get<int64_t>() < 0) {
-        status = InvalidArgumentError(prefix + key + " must not be negative");
-        return;
-      }
-      value = it->template get<T>();
-    } else {
-      if (!it->is_number()) { status = InvalidArgumentError(prefix + key + " must be a number"); return; }
-      value = it->template get<T>();
-    }
-  }
-  template <typename T>
-  void operator()(const char* key, T& value, T, T) { Read(key, value); }
-  template <typename T>
-  void operator()(const char* key, T& value) { Read(key, value); }
-
-  void RejectUnknown() {
-    if (!status.ok()) return;
-    for (auto it = object.begin(); it != object.end(); ++it) {
-      if (!seen.count(it.key())) {
-        status = InvalidArgumentError("unknown config key " + prefix + it.key());
-        return;
-      }
-    }
-  }
-};
-
-struct JsonWriter {
-  json& object;
-  template <typename T>
-  void operator()(const char* key, T& value, T, T) { object[key] = value; }
-  template <typename T>
-  void operator()(const char* key, T& value) { object[key] = value; }
-};
-
-template <typename Opt, typename Visit>
-Status ReadSection(const json& parent, const std::string& prefix, const char* name, Opt& opt, Visit visit) {
-  auto it = parent.find(name);
-  if (it == parent.end()) return Status::Ok();
-  if (!it->is_object()) return InvalidArgumentError(prefix + name + " must be an object");
-  JsonReader r{*it, prefix + name + ".", Status::Ok(), {}};
-  visit(opt, r);
-  r.RejectUnknown();
-  return r.status;
+  return j;
 }
-
-template <typename Opt, typename Visit>
-Status CheckSection(const std::string& prefix, Opt opt, Visit visit) {
-  RangeCheck c{prefix, Status::Ok()};
-  visit(opt, c);
-  return c.status;
-}
-
-#define V2V_VISITOR(fn) [](auto& o, auto& v) { fn(o, v); }
 
 }  // namespace
 
-Status Validate(const SimConfig& c) {
-  V2V_RETURN_IF_ERROR(CheckSection("sim.city.", c.city, V2V_VISITOR(VisitCity)));
-  V2V_RETURN_IF_ERROR(CheckSection("sim.traffic.", c.traffic, V2V_VISITOR(VisitTraffic)));
-  V2V_RETURN_IF_ERROR(CheckSection("sim.snippet.", c.snippet, V2V_VISITOR(VisitSnippet)));
-  V2V_RETURN_IF_ERROR(CheckSection("sim.lidar.", c.lidar, V2V_VISITOR(VisitLidar)));
-  V2V_RETURN_IF_ERROR(CheckSection("sim.sdv.", c.sdv, V2V_VISITOR(VisitSdv)));
-  V2V_RETURN_IF_ERROR(CheckSection("sim.dataset.train.", c.dataset.train, V2V_VISITOR(VisitSplit)));
-  V2V_RETURN_IF_ERROR(CheckSection("sim.dataset.val.", c.dataset.val, V2V_VISITOR(VisitSplit)));
-  V2V_RETURN_IF_ERROR(CheckSection("sim.dataset.test.", c.dataset.test, V2V_VISITOR(VisitSplit)));
-  V2V_RETURN_IF_ERROR(CheckSection("sim.dataset.test2.", c.dataset.test2, V2V_VISITOR(VisitSplit)));
+Status Validate(const SimConfig& config) {
+  SimConfig c = config;  // the settings bind mutable fields
+  for (const auto& [path, settings] : Sections(c)) {
+    const std::string e = FirstSettingError(settings, path + ".");
+    if (!e.empty()) return InvalidArgumentError(e);
+  }
   if (c.city.building_min_height_m > c.city.building_max_height_m)
     return InvalidArgumentError("sim.city.building_min_height_m must not exceed building_max_height_m");
   if (c.traffic.speed_min_mps > c.traffic.speed_max_mps)
@@ -199,38 +153,12 @@ StatusOr<SimConfig> SimConfigFromJsonText(const std::string& text) {
   if (!root.is_object()) return InvalidArgumentError("config must be a JSON object");
   // "perception" is perception/grid_config.h's section; every other top-level key is a typo.
   for (auto k = root.begin(); k != root.end(); ++k)
-    if (k.key() != "sim" && k.key() != "perception") return InvalidArgumentError("unknown config key " + k.key());
+    if (k.key() != "sim" && k.key() != "perception") return InvalidArgumentError("config: unknown key " + k.key());
   SimConfig c;
-  auto it = root.find("sim");
-  if (it != root.end()) {
-    if (!it->is_object()) return InvalidArgumentError("sim must be an object");
-    const json& s = *it;
-    for (auto k = s.begin(); k != s.end(); ++k) {
-      static const std::set<std::string> kSections = {"city", "traffic", "snippet", "lidar", "sdv", "dataset"};
-      if (!kSections.count(k.key())) return InvalidArgumentError("unknown config key sim." + k.key());
-    }
-    V2V_RETURN_IF_ERROR(ReadSection(s, "sim.", "city", c.city, V2V_VISITOR(VisitCity)));
-    V2V_RETURN_IF_ERROR(ReadSection(s, "sim.", "traffic", c.traffic, V2V_VISITOR(VisitTraffic)));
-    V2V_RETURN_IF_ERROR(ReadSection(s, "sim.", "snippet", c.snippet, V2V_VISITOR(VisitSnippet)));
-    V2V_RETURN_IF_ERROR(ReadSection(s, "sim.", "lidar", c.lidar, V2V_VISITOR(VisitLidar)));
-    V2V_RETURN_IF_ERROR(ReadSection(s, "sim.", "sdv", c.sdv, V2V_VISITOR(VisitSdv)));
-    auto d = s.find("dataset");
-    if (d != s.end()) {
-      if (!d->is_object()) return InvalidArgumentError("sim.dataset must be an object");
-      for (auto k = d->begin(); k != d->end(); ++k) {
-        static const std::set<std::string> kKeys = {"train", "val", "test", "test2", "frame_stride", "first_frame"};
-        if (!kKeys.count(k.key())) return InvalidArgumentError("unknown config key sim.dataset." + k.key());
-      }
-      V2V_RETURN_IF_ERROR(ReadSection(*d, "sim.dataset.", "train", c.dataset.train, V2V_VISITOR(VisitSplit)));
-      V2V_RETURN_IF_ERROR(ReadSection(*d, "sim.dataset.", "val", c.dataset.val, V2V_VISITOR(VisitSplit)));
-      V2V_RETURN_IF_ERROR(ReadSection(*d, "sim.dataset.", "test", c.dataset.test, V2V_VISITOR(VisitSplit)));
-      V2V_RETURN_IF_ERROR(ReadSection(*d, "sim.dataset.", "test2", c.dataset.test2, V2V_VISITOR(VisitSplit)));
-      JsonReader r{*d, "sim.dataset.", Status::Ok(), {}};
-      r("frame_stride", c.dataset.frame_stride);
-      r("first_frame", c.dataset.first_frame);
-      V2V_RETURN_IF_ERROR(r.status);
-    }
-  }
+  auto sections = Sections(c);
+  if (const json* sim = Child(root, "sim")) V2V_RETURN_IF_ERROR(ReadSettings(*sim, "config", "sim.", {}, ChildrenOf(sections, "sim")));
+  for (const auto& [path, settings] : sections)
+    if (const json* j = Child(root, path)) V2V_RETURN_IF_ERROR(ReadSettings(*j, "config", path + ".", settings, ChildrenOf(sections, path)));
   V2V_RETURN_IF_ERROR(Validate(c));
   return c;
 }
@@ -244,31 +172,17 @@ StatusOr<SimConfig> LoadSimConfig(const std::string& path) {
 
 std::string SimConfigToJsonText(const SimConfig& config) {
   SimConfig c = config;
-  json sim;
-  auto write = [&](const char* name, auto& opt, auto visit) {
-    json o = json::object();
-    JsonWriter w{o};
-    visit(opt, w);
-    sim[name] = o;
-  };
-  write("city", c.city, V2V_VISITOR(VisitCity));
-  write("traffic", c.traffic, V2V_VISITOR(VisitTraffic));
-  write("snippet", c.snippet, V2V_VISITOR(VisitSnippet));
-  write("lidar", c.lidar, V2V_VISITOR(VisitLidar));
-  write("sdv", c.sdv, V2V_VISITOR(VisitSdv));
-  json ds = json::object();
-  for (auto [name, split] : {std::pair<const char*, SplitRange*>{"train", &c.dataset.train},
-                             {"val", &c.dataset.val}, {"test", &c.dataset.test}, {"test2", &c.dataset.test2}}) {
-    json o = json::object();
-    JsonWriter w{o};
-    VisitSplit(*split, w);
-    ds[name] = o;
+  nlohmann::ordered_json root = nlohmann::ordered_json::object();
+  for (const auto& [path, settings] : Sections(c)) {
+    nlohmann::ordered_json* j = &root;
+    for (size_t a = 0; a <= path.size();) {  // the section's object, made on the way
+      const size_t b = std::min(path.find('.', a), path.size());
+      j = &(*j)[path.substr(a, b - a)];
+      a = b + 1;
+    }
+    const nlohmann::ordered_json values = SettingsToJson(settings);
+    for (auto it = values.begin(); it != values.end(); ++it) (*j)[it.key()] = it.value();
   }
-  ds["frame_stride"] = c.dataset.frame_stride;
-  ds["first_frame"] = c.dataset.first_frame;
-  sim["dataset"] = ds;
-  json root;
-  root["sim"] = sim;
   return root.dump(2);
 }
 

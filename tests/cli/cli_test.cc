@@ -78,7 +78,7 @@ TEST(CliTest, GridConfigIsValidatedAndCheckedAgainstTheWeights) {
   std::ofstream(d / "typo.json") << R"({"preception": {}})";
   CliRun r = V2v("--config " + (d / "typo.json").string() + " sim config");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.output.find("unknown config key preception"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("config: unknown key preception"), std::string::npos) << r.output;
   std::ofstream(d / "bad.json") << R"({"perception": {"grid": {"cell_m": 0.3}}})";
   r = V2v("--config " + (d / "bad.json").string() + " eval --snippets 1");
   EXPECT_EQ(r.code, 1);

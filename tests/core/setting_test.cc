@@ -68,10 +68,10 @@ TEST(SettingTest, EveryFieldTypeRoundTripsThroughJson) {
 
 TEST(SettingTest, WrongTypesAndUnknownKeysAreRefusedByName) {
   const std::pair<const char*, const char*> cases[] = {
-      {R"({"count": 2.5})", "count has the wrong type"},     {R"({"count": "2"})", "count has the wrong type"},
-      {R"({"id": -1})", "id has the wrong type"},            {R"({"id": 4294967296})", "id has the wrong type"},
-      {R"({"flag": 1})", "flag has the wrong type"},         {R"({"ids": [1, -2]})", "ids has the wrong type"},
-      {R"({"faults": ["a", 3]})", "faults has the wrong type"}, {R"({"cout": 2})", "unknown key sub.cout"},
+      {R"({"count": 2.5})", "sub.count must be an integer (32 bits), got 2.5"},     {R"({"count": "2"})", "count must be an integer (32 bits), got \"2\""},
+      {R"({"id": -1})", "id must be a non-negative integer (32 bits), got -1"},            {R"({"id": 4294967296})", "id must be a non-negative integer (32 bits)"},
+      {R"({"flag": 1})", "flag must be true or false, got 1"},         {R"({"ids": [1, -2]})", "ids must be a list, each a non-negative integer (32 bits), got [1,-2]"},
+      {R"({"faults": ["a", 3]})", "faults must be a list, each a string"}, {R"({"cout": 2})", "unknown key sub.cout"},
       {R"([])", "sub must be an object"},
   };
   for (const auto& [text, want] : cases) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 namespace v2v::sim {
 namespace {
 
@@ -35,18 +37,32 @@ TEST(SimConfigTest, OutOfRangeValueNamesTheKey) {
 TEST(SimConfigTest, UnknownKeyTypoIsAnError) {
   auto c = SimConfigFromJsonText(R"({"sim": {"lidar": {"beam": 32}}})");
   ASSERT_FALSE(c.ok());
-  EXPECT_EQ(c.status().message(), "unknown config key sim.lidar.beam");
-  EXPECT_FALSE(SimConfigFromJsonText(R"({"sim": {"lidr": {}}})").ok());
+  EXPECT_EQ(c.status().message(), "config: unknown key sim.lidar.beam");
+  EXPECT_EQ(SimConfigFromJsonText(R"({"sim": {"lidr": {}}})").status().message(), "config: unknown key sim.lidr");
+  EXPECT_EQ(SimConfigFromJsonText(R"({"sim": {"dataset": {"tset": {}}}})").status().message(),
+            "config: unknown key sim.dataset.tset");
+  EXPECT_EQ(SimConfigFromJsonText(R"({"sim": {"dataset": {"val": 3}}})").status().message(), "config: sim.dataset.val must be an object");
+  EXPECT_EQ(SimConfigFromJsonText(R"({"sim": []})").status().message(), "config: sim must be an object");
+}
+
+TEST(SimConfigTest, WrittenConfigHasEverySectionInFileOrder) {
+  const nlohmann::ordered_json j = nlohmann::ordered_json::parse(SimConfigToJsonText(SimConfig()));
+  std::vector<std::string> sections;
+  for (auto& [key, value] : j["sim"].items()) sections.push_back(key);
+  EXPECT_EQ(sections, (std::vector<std::string>{"city", "traffic", "snippet", "lidar", "sdv", "dataset"}));
+  EXPECT_EQ(j["sim"]["dataset"]["test2"]["first_seed"], 400000);
+  EXPECT_EQ(j["sim"]["dataset"]["frame_stride"], 10);
+  EXPECT_EQ(j["sim"]["lidar"].size(), 11u);
 }
 
 TEST(SimConfigTest, WrongTypesAndMalformedJson) {
   EXPECT_EQ(SimConfigFromJsonText(R"({"sim": {"lidar": {"beams": "many"}}})").status().message(),
-            "sim.lidar.beams must be an integer");
+            "config: sim.lidar.beams must be an integer (32 bits), got \"many\"");
   EXPECT_EQ(SimConfigFromJsonText(R"({"sim": {"lidar": {"rolling_shutter": 1}}})").status().message(),
-            "sim.lidar.rolling_shutter must be true or false");
+            "config: sim.lidar.rolling_shutter must be true or false, got 1");
   EXPECT_EQ(SimConfigFromJsonText("{not json").status().message(), "config is not valid JSON");
   EXPECT_EQ(SimConfigFromJsonText(R"({"sim": {"dataset": {"test": {"first_seed": -3}}}})").status().message(),
-            "sim.dataset.test.first_seed must not be negative");
+            "config: sim.dataset.test.first_seed must be a non-negative integer (64 bits), got -3");
 }
 
 TEST(SimConfigTest, CrossFieldChecks) {
