@@ -29,6 +29,7 @@
 #include "core/rotated_box.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
+#include "perception/inference_precision.h"
 #include "perception/metrics.h"
 #include "runtime/node/sweep_processor.h"
 
@@ -69,6 +70,10 @@ class MethodModels {
   // The loaded V2VNet's graph, e.g. "star around the receiver, 2 rounds" or "full graph, 2
   // rounds" (the paper's); empty without a V2VNet model. Reports name the graph they ran.
   std::string V2VNetGraph() const;
+  // The dense convs' inference precision (MethodOptions::precision, resolved at Load);
+  // benchmarks switch it to time both paths in one process.
+  perception::Precision precision() const;
+  void SetPrecision(perception::Precision p);
 
   struct Impl;
   Impl& impl() { return *impl_; }

@@ -18,6 +18,11 @@ std::vector<Setting> MethodSettings(MethodOptions& o) {
       Setting("output_nms_iou", "--output-nms-iou", "Output Fusion: the receiver's NMS IoU over its own and the received boxes",
               &o.output_nms_iou)
           .Range(0.01, 0.99),
+      Setting("precision", "--precision",
+              "the single-vehicle network's and V2VNet's output network's dense convs in inference: fp32, bf16 (needs "
+              "AVX512_BF16) or auto (bf16 where the CPU has it)",
+              &o.precision)
+          .OneOf({"auto", "fp32", "bf16"}),
       Setting("z_channels", nullptr, "channels of z (the shipped networks': 64)", &o.z_channels).Range(1, 1024),
   };
 }

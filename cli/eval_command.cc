@@ -28,6 +28,9 @@ struct EvalArgs {
 
 void RunNoFusion(const GlobalOptions& g, EvalArgs& a) {
   perception::EvalOptions& o = a.nofusion;
+  if (a.fusion.precision != "fp32")
+    throw CommandError("--precision applies to the vehicle pipeline's evaluation: name another method too (e.g. --method "
+                       "nofusion,output), which scores No Fusion through it");
   o.snippets = a.fusion.snippets, o.frame_stride = a.fusion.frame_stride, o.threads = a.fusion.threads;
   NeedWeights(o.weights);
   if (o.codec_weights.empty()) o.codec_weights = "deploy/models/codec/model.pt";  // the pretrained backbone's codec

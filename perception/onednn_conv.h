@@ -11,6 +11,10 @@
 #include <ATen/ops/mkldnn_convolution.h>
 #include <torch/torch.h>
 
+#include <mutex>
+#include <utility>
+#include <vector>
+
 namespace v2v::perception {
 
 inline torch::Tensor OneDnnConv(const torch::nn::Conv2dImpl& c, const torch::Tensor& x) {
@@ -27,5 +31,56 @@ inline torch::Tensor OneDnnConv1x1(const torch::Tensor& x, const torch::Tensor& 
   return at::mkldnn_convolution(x.contiguous(), weight.contiguous(), bias.defined() ? c10::optional<at::Tensor>(bias) : c10::nullopt,
                                 {0, 0}, {1, 1}, {1, 1}, 1);
 }
+
+// A conv (and the BatchNorm after it, folded in) run at bfloat16 for inference
+// (inference_precision.h): weights converted once and rebuilt when a source tensor changes —
+// a load or an optimizer step moves its version counter. The bias is added in float32 after
+// the conversion back, so only the products are rounded. Thread-safe.
+class Bf16Conv {
+ public:
+  torch::Tensor operator()(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl* bn, const torch::Tensor& x) {
+    torch::Tensor w, b;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      Refresh(c, bn);
+      w = weight_;
+      b = bias_;
+    }
+    const auto& o = c.options;
+    const auto& pad = c10::get<torch::ExpandingArray<2>>(o.padding());
+    const torch::Tensor y = at::mkldnn_convolution(x.to(torch::kBFloat16), w, c10::nullopt, *pad, *o.stride(), *o.dilation(), o.groups());
+    return y.to(torch::kFloat32).add_(b);
+  }
+
+ private:
+  void Refresh(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl* bn) {
+    std::vector<std::pair<const void*, uint32_t>> key;
+    auto add = [&](const torch::Tensor& t) { key.emplace_back(t.defined() ? t.data_ptr() : nullptr, t.defined() ? t._version() : 0); };
+    add(c.weight);
+    add(c.bias);
+    if (bn) {
+      add(bn->weight);
+      add(bn->bias);
+      add(bn->running_mean);
+      add(bn->running_var);
+    }
+    if (key == key_) return;
+    torch::NoGradGuard ng;
+    const int64_t out = c.weight.size(0);
+    torch::Tensor w = c.weight.detach(), b = c.bias.defined() ? c.bias.detach() : torch::zeros({out}, w.options());
+    if (bn) {
+      const torch::Tensor scale = bn->weight.detach() / torch::sqrt(bn->running_var + bn->options.eps());
+      w = w * scale.view({-1, 1, 1, 1});
+      b = (b - bn->running_mean) * scale + bn->bias.detach();
+    }
+    weight_ = w.to(torch::kBFloat16).contiguous();
+    bias_ = b.to(torch::kFloat32).view({1, out, 1, 1}).contiguous();
+    key_ = std::move(key);
+  }
+
+  std::mutex mu_;
+  std::vector<std::pair<const void*, uint32_t>> key_;
+  torch::Tensor weight_, bias_;
+};
 
 }  // namespace v2v::perception

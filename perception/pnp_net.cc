@@ -15,7 +15,16 @@ ConvBnReluImpl::ConvBnReluImpl(int in, int out, int stride, int dilation) {
   conv = register_module("conv", nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(dilation).dilation(dilation).bias(false)));
   bn = register_module("bn", nn::BatchNorm2d(out));
 }
-torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) { return torch::relu(bn->forward(OneDnnConv(*conv, x))); }
+namespace {
+bool RunsBf16(Precision p, const torch::nn::Module& m, const torch::Tensor& x) {
+  return p == Precision::kBFloat16 && !m.is_training() && !torch::GradMode::is_enabled() && x.scalar_type() == torch::kFloat32;
+}
+}  // namespace
+
+torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) {
+  if (RunsBf16(precision, *this, x)) return bf16(*conv, bn.get(), x).relu_();
+  return torch::relu(bn->forward(OneDnnConv(*conv, x)));
+}
 
 LidarBackboneImpl::LidarBackboneImpl(const NetConfig& c) {
   c1 = register_module("c1", ConvBnRelu(c.in_channels, 32, 2));
@@ -68,7 +77,9 @@ InceptionBlockImpl::InceptionBlockImpl(int ch) {
   project = register_module("project", nn::Conv2d(nn::Conv2dOptions(3 * b, ch, 1)));
 }
 torch::Tensor InceptionBlockImpl::forward(const torch::Tensor& x) {
-  return torch::relu(x + OneDnnConv(*project, torch::cat({b1->forward(x), b3->forward(x), b5->forward(x)}, 1)));
+  const torch::Tensor branches = torch::cat({b1->forward(x), b3->forward(x), b5->forward(x)}, 1);
+  if (RunsBf16(precision, *this, branches)) return bf16(*project, nullptr, branches).add_(x).relu_();
+  return torch::relu(x + OneDnnConv(*project, branches));
 }
 
 OutputNetworkImpl::OutputNetworkImpl(const NetConfig& c) {
@@ -89,6 +100,13 @@ HeadOutput OutputNetworkImpl::forward(const torch::Tensor& z) {
 PnpNetImpl::PnpNetImpl(const NetConfig& c) {
   backbone = register_module("backbone", LidarBackbone(c));
   head = register_module("head", OutputNetwork(c));
+}
+
+void SetConvPrecision(torch::nn::Module& net, Precision p) {
+  for (const std::shared_ptr<nn::Module>& m : net.modules(/*include_self=*/true)) {
+    if (auto* c = dynamic_cast<ConvBnReluImpl*>(m.get())) c->precision = p;
+    if (auto* b = dynamic_cast<InceptionBlockImpl*>(m.get())) b->precision = p;
+  }
 }
 
 void WriteGridRecord(torch::serialize::OutputArchive& out, const BevGrid& grid) {

@@ -14,6 +14,8 @@
 #include <string>
 
 #include "core/status.h"
+#include "perception/inference_precision.h"
+#include "perception/onednn_conv.h"
 #include "perception/targets.h"
 
 namespace v2v::perception {
@@ -28,6 +30,8 @@ struct ConvBnReluImpl : torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
   torch::nn::Conv2d conv{nullptr};
   torch::nn::BatchNorm2d bn{nullptr};
+  Precision precision = Precision::kFloat32;  // inference only (SetConvPrecision)
+  Bf16Conv bf16;
 };
 TORCH_MODULE(ConvBnRelu);
 
@@ -48,6 +52,8 @@ struct InceptionBlockImpl : torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
   ConvBnRelu b1{nullptr}, b3{nullptr}, b5{nullptr};
   torch::nn::Conv2d project{nullptr};
+  Precision precision = Precision::kFloat32;  // of `project` (the branches have their own)
+  Bf16Conv bf16;
 };
 TORCH_MODULE(InceptionBlock);
 
@@ -78,6 +84,11 @@ struct PnpNetImpl : torch::nn::Module {
   OutputNetwork head{nullptr};
 };
 TORCH_MODULE(PnpNet);
+
+// The inference precision of every dense conv in `net` (a PnpNet, its backbone or output
+// network, or a module holding them, e.g. V2VNet's FusedPnp): inference_precision.h. Modules
+// in training mode or under autograd run float32 whatever is set.
+void SetConvPrecision(torch::nn::Module& net, Precision p);
 
 // Weights files. Each carries the grid it was trained on ("bev_grid", grid_config.h);
 // loading with another grid is kInvalidArgument naming both. A file without the record

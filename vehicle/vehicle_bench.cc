@@ -16,6 +16,7 @@
 #include "aggregation/train/fusion_example.h"
 #include "core/setting_json.h"
 #include "core/stats.h"
+#include "perception/inference_precision.h"
 #include "runtime/pose6.h"
 #include "sim/dataset.h"
 #include "sim/labels.h"
@@ -84,7 +85,17 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
   const sim::SplitRange& range = sim::SplitSeeds(c.dataset, sim::Split::kTest);
   const int n = std::min(o.frames, range.count);
   constexpr int kStages = static_cast<int>(Stage::kCount);
-  std::vector<double> stage_ms[kStages], total_cpu, total_wall, sense;
+  // The chosen precision's sweeps and, where it is not fp32, the fp32 path's on the same
+  // frames, alternating sweep by sweep (which goes first alternates too), so host drift and
+  // cache state fall on both alike.
+  struct Timings {
+    std::vector<double> stage_ms[kStages], total_cpu, total_wall;
+  };
+  const perception::Precision chosen = models->precision();
+  const bool compare = chosen != perception::Precision::kFloat32;
+  Timings main_t, base_t;
+  std::vector<double> sense;
+  r.precision = perception::PrecisionName(chosen);
   bool warmed = false;
   for (int si = 0; si < n; ++si) {
     const sim::Scene scene = sim::GenerateScene(c, range.first_seed + static_cast<uint64_t>(si));
@@ -110,7 +121,9 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
       if (!aggregation::ToAnyMessage(std::move(msg), h, &sent[i])) continue;
       in.push_back({h.sender_id, 0, h.pose, runtime::RelativePose6(ex.receiver.pose, h.pose), &sent[i]});
     }
-    for (int rep = warmed ? 0 : -1; rep < o.reps; ++rep) {
+    // One timed sweep at precision p; false for the untimed warm-up of the run.
+    auto timed_sweep = [&](perception::Precision p, Timings* t, bool count) -> Status {
+      models->SetPrecision(p);
       if (o.idle_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(o.idle_ms));
       // A receiver in steady state: it has heard its LiDAR senders' earlier sweeps.
       aggregation::StageTimes times;
@@ -129,30 +142,43 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
       V2V_ASSIGN_OR_RETURN(const std::vector<perception::ScoredDetection> dets, rx.Fuse(own, in));
       const double c1 = ProcessCpuMs();
       const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
-      if (rep < 0) {
-        warmed = true;  // the first sweep of the run pays one-time costs (allocator, oneDNN primitives)
-        continue;
-      }
+      if (!count) return Status::Ok();
       for (int k = 0; k < kStages; ++k)
-        if (k != static_cast<int>(Stage::kSense)) stage_ms[k].push_back(times.ms[k] - before.ms[k]);
-      sense.push_back(s1 - s0);
-      total_cpu.push_back(c1 - s1);
-      total_wall.push_back(wall);
-      r.mean_message_bytes += aggregation::MessageBytes(mine);
-      r.mean_points_per_sweep += static_cast<double>(sweep.points.size());
-      r.mean_detections += static_cast<double>(dets.size());
-      ++r.sweeps;
+        if (k != static_cast<int>(Stage::kSense)) t->stage_ms[k].push_back(times.ms[k] - before.ms[k]);
+      t->total_cpu.push_back(c1 - s1);
+      t->total_wall.push_back(wall);
+      if (t == &main_t) {
+        sense.push_back(s1 - s0);
+        r.mean_message_bytes += aggregation::MessageBytes(mine);
+        r.mean_points_per_sweep += static_cast<double>(sweep.points.size());
+        r.mean_detections += static_cast<double>(dets.size());
+        ++r.sweeps;
+      }
+      return Status::Ok();
+    };
+    for (int rep = warmed ? 0 : -1; rep < o.reps; ++rep) {
+      // The first sweep of the run pays one-time costs (allocator, oneDNN primitives): untimed.
+      const bool count = rep >= 0;
+      if (compare && rep % 2 == 0) V2V_RETURN_IF_ERROR(timed_sweep(perception::Precision::kFloat32, &base_t, count));
+      V2V_RETURN_IF_ERROR(timed_sweep(chosen, &main_t, count));
+      if (compare && rep % 2 != 0) V2V_RETURN_IF_ERROR(timed_sweep(perception::Precision::kFloat32, &base_t, count));
+      warmed = true;
     }
     ++r.frames;
     if (progress) progress(si + 1, n);
   }
   r.mean_senders /= std::max(1, r.frames);
   for (double* x : {&r.mean_message_bytes, &r.mean_points_per_sweep, &r.mean_detections}) *x /= std::max(1, r.sweeps);
+  models->SetPrecision(chosen);
   for (int k = 0; k < kStages; ++k)
-    if (k != static_cast<int>(Stage::kSense)) r.stages.push_back(Summarise(aggregation::kStageNames[k], stage_ms[k]));
-  r.total_cpu = Summarise("total", total_cpu);
-  r.total_wall = Summarise("total_wall", total_wall);
+    if (k != static_cast<int>(Stage::kSense)) {
+      r.stages.push_back(Summarise(aggregation::kStageNames[k], main_t.stage_ms[k]));
+      if (compare) r.fp32_stages.push_back(Summarise(aggregation::kStageNames[k], base_t.stage_ms[k]));
+    }
+  r.total_cpu = Summarise("total", main_t.total_cpu);
+  r.total_wall = Summarise("total_wall", main_t.total_wall);
   r.sense = Summarise("sense", sense);
+  if (compare) r.fp32_total_cpu = Summarise("total", base_t.total_cpu);
   return r;
 }
 
@@ -175,29 +201,56 @@ BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOp
   auto quantiles = [](const StageQuantiles& q) { return nlohmann::json{{"p50", q.p50}, {"p95", q.p95}, {"mean", q.mean}}; };
   std::string t;
   char b[512];
-  std::snprintf(b, sizeof b, "%s vehicle on %s%s: %d frames x %d sweeps, %.1f senders fused per sweep; thread CPU ms per sweep\n",
-                r.method.c_str(), ToString(r.host).c_str(), r.pinned ? ", pinned to one CPU" : "", r.frames, o.reps, r.mean_senders);
+  const bool compare = !r.fp32_stages.empty();
+  std::snprintf(b, sizeof b, "%s vehicle on %s%s, dense convs at %s: %d frames x %d sweeps, %.1f senders fused per sweep; thread CPU ms per sweep\n",
+                r.method.c_str(), ToString(r.host).c_str(), r.pinned ? ", pinned to one CPU" : "", r.precision.c_str(), r.frames, o.reps,
+                r.mean_senders);
   t += b;
-  t += "| stage | p50 ms | p95 ms | mean ms |\n|---|---|---|---|\n";
-  nlohmann::json stages;
-  for (const StageQuantiles& q : r.stages) {
-    std::snprintf(b, sizeof b, "| %s | %.2f | %.2f | %.2f |\n", q.stage.c_str(), q.p50, q.p95, q.mean);
+  if (compare) {
+    t += "(fp32: the float32 path on the same frames, timed in the same run, sweep for sweep)\n";
+    t += "| stage | p50 ms | p95 ms | mean ms | fp32 p50 ms | fp32 / this |\n|---|---|---|---|---|---|\n";
+  } else {
+    t += "| stage | p50 ms | p95 ms | mean ms |\n|---|---|---|---|\n";
+  }
+  nlohmann::json stages, fp32_stages;
+  for (size_t i = 0; i < r.stages.size(); ++i) {
+    const StageQuantiles& q = r.stages[i];
+    std::snprintf(b, sizeof b, "| %s | %.2f | %.2f | %.2f |", q.stage.c_str(), q.p50, q.p95, q.mean);
     t += b;
+    if (compare) {
+      const StageQuantiles& f = r.fp32_stages[i];
+      std::snprintf(b, sizeof b, " %.2f | %.2fx |", f.p50, f.p50 / std::max(q.p50, 1e-9));
+      t += b;
+      fp32_stages[f.stage] = quantiles(f);
+    }
+    t += "\n";
     stages[q.stage] = quantiles(q);
   }
-  std::snprintf(b, sizeof b, "| **vehicle total (CPU)** | **%.1f** | **%.1f** | %.1f |\n| vehicle total (wall) | %.1f | %.1f | %.1f |\n"
+  std::snprintf(b, sizeof b, "| **vehicle total (CPU)** | **%.1f** | **%.1f** | %.1f |", r.total_cpu.p50, r.total_cpu.p95, r.total_cpu.mean);
+  t += b;
+  if (compare) {
+    std::snprintf(b, sizeof b, " **%.1f** | **%.2fx** |", r.fp32_total_cpu.p50, r.fp32_total_cpu.p50 / std::max(r.total_cpu.p50, 1e-9));
+    t += b;
+  }
+  std::snprintf(b, sizeof b, "\n| vehicle total (wall) | %.1f | %.1f | %.1f |\n"
                 "| sensing (V2V-Sim ray casting, the emulator's; apart) | %.1f | %.1f | %.1f |\n"
                 "budget 50 ms per sweep on one core: %s (p50 %.1f ms = %.2fx the budget)\n",
-                r.total_cpu.p50, r.total_cpu.p95, r.total_cpu.mean, r.total_wall.p50, r.total_wall.p95, r.total_wall.mean, r.sense.p50,
+                r.total_wall.p50, r.total_wall.p95, r.total_wall.mean, r.sense.p50,
                 r.sense.p95, r.sense.mean, r.total_cpu.p50 <= 50 ? "held" : "NOT held", r.total_cpu.p50, r.total_cpu.p50 / 50.0);
   t += b;
-  const nlohmann::json j{
+  nlohmann::json j{
       {"method", r.method}, {"pinned_to_one_cpu", r.pinned}, {"torch_threads", 1}, {"frames", r.frames}, {"reps", o.reps},
       {"sweeps", r.sweeps}, {"mean_senders", r.mean_senders}, {"total_ms_p50", r.total_cpu.p50}, {"total_ms_p95", r.total_cpu.p95},
       {"total_ms_mean", r.total_cpu.mean}, {"total_wall_ms", quantiles(r.total_wall)}, {"stages", stages},
       {"sense_ms", quantiles(r.sense)}, {"budget_ms", 50}, {"mean_message_bytes", r.mean_message_bytes},
-      {"mean_points_per_sweep", r.mean_points_per_sweep}, {"mean_detections", r.mean_detections},
+      {"mean_points_per_sweep", r.mean_points_per_sweep}, {"mean_detections", r.mean_detections}, {"precision", r.precision},
       {"weights", {{"backbone", o.backbone_weights}, {"fusion", o.fusion_weights}, {"codec", o.codec_weights}}}};
+  if (compare)
+    j["fp32_same_run"] = {{"total_ms_p50", r.fp32_total_cpu.p50},
+                          {"total_ms_p95", r.fp32_total_cpu.p95},
+                          {"total_ms_mean", r.fp32_total_cpu.mean},
+                          {"stages", fp32_stages},
+                          {"speedup_p50", r.fp32_total_cpu.p50 / std::max(r.total_cpu.p50, 1e-9)}};
   nlohmann::ordered_json out = j;
   VehicleBenchOptions settings_of = o;  // the settings bind mutable fields
   out["options"] = SettingsToJson(VehicleBenchSettings(settings_of));

@@ -49,6 +49,11 @@ struct VehicleBenchResult {
   double mean_message_bytes = 0;   // of the vehicle's own message
   double mean_points_per_sweep = 0;  // of its own LiDAR sweep
   double mean_detections = 0;      // it publishes
+  std::string precision;           // of the dense convs (MethodOptions::precision, resolved)
+  // Where `precision` is not fp32: the fp32 path's stages and total, timed in the same run on
+  // the same frames, sweep for sweep (empty / zero otherwise).
+  std::vector<StageQuantiles> fp32_stages;
+  StageQuantiles fp32_total_cpu;
 };
 
 StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& config, const perception::BevGrid& grid,

@@ -32,6 +32,8 @@ namespace v2v::aggregation {
 // The models and settings (weights, Draco bits, Output Fusion's send threshold) are
 // MethodOptions' (aggregation/method.h): the fleet's vehicles run with the same defaults.
 struct FusionEvalOptions : MethodOptions {
+  // The documented accuracy is the float32 network's; --precision bf16 measures the vehicles'.
+  FusionEvalOptions() { precision = "fp32"; }
   // Any of aggregation/method.h's kMethods.
   std::vector<std::string> methods{"nofusion", "output", "lidar", "v2vnet", "v2vnet+codec"};
   sim::Split split = sim::Split::kTest;

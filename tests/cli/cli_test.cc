@@ -163,6 +163,21 @@ TEST(CliTest, BenchVehicleReportsEveryStageAndItsHost) {
   EXPECT_GE(j["total_ms_p95"].get<double>(), j["total_ms_p50"].get<double>());
   EXPECT_FALSE(j["host"]["cpu"].get<std::string>().empty());
   EXPECT_GT(j["mean_message_bytes"].get<double>(), 0);
+  // The default precision is auto; a bf16 run times the fp32 path beside it, stage by stage.
+  const std::string precision = j["precision"];
+  ASSERT_TRUE(precision == "fp32" || precision == "bf16") << precision;
+  EXPECT_EQ(j.contains("fp32_same_run"), precision == "bf16");
+  if (precision == "bf16") {
+    EXPECT_GT(j["fp32_same_run"]["stages"]["head"]["p50"].get<double>(), 0);
+    EXPECT_GT(j["fp32_same_run"]["speedup_p50"].get<double>(), 0);
+    EXPECT_NE(r.output.find("fp32 / this"), std::string::npos) << r.output;
+  }
+  r = V2v("bench vehicle --precision fp16 --out ''");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("--precision"), std::string::npos) << r.output;
+  r = V2v("eval --method nofusion --precision bf16 --snippets 1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("name another method too"), std::string::npos) << r.output;
   r = V2v("bench vehicle --method mixed --out " + (d / "m.json").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("time one method, not mixed"), std::string::npos) << r.output;

@@ -15,3 +15,6 @@ target_link_libraries(rate_plot_inputs_test PRIVATE v2v_metrics_plot)
 
 v2v_add_gtest(training_loop_test training_loop_test.cc)
 target_link_libraries(training_loop_test PRIVATE v2v_train nlohmann_json::nlohmann_json)
+
+v2v_add_gtest(inference_precision_test inference_precision_test.cc)
+target_link_libraries(inference_precision_test PRIVATE v2v_pnp_net)

@@ -1,0 +1,26 @@
+#include "perception/inference_precision.h"
+
+namespace v2v::perception {
+
+const char* PrecisionName(Precision p) { return p == Precision::kBFloat16 ? "bf16" : "fp32"; }
+
+bool CpuHasNativeBf16() {
+#if defined(__GNUC__) && defined(__x86_64__)
+  return __builtin_cpu_supports("avx512bf16");
+#else
+  return false;
+#endif
+}
+
+StatusOr<Precision> ResolvePrecision(const std::string& name) {
+  if (name == "fp32") return Precision::kFloat32;
+  if (name == "auto") return CpuHasNativeBf16() ? Precision::kBFloat16 : Precision::kFloat32;
+  if (name == "bf16") {
+    if (!CpuHasNativeBf16())
+      return InvalidArgumentError("precision bf16: this CPU has no native bfloat16 (AVX512_BF16); use fp32 or auto");
+    return Precision::kBFloat16;
+  }
+  return InvalidArgumentError("precision must be fp32, bf16 or auto, got \"" + name + "\"");
+}
+
+}  // namespace v2v::perception
