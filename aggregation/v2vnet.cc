@@ -117,8 +117,10 @@ torch::Tensor ConvGruImpl::forward(const torch::Tensor& x, const torch::Tensor& 
   const std::vector<torch::Tensor> g = torch::sigmoid(Conv(*gates, torch::cat({x, h}, 1))).chunk(2, 1);
   const torch::Tensor& update = g[0];
   const torch::Tensor& reset = g[1];
-  const torch::Tensor cand = torch::tanh(Conv(*cand_x, x) + reset * Conv(*cand_h, h));
-  return (1 - update) * h + update * cand;
+  // tanh(a) as 2 sigmoid(2a) - 1: the same function, ~2x faster here (this libtorch's tanh
+  // is Sleef's AVX2 u10 kernel, ~0.7 ms on 80 x 100 x 40; its sigmoid ~0.15 ms).
+  const torch::Tensor cand = torch::sigmoid(2 * (Conv(*cand_x, x) + reset * Conv(*cand_h, h))) * 2 - 1;
+  return h + update * (cand - h);
 }
 
 V2VNetImpl::V2VNetImpl(const V2VNetConfig& c, const perception::BevGrid& g) : config(c), grid(g) {
