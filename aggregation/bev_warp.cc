@@ -29,16 +29,34 @@ WarpSampling SamplingFor(const Se2& T_k_i, const perception::BevGrid& g, const t
   namespace F = torch::nn::functional;
   const int64_t rows = g.OutRows(), cols = g.OutCols();
   WarpSampling w;
-  w.grid = F::affine_grid(WarpTheta(T_k_i, g).unsqueeze(0).to(options), {1, 1, rows, cols}, false);
-  const torch::Tensor u = w.grid.select(3, 0), v = w.grid.select(3, 1);
-  w.mask = ((u.abs() <= 1) & (v.abs() <= 1)).unsqueeze(1).to(options);
-  // Continuous sender cell coordinates of the sample points (align_corners = false: index =
-  // ((coord + 1) * size - 1) / 2); v runs along rows (x), u along columns (y).
-  const torch::Tensor row = ((v + 1) * static_cast<double>(rows) - 1) / 2;
-  const torch::Tensor col = ((u + 1) * static_cast<double>(cols) - 1) / 2;
-  const torch::Tensor dx = row - torch::round(row), dy = col - torch::round(col);  // sender frame
-  const double c = std::cos(T_k_i.heading()), s = std::sin(T_k_i.heading());
-  w.subcell_offset = torch::stack({c * dx - s * dy, s * dx + c * dy}, 1) * w.mask;
+  const torch::Tensor grid = F::affine_grid(WarpTheta(T_k_i, g).unsqueeze(0), {1, 1, rows, cols}, false).contiguous();
+  // Mask and sub-cell offsets in one pass over the cells (a dozen whole-map tensor ops
+  // before: their per-op overhead was most of a sender's warp set-up).
+  torch::Tensor mask = torch::empty({1, 1, rows, cols}), offset = torch::empty({1, 2, rows, cols});
+  const float* uv = grid.data_ptr<float>();
+  float* m = mask.data_ptr<float>();
+  float* ox = offset.data_ptr<float>();
+  float* oy = ox + rows * cols;
+  const float c = static_cast<float>(std::cos(T_k_i.heading())), s = static_cast<float>(std::sin(T_k_i.heading()));
+  const float frows = static_cast<float>(rows), fcols = static_cast<float>(cols);
+  for (int64_t i = 0; i < rows * cols; ++i) {
+    const float u = uv[2 * i], v = uv[2 * i + 1];
+    const bool inside = std::abs(u) <= 1 && std::abs(v) <= 1;
+    m[i] = inside ? 1.0f : 0.0f;
+    if (!inside) {
+      ox[i] = oy[i] = 0;
+      continue;
+    }
+    // Continuous sender cell coordinates of the sample point (align_corners = false: index =
+    // ((coord + 1) * size - 1) / 2); v runs along rows (x), u along columns (y).
+    const float row = ((v + 1) * frows - 1) / 2, col = ((u + 1) * fcols - 1) / 2;
+    const float dx = row - std::nearbyint(row), dy = col - std::nearbyint(col);  // sender frame, ties to even as torch::round
+    ox[i] = c * dx - s * dy;
+    oy[i] = s * dx + c * dy;
+  }
+  w.grid = grid.to(options);
+  w.mask = mask.to(options);
+  w.subcell_offset = offset.to(options);
   return w;
 }
 

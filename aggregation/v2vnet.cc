@@ -28,13 +28,23 @@ struct Box {
 };
 
 // The mask's bounding box grown by `halo` cells, clipped to the map (the whole map if !crop).
+// A scan of the mask's values on the CPU (a handful of tensor ops and host syncs before).
 Box OverlapBox(const torch::Tensor& mask, int64_t halo, bool crop) {
   const int64_t h = mask.size(2), w = mask.size(3);
   if (!crop) return {0, h, 0, w};
-  const torch::Tensor rows = (mask.amax({0, 1, 3}) > 0).nonzero(), cols = (mask.amax({0, 1, 2}) > 0).nonzero();
-  if (rows.numel() == 0) return {0, h, 0, w};
-  const int64_t r0 = std::max<int64_t>(0, rows.min().item<int64_t>() - halo), r1 = std::min(h, rows.max().item<int64_t>() + 1 + halo);
-  const int64_t c0 = std::max<int64_t>(0, cols.min().item<int64_t>() - halo), c1 = std::min(w, cols.max().item<int64_t>() + 1 + halo);
+  const torch::Tensor m = mask.detach().to(torch::kCPU, torch::kFloat32).contiguous();
+  const float* p = m.data_ptr<float>();
+  int64_t r_lo = h, r_hi = -1, c_lo = w, c_hi = -1;
+  for (int64_t n = 0; n < m.size(0) * m.size(1); ++n)
+    for (int64_t r = 0; r < h; ++r)
+      for (int64_t c = 0; c < w; ++c)
+        if (p[(n * h + r) * w + c] > 0) {
+          r_lo = std::min(r_lo, r), r_hi = std::max(r_hi, r);
+          c_lo = std::min(c_lo, c), c_hi = std::max(c_hi, c);
+        }
+  if (r_hi < 0) return {0, h, 0, w};
+  const int64_t r0 = std::max<int64_t>(0, r_lo - halo), r1 = std::min(h, r_hi + 1 + halo);
+  const int64_t c0 = std::max<int64_t>(0, c_lo - halo), c1 = std::min(w, c_hi + 1 + halo);
   return {r0, r1 - r0, c0, c1 - c0};
 }
 
@@ -103,8 +113,17 @@ torch::Tensor MessageNetImpl::SenderTerm(const torch::Tensor& warped_h_i, double
   return term;
 }
 
+torch::Tensor MessageNetImpl::Hidden(const torch::Tensor& sender_term, const torch::Tensor& receiver_term) {
+  return torch::relu(Conv(*depthwise, torch::relu(sender_term + receiver_term)));
+}
+
+torch::Tensor MessageNetImpl::SumOfMessages(const torch::Tensor& masked_hidden_sum, const torch::Tensor& coverage) {
+  // sum_i mask_i (W a_i + b) = W (sum_i mask_i a_i) + b coverage: `out` is per cell and linear.
+  return perception::OneDnnConv1x1(masked_hidden_sum, out->weight, torch::Tensor()) + out->bias.view({1, -1, 1, 1}) * coverage;
+}
+
 torch::Tensor MessageNetImpl::forward(const torch::Tensor& sender_term, const torch::Tensor& receiver_term) {
-  return Conv(*out, torch::relu(Conv(*depthwise, torch::relu(sender_term + receiver_term))));
+  return Conv(*out, Hidden(sender_term, receiver_term));
 }
 
 ConvGruImpl::ConvGruImpl(int input, int hidden) {
@@ -178,14 +197,23 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
     const torch::Tensor g = ws.grid.narrow(1, b.r0, b.rows).narrow(2, b.c0, b.cols);
     torch::Tensor h0;
     if (crop_to_overlap) {
-      auto span = [](const torch::Tensor& coord, int64_t size) {  // sender cells read along one axis
-        const torch::Tensor idx = ((coord + 1) * static_cast<double>(size) - 1) / 2;
-        const int64_t lo = std::clamp<int64_t>(static_cast<int64_t>(std::floor(idx.min().item<double>())), 0, size - 1);
-        const int64_t hi = std::clamp<int64_t>(static_cast<int64_t>(std::floor(idx.max().item<double>())) + 1, 0, size - 1);
+      // The sender cells the crop's sample points read along each axis (one pass over them).
+      const torch::Tensor gc = g.detach().to(torch::kCPU, torch::kFloat32).contiguous();
+      const float* uv = gc.data_ptr<float>();
+      float u_min = uv[0], u_max = uv[0], v_min = uv[1], v_max = uv[1];
+      for (int64_t i = 1; i < gc.numel() / 2; ++i) {
+        u_min = std::min(u_min, uv[2 * i]), u_max = std::max(u_max, uv[2 * i]);
+        v_min = std::min(v_min, uv[2 * i + 1]), v_max = std::max(v_max, uv[2 * i + 1]);
+      }
+      auto span = [](float lo_coord, float hi_coord, int64_t size) {
+        // In float, as grid_sample's un-normalisation (and the tensor ops this replaced) compute it.
+        auto index = [size](float coord) { return ((coord + 1.0f) * static_cast<float>(size) - 1.0f) / 2.0f; };
+        const int64_t lo = std::clamp<int64_t>(static_cast<int64_t>(std::floor(index(lo_coord))), 0, size - 1);
+        const int64_t hi = std::clamp<int64_t>(static_cast<int64_t>(std::floor(index(hi_coord))) + 1, 0, size - 1);
         return std::pair<int64_t, int64_t>{lo, hi};
       };
-      const auto [r_lo, r_hi] = span(g.select(3, 1), rows);
-      const auto [c_lo, c_hi] = span(g.select(3, 0), cols);
+      const auto [r_lo, r_hi] = span(v_min, v_max, rows);
+      const auto [c_lo, c_hi] = span(u_min, u_max, cols);
       const Box need{r_lo, r_hi - r_lo + 1, c_lo, c_hi - c_lo + 1};
       const Box with_halo{std::max<int64_t>(0, r_lo - 1), std::min(rows - 1, r_hi + 1) - std::max<int64_t>(0, r_lo - 1) + 1,
                           std::max<int64_t>(0, c_lo - 1), std::min(cols - 1, c_hi + 1) - std::max<int64_t>(0, c_lo - 1) + 1};
@@ -231,13 +259,14 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
   auto aggregate = [&](const torch::Tensor& h_j, const Incoming& in) {
     if (in.terms.empty()) return gru->forward(torch::zeros({h_j.size(0), config.message_channels, h_j.size(2), h_j.size(3)}, h_j.options()), h_j);
     const torch::Tensor r = message->ReceiverTerm(h_j);
+    // The messages' last conv runs once on their masked sum (MessageNet::SumOfMessages), not
+    // once per sender.
     torch::Tensor sum = torch::zeros({h_j.size(0), config.message_channels, h_j.size(2), h_j.size(3)}, h_j.options());
     for (size_t i = 0; i < in.terms.size(); ++i) {
       const Box& b = in.boxes[i];
-      const torch::Tensor m = message->forward(in.terms[i], b.Of(r)) * in.masks[i];
-      b.Of(sum).add_(m);  // in place on the box's view (autograd records it)
+      b.Of(sum).add_(message->Hidden(in.terms[i], b.Of(r)) * in.masks[i]);  // in place on the box's view (autograd records it)
     }
-    return gru->forward(sum / torch::clamp_min(in.coverage, 1.0), h_j);
+    return gru->forward(message->SumOfMessages(sum, in.coverage) / torch::clamp_min(in.coverage, 1.0), h_j);
   };
 
   torch::Tensor h_k;

@@ -66,7 +66,12 @@ struct MessageNetImpl : torch::nn::Module {
   // and sub-cell offsets (Warped::subcell_offset, same crop; unused without geometry).
   // Constant across rounds in the star topology, so computed once per sender there.
   torch::Tensor SenderTerm(const torch::Tensor& warped_h_i, double relative_heading, const torch::Tensor& subcell_offset);
+  // One message: out(Hidden(sender_term, receiver_term)).
   torch::Tensor forward(const torch::Tensor& sender_term, const torch::Tensor& receiver_term);
+  // The message before its last 1 x 1 conv (`out`), and that conv applied to a sum of them
+  // masked (sum_i mask_i Hidden_i): equal to sum_i mask_i forward_i, with `out` run once.
+  torch::Tensor Hidden(const torch::Tensor& sender_term, const torch::Tensor& receiver_term);
+  torch::Tensor SumOfMessages(const torch::Tensor& masked_hidden_sum, const torch::Tensor& coverage);
   torch::nn::Conv2d from_sender{nullptr}, from_receiver{nullptr}, depthwise{nullptr}, out{nullptr};
   torch::nn::Linear from_heading{nullptr};
   // sender_geometry only (undefined / null otherwise).
