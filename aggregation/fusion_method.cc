@@ -102,7 +102,7 @@ struct MethodModels::Impl {
   perception::PnpNet lidar{nullptr};  // LiDAR Fusion's detector (the single network without one)
   FusedPnp fused{nullptr};
   perception::PnpNet v2vnet_single{nullptr};  // the frozen backbone of a V2VNet without its own
-  perception::Precision precision = perception::Precision::kFloat32;
+  Precision precision = Precision::kFloat32;
   std::unique_ptr<compression::LearnedCodec> codec;
   // Torch-free and model-free: every feature receiver can decode it. (Raw float32 z is the
   // bare tensor on the wire: copied, no codec.)
@@ -153,16 +153,16 @@ StatusOr<std::shared_ptr<MethodModels>> MethodModels::Load(const MethodOptions& 
   }
   m.single->eval();
   m.lidar->eval();
-  V2V_ASSIGN_OR_RETURN(const perception::Precision precision, perception::ResolvePrecision(o.precision));
+  V2V_ASSIGN_OR_RETURN(const Precision precision, ResolvePrecision(o.precision));
   models->SetPrecision(precision);
   return models;
 }
 
 MethodModels::~MethodModels() = default;
 const MethodOptions& MethodModels::options() const { return impl_->o; }
-perception::Precision MethodModels::precision() const { return impl_->precision; }
+Precision MethodModels::precision() const { return impl_->precision; }
 
-void MethodModels::SetPrecision(perception::Precision p) {
+void MethodModels::SetPrecision(Precision p) {
   Impl& m = *impl_;
   m.precision = p;
   auto set = [p](auto& holder) {
@@ -172,6 +172,7 @@ void MethodModels::SetPrecision(perception::Precision p) {
   set(m.lidar);
   set(m.fused);
   set(m.v2vnet_single);
+  if (m.codec) m.codec->SetSynthesisPrecision(p);
 }
 const perception::BevGrid& MethodModels::grid() const { return impl_->grid; }
 

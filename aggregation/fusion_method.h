@@ -26,10 +26,10 @@
 
 #include "aggregation/method.h"
 #include "aggregation/vehicle_sweeps.h"
+#include "core/inference_precision.h"
 #include "core/rotated_box.h"
 #include "core/status.h"
 #include "perception/bev_grid.h"
-#include "perception/inference_precision.h"
 #include "perception/metrics.h"
 #include "runtime/node/sweep_processor.h"
 
@@ -72,8 +72,8 @@ class MethodModels {
   std::string V2VNetGraph() const;
   // The dense convs' inference precision (MethodOptions::precision, resolved at Load);
   // benchmarks switch it to time both paths in one process.
-  perception::Precision precision() const;
-  void SetPrecision(perception::Precision p);
+  Precision precision() const;
+  void SetPrecision(Precision p);
 
   struct Impl;
   Impl& impl() { return *impl_; }

@@ -77,9 +77,9 @@ struct MethodOptions {
   double output_min_score = kOutputSendMinScore;  // Output Fusion: boxes sent score at least this
   double output_nms_iou = 0.1;  // Output Fusion's receiver: NMS IoU over own and received boxes
   int z_channels = 64;
-  // The dense convs' inference arithmetic (perception/inference_precision.h): auto is bf16
+  // The dense convs' inference arithmetic (core/inference_precision.h): auto is bf16
   // where the CPU multiplies bfloat16 natively, else fp32. Offline evaluation defaults to
-  // fp32 (FusionEvalOptions); docs/bench/precision_guard.json measures what bf16 costs.
+  // fp32 (FusionEvalOptions); docs/bench/vehicle.md measures what bf16 costs.
   std::string precision = "auto";
 };
 

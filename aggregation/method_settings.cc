@@ -19,8 +19,8 @@ std::vector<Setting> MethodSettings(MethodOptions& o) {
               &o.output_nms_iou)
           .Range(0.01, 0.99),
       Setting("precision", "--precision",
-              "the single-vehicle network's and V2VNet's output network's dense convs in inference: fp32, bf16 (needs "
-              "AVX512_BF16) or auto (bf16 where the CPU has it)",
+              "the dense convs in inference (backbone, output networks, the codec's synthesis transform): fp32, bf16 "
+              "(needs AVX512_BF16) or auto (bf16 where the CPU has it)",
               &o.precision)
           .OneOf({"auto", "fp32", "bf16"}),
       Setting("z_channels", nullptr, "channels of z (the shipped networks': 64)", &o.z_channels).Range(1, 1024),

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "aggregation/bev_warp.h"
-#include "perception/onednn_conv.h"
+#include "tensor/onednn_conv.h"
 
 namespace v2v::aggregation {
 namespace {
@@ -16,10 +16,10 @@ nn::Conv2d Depthwise3x3(int channels) {
   return nn::Conv2d(nn::Conv2dOptions(channels, channels, 3).padding(1).groups(channels));
 }
 // The convs hold the parameters (plain Conv2d files); forward runs them through oneDNN
-// (perception/onednn_conv.h: faster here and thread-count independent). The depthwise
+// (tensor/onednn_conv.h: faster here and thread-count independent). The depthwise
 // 3 x 3 too: oneDNN's grouped conv is ~6x faster forward and ~20x forward + backward than
 // nine shifted multiply-adds at 64 x 100 x 40 (measured on one thread, batch 1 and 4).
-torch::Tensor Conv(const nn::Conv2dImpl& c, const torch::Tensor& x) { return perception::OneDnnConv(c, x); }
+torch::Tensor Conv(const nn::Conv2dImpl& c, const torch::Tensor& x) { return tensor::OneDnnConv(c, x); }
 
 // Rows [r0, r0 + rows) x columns [c0, c0 + cols) of a map.
 struct Box {
@@ -108,7 +108,7 @@ torch::Tensor MessageNetImpl::SenderTerm(const torch::Tensor& warped_h_i, double
   if (!from_offset && !narrow) return Conv(*from_sender, warped_h_i) + bias;
   torch::Tensor w = from_offset ? from_sender->weight + c * steer_cos + s * steer_sin : from_sender->weight;
   if (narrow) w = w.narrow(1, 0, warped_h_i.size(1));
-  torch::Tensor term = perception::OneDnnConv1x1(warped_h_i, w, from_sender->bias) + bias;
+  torch::Tensor term = tensor::OneDnnConv1x1(warped_h_i, w, from_sender->bias) + bias;
   if (from_offset) term = term + Conv(*from_offset, subcell_offset);
   return term;
 }
@@ -119,7 +119,7 @@ torch::Tensor MessageNetImpl::Hidden(const torch::Tensor& sender_term, const tor
 
 torch::Tensor MessageNetImpl::SumOfMessages(const torch::Tensor& masked_hidden_sum, const torch::Tensor& coverage) {
   // sum_i mask_i (W a_i + b) = W (sum_i mask_i a_i) + b coverage: `out` is per cell and linear.
-  return perception::OneDnnConv1x1(masked_hidden_sum, out->weight, torch::Tensor()) + out->bias.view({1, -1, 1, 1}) * coverage;
+  return tensor::OneDnnConv1x1(masked_hidden_sum, out->weight, torch::Tensor()) + out->bias.view({1, -1, 1, 1}) * coverage;
 }
 
 torch::Tensor MessageNetImpl::forward(const torch::Tensor& sender_term, const torch::Tensor& receiver_term) {

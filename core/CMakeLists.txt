@@ -1,9 +1,9 @@
 # core: vocabulary types (poses, boxes, trajectories, sim time, Status). Eigen only.
-add_library(v2v_core STATIC status.cc rotated_box.cc atomic_file.cc crc32c.cc stats.cc host_cpu.cc model_paths.cc executable_path.cc number_list.cc)
+add_library(v2v_core STATIC status.cc rotated_box.cc atomic_file.cc crc32c.cc stats.cc host_cpu.cc model_paths.cc executable_path.cc number_list.cc inference_precision.cc)
 target_include_directories(v2v_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 # Public headers (installed under include/v2v/core, cmake/Package.cmake).
 target_sources(v2v_core PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
-  angle.h atomic_file.h crc32c.h executable_path.h number_list.h host_cpu.h model_paths.h rotated_box.h se2.h se3.h sim_time.h stats.h status.h trajectory.h)
+  angle.h atomic_file.h crc32c.h executable_path.h number_list.h host_cpu.h inference_precision.h model_paths.h rotated_box.h se2.h se3.h sim_time.h stats.h status.h trajectory.h)
 # Boost.CRC is header-only and used inside crc32c.cc alone: no consumer needs Boost.
 target_link_libraries(v2v_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:Boost::headers>)
 v2v_target_warnings(v2v_core)

@@ -2,10 +2,10 @@
 
 #include <filesystem>
 
-#include "perception/grid_config.h"
-#include "perception/onednn_conv.h"
-#include "perception/sparse_conv.h"
 #include "core/model_paths.h"
+#include "perception/grid_config.h"
+#include "perception/sparse_conv.h"
+#include "tensor/onednn_conv.h"
 
 namespace v2v::perception {
 
@@ -23,7 +23,7 @@ bool RunsBf16(Precision p, const torch::nn::Module& m, const torch::Tensor& x) {
 
 torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) {
   if (RunsBf16(precision, *this, x)) return bf16(*conv, bn.get(), x).relu_();
-  return torch::relu(bn->forward(OneDnnConv(*conv, x)));
+  return torch::relu(bn->forward(tensor::OneDnnConv(*conv, x)));
 }
 
 LidarBackboneImpl::LidarBackboneImpl(const NetConfig& c) {
@@ -79,7 +79,7 @@ InceptionBlockImpl::InceptionBlockImpl(int ch) {
 torch::Tensor InceptionBlockImpl::forward(const torch::Tensor& x) {
   const torch::Tensor branches = torch::cat({b1->forward(x), b3->forward(x), b5->forward(x)}, 1);
   if (RunsBf16(precision, *this, branches)) return bf16(*project, nullptr, branches).add_(x).relu_();
-  return torch::relu(x + OneDnnConv(*project, branches));
+  return torch::relu(x + tensor::OneDnnConv(*project, branches));
 }
 
 OutputNetworkImpl::OutputNetworkImpl(const NetConfig& c) {
@@ -93,8 +93,8 @@ OutputNetworkImpl::OutputNetworkImpl(const NetConfig& c) {
 }
 HeadOutput OutputNetworkImpl::forward(const torch::Tensor& z) {
   const torch::Tensor f = blocks->forward(z);
-  const torch::Tensor d = OneDnnConv(*det, f);
-  return {d.narrow(1, 0, 1), d.narrow(1, 1, kBoxValues), OneDnnConv(*fcst, f)};
+  const torch::Tensor d = tensor::OneDnnConv(*det, f);
+  return {d.narrow(1, 0, 1), d.narrow(1, 1, kBoxValues), tensor::OneDnnConv(*fcst, f)};
 }
 
 PnpNetImpl::PnpNetImpl(const NetConfig& c) {

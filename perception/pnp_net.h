@@ -13,10 +13,10 @@
 
 #include <string>
 
+#include "core/inference_precision.h"
 #include "core/status.h"
-#include "perception/inference_precision.h"
-#include "perception/onednn_conv.h"
 #include "perception/targets.h"
+#include "tensor/onednn_conv.h"
 
 namespace v2v::perception {
 
@@ -31,7 +31,7 @@ struct ConvBnReluImpl : torch::nn::Module {
   torch::nn::Conv2d conv{nullptr};
   torch::nn::BatchNorm2d bn{nullptr};
   Precision precision = Precision::kFloat32;  // inference only (SetConvPrecision)
-  Bf16Conv bf16;
+  tensor::Bf16Conv bf16;
 };
 TORCH_MODULE(ConvBnRelu);
 
@@ -53,7 +53,7 @@ struct InceptionBlockImpl : torch::nn::Module {
   ConvBnRelu b1{nullptr}, b3{nullptr}, b5{nullptr};
   torch::nn::Conv2d project{nullptr};
   Precision precision = Precision::kFloat32;  // of `project` (the branches have their own)
-  Bf16Conv bf16;
+  tensor::Bf16Conv bf16;
 };
 TORCH_MODULE(InceptionBlock);
 

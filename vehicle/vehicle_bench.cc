@@ -16,7 +16,7 @@
 #include "aggregation/train/fusion_example.h"
 #include "core/setting_json.h"
 #include "core/stats.h"
-#include "perception/inference_precision.h"
+#include "core/inference_precision.h"
 #include "runtime/pose6.h"
 #include "sim/dataset.h"
 #include "sim/labels.h"
@@ -91,11 +91,11 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
   struct Timings {
     std::vector<double> stage_ms[kStages], total_cpu, total_wall;
   };
-  const perception::Precision chosen = models->precision();
-  const bool compare = chosen != perception::Precision::kFloat32;
+  const Precision chosen = models->precision();
+  const bool compare = chosen != Precision::kFloat32;
   Timings main_t, base_t;
   std::vector<double> sense;
-  r.precision = perception::PrecisionName(chosen);
+  r.precision = PrecisionName(chosen);
   bool warmed = false;
   for (int si = 0; si < n; ++si) {
     const sim::Scene scene = sim::GenerateScene(c, range.first_seed + static_cast<uint64_t>(si));
@@ -122,7 +122,7 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
       in.push_back({h.sender_id, 0, h.pose, runtime::RelativePose6(ex.receiver.pose, h.pose), &sent[i]});
     }
     // One timed sweep at precision p; false for the untimed warm-up of the run.
-    auto timed_sweep = [&](perception::Precision p, Timings* t, bool count) -> Status {
+    auto timed_sweep = [&](Precision p, Timings* t, bool count) -> Status {
       models->SetPrecision(p);
       if (o.idle_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(o.idle_ms));
       // A receiver in steady state: it has heard its LiDAR senders' earlier sweeps.
@@ -159,9 +159,9 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
     for (int rep = warmed ? 0 : -1; rep < o.reps; ++rep) {
       // The first sweep of the run pays one-time costs (allocator, oneDNN primitives): untimed.
       const bool count = rep >= 0;
-      if (compare && rep % 2 == 0) V2V_RETURN_IF_ERROR(timed_sweep(perception::Precision::kFloat32, &base_t, count));
+      if (compare && rep % 2 == 0) V2V_RETURN_IF_ERROR(timed_sweep(Precision::kFloat32, &base_t, count));
       V2V_RETURN_IF_ERROR(timed_sweep(chosen, &main_t, count));
-      if (compare && rep % 2 != 0) V2V_RETURN_IF_ERROR(timed_sweep(perception::Precision::kFloat32, &base_t, count));
+      if (compare && rep % 2 != 0) V2V_RETURN_IF_ERROR(timed_sweep(Precision::kFloat32, &base_t, count));
       warmed = true;
     }
     ++r.frames;

@@ -16,6 +16,8 @@
 #include <torch/torch.h>
 
 #include "compression/learned/scale_table.h"
+#include "core/inference_precision.h"
+#include "tensor/onednn_conv.h"
 
 namespace v2v::compression {
 
@@ -56,6 +58,7 @@ struct HyperpriorNetImpl : torch::nn::Module {
   torch::Tensor Analysis(const torch::Tensor& z);
   torch::Tensor HyperAnalysis(const torch::Tensor& y);
   torch::Tensor HyperSynthesisLogScale(const torch::Tensor& w_hat);
+  // g_s. In inference (eval mode, no autograd) at `synthesis_precision` (core/inference_precision.h).
   torch::Tensor Synthesis(const torch::Tensor& y_hat);
 
   struct Output {
@@ -70,6 +73,10 @@ struct HyperpriorNetImpl : torch::nn::Module {
       gs2{nullptr};
   SimplifiedGdn gdn{nullptr}, igdn{nullptr};
   FactorizedDensity density{nullptr};
+  // The decoder's z_hat feeds the receiver's own fusion only: the coded symbols and scale
+  // indexes never depend on it, so it may run at bf16 where the CPU has it.
+  Precision synthesis_precision = Precision::kFloat32;
+  tensor::Bf16Conv gs1_bf16, gs2_bf16;
 };
 TORCH_MODULE(HyperpriorNet);
 

@@ -73,6 +73,7 @@ class HyperpriorCodec final : public LearnedCodec {
   }
 
   CodecId id() const override { return CodecId::kLearnedHyperprior; }
+  void SetSynthesisPrecision(Precision p) override { net_->synthesis_precision = p; }
   LearnedCodecShape shape() const override {
     return {net_->config.z_channels, net_->config.y_channels, net_->config.w_channels};
   }

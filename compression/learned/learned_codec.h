@@ -18,6 +18,7 @@
 #include <string>
 
 #include "compression/feature_codec.h"
+#include "core/inference_precision.h"
 
 namespace v2v::compression {
 
@@ -33,6 +34,9 @@ class LearnedCodec : public FeatureCodec {
   virtual LearnedCodecShape shape() const = 0;
   // Bits the rANS streams would take under an ideal coder (for the entropy-bound report).
   virtual StatusOr<double> IdealBits(const FeatureMap& map) const = 0;
+  // The decoder's synthesis transform's arithmetic (core/inference_precision.h): what Decode
+  // returns moves by bfloat16 rounding; the bitstream, Encode and the decoded symbols do not.
+  virtual void SetSynthesisPrecision(Precision p) = 0;
 };
 
 StatusOr<std::unique_ptr<LearnedCodec>> LoadLearnedCodec(const std::string& model_path);

@@ -21,6 +21,7 @@
 #include "compression/learned/hyperprior_net.h"
 #include "compression/learned/learned_codec.h"
 #include "core/crc32c.h"
+#include "core/inference_precision.h"
 #include "perception/train/feature_maps.h"
 #include "sim/sim_config.h"
 
@@ -257,11 +258,14 @@ TEST(ShippedCodecBound, EncodeStaysWithinMaxBytes) {
   EXPECT_EQ((*codec)->MaxBytes(Shape3{63, 100, 40}), 0u) << "a shape it cannot code";
 }
 
-TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) {
+// z_hat is bit-identical between a 1-thread process and a 2-thread one, at fp32 and (where
+// the CPU has it) with the synthesis at bf16.
+void ExpectCrossProcessDecodeIsBitIdentical(Precision synthesis) {
   at::set_num_threads(1);
   const std::string model = V2V_SOURCE_DIR "/deploy/models/codec/model.pt";  // the shipped one: must exist
   auto codec = LoadLearnedCodec(model);
   ASSERT_TRUE(codec.ok()) << codec.status();
+  (*codec)->SetSynthesisPrecision(synthesis);
   const auto bytes = *(*codec)->Encode(SparseZ(7));
   const auto mine = Bytes(*(*codec)->Decode(bytes.data(), bytes.size()));
   const fs::path dir = fs::temp_directory_path() / ("v2v_det_" + std::to_string(getpid()));
@@ -269,12 +273,41 @@ TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) {
   WriteAll((dir / "msg.bin").string(), bytes);
   // The other process: learned_codec_decode_child.cc, 2 threads.
   const std::string cmd = std::string(V2V_DECODE_CHILD) + " " + model + " " + (dir / "msg.bin").string() + " " +
-                          (dir / "zhat.bin").string() + " > " + (dir / "child.log").string() + " 2>&1";
+                          (dir / "zhat.bin").string() + (synthesis == Precision::kBFloat16 ? " bf16" : "") + " > " +
+                          (dir / "child.log").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "child failed; see " << dir / "child.log";
   const auto theirs = ReadAll((dir / "zhat.bin").string());
   ASSERT_EQ(theirs.size(), mine.size());
   EXPECT_TRUE(theirs == mine) << "z_hat differs between a 1-thread and a 2-thread process";
   fs::remove_all(dir);
+}
+
+TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) { ExpectCrossProcessDecodeIsBitIdentical(Precision::kFloat32); }
+
+TEST(LearnedCodecDeterminism, CrossProcessBf16DecodeIsBitIdentical) {
+  if (!CpuHasNativeBf16()) GTEST_SKIP() << "no AVX512_BF16 on this CPU";
+  ExpectCrossProcessDecodeIsBitIdentical(Precision::kBFloat16);
+}
+
+// A bf16 synthesis moves z_hat by bfloat16 rounding only; Encode's bytes do not move at all.
+TEST(LearnedCodec, Bf16SynthesisStaysWithinRoundingAndLeavesTheBitstream) {
+  if (!CpuHasNativeBf16()) GTEST_SKIP() << "no AVX512_BF16 on this CPU";
+  auto codec = LoadLearnedCodec(V2V_SOURCE_DIR "/deploy/models/codec/model.pt");
+  ASSERT_TRUE(codec.ok()) << codec.status();
+  const FeatureMap z = SparseZ(9);
+  const auto bytes = *(*codec)->Encode(z);
+  const FeatureMap fp32 = *(*codec)->Decode(bytes.data(), bytes.size());
+  (*codec)->SetSynthesisPrecision(Precision::kBFloat16);
+  EXPECT_EQ(*(*codec)->Encode(z), bytes);
+  const FeatureMap bf16 = *(*codec)->Decode(bytes.data(), bytes.size());
+  ASSERT_EQ(bf16.data.size(), fp32.data.size());
+  double err = 0, scale = 0;
+  for (size_t i = 0; i < fp32.data.size(); ++i) {
+    err = std::max(err, static_cast<double>(std::abs(bf16.data[i] - fp32.data[i])));
+    scale = std::max(scale, static_cast<double>(std::abs(fp32.data[i])));
+  }
+  EXPECT_GT(err, 0) << "bf16 set but the synthesis ran fp32";
+  EXPECT_LT(err, 0.05 * scale);
 }
 
 // The shipped model reproduces the bytes its manifest reports on a fixed test frame.

@@ -1,10 +1,10 @@
-// The dense convs' inference precision (perception/inference_precision.h): bf16 stays within
+// The dense convs' inference precision (core/inference_precision.h): bf16 stays within
 // bfloat16 rounding of fp32 with the BatchNorms folded in, follows weight changes, and never
 // touches training or autograd.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "perception/inference_precision.h"
+#include "core/inference_precision.h"
 #include "perception/pnp_net.h"
 
 namespace v2v::perception {

@@ -1,5 +1,7 @@
-// Conv2d forward through oneDNN whatever the kernel size and thread count. Include from
-// torch .cc files only.
+// tensor/: libtorch helpers shared by every module that runs a network (perception,
+// aggregation, compression/learned); header-only, for torch translation units only.
+//
+// Conv2d forward through oneDNN whatever the kernel size and thread count.
 //
 // Why: this libtorch (Debian 1.13, reference BLAS) sends a 1 x 1 conv on a batch < 16 with
 // one thread to im2col + the reference BLAS — 2-3x slower than oneDNN at 64-160 channels on
@@ -15,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-namespace v2v::perception {
+namespace v2v::tensor {
 
 inline torch::Tensor OneDnnConv(const torch::nn::Conv2dImpl& c, const torch::Tensor& x) {
   const auto& o = c.options;
@@ -83,4 +85,4 @@ class Bf16Conv {
   torch::Tensor weight_, bias_;
 };
 
-}  // namespace v2v::perception
+}  // namespace v2v::tensor

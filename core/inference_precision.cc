@@ -1,6 +1,6 @@
-#include "perception/inference_precision.h"
+#include "core/inference_precision.h"
 
-namespace v2v::perception {
+namespace v2v {
 
 const char* PrecisionName(Precision p) { return p == Precision::kBFloat16 ? "bf16" : "fp32"; }
 
@@ -23,4 +23,4 @@ StatusOr<Precision> ResolvePrecision(const std::string& name) {
   return InvalidArgumentError("precision must be fp32, bf16 or auto, got \"" + name + "\"");
 }
 
-}  // namespace v2v::perception
+}  // namespace v2v
