@@ -107,14 +107,23 @@ std::vector<std::string> ChildrenOf(const std::vector<std::pair<std::string, std
   return names;
 }
 
-const json* Child(const json& parent, const std::string& path) {
-  const json* j = &parent;
+// "sim.dataset.train" -> {"sim", "dataset", "train"}: the objects a section's path walks through.
+std::vector<std::string> PathNames(const std::string& path) {
+  std::vector<std::string> names;
   for (size_t a = 0; a <= path.size();) {
     const size_t b = std::min(path.find('.', a), path.size());
-    auto it = j->find(path.substr(a, b - a));
+    names.push_back(path.substr(a, b - a));
+    a = b + 1;
+  }
+  return names;
+}
+
+const json* Child(const json& parent, const std::string& path) {
+  const json* j = &parent;
+  for (const std::string& name : PathNames(path)) {
+    auto it = j->find(name);
     if (it == j->end()) return nullptr;
     j = &*it;
-    a = b + 1;
   }
   return j;
 }
@@ -175,11 +184,7 @@ std::string SimConfigToJsonText(const SimConfig& config) {
   nlohmann::ordered_json root = nlohmann::ordered_json::object();
   for (const auto& [path, settings] : Sections(c)) {
     nlohmann::ordered_json* j = &root;
-    for (size_t a = 0; a <= path.size();) {  // the section's object, made on the way
-      const size_t b = std::min(path.find('.', a), path.size());
-      j = &(*j)[path.substr(a, b - a)];
-      a = b + 1;
-    }
+    for (const std::string& name : PathNames(path)) j = &(*j)[name];  // the section's object, made on the way
     const nlohmann::ordered_json values = SettingsToJson(settings);
     for (auto it = values.begin(); it != values.end(); ++it) (*j)[it.key()] = it.value();
   }

@@ -82,6 +82,10 @@ Status SweepTable(const StudyPlan& p, const std::vector<FusionEvalResult>& resul
     }
     const std::vector<const perception::PairedDifference*> d = Ap70Differences(results[i], moving);
     if (d.size() != pairs.size()) return InternalError("the " + run.label + " evaluation has other method pairs");
+    for (size_t k = 0; k < d.size(); ++k)  // each column is the pair its header names
+      if (d[k]->method != pairs[k]->method || d[k]->baseline != pairs[k]->baseline)
+        return InternalError("the " + run.label + " evaluation pairs " + d[k]->method + " with " + d[k]->baseline + " where the table has " +
+                             pairs[k]->method + " - " + pairs[k]->baseline);
     for (const auto* x : d) {
       char buf[64];
       std::snprintf(buf, sizeof buf, " %+.1f [%+.1f, %+.1f] |", x->observed, x->ci95_lo, x->ci95_hi);
