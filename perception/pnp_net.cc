@@ -15,14 +15,8 @@ ConvBnReluImpl::ConvBnReluImpl(int in, int out, int stride, int dilation) {
   conv = register_module("conv", nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(dilation).dilation(dilation).bias(false)));
   bn = register_module("bn", nn::BatchNorm2d(out));
 }
-namespace {
-bool RunsBf16(Precision p, const torch::nn::Module& m, const torch::Tensor& x) {
-  return p == Precision::kBFloat16 && !m.is_training() && !torch::GradMode::is_enabled() && x.scalar_type() == torch::kFloat32;
-}
-}  // namespace
-
 torch::Tensor ConvBnReluImpl::forward(const torch::Tensor& x) {
-  if (RunsBf16(precision, *this, x)) return bf16(*conv, bn.get(), x).relu_();
+  if (tensor::Bf16Conv::Runs(precision, *this, *conv, x)) return bf16(*conv, bn.get(), x).relu_();
   return torch::relu(bn->forward(tensor::OneDnnConv(*conv, x)));
 }
 
@@ -78,7 +72,7 @@ InceptionBlockImpl::InceptionBlockImpl(int ch) {
 }
 torch::Tensor InceptionBlockImpl::forward(const torch::Tensor& x) {
   const torch::Tensor branches = torch::cat({b1->forward(x), b3->forward(x), b5->forward(x)}, 1);
-  if (RunsBf16(precision, *this, branches)) return bf16(*project, nullptr, branches).add_(x).relu_();
+  if (tensor::Bf16Conv::Runs(precision, *this, *project, branches)) return bf16(*project, nullptr, branches).add_(x).relu_();
   return torch::relu(x + tensor::OneDnnConv(*project, branches));
 }
 

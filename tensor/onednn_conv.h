@@ -13,9 +13,11 @@
 #include <ATen/ops/mkldnn_convolution.h>
 #include <torch/torch.h>
 
+#include <array>
 #include <mutex>
 #include <utility>
-#include <vector>
+
+#include "core/inference_precision.h"
 
 namespace v2v::tensor {
 
@@ -40,6 +42,15 @@ inline torch::Tensor OneDnnConv1x1(const torch::Tensor& x, const torch::Tensor& 
 // the conversion back, so only the products are rounded. Thread-safe.
 class Bf16Conv {
  public:
+  // Whether `owner` runs `c` at bfloat16 on `x`: asked for, inference (eval mode, no autograd),
+  // a float32 input and numeric padding (a string padding such as "same" stays on the module's
+  // own float32 forward).
+  static bool Runs(Precision wanted, const torch::nn::Module& owner, const torch::nn::Conv2dImpl& c, const torch::Tensor& x) {
+    return wanted == Precision::kBFloat16 && !owner.is_training() && !torch::GradMode::is_enabled() &&
+           x.scalar_type() == torch::kFloat32 && c10::get_if<torch::ExpandingArray<2>>(&c.options.padding()) != nullptr;
+  }
+
+  // Callers check Runs() first.
   torch::Tensor operator()(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl* bn, const torch::Tensor& x) {
     torch::Tensor w, b;
     {
@@ -49,15 +60,17 @@ class Bf16Conv {
       b = bias_;
     }
     const auto& o = c.options;
-    const auto& pad = c10::get<torch::ExpandingArray<2>>(o.padding());
-    const torch::Tensor y = at::mkldnn_convolution(x.to(torch::kBFloat16), w, c10::nullopt, *pad, *o.stride(), *o.dilation(), o.groups());
+    const auto* pad = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
+    TORCH_CHECK(pad != nullptr, "Bf16Conv: string padding is not supported (check Bf16Conv::Runs first)");
+    const torch::Tensor y = at::mkldnn_convolution(x.to(torch::kBFloat16), w, c10::nullopt, **pad, *o.stride(), *o.dilation(), o.groups());
     return y.to(torch::kFloat32).add_(b);
   }
 
  private:
   void Refresh(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl* bn) {
-    std::vector<std::pair<const void*, uint32_t>> key;
-    auto add = [&](const torch::Tensor& t) { key.emplace_back(t.defined() ? t.data_ptr() : nullptr, t.defined() ? t._version() : 0); };
+    Key key{};  // a fixed array: no allocation per call
+    size_t n = 0;
+    auto add = [&](const torch::Tensor& t) { key[n++] = {t.defined() ? t.data_ptr() : nullptr, t.defined() ? t._version() : 0}; };
     add(c.weight);
     add(c.bias);
     if (bn) {
@@ -77,11 +90,13 @@ class Bf16Conv {
     }
     weight_ = w.to(torch::kBFloat16).contiguous();
     bias_ = b.to(torch::kFloat32).view({1, out, 1, 1}).contiguous();
-    key_ = std::move(key);
+    key_ = key;
   }
 
+  // (storage, version counter) of weight, bias and the BatchNorm's four tensors.
+  using Key = std::array<std::pair<const void*, uint32_t>, 6>;
   std::mutex mu_;
-  std::vector<std::pair<const void*, uint32_t>> key_;
+  Key key_{};
   torch::Tensor weight_, bias_;
 };
 

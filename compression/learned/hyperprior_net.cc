@@ -100,8 +100,7 @@ torch::Tensor HyperpriorNetImpl::HyperSynthesisLogScale(const torch::Tensor& w_h
 }
 
 torch::Tensor HyperpriorNetImpl::Synthesis(const torch::Tensor& y_hat) {
-  if (synthesis_precision == Precision::kBFloat16 && !is_training() && !torch::GradMode::is_enabled() &&
-      y_hat.scalar_type() == torch::kFloat32)
+  if (tensor::Bf16Conv::Runs(synthesis_precision, *this, *gs1, y_hat) && tensor::Bf16Conv::Runs(synthesis_precision, *this, *gs2, y_hat))
     return gs2_bf16(*gs2, nullptr, igdn->forward(torch::pixel_shuffle(gs1_bf16(*gs1, nullptr, y_hat), 2))).relu_();
   return torch::relu(gs2->forward(igdn->forward(torch::pixel_shuffle(gs1->forward(y_hat), 2))));
 }

@@ -6,6 +6,7 @@
 
 #include "core/inference_precision.h"
 #include "perception/pnp_net.h"
+#include "tensor/onednn_conv.h"
 
 namespace v2v::perception {
 namespace {
@@ -96,6 +97,23 @@ TEST(InferencePrecisionTest, TrainingAndAutogradStayFp32) {
   net->train();
   ref->train();
   EXPECT_TRUE(torch::equal(Outputs(net, x), Outputs(ref, x))) << "training mode";
+}
+
+// The bf16 path is only taken where it can run: a conv with a string padding ("same") and a
+// non-float32 input stay on the module's own forward instead of throwing.
+TEST(InferencePrecisionTest, Bf16RunsOnlyWhereItCan) {
+  torch::NoGradGuard no_grad;
+  torch::nn::Conv2d numeric(torch::nn::Conv2dOptions(4, 4, 3).padding(1));
+  torch::nn::Conv2d same(torch::nn::Conv2dOptions(4, 4, 3).padding(torch::kSame));
+  numeric->eval();
+  same->eval();
+  const torch::Tensor x = torch::randn({1, 4, 8, 8});
+  EXPECT_TRUE(tensor::Bf16Conv::Runs(Precision::kBFloat16, *numeric, *numeric, x));
+  EXPECT_FALSE(tensor::Bf16Conv::Runs(Precision::kFloat32, *numeric, *numeric, x));
+  EXPECT_FALSE(tensor::Bf16Conv::Runs(Precision::kBFloat16, *same, *same, x));
+  EXPECT_FALSE(tensor::Bf16Conv::Runs(Precision::kBFloat16, *numeric, *numeric, x.to(torch::kFloat64)));
+  numeric->train();
+  EXPECT_FALSE(tensor::Bf16Conv::Runs(Precision::kBFloat16, *numeric, *numeric, x));
 }
 
 }  // namespace
