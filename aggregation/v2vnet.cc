@@ -27,8 +27,29 @@ struct Box {
   torch::Tensor Of(const torch::Tensor& x) const { return x.narrow(2, r0, rows).narrow(3, c0, cols); }
 };
 
-// The mask's bounding box grown by `halo` cells, clipped to the map (the whole map if !crop).
-// A scan of the mask's values on the CPU (a handful of tensor ops and host syncs before).
+// Crops are rounded up to a multiple of this many cells along each axis (shifted to stay on
+// the map). oneDNN builds a primitive for every new input shape, and in a fleet every sweep's
+// poses give every sender's crop a new shape: that cost ~6 ms a sweep (`v2v bench vehicle
+// --reps 1`, every sweep on a new frame, fp32: aggregate 30.5 ms p50 unrounded, 25.3 with 8,
+// 23.4 with 16, 25.0 with 32). Rounded, the shapes repeat and its primitive cache serves
+// them. Exact: a bigger crop only adds cells the overlap mask zeroes, or sender cells that
+// nothing samples.
+constexpr int64_t kCropQuantum = 16;
+
+// [lo, lo + n) grown to a multiple of kCropQuantum inside [0, size): {start, length}.
+std::pair<int64_t, int64_t> RoundedSpan(int64_t lo, int64_t n, int64_t size) {
+  const int64_t len = std::min(size, (n + kCropQuantum - 1) / kCropQuantum * kCropQuantum);
+  return {std::clamp<int64_t>(lo, 0, size - len), len};
+}
+Box Rounded(const Box& b, int64_t rows, int64_t cols) {
+  const auto [r0, nr] = RoundedSpan(b.r0, b.rows, rows);
+  const auto [c0, nc] = RoundedSpan(b.c0, b.cols, cols);
+  return {r0, nr, c0, nc};
+}
+
+// The mask's bounding box grown by `halo` cells, clipped to the map and rounded (the whole
+// map if !crop). A scan of the mask's values on the CPU (a handful of tensor ops and host
+// syncs before).
 Box OverlapBox(const torch::Tensor& mask, int64_t halo, bool crop) {
   const int64_t h = mask.size(2), w = mask.size(3);
   if (!crop) return {0, h, 0, w};
@@ -45,7 +66,7 @@ Box OverlapBox(const torch::Tensor& mask, int64_t halo, bool crop) {
   if (r_hi < 0) return {0, h, 0, w};
   const int64_t r0 = std::max<int64_t>(0, r_lo - halo), r1 = std::min(h, r_hi + 1 + halo);
   const int64_t c0 = std::max<int64_t>(0, c_lo - halo), c1 = std::min(w, c_hi + 1 + halo);
-  return {r0, r1 - r0, c0, c1 - c0};
+  return Rounded({r0, r1 - r0, c0, c1 - c0}, h, w);
 }
 
 void ZeroInit(nn::Conv2d& c) {
@@ -215,8 +236,9 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
       const auto [r_lo, r_hi] = span(v_min, v_max, rows);
       const auto [c_lo, c_hi] = span(u_min, u_max, cols);
       const Box need{r_lo, r_hi - r_lo + 1, c_lo, c_hi - c_lo + 1};
-      const Box with_halo{std::max<int64_t>(0, r_lo - 1), std::min(rows - 1, r_hi + 1) - std::max<int64_t>(0, r_lo - 1) + 1,
-                          std::max<int64_t>(0, c_lo - 1), std::min(cols - 1, c_hi + 1) - std::max<int64_t>(0, c_lo - 1) + 1};
+      const Box with_halo = Rounded({std::max<int64_t>(0, r_lo - 1), std::min(rows - 1, r_hi + 1) - std::max<int64_t>(0, r_lo - 1) + 1,
+                                     std::max<int64_t>(0, c_lo - 1), std::min(cols - 1, c_hi + 1) - std::max<int64_t>(0, c_lo - 1) + 1},
+                                    rows, cols);
       const torch::Tensor d = delay->forward(with_halo.Of(s.z), s.dt_s);
       h0 = torch::zeros_like(s.z);
       need.Of(h0).copy_(d.narrow(2, need.r0 - with_halo.r0, need.rows).narrow(3, need.c0 - with_halo.c0, need.cols));

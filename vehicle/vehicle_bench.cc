@@ -102,25 +102,39 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
     const sim::RayCaster caster(scene);
     const int64_t period_ns = scene.config.FramePeriodNs();
     std::vector<int> senders;
-    const int frame = BusiestFrame(scene, c.dataset.first_frame, o.senders, &senders);
-    const aggregation::FusionExample ex = aggregation::BuildFusionExample(
-        g, scene, caster, scene.recording_actor, frame, senders, std::vector<double>(senders.size(), 0.0), 1);
-    r.mean_senders += static_cast<double>(senders.size());
-    // The senders' messages: their own vehicles' work, made before the timed sweep.
-    std::vector<runtime::AnyMessage> sent(ex.senders.size());
+    const int busiest = BusiestFrame(scene, c.dataset.first_frame, o.senders, &senders);
+    // The timed sweeps are consecutive frames from the busiest one, as a vehicle meets them:
+    // every sweep has new poses, so new crops and new messages. (Repeating one frame let
+    // oneDNN's primitive cache serve every crop shape after the first sweep — ~5 ms a sweep
+    // more optimistic than a fleet.)
+    const int first = std::max(c.dataset.first_frame, std::min(busiest, scene.NumFrames() - o.reps));
+    // One frame's example and its senders' messages: their own vehicles' work, made before
+    // the timed sweep.
+    int frame = -1;
+    aggregation::FusionExample ex;
+    std::vector<runtime::AnyMessage> sent;
     std::vector<runtime::FusedFrame> in;
-    for (size_t i = 0; i < ex.senders.size(); ++i) {
-      const aggregation::VehicleSweeps& s = ex.senders[i];
-      aggregation::Perception p(models, s, sim::OwnFootprint(scene, s.actor));
-      V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, p.Publish(aggregation::SendKind(o.method, scene.seed, s.actor, frame)));
-      runtime::FrameHeader h;
-      h.sender_id = static_cast<uint32_t>(s.actor);
-      h.seq = static_cast<uint64_t>(frame);
-      h.sweep_start_ns = s.start.ns();
-      h.pose = runtime::ToPose6(s.pose);
-      if (!aggregation::ToAnyMessage(std::move(msg), h, &sent[i])) continue;
-      in.push_back({h.sender_id, 0, h.pose, runtime::RelativePose6(ex.receiver.pose, h.pose), &sent[i]});
-    }
+    auto prepare = [&](int f) -> Status {
+      if (f == frame) return Status::Ok();
+      frame = f;
+      ex = aggregation::BuildFusionExample(g, scene, caster, scene.recording_actor, frame, senders,
+                                           std::vector<double>(senders.size(), 0.0), 1);
+      sent.assign(ex.senders.size(), runtime::AnyMessage());
+      in.clear();
+      for (size_t i = 0; i < ex.senders.size(); ++i) {
+        const aggregation::VehicleSweeps& s = ex.senders[i];
+        aggregation::Perception p(models, s, sim::OwnFootprint(scene, s.actor));
+        V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, p.Publish(aggregation::SendKind(o.method, scene.seed, s.actor, frame)));
+        runtime::FrameHeader h;
+        h.sender_id = static_cast<uint32_t>(s.actor);
+        h.seq = static_cast<uint64_t>(frame);
+        h.sweep_start_ns = s.start.ns();
+        h.pose = runtime::ToPose6(s.pose);
+        if (!aggregation::ToAnyMessage(std::move(msg), h, &sent[i])) continue;
+        in.push_back({h.sender_id, 0, h.pose, runtime::RelativePose6(ex.receiver.pose, h.pose), &sent[i]});
+      }
+      return Status::Ok();
+    };
     // One timed sweep at precision p; false for the untimed warm-up of the run.
     auto timed_sweep = [&](Precision p, Timings* t, bool count) -> Status {
       models->SetPrecision(p);
@@ -150,6 +164,7 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
       if (t == &main_t) {
         sense.push_back(s1 - s0);
         r.mean_message_bytes += aggregation::MessageBytes(mine);
+        r.mean_senders += static_cast<double>(in.size());
         r.mean_points_per_sweep += static_cast<double>(sweep.points.size());
         r.mean_detections += static_cast<double>(dets.size());
         ++r.sweeps;
@@ -159,6 +174,7 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
     for (int rep = warmed ? 0 : -1; rep < o.reps; ++rep) {
       // The first sweep of the run pays one-time costs (allocator, oneDNN primitives): untimed.
       const bool count = rep >= 0;
+      V2V_RETURN_IF_ERROR(prepare(first + std::max(rep, 0)));
       if (compare && rep % 2 == 0) V2V_RETURN_IF_ERROR(timed_sweep(Precision::kFloat32, &base_t, count));
       V2V_RETURN_IF_ERROR(timed_sweep(chosen, &main_t, count));
       if (compare && rep % 2 != 0) V2V_RETURN_IF_ERROR(timed_sweep(Precision::kFloat32, &base_t, count));
@@ -167,8 +183,7 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
     ++r.frames;
     if (progress) progress(si + 1, n);
   }
-  r.mean_senders /= std::max(1, r.frames);
-  for (double* x : {&r.mean_message_bytes, &r.mean_points_per_sweep, &r.mean_detections}) *x /= std::max(1, r.sweeps);
+  for (double* x : {&r.mean_senders, &r.mean_message_bytes, &r.mean_points_per_sweep, &r.mean_detections}) *x /= std::max(1, r.sweeps);
   models->SetPrecision(chosen);
   for (int k = 0; k < kStages; ++k)
     if (k != static_cast<int>(Stage::kSense)) {
@@ -184,9 +199,10 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
 
 std::vector<Setting> VehicleBenchSettings(VehicleBenchOptions& o) {
   std::vector<Setting> s = {
-      Setting("frames", "--frames", "test-split frames, one per snippet (the snippet's frame with the most senders)", &o.frames)
+      Setting("frames", "--frames", "test-split snippets, timed from the frame with the most senders", &o.frames)
           .Range(1, 1000),
-      Setting("reps", "--reps", "timed sweeps per frame", &o.reps).Range(1, 1000),
+      Setting("reps", "--reps", "timed sweeps per snippet: consecutive frames from its busiest, each with new poses and messages", &o.reps)
+          .Range(1, 1000),
       Setting("senders", "--senders", "received messages to fuse per sweep (fewer where a frame has fewer SDVs in range)", &o.senders)
           .Range(0, 15),
       Setting("idle_ms", "--idle-ms", "sleep this long before each timed sweep, as a vehicle idles between its sweeps in a fleet",
@@ -202,7 +218,7 @@ BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOp
   std::string t;
   char b[512];
   const bool compare = !r.fp32_stages.empty();
-  std::snprintf(b, sizeof b, "%s vehicle on %s%s, dense convs at %s: %d frames x %d sweeps, %.1f senders fused per sweep; thread CPU ms per sweep\n",
+  std::snprintf(b, sizeof b, "%s vehicle on %s%s, dense convs at %s: %d snippets x %d consecutive sweeps, %.1f senders per sweep; thread CPU ms per sweep\n",
                 r.method.c_str(), ToString(r.host).c_str(), r.pinned ? ", pinned to one CPU" : "", r.precision.c_str(), r.frames, o.reps,
                 r.mean_senders);
   t += b;

@@ -1,5 +1,6 @@
 // `v2v bench vehicle`: one vehicle's whole sweep, as its node runs it, on one core and on
-// real test-split frames — voxelise, backbone, encode of its own message; decode of the
+// real test-split frames (consecutive sweeps, each with new poses and messages, as in a
+// fleet) — voxelise, backbone, encode of its own message; decode of the
 // senders' received messages, aggregation, output network with decode + NMS — through the
 // one implementation (aggregation/fusion_method.h). Sensing (V2V-Sim ray casting, the
 // emulator's cost, not the vehicle's) is timed and reported apart. Torch-free interface.
@@ -21,8 +22,8 @@ namespace v2v::vehicle {
 
 struct VehicleBenchOptions : aggregation::MethodOptions {
   aggregation::Method method = aggregation::Method::kV2VNetCodec;
-  int frames = 10;    // test-split frames, one per snippet
-  int reps = 5;       // timed sweeps per frame (after one untimed warm-up sweep of the run)
+  int frames = 10;    // test-split snippets
+  int reps = 5;       // timed sweeps per snippet, consecutive frames from its busiest (after one untimed warm-up sweep of the run)
   int senders = 6;    // messages the receiver's window hands over (fewer where a frame has fewer SDVs in range)
   bool pin = true;    // bind the process to the CPU it starts on: "one core" for every thread torch may start
   int idle_ms = 0;    // sleep between timed sweeps, as a node idles until its next sweep (caches and clocks go cold)
