@@ -318,7 +318,9 @@ struct Receiver::Impl {
   void Reject(const std::string& why) { ++rejected[why]; }
 
   // A FeatureFrame's ẑ shaped like the receiver's z, or nothing (counted).
-  std::optional<torch::Tensor> DecodeFeatures(const runtime::FeatureFrame& f, const torch::IntArrayRef shape) {
+  // window: the only cells the receiver reads (V2VNetImpl::SenderCellsRead), or every cell.
+  std::optional<torch::Tensor> DecodeFeatures(const runtime::FeatureFrame& f, const torch::IntArrayRef shape,
+                                              const std::optional<SenderCells>& window) {
     StageTimer t(times, Stage::kDecode);
     MethodModels::Impl& m = M();
     if (f.channels != shape[1] || f.height != shape[2] || f.width != shape[3]) return Reject("feature_shape"), std::nullopt;
@@ -333,8 +335,12 @@ struct Receiver::Impl {
     const bool is_quant8 = f.codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd);
     if (!is_quant8 && (f.codec_id != static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior) || !m.codec))
       return Reject("feature_codec_unavailable"), std::nullopt;
-    StatusOr<compression::FeatureMap> map = is_quant8 ? m.quant8->Decode(f.bitstream.data(), f.bitstream.size())
-                                                      : m.codec->Decode(f.bitstream.data(), f.bitstream.size());
+    const compression::FeatureCodec& codec = is_quant8 ? *m.quant8 : *m.codec;
+    StatusOr<compression::FeatureMap> map =
+        window ? codec.DecodeWindow(f.bitstream.data(), f.bitstream.size(),
+                                    {static_cast<int>(window->r0), static_cast<int>(window->rows), static_cast<int>(window->c0),
+                                     static_cast<int>(window->cols)})
+               : codec.Decode(f.bitstream.data(), f.bitstream.size());
     if (!map.ok()) return Reject("feature_decode"), std::nullopt;
     if (map->channels != shape[1] || map->height != shape[2] || map->width != shape[3])
       return Reject("feature_shape"), std::nullopt;
@@ -438,7 +444,9 @@ StatusOr<std::vector<ScoredDetection>> Receiver::Fuse(Perception& self_in, const
         r.Reject("features_without_v2vnet");
         continue;
       }
-      if (auto z = r.DecodeFeatures(*f, self.Z(Backbone::kV2VNet).sizes())) features.push_back({*z, dt_s, T_k_i});
+      // Only the sender cells V2VNet will read are synthesised (star topology).
+      if (auto z = r.DecodeFeatures(*f, self.Z(Backbone::kV2VNet).sizes(), m.fused->v2vnet->SenderCellsRead(T_k_i)))
+        features.push_back({*z, dt_s, T_k_i});
     } else if (const auto* l = std::get_if<runtime::LidarFrame>(in.message)) {
       if (r.Hear(in.sender, *l)) {
         lidar.push_back(r.SweepsOf(in.sender, l->header.sweep_start_ns));

@@ -25,6 +25,8 @@ torch::Tensor Conv(const nn::Conv2dImpl& c, const torch::Tensor& x) { return ten
 struct Box {
   int64_t r0 = 0, rows = 0, c0 = 0, cols = 0;
   torch::Tensor Of(const torch::Tensor& x) const { return x.narrow(2, r0, rows).narrow(3, c0, cols); }
+  // The same cells of a sampling grid (N x rows x cols x 2).
+  torch::Tensor OfGrid(const torch::Tensor& g) const { return g.narrow(1, r0, rows).narrow(2, c0, cols); }
 };
 
 // Crops are rounded up to a multiple of this many cells along each axis (shifted to stay on
@@ -67,6 +69,42 @@ Box OverlapBox(const torch::Tensor& mask, int64_t halo, bool crop) {
   const int64_t r0 = std::max<int64_t>(0, r_lo - halo), r1 = std::min(h, r_hi + 1 + halo);
   const int64_t c0 = std::max<int64_t>(0, c_lo - halo), c1 = std::min(w, c_hi + 1 + halo);
   return Rounded({r0, r1 - r0, c0, c1 - c0}, h, w);
+}
+
+// The star topology's crops for one sender: the receiver's overlap box (+ the message
+// depthwise's halo), the sender cells its sample points read (their bilinear neighbours along
+// each axis, from one pass over them) and those + the delay compensation's 1-cell halo,
+// rounded: the only sender cells the receiver's result depends on. The whole map if !crop.
+struct StarCrops {
+  Box overlap, read, with_halo;
+};
+StarCrops StarCropsFor(const WarpSampling& ws, bool crop) {
+  const int64_t rows = ws.mask.size(2), cols = ws.mask.size(3);
+  StarCrops k;
+  k.overlap = OverlapBox(ws.mask, 1, crop);
+  k.read = k.with_halo = {0, rows, 0, cols};
+  if (!crop) return k;
+  const torch::Tensor gc =
+      k.overlap.OfGrid(ws.grid).detach().to(torch::kCPU, torch::kFloat32).contiguous();
+  const float* uv = gc.data_ptr<float>();
+  float u_min = uv[0], u_max = uv[0], v_min = uv[1], v_max = uv[1];
+  for (int64_t i = 1; i < gc.numel() / 2; ++i) {
+    u_min = std::min(u_min, uv[2 * i]), u_max = std::max(u_max, uv[2 * i]);
+    v_min = std::min(v_min, uv[2 * i + 1]), v_max = std::max(v_max, uv[2 * i + 1]);
+  }
+  auto span = [](float lo_coord, float hi_coord, int64_t size) {
+    // In float, as grid_sample's un-normalisation (and the tensor ops this replaced) compute it.
+    auto index = [size](float coord) { return ((coord + 1.0f) * static_cast<float>(size) - 1.0f) / 2.0f; };
+    const int64_t lo = std::clamp<int64_t>(static_cast<int64_t>(std::floor(index(lo_coord))), 0, size - 1);
+    const int64_t hi = std::clamp<int64_t>(static_cast<int64_t>(std::floor(index(hi_coord))) + 1, 0, size - 1);
+    return std::pair<int64_t, int64_t>{lo, hi};
+  };
+  const auto [r_lo, r_hi] = span(v_min, v_max, rows);
+  const auto [c_lo, c_hi] = span(u_min, u_max, cols);
+  k.read = {r_lo, r_hi - r_lo + 1, c_lo, c_hi - c_lo + 1};
+  const int64_t r0 = std::max<int64_t>(0, r_lo - 1), c0 = std::max<int64_t>(0, c_lo - 1);
+  k.with_halo = Rounded({r0, std::min(rows - 1, r_hi + 1) - r0 + 1, c0, std::min(cols - 1, c_hi + 1) - c0 + 1}, rows, cols);
+  return k;
 }
 
 void ZeroInit(nn::Conv2d& c) {
@@ -173,6 +211,15 @@ V2VNetImpl::V2VNetImpl(const V2VNetConfig& c, const perception::BevGrid& g) : co
 
 }
 
+std::optional<SenderCells> V2VNetImpl::SenderCellsRead(const Se2& T_k_i) const {
+  if (config.full_graph || !crop_to_overlap) return std::nullopt;
+  if (!std::isfinite(T_k_i.x()) || !std::isfinite(T_k_i.y()) || !std::isfinite(T_k_i.heading())) return std::nullopt;
+  const WarpSampling ws = SamplingFor(T_k_i, grid, torch::TensorOptions().dtype(torch::kFloat32));
+  if (ws.mask.sum().item<double>() == 0.0) return std::nullopt;
+  const Box b = StarCropsFor(ws, true).with_halo;
+  return SenderCells{b.r0, b.rows, b.c0, b.cols};
+}
+
 torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector<SenderInput>& senders,
                                   AggregationStats* stats) {
   AggregationStats local;
@@ -210,38 +257,17 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
   // Star: a sender's message term on the receiver's overlap box. The sender's state is its
   // delay-compensated z (the widened state's extra channels are zeros, so they are left
   // out); with crop_to_overlap the compensation runs only on the sender cells the box's
-  // sample points read (their bilinear neighbours, + 1 cell for its depthwise conv) — exact,
-  // since its only spatial op is that 3 x 3.
-  const int64_t rows = z_self.size(2), cols = z_self.size(3);
+  // sample points read (StarCropsFor; SenderCellsRead tells a receiver which they are) —
+  // exact, since its only spatial op is a 3 x 3.
   auto star_term = [&](const SenderInput& s, const WarpSampling& ws, Incoming& in) {
-    const Box b = OverlapBox(ws.mask, 1, crop_to_overlap);
-    const torch::Tensor g = ws.grid.narrow(1, b.r0, b.rows).narrow(2, b.c0, b.cols);
+    const StarCrops k = StarCropsFor(ws, crop_to_overlap);
+    const Box& b = k.overlap;
+    const torch::Tensor g = b.OfGrid(ws.grid);
     torch::Tensor h0;
     if (crop_to_overlap) {
-      // The sender cells the crop's sample points read along each axis (one pass over them).
-      const torch::Tensor gc = g.detach().to(torch::kCPU, torch::kFloat32).contiguous();
-      const float* uv = gc.data_ptr<float>();
-      float u_min = uv[0], u_max = uv[0], v_min = uv[1], v_max = uv[1];
-      for (int64_t i = 1; i < gc.numel() / 2; ++i) {
-        u_min = std::min(u_min, uv[2 * i]), u_max = std::max(u_max, uv[2 * i]);
-        v_min = std::min(v_min, uv[2 * i + 1]), v_max = std::max(v_max, uv[2 * i + 1]);
-      }
-      auto span = [](float lo_coord, float hi_coord, int64_t size) {
-        // In float, as grid_sample's un-normalisation (and the tensor ops this replaced) compute it.
-        auto index = [size](float coord) { return ((coord + 1.0f) * static_cast<float>(size) - 1.0f) / 2.0f; };
-        const int64_t lo = std::clamp<int64_t>(static_cast<int64_t>(std::floor(index(lo_coord))), 0, size - 1);
-        const int64_t hi = std::clamp<int64_t>(static_cast<int64_t>(std::floor(index(hi_coord))) + 1, 0, size - 1);
-        return std::pair<int64_t, int64_t>{lo, hi};
-      };
-      const auto [r_lo, r_hi] = span(v_min, v_max, rows);
-      const auto [c_lo, c_hi] = span(u_min, u_max, cols);
-      const Box need{r_lo, r_hi - r_lo + 1, c_lo, c_hi - c_lo + 1};
-      const Box with_halo = Rounded({std::max<int64_t>(0, r_lo - 1), std::min(rows - 1, r_hi + 1) - std::max<int64_t>(0, r_lo - 1) + 1,
-                                     std::max<int64_t>(0, c_lo - 1), std::min(cols - 1, c_hi + 1) - std::max<int64_t>(0, c_lo - 1) + 1},
-                                    rows, cols);
-      const torch::Tensor d = delay->forward(with_halo.Of(s.z), s.dt_s);
+      const torch::Tensor d = delay->forward(k.with_halo.Of(s.z), s.dt_s);
       h0 = torch::zeros_like(s.z);
-      need.Of(h0).copy_(d.narrow(2, need.r0 - with_halo.r0, need.rows).narrow(3, need.c0 - with_halo.c0, need.cols));
+      k.read.Of(h0).copy_(d.narrow(2, k.read.r0 - k.with_halo.r0, k.read.rows).narrow(3, k.read.c0 - k.with_halo.c0, k.read.cols));
     } else {
       h0 = delay->forward(s.z, s.dt_s);
     }

@@ -31,6 +31,7 @@
 
 #include <torch/torch.h>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -106,8 +107,18 @@ struct AggregationStats {
 // Senders whose |dt| exceeds this are rejected (stale beyond any window the runtime allows).
 constexpr double kMaxDelayS = 1.0;
 
+// Rows [r0, r0 + rows) x columns [c0, c0 + cols) of a sender's z.
+struct SenderCells {
+  int64_t r0 = 0, rows = 0, c0 = 0, cols = 0;
+};
+
 struct V2VNetImpl : torch::nn::Module {
   V2VNetImpl(const V2VNetConfig& c, const perception::BevGrid& grid);
+  // The only cells of a sender's z at T_k_i that forward's result depends on (star topology
+  // with crop_to_overlap: what the receiver's overlap samples, + the delay compensation's
+  // halo), so a receiver may decode just those. nullopt: all of them (full graph, no crop) —
+  // or none matter (a pose that is not finite or overlaps nothing, which forward rejects).
+  std::optional<SenderCells> SenderCellsRead(const Se2& T_k_i) const;
   // z_self: 1 x C x OutRows x OutCols. Returns the updated z_k (same shape).
   torch::Tensor forward(const torch::Tensor& z_self, const std::vector<SenderInput>& senders,
                         AggregationStats* stats = nullptr);

@@ -31,15 +31,29 @@ struct FeatureMap {
   Status Validate() const;
 };
 
+// Rows [row0, row0 + rows) x columns [col0, col0 + cols) of a map, every channel.
+struct CellWindow {
+  int row0 = 0, rows = 0, col0 = 0, cols = 0;
+};
+
 class FeatureCodec {
  public:
   virtual ~FeatureCodec() = default;
   virtual CodecId id() const = 0;
   virtual StatusOr<std::vector<uint8_t>> Encode(const FeatureMap& map) const = 0;
   virtual StatusOr<FeatureMap> Decode(const uint8_t* data, size_t size) const = 0;
+  // Decode for a receiver that reads only `window` of the map (V2VNet's star reads the cells
+  // its overlap samples): a map of the full shape whose window is Decode's (up to float
+  // rounding) and whose other cells are zero or decoded. A codec whose cost does not depend
+  // on it decodes everything (this default); the learned one synthesises only the window. A
+  // window that is empty or not inside the map is an error.
+  virtual StatusOr<FeatureMap> DecodeWindow(const uint8_t* data, size_t size, const CellWindow& window) const;
   // The largest bitstream Encode can produce for a map of this shape (container included).
   virtual size_t MaxBytes(Shape3 shape) const = 0;
 };
+
+// OK if `w` is non-empty and inside a height x width map.
+Status CheckWindow(const CellWindow& w, int height, int width);
 
 std::unique_ptr<FeatureCodec> MakeRawCodec();
 // level: zstd compression level (1..19).

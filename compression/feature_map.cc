@@ -16,4 +16,18 @@ Status FeatureMap::Validate() const {
   return Status::Ok();
 }
 
+Status CheckWindow(const CellWindow& w, int height, int width) {
+  if (w.rows <= 0 || w.cols <= 0 || w.row0 < 0 || w.col0 < 0 || w.row0 > height - w.rows || w.col0 > width - w.cols)
+    return InvalidArgumentError("cell window rows " + std::to_string(w.row0) + "+" + std::to_string(w.rows) + ", cols " +
+                                std::to_string(w.col0) + "+" + std::to_string(w.cols) + " is not inside a " +
+                                std::to_string(height) + "x" + std::to_string(width) + " map");
+  return Status::Ok();
+}
+
+StatusOr<FeatureMap> FeatureCodec::DecodeWindow(const uint8_t* data, size_t size, const CellWindow& window) const {
+  V2V_ASSIGN_OR_RETURN(FeatureMap m, Decode(data, size));
+  V2V_RETURN_IF_ERROR(CheckWindow(window, m.height, m.width));
+  return m;
+}
+
 }  // namespace v2v::compression

@@ -100,9 +100,35 @@ torch::Tensor HyperpriorNetImpl::HyperSynthesisLogScale(const torch::Tensor& w_h
 }
 
 torch::Tensor HyperpriorNetImpl::Synthesis(const torch::Tensor& y_hat) {
-  if (tensor::Bf16Conv::Runs(synthesis_precision, *this, *gs1, y_hat) && tensor::Bf16Conv::Runs(synthesis_precision, *this, *gs2, y_hat))
-    return gs2_bf16(*gs2, nullptr, igdn->forward(torch::pixel_shuffle(gs1_bf16(*gs1, nullptr, y_hat), 2))).relu_();
-  return torch::relu(gs2->forward(igdn->forward(torch::pixel_shuffle(gs1->forward(y_hat), 2))));
+  return SynthesisWindow(y_hat, 0, 2 * y_hat.size(2), 0, 2 * y_hat.size(3));
+}
+
+namespace {
+// Along one axis of y (ny cells, z has 2 ny), for z cells [a, b): gs1's input cells
+// [y0, y1) (its output cells [ya, yb) + its 3 x 3 halo) and gs2's input cells [2 ya, 2 yb)
+// (its output [a, b) + its halo, through the pixel shuffle). Convs pad with zeros, right at a
+// map edge and wrong at a window edge inside the map: each layer keeps only the cells whose
+// inputs it had.
+struct SynthesisSpan {
+  int64_t y0, y1, ya, yb;
+};
+SynthesisSpan SpanFor(int64_t a, int64_t b, int64_t ny) {
+  const int64_t za = std::max<int64_t>(0, a - 1), zb = std::min(2 * ny, b + 1);
+  const int64_t ya = za / 2, yb = (zb - 1) / 2 + 1;
+  return {std::max<int64_t>(0, ya - 1), std::min(ny, yb + 1), ya, yb};
+}
+}  // namespace
+
+torch::Tensor HyperpriorNetImpl::SynthesisWindow(const torch::Tensor& y_hat, int64_t r0, int64_t rows, int64_t c0,
+                                                 int64_t cols) {
+  const SynthesisSpan r = SpanFor(r0, r0 + rows, y_hat.size(2)), c = SpanFor(c0, c0 + cols, y_hat.size(3));
+  const torch::Tensor y = y_hat.narrow(2, r.y0, r.y1 - r.y0).narrow(3, c.y0, c.y1 - c.y0);
+  const bool bf16 = tensor::Bf16Conv::Runs(synthesis_precision, *this, *gs1, y_hat) &&
+                    tensor::Bf16Conv::Runs(synthesis_precision, *this, *gs2, y_hat);
+  torch::Tensor t = bf16 ? gs1_bf16(*gs1, nullptr, y) : gs1->forward(y);
+  t = igdn->forward(torch::pixel_shuffle(t.narrow(2, r.ya - r.y0, r.yb - r.ya).narrow(3, c.ya - c.y0, c.yb - c.ya), 2));
+  t = bf16 ? gs2_bf16(*gs2, nullptr, t).relu_() : torch::relu(gs2->forward(t));
+  return t.narrow(2, r0 - 2 * r.ya, rows).narrow(3, c0 - 2 * c.ya, cols);
 }
 
 HyperpriorNetImpl::Output HyperpriorNetImpl::forward(const torch::Tensor& z, bool training) {

@@ -60,6 +60,10 @@ struct HyperpriorNetImpl : torch::nn::Module {
   torch::Tensor HyperSynthesisLogScale(const torch::Tensor& w_hat);
   // g_s. In inference (eval mode, no autograd) at `synthesis_precision` (core/inference_precision.h).
   torch::Tensor Synthesis(const torch::Tensor& y_hat);
+  // g_s's output on z cells [r0, r0 + rows) x [c0, c0 + cols) only (N x C x rows x cols), from
+  // the y cells they depend on (each 3 x 3 conv's halo, through the 2x pixel shuffle): the
+  // same values as Synthesis's there, up to float rounding. The window must be inside the map.
+  torch::Tensor SynthesisWindow(const torch::Tensor& y_hat, int64_t r0, int64_t rows, int64_t c0, int64_t cols);
 
   struct Output {
     torch::Tensor z_hat;

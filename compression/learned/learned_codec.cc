@@ -103,11 +103,22 @@ class HyperpriorCodec final : public LearnedCodec {
     return bits;
   }
 
-  StatusOr<FeatureMap> Decode(const uint8_t* data, size_t size) const override {
+  StatusOr<FeatureMap> Decode(const uint8_t* data, size_t size) const override { return DecodeCells(data, size, nullptr); }
+  StatusOr<FeatureMap> DecodeWindow(const uint8_t* data, size_t size, const CellWindow& window) const override {
+    return DecodeCells(data, size, &window);
+  }
+
+ private:
+  // The whole map (window null) or, synthesised, only the window's cells (the rest zero). The
+  // entropy decoding is the same either way: every symbol is read.
+  StatusOr<FeatureMap> DecodeCells(const uint8_t* data, size_t size, const CellWindow* window) const {
     V2V_ASSIGN_OR_RETURN(const ContainerView c, ParseContainer(data, size));
     if (c.header.codec != id()) return InvalidArgumentError("not a learned-hyperprior bitstream");
     const Shape3 z = c.header.tensor;
     V2V_RETURN_IF_ERROR(CheckZShape(z.c, z.h, z.w));
+    const CellWindow all{0, z.h, 0, z.w};
+    const CellWindow& win = window ? *window : all;
+    V2V_RETURN_IF_ERROR(CheckWindow(win, z.h, z.w));
     const Shape3 ys = YShape(z), ws = WShape(z);
     if (c.header.latents.size() != 2 || !(c.header.latents[0] == ys) || !(c.header.latents[1] == ws) || c.sections.size() != 2)
       return DataLossError("learned bitstream's latent shapes do not match this model");
@@ -119,14 +130,20 @@ class HyperpriorCodec final : public LearnedCodec {
     V2V_RETURN_IF_ERROR(CheckMagnitudes(y_hat));
     torch::NoGradGuard g;
     const torch::Tensor y = torch::tensor(y_hat, torch::kInt32).to(torch::kFloat32).view({1, ys.c, ys.h, ys.w});
-    const torch::Tensor zh = net_->Synthesis(y).contiguous();
-    FeatureMap out{z.c, z.h, z.w, std::vector<float>(zh.data_ptr<float>(), zh.data_ptr<float>() + zh.numel())};
+    FeatureMap out{z.c, z.h, z.w, {}};
+    if (!window) {
+      const torch::Tensor zh = net_->Synthesis(y).contiguous();
+      out.data.assign(zh.data_ptr<float>(), zh.data_ptr<float>() + zh.numel());
+    } else {
+      out.data.assign(static_cast<size_t>(out.Elements()), 0.0f);
+      const torch::Tensor zh = net_->SynthesisWindow(y, win.row0, win.rows, win.col0, win.cols);
+      torch::from_blob(out.data.data(), {1, z.c, z.h, z.w}).narrow(2, win.row0, win.rows).narrow(3, win.col0, win.cols).copy_(zh);
+    }
     for (float v : out.data)
       if (!std::isfinite(v)) return DataLossError("learned bitstream decodes to non-finite features");
     return out;
   }
 
- private:
   struct Latents {
     std::vector<int32_t> w, w_index, y, y_index;
     Shape3 y_shape, w_shape;

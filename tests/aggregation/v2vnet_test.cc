@@ -140,6 +140,45 @@ TEST(V2VNetTest, CroppingMessagesToTheOverlapChangesNothing) {
   }
 }
 
+// A receiver may decode only SenderCellsRead's cells of each sender (the learned codec's
+// DecodeWindow): with every other cell replaced by noise the result is the same, bit for bit,
+// in the star topology; the full graph and the uncropped path read every cell (nullopt), and
+// so does a pose that overlaps nothing or is not finite.
+TEST(V2VNetTest, OnlyTheSenderCellsReadMatter) {
+  V2VNetConfig c;
+  c.sender_geometry = true;
+  V2VNet net = RandomNet(c, 9);
+  torch::NoGradGuard ng;
+  const torch::Tensor z = RandomZ(1);
+  const std::vector<SenderInput> senders = {{RandomZ(2), 0.02, Se2(60, 10, 0.5)},
+                                            {RandomZ(3), 0.0, Se2(-30, -25, 1.57)},
+                                            {RandomZ(4), 0.05, Se2(170, 60, -2.0)},
+                                            {RandomZ(5), 0.0, Se2(0.5, 0.2, 0.01)}};
+  std::vector<SenderInput> windowed = senders;
+  int64_t cells_read = 0, cells = 0;
+  for (size_t i = 0; i < senders.size(); ++i) {
+    const std::optional<SenderCells> w = net->SenderCellsRead(senders[i].T_k_i);
+    ASSERT_TRUE(w.has_value()) << i;
+    ASSERT_TRUE(w->r0 >= 0 && w->rows > 0 && w->r0 + w->rows <= z.size(2) && w->c0 >= 0 && w->cols > 0 && w->c0 + w->cols <= z.size(3));
+    torch::Tensor noisy = RandomZ(20 + static_cast<int64_t>(i)) * 5;
+    noisy.narrow(2, w->r0, w->rows).narrow(3, w->c0, w->cols).copy_(senders[i].z.narrow(2, w->r0, w->rows).narrow(3, w->c0, w->cols));
+    windowed[i].z = noisy;
+    cells_read += w->rows * w->cols;
+    cells += z.size(2) * z.size(3);
+  }
+  EXPECT_LT(cells_read, cells) << "the windows must leave some cells out for this test to mean anything";
+  const torch::Tensor whole = net->forward(z, senders);
+  EXPECT_TRUE(torch::equal(whole, net->forward(z, windowed)));
+  EXPECT_GT(MaxDiff(whole, net->forward(z, {})), 1e-3);  // the senders matter at all
+  EXPECT_FALSE(net->SenderCellsRead(Se2(500, 0, 0.3)).has_value()) << "no overlap";
+  EXPECT_FALSE(net->SenderCellsRead(Se2(std::nan(""), 0, 0)).has_value());
+  net->crop_to_overlap = false;
+  EXPECT_FALSE(net->SenderCellsRead(senders[0].T_k_i).has_value());
+  net->crop_to_overlap = true;
+  c.full_graph = true;
+  EXPECT_FALSE(RandomNet(c, 9)->SenderCellsRead(senders[0].T_k_i).has_value());
+}
+
 // The sender geometry starts at zero: a model trained without it, copied into one with it,
 // gives the same output (the warm start of `v2v train --stage v2vnet --init`). Once trained
 // (non-zero), the heading steers the message and the sub-cell offset enters it.

@@ -92,6 +92,27 @@ TEST_P(FeatureCodecBattery, EncodeStaysWithinMaxBytes) {
   }
 }
 
+// DecodeWindow's window holds Decode's values; a window that is empty or leaves the map is an
+// error, not a crash.
+TEST_P(FeatureCodecBattery, DecodeWindowHoldsDecodesCellsAndRejectsBadWindows) {
+  auto codec = GetParam().make();
+  const FeatureMap m = SparseMap(3, 20, 12, 7);
+  const auto bytes = *codec->Encode(m);
+  const FeatureMap whole = *codec->Decode(bytes.data(), bytes.size());
+  const CellWindow w{5, 7, 2, 9};
+  auto part = codec->DecodeWindow(bytes.data(), bytes.size(), w);
+  ASSERT_TRUE(part.ok()) << part.status();
+  ASSERT_EQ(part->Shape(), whole.Shape());
+  for (int c = 0; c < 3; ++c)
+    for (int r = w.row0; r < w.row0 + w.rows; ++r)
+      for (int x = w.col0; x < w.col0 + w.cols; ++x) {
+        const size_t i = (static_cast<size_t>(c) * 20 + r) * 12 + x;
+        ASSERT_EQ(part->data[i], whole.data[i]) << c << " " << r << " " << x;
+      }
+  for (const CellWindow& bad : {CellWindow{0, 0, 0, 12}, CellWindow{-1, 5, 0, 5}, CellWindow{16, 5, 0, 5}, CellWindow{0, 20, 4, 9}})
+    EXPECT_FALSE(codec->DecodeWindow(bytes.data(), bytes.size(), bad).ok()) << bad.row0 << "+" << bad.rows << " " << bad.col0 << "+" << bad.cols;
+}
+
 INSTANTIATE_TEST_SUITE_P(Codecs, FeatureCodecBattery,
                          ::testing::Values(CodecCase{"raw", [] { return MakeRawCodec(); }, 0.0},
                                            CodecCase{"quantzstd", [] { return MakeQuantZstdCodec(3); }, 4.0 / 255 / 2 + 1e-5}),

@@ -310,6 +310,43 @@ TEST(LearnedCodec, Bf16SynthesisStaysWithinRoundingAndLeavesTheBitstream) {
   EXPECT_LT(err, 0.05 * scale);
 }
 
+// DecodeWindow synthesises only the window, with each conv's halo: the window's cells are
+// Decode's up to float rounding wherever it lies (corners, odd and even starts, one cell, the
+// whole map), at fp32 and bf16; every other cell is zero; bad windows are errors.
+TEST(LearnedCodec, DecodeWindowGivesTheWholeDecodesCellsInTheWindow) {
+  auto codec = LoadLearnedCodec(V2V_SOURCE_DIR "/deploy/models/codec/model.pt");
+  ASSERT_TRUE(codec.ok()) << codec.status();
+  const FeatureMap z = SparseZ(11);
+  const auto bytes = *(*codec)->Encode(z);
+  std::vector<Precision> precisions = {Precision::kFloat32};
+  if (CpuHasNativeBf16()) precisions.push_back(Precision::kBFloat16);
+  for (Precision p : precisions) {
+    (*codec)->SetSynthesisPrecision(p);
+    const FeatureMap whole = *(*codec)->Decode(bytes.data(), bytes.size());
+    double scale = 0;
+    for (float v : whole.data) scale = std::max(scale, static_cast<double>(std::abs(v)));
+    ASSERT_GT(scale, 0);
+    for (const CellWindow& w : {CellWindow{0, 16, 0, 16}, CellWindow{37, 33, 7, 25}, CellWindow{84, 16, 24, 16},
+                                CellWindow{50, 1, 19, 1}, CellWindow{1, 98, 1, 38}, CellWindow{0, 100, 0, 40}}) {
+      auto part = (*codec)->DecodeWindow(bytes.data(), bytes.size(), w);
+      ASSERT_TRUE(part.ok()) << part.status();
+      ASSERT_EQ(part->Shape(), whole.Shape());
+      double inside = 0, outside = 0;
+      for (int c = 0; c < 64; ++c)
+        for (int r = 0; r < 100; ++r)
+          for (int x = 0; x < 40; ++x) {
+            const size_t i = (static_cast<size_t>(c) * 100 + r) * 40 + x;
+            const bool in = r >= w.row0 && r < w.row0 + w.rows && x >= w.col0 && x < w.col0 + w.cols;
+            (in ? inside : outside) = std::max(in ? inside : outside, static_cast<double>(std::abs(part->data[i] - (in ? whole.data[i] : 0.0f))));
+          }
+      EXPECT_LT(inside, 1e-5 * scale) << PrecisionName(p) << " window " << w.row0 << "+" << w.rows << ", " << w.col0 << "+" << w.cols;
+      EXPECT_EQ(outside, 0.0);
+    }
+    EXPECT_FALSE((*codec)->DecodeWindow(bytes.data(), bytes.size(), CellWindow{90, 16, 0, 8}).ok());
+    EXPECT_FALSE((*codec)->DecodeWindow(bytes.data(), bytes.size(), CellWindow{0, 8, 0, 0}).ok());
+  }
+}
+
 // The shipped model reproduces the bytes its manifest reports on a fixed test frame.
 TEST(ShippedCodec, ReproducesTheManifestBytesOnTheFixedFrame) {
   const std::string dir = V2V_SOURCE_DIR "/deploy/models/codec";
