@@ -2,10 +2,12 @@
 
 #include <ATen/Parallel.h>
 
+#include <cstdio>
 #include <map>
 #include <optional>
 
 #include "aggregation/fusion_method.h"
+#include "runtime/pose6.h"
 
 namespace v2v::vehicle {
 namespace {
@@ -74,6 +76,36 @@ struct VehiclePipeline::Impl {
     return &it->second;
   }
   static constexpr int kMaxInFlight = 8;
+
+  // One untimed sweep before the run on a synthetic scene — this vehicle's sweeps empty, one
+  // sender 30 m ahead sending what this vehicle sends — through a receiver of its own that is
+  // then dropped, so no counter of the run moves. It pays the one-time costs (oneDNN's
+  // primitives for the full-map shapes, the bf16 weights, the allocator's arenas), which
+  // otherwise land on the first sweeps of every vehicle at once: in the main job the first
+  // three sweeps of all five vehicles missed their deadlines by 20-80 ms (sim).
+  Status WarmUp() {
+    VehicleSweeps own;
+    own.actor = actor;
+    own.sweeps.assign(static_cast<size_t>(grid.past_sweeps), {});
+    own.sweep_poses.assign(static_cast<size_t>(grid.past_sweeps), Se2());
+    VehicleSweeps other = own;
+    other.actor = actor + 1;
+    other.pose = Se2(30.0, 0.0, 0.0);
+    other.sweep_poses.assign(static_cast<size_t>(grid.past_sweeps), other.pose);
+    const aggregation::Method kind = aggregation::SendKind(o.method, o.send_seed, actor, 0);
+    aggregation::Perception sender(models, other, footprint);
+    V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, sender.Publish(kind));
+    runtime::FrameHeader h;
+    h.sender_id = static_cast<uint32_t>(other.actor);
+    h.pose = runtime::ToPose6(other.pose);
+    runtime::AnyMessage any;
+    std::vector<runtime::FusedFrame> in;
+    if (aggregation::ToAnyMessage(std::move(msg), h, &any)) in.push_back({h.sender_id, 0, h.pose, runtime::RelativePose6(own.pose, h.pose), &any});
+    aggregation::Perception self(models, own, footprint);
+    V2V_RETURN_IF_ERROR(self.Publish(kind).status());
+    aggregation::Receiver rx(o.method, models, period_ns);
+    return rx.Fuse(self, in).status();
+  }
 };
 
 StatusOr<std::unique_ptr<VehiclePipeline>> VehiclePipeline::Create(const PipelineOptions& o, runtime::SensorSource& sensor,
@@ -94,6 +126,8 @@ StatusOr<std::unique_ptr<VehiclePipeline>> VehiclePipeline::Create(const Pipelin
   if (!models.ok()) return Status(models.status().code(), "pipeline: " + models.status().message());
   m->models = std::move(*models);
   m->receiver.emplace(o.method, m->models, m->period_ns, &m->times);
+  // Not fatal: the run would only pay the one-time costs on its first sweeps instead.
+  if (const Status w = m->WarmUp(); !w.ok()) std::fprintf(stderr, "pipeline: warm-up sweep failed (%s)\n", w.ToString().c_str());
   p->impl_ = std::move(m);
   return p;
 }

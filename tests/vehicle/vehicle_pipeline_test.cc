@@ -141,6 +141,26 @@ TEST_F(PipelineTest, ASweepIsPerceivedOnceWhenTheNextIsProducedBeforeItsDeadline
   }
 }
 
+// Create runs one warm-up sweep on a synthetic scene (the one-time costs before the run):
+// for every method it succeeds (a failure is reported on stderr and the node goes on), leaves
+// no trace in what the run reports — no stage ran, nothing was rejected — and the first real
+// sweep runs as a fresh vehicle's would.
+TEST_F(PipelineTest, TheWarmUpSweepLeavesNoTraceInTheRun) {
+  for (Method m : {Method::kNoFusion, Method::kOutput, Method::kLidar, Method::kV2VNetCodec, Method::kMixed}) {
+    testing::internal::CaptureStderr();
+    auto p = VehiclePipeline::Create(Options(m), *sensor_, perception::BevGrid(), scene_->recording_actor);
+    const std::string err = testing::internal::GetCapturedStderr();
+    ASSERT_TRUE(p.ok()) << aggregation::MethodName(m) << ": " << p.status();
+    EXPECT_EQ(err.find("warm-up"), std::string::npos) << aggregation::MethodName(m) << ": " << err;
+    for (const auto& [stage, runs] : (*p)->StageRuns()) EXPECT_EQ(runs, 0u) << aggregation::MethodName(m) << " " << stage;
+    for (const auto& [stage, ms] : (*p)->StageCpuMs()) EXPECT_EQ(ms, 0.0) << aggregation::MethodName(m) << " " << stage;
+    EXPECT_TRUE((*p)->Rejections().empty()) << aggregation::MethodName(m);
+    ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
+    ASSERT_TRUE((*p)->Fuse(frame_, Start(), {}).ok());
+    EXPECT_EQ(Count((*p)->StageRuns(), "backbone"), 1u) << aggregation::MethodName(m);
+  }
+}
+
 // Before the link model: a feature message this receiver could never fuse is refused — one
 // of another shape, or longer than the learned codec can produce for its shape.
 TEST_F(PipelineTest, FeatureMessagesItCouldNeverFuseAreRefusedOnArrival) {
