@@ -174,7 +174,8 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
     for (int rep = warmed ? 0 : -1; rep < o.reps; ++rep) {
       // The first sweep of the run pays one-time costs (allocator, oneDNN primitives): untimed.
       const bool count = rep >= 0;
-      V2V_RETURN_IF_ERROR(prepare(first + std::max(rep, 0)));
+      // More sweeps than the snippet has frames after `first` repeat its last frame.
+      V2V_RETURN_IF_ERROR(prepare(std::min(first + std::max(rep, 0), scene.NumFrames() - 1)));
       if (compare && rep % 2 == 0) V2V_RETURN_IF_ERROR(timed_sweep(Precision::kFloat32, &base_t, count));
       V2V_RETURN_IF_ERROR(timed_sweep(chosen, &main_t, count));
       if (compare && rep % 2 != 0) V2V_RETURN_IF_ERROR(timed_sweep(Precision::kFloat32, &base_t, count));
