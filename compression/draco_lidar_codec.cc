@@ -50,9 +50,13 @@ StatusOr<std::vector<uint8_t>> EncodeLidarDraco(const std::vector<LidarPoint>& p
 namespace {
 
 // Draco sizes its buffers from counts in the stream without bounding them: a forged point
-// count makes it allocate tens of GB (found by fuzz/fuzz_draco). So the header is checked
-// against what our encoder writes before Draco sees the buffer: "DRACO", version 2.x, point
-// cloud (0), kd-tree method (1), no flags (no metadata), then the int32 point count.
+// count makes it allocate tens of GB (found by fuzz/fuzz_draco). So everything before the
+// coded values is checked against what our encoder writes before Draco sees the buffer:
+// "DRACO", bitstream 2.3 (the older 2.0-2.2 kd-tree paths size attributes from other fields:
+// a fuzzed 2.2 buffer asked for 3.4 GB), point cloud (0), kd-tree method (1), no flags (no
+// metadata), the int32 point count, then the attribute table: one decoder of two attributes,
+// POSITION float32 x3 (id 0) and GENERIC float32 x1 (id 1). With that table fixed every
+// buffer Draco allocates is at most a few words per declared point.
 uint32_t Le32(const uint8_t* p) {
   uint32_t v = 0;
   for (int b = 0; b < 4; ++b) v |= static_cast<uint32_t>(p[b]) << (8 * b);
@@ -62,10 +66,17 @@ uint32_t Le32(const uint8_t* p) {
 Status CheckDracoHeader(const uint8_t* data, size_t size, uint32_t expected) {
   constexpr size_t kHeader = 11;
   if (size < kHeader + 4 || std::memcmp(data, "DRACO", 5) != 0) return DataLossError("not a Draco buffer");
-  if (data[5] != 2) return DataLossError("unsupported Draco version " + std::to_string(data[5]));
+  if (data[5] != 2 || data[6] != 3)
+    return DataLossError("unsupported Draco bitstream " + std::to_string(data[5]) + "." + std::to_string(data[6]));
   if (data[7] != 0 || data[8] != 1) return DataLossError("Draco buffer is not a kd-tree point cloud");
   if (data[9] != 0 || data[10] != 0) return DataLossError("Draco buffer carries flags/metadata this codec never writes");
   if (Le32(data + kHeader) != expected) return DataLossError("Draco point count differs from the message header");
+  // decoders, attributes, then per attribute: type, data type, components, normalised, id.
+  static constexpr uint8_t kAttributeTable[] = {1, 2, 0, draco::DT_FLOAT32, 3, 0, 0, 4, draco::DT_FLOAT32, 1, 0, 1};
+  static_assert(draco::GeometryAttribute::POSITION == 0 && draco::GeometryAttribute::GENERIC == 4);
+  constexpr size_t kTableAt = kHeader + 4;
+  if (size < kTableAt + sizeof kAttributeTable || std::memcmp(data + kTableAt, kAttributeTable, sizeof kAttributeTable) != 0)
+    return DataLossError("Draco attribute table differs from position + intensity");
   // The kd-tree section repeats the point count (after the attribute metadata our encoder
   // writes for its two attributes, the compression level and the bit length), and Draco
   // decodes that many points whatever the header says: a fuzzed ~3e9 there took ~10 s

@@ -88,6 +88,37 @@ TEST(DracoLidar, EveryQuantisationDecodesAndAForgedKdTreeCountIsRefused) {
     }
 }
 
+// Only the bitstream version and attribute table our encoder writes reach Draco: a fuzzed
+// 2.2 buffer (fuzz/corpus/fuzz_draco/fuzz_draco-oom-6fbe...) made Draco's older kd-tree path
+// ask for 3.4 GB, and an attribute of another type or width sizes Draco's buffers from fields
+// we never write. Each forgery is refused with a reason before Draco runs.
+TEST(DracoLidar, OnlyOurBitstreamVersionAndAttributeTableReachDraco) {
+  const auto bytes = *EncodeLidarDraco(Cloud(17, 5));
+  size_t at = 0;
+  while (at + 5 <= bytes.size() && std::memcmp(bytes.data() + at, "DRACO", 5) != 0) ++at;
+  ASSERT_LT(at + 40, bytes.size());
+  const std::vector<uint8_t> draco(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.end());
+  ASSERT_TRUE(DecodeDracoBuffer(draco.data(), draco.size(), 17).ok());
+  struct Forgery {
+    size_t byte;
+    uint8_t value;
+    const char* reason;
+  };
+  for (const Forgery& f : {Forgery{6, 2, "bitstream 2.2"}, Forgery{6, 0, "bitstream 2.0"}, Forgery{15, 2, "attribute table"},
+                           Forgery{16, 3, "attribute table"}, Forgery{18, 10 /* DT_FLOAT64 */, "attribute table"},
+                           Forgery{19, 200, "attribute table"}, Forgery{24, 2, "attribute table"}, Forgery{26, 7, "attribute table"}}) {
+    std::vector<uint8_t> forged = draco;
+    ASSERT_NE(forged[f.byte], f.value) << f.byte;
+    forged[f.byte] = f.value;
+    auto r = DecodeDracoBuffer(forged.data(), forged.size(), 17);
+    ASSERT_FALSE(r.ok()) << "byte " << f.byte;
+    EXPECT_NE(r.status().message().find(f.reason), std::string::npos) << "byte " << f.byte << ": " << r.status();
+  }
+  // Cut inside the attribute table: refused as a short table, not read past the end.
+  auto cut = DecodeDracoBuffer(draco.data(), 20, 17);
+  EXPECT_FALSE(cut.ok());
+}
+
 TEST(DracoLidar, EmptyCloudRoundTrips) {
   auto bytes = EncodeLidarDraco({});
   ASSERT_TRUE(bytes.ok());
