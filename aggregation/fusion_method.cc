@@ -86,6 +86,28 @@ bool ToAnyMessage(runtime::OutgoingMessage&& m, const runtime::FrameHeader& head
       std::move(m));
 }
 
+runtime::FrameHeader NodeHeader(const VehicleSweeps& sender, int frame) {
+  runtime::FrameHeader h;
+  h.sender_id = static_cast<uint32_t>(sender.actor);
+  h.seq = static_cast<uint64_t>(frame);
+  h.sweep_start_ns = sender.start.ns();
+  h.pose = runtime::ToPose6(sender.pose);
+  return h;
+}
+
+runtime::FusedFrame InWindow(const runtime::FrameHeader& header, const runtime::AnyMessage* stamped, const Se2& receiver_pose,
+                             int64_t delta_t_ns, const std::optional<runtime::Pose6>& localised) {
+  const runtime::Pose6 pose = localised.value_or(header.pose);
+  return {header.sender_id, delta_t_ns, pose, runtime::RelativePose6(receiver_pose, pose), stamped};
+}
+
+std::optional<runtime::FusedFrame> AsReceived(runtime::OutgoingMessage&& m, const runtime::FrameHeader& header,
+                                              const Se2& receiver_pose, runtime::AnyMessage* slot, int64_t delta_t_ns,
+                                              const std::optional<runtime::Pose6>& localised) {
+  if (!ToAnyMessage(std::move(m), header, slot)) return std::nullopt;
+  return InWindow(header, slot, receiver_pose, delta_t_ns, localised);
+}
+
 double MessageBytes(const runtime::OutgoingMessage& m) {
   if (const auto* f = std::get_if<runtime::FeatureFrame>(&m)) return static_cast<double>(f->bitstream.size());
   if (const auto* l = std::get_if<runtime::LidarFrame>(&m)) return static_cast<double>(l->payload.size());

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -144,6 +145,21 @@ Status RememberEarlierSweeps(Receiver& rx, const VehicleSweeps& s, int64_t perio
 
 // The message as the transport carries it, with the sender's header (false for nothing).
 bool ToAnyMessage(runtime::OutgoingMessage&& m, const runtime::FrameHeader& header, runtime::AnyMessage* out);
+
+// The header a vehicle's node writes on what it sends for sweep `frame`: its id, the sweep
+// start and its own (odometry) pose.
+runtime::FrameHeader NodeHeader(const VehicleSweeps& sender, int frame);
+
+// For the programs that stand in for the transport (evaluation, the offline reference, the
+// bench, the warm-up): the fusion window's frame of a message stamped with `header` (held in
+// *stamped) — delta_t_ns old, the sender placed at `localised` (where the receiver believes
+// it is; default its reported pose) relative to receiver_pose.
+runtime::FusedFrame InWindow(const runtime::FrameHeader& header, const runtime::AnyMessage* stamped, const Se2& receiver_pose,
+                             int64_t delta_t_ns = 0, const std::optional<runtime::Pose6>& localised = std::nullopt);
+// ToAnyMessage into *slot, then InWindow; nothing when the method sent nothing.
+std::optional<runtime::FusedFrame> AsReceived(runtime::OutgoingMessage&& m, const runtime::FrameHeader& header,
+                                              const Se2& receiver_pose, runtime::AnyMessage* slot, int64_t delta_t_ns = 0,
+                                              const std::optional<runtime::Pose6>& localised = std::nullopt);
 
 // Bytes of a message's payload as `v2v eval` reports them: the bitstream, the Draco
 // payload, or kDetectionHeaderBytes + kDetectionBytes per detection; 0 for none.

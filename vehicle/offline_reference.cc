@@ -46,6 +46,7 @@ StatusOr<std::map<FrameKey, ReferenceFrame>> OfflineReference(const PipelineOpti
     // other vehicle, with the header the node writes.
     std::vector<aggregation::Perception> self;
     std::vector<runtime::AnyMessage> sent(sdvs.size());
+    std::vector<runtime::FrameHeader> headers(sdvs.size());
     std::vector<bool> sends(sdvs.size(), false);
     for (size_t i = 0; i < sdvs.size(); ++i) {
       const aggregation::FusionExample ex = aggregation::BuildFusionExample(g, scene, caster, sdvs[i], k, {}, {}, o.threads);
@@ -53,7 +54,7 @@ StatusOr<std::map<FrameKey, ReferenceFrame>> OfflineReference(const PipelineOpti
       V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg,
                            self.back().Publish(aggregation::SendKind(o.method, scene.seed, sdvs[i], k)));
       ReferenceFrame& r = out[{static_cast<uint32_t>(sdvs[i]), static_cast<uint64_t>(k)}];
-      runtime::FrameHeader h;
+      runtime::FrameHeader& h = headers[i];
       h.sender_id = static_cast<uint32_t>(sdvs[i]);
       h.seq = static_cast<uint64_t>(k);
       h.sweep_start_ns = scene.FrameTime(k).ns();
@@ -73,8 +74,7 @@ StatusOr<std::map<FrameKey, ReferenceFrame>> OfflineReference(const PipelineOpti
       std::vector<runtime::FusedFrame> in;
       for (size_t j = 0; j < sdvs.size(); ++j) {
         if (j == i || !sends[j]) continue;
-        const runtime::Pose6 pose = runtime::ToPose6(TrackPose(scene, sdvs[j], k));
-        in.push_back({static_cast<uint32_t>(sdvs[j]), 0, pose, runtime::RelativePose6(TrackPose(scene, sdvs[i], k), pose), &sent[j]});
+        in.push_back(aggregation::InWindow(headers[j], &sent[j], TrackPose(scene, sdvs[i], k)));
       }
       const FrameKey key{static_cast<uint32_t>(sdvs[i]), static_cast<uint64_t>(k)};
       V2V_ASSIGN_OR_RETURN(out[key].detections, receivers[i].Fuse(self[i], in));

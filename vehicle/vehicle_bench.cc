@@ -125,13 +125,8 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
         const aggregation::VehicleSweeps& s = ex.senders[i];
         aggregation::Perception p(models, s, sim::OwnFootprint(scene, s.actor));
         V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, p.Publish(aggregation::SendKind(o.method, scene.seed, s.actor, frame)));
-        runtime::FrameHeader h;
-        h.sender_id = static_cast<uint32_t>(s.actor);
-        h.seq = static_cast<uint64_t>(frame);
-        h.sweep_start_ns = s.start.ns();
-        h.pose = runtime::ToPose6(s.pose);
-        if (!aggregation::ToAnyMessage(std::move(msg), h, &sent[i])) continue;
-        in.push_back({h.sender_id, 0, h.pose, runtime::RelativePose6(ex.receiver.pose, h.pose), &sent[i]});
+        if (auto f = aggregation::AsReceived(std::move(msg), aggregation::NodeHeader(s, frame), ex.receiver.pose, &sent[i]))
+          in.push_back(*f);
       }
       return Status::Ok();
     };

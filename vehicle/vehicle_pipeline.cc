@@ -95,12 +95,9 @@ struct VehiclePipeline::Impl {
     const aggregation::Method kind = aggregation::SendKind(o.method, o.send_seed, actor, 0);
     aggregation::Perception sender(models, other, footprint);
     V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, sender.Publish(kind));
-    runtime::FrameHeader h;
-    h.sender_id = static_cast<uint32_t>(other.actor);
-    h.pose = runtime::ToPose6(other.pose);
     runtime::AnyMessage any;
     std::vector<runtime::FusedFrame> in;
-    if (aggregation::ToAnyMessage(std::move(msg), h, &any)) in.push_back({h.sender_id, 0, h.pose, runtime::RelativePose6(own.pose, h.pose), &any});
+    if (auto f = aggregation::AsReceived(std::move(msg), aggregation::NodeHeader(other, 0), own.pose, &any)) in.push_back(*f);
     aggregation::Perception self(models, own, footprint);
     V2V_RETURN_IF_ERROR(self.Publish(kind).status());
     aggregation::Receiver rx(o.method, models, period_ns);

@@ -113,16 +113,13 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
           const Method kind = SendKind(methods[mi], scene.seed, s.actor, frame);
           V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, sender[i].Publish(kind));
           me.bytes_per_message += MessageBytes(msg);
-          runtime::FrameHeader h;
-          h.sender_id = static_cast<uint32_t>(s.actor);
-          h.seq = static_cast<uint64_t>(frame);
-          h.sweep_start_ns = s.start.ns();
-          h.pose = runtime::ToPose6(s.pose);  // its odometry; the receiver localises it by `told`
-          if (!ToAnyMessage(std::move(msg), h, &sent[i])) continue;
+          // Stamped with its odometry; the receiver localises it by `told`.
+          std::optional<runtime::FusedFrame> f =
+              AsReceived(std::move(msg), NodeHeader(s, frame), ex.receiver.pose, &sent[i], std::llround(ex.delay_s[i] * 1e9), told[i]);
+          if (!f) continue;
           ++me.messages;
           if (kind == Method::kLidar) V2V_RETURN_IF_ERROR(RememberEarlierSweeps(rx, s, period_ns, o.draco_bits));
-          in.push_back({h.sender_id, std::llround(ex.delay_s[i] * 1e9), told[i], runtime::RelativePose6(ex.receiver.pose, told[i]),
-                        &sent[i]});
+          in.push_back(*f);
         }
         own.Prepare(methods[mi]);
         const auto t0 = Clock::now();

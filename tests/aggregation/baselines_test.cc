@@ -5,9 +5,11 @@
 #include <cmath>
 #include <limits>
 
+#include "aggregation/fusion_method.h"
 #include "aggregation/output_fusion.h"
 #include "aggregation/train/fusion_example.h"
 #include "perception/own_footprint.h"
+#include "runtime/pose6.h"
 
 namespace v2v::aggregation {
 namespace {
@@ -24,6 +26,48 @@ ScoredDetection MovingCar(const Eigen::Vector2d& c, double heading, double speed
   const Eigen::Vector2d dir(std::cos(heading), std::sin(heading));
   for (int w = 0; w < kNumWaypoints; ++w) d.forecast.waypoints[static_cast<size_t>(w)] = c + speed * 0.5 * (w + 1) * dir;
   return d;
+}
+
+// What stands in for the transport hands the receiver what a node would: the message
+// stamped with the sender node's header, and a window frame placing the sender where the
+// receiver believes it is.
+TEST(FusionWindowTest, AsReceivedStampsTheMessageAndPlacesTheSender) {
+  VehicleSweeps sender;
+  sender.actor = 7;
+  sender.start = SimTime::FromSeconds(1.5);
+  sender.pose = Se2(10, 5, 0.3);
+  const runtime::FrameHeader h = NodeHeader(sender, 12);
+  EXPECT_EQ(h.sender_id, 7u);
+  EXPECT_EQ(h.seq, 12u);
+  EXPECT_EQ(h.sweep_start_ns, 1'500'000'000);
+  EXPECT_NEAR(runtime::ToSe2(h.pose).heading(), 0.3, 1e-12);
+
+  const Se2 receiver(2, 1, -0.2);
+  runtime::AnyMessage slot;
+  EXPECT_FALSE(AsReceived(runtime::OutgoingMessage(), h, receiver, &slot).has_value());  // nothing sent
+
+  runtime::DetectionFrame d;
+  d.detections.resize(3);
+  const auto f = AsReceived(runtime::OutgoingMessage(d), h, receiver, &slot, 40'000'000);
+  ASSERT_TRUE(f.has_value());
+  const auto* held = std::get_if<runtime::DetectionFrame>(&slot);
+  ASSERT_NE(held, nullptr);
+  EXPECT_EQ(held->header.seq, 12u);
+  EXPECT_EQ(held->detections.size(), 3u);
+  EXPECT_EQ(f->message, &slot);
+  EXPECT_EQ(f->sender, 7u);
+  EXPECT_EQ(f->delta_t_ns, 40'000'000);
+  const Se2 rel = runtime::ToSe2(f->relative_pose), want = receiver.inverse() * sender.pose;
+  EXPECT_NEAR(rel.x(), want.x(), 1e-9);
+  EXPECT_NEAR(rel.y(), want.y(), 1e-9);
+  EXPECT_NEAR(rel.heading(), want.heading(), 1e-9);
+
+  // Localised elsewhere than it reported: placed where the receiver believes, the header untouched.
+  const runtime::Pose6 believed = runtime::ToPose6(Se2(11, 5, 0.3));
+  const runtime::FusedFrame g = InWindow(h, &slot, receiver, 0, believed);
+  EXPECT_NEAR(runtime::ToSe2(g.sender_pose).x(), 11, 1e-9);
+  EXPECT_NEAR(runtime::ToSe2(g.relative_pose).x(), (receiver.inverse() * Se2(11, 5, 0.3)).x(), 1e-9);
+  EXPECT_NEAR(runtime::ToSe2(held->header.pose).x(), 10, 1e-9);
 }
 
 TEST(OutputFusionTest, TransformPutsTheObjectWhereThePosesSay) {
