@@ -88,6 +88,7 @@ NodeSpec FleetNodeSpec(const FleetSpec& f, const runtime::NodeLaunch& l, const s
   s.fleet = l.fleet;
   s.first_frame = f.first_frame;
   s.frames = f.frames;
+  s.prerender = f.prerender;
   s.epoch_ns = l.epoch_unix_ns;
   s.time_scale = f.time_scale;
   s.dds = l.vendor;
@@ -122,7 +123,11 @@ StatusOr<FleetOutcome> RunFleetSpec(const FleetSpec& f, const std::atomic<bool>*
   o.time_scale = f.time_scale;
   // Real pipelines load three networks and a ray caster per process before the epoch.
   const bool synthetic = f.pipeline.method == "synthetic";
-  o.startup_s = f.startup_s > 0 ? f.startup_s : (synthetic ? 3.0 : 5.0 + 1.5 * static_cast<double>(o.sdvs.size()));
+  // Pre-rendering casts every node's sweeps before the epoch: ~4 ms of CPU a sweep, the
+  // nodes sharing the host's cores (2 here).
+  const double prerender_s = f.prerender && f.frames <= kMaxPrerenderedSweeps
+                                 ? 0.0025 * static_cast<double>(o.sdvs.size()) * static_cast<double>(f.frames + 4) : 0.0;
+  o.startup_s = f.startup_s > 0 ? f.startup_s : (synthetic ? 3.0 : 5.0 + 1.5 * static_cast<double>(o.sdvs.size()) + prerender_s);
   o.method = f.pipeline.method;
   o.dds = f.dds;
   o.payload_bytes = static_cast<size_t>(f.payload_bytes);

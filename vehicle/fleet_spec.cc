@@ -23,7 +23,13 @@ std::vector<Setting> FleetSettings(FleetSpec& f) {
               "--link ideal --sync-triggers; every method)",
               &f.verify),
       Setting("score", "!--no-score", "do not score the detections online", &f.score),
-      Setting("startup_s", "--startup", "wall seconds for processes to load and discover (default: 3 for synthetic, 5 + 1.5 per SDV otherwise)",
+      Setting("prerender", "--prerender",
+              "every node ray-casts its sweeps before the epoch (the emulator's sensing out of the vehicles' sweeps; "
+              "docs/bench/vehicle.md: it did not make the main job's deadlines)",
+              &f.prerender),
+      Setting("startup_s", "--startup",
+              "wall seconds for processes to load and discover (default: 3 for synthetic, 5 + 1.5 per SDV otherwise, + 2.5 ms per "
+              "pre-rendered sweep of the fleet)",
               &f.startup_s)
           .Range(0.5, 120)
           .Unset(0),

@@ -21,12 +21,13 @@ struct FleetSpec {
   LinkSpec link;
   bool verify = false;  // recompute every vehicle's frames offline and require identical output
   bool score = true;    // score the detections online
+  bool prerender = false;  // each node ray-casts its sweeps before the epoch (NodeSpec::prerender)
   uint64_t seed = 300000;
   int sdvs = 5;
   int first_frame = 0;
   int frames = 50;
   double time_scale = 1.0;
-  double startup_s = 0.0;  // 0: 3 s for synthetic, 5 + 1.5 per SDV otherwise
+  double startup_s = 0.0;  // 0: 3 s for synthetic, 5 + 1.5 per SDV (+ the pre-render) otherwise
   std::string dds = "cyclone";  // cyclone, fastdds or mixed
   uint64_t payload_bytes = 30'000;
   std::string out = "out/fleet";

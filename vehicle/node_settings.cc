@@ -84,6 +84,11 @@ std::vector<Setting> TopLevelSettings(NodeSpec& s) {
               "--epoch-ns",
               &s.recording)
           .Exists(Setting::Path::kExistingDirectory),
+      Setting("prerender", "--prerender",
+              "--sensor sim: ray-cast every sweep before the epoch, so the emulator's sensing stays out of the vehicle's "
+              "sweeps (~2 MB of memory per sweep; runs longer than " +
+                  std::to_string(kMaxPrerenderedSweeps) + " sweeps cast live)",
+              &s.prerender),
       Setting("record_sweeps", "--record-sweeps",
               "also write the sweeps the node senses (any --sensor) as a sweep recording into this new directory, for `--sensor "
               "recording` (~2 MB per sweep)",

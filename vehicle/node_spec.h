@@ -34,6 +34,10 @@ struct LinkSpec {
   double window_ms = 200;     // deadline after the receiver's sweep start
 };
 
+// A `--sensor sim --prerender` node ray-casts its schedule before the epoch only up to this
+// many sweeps (plus their history): ~2 MB each in memory; longer runs cast live.
+inline constexpr int kMaxPrerenderedSweeps = 600;
+
 struct NodeSpec {
   std::string config;  // experiment config file ("" = built-in defaults)
   PipelineSpec pipeline;
@@ -56,6 +60,7 @@ struct NodeSpec {
   std::string ros2_objects;     // ROS 2 topic for Autoware PredictedObjects ("" = none)
   double ros2_min_score = 0;
   std::string sensor = "sim";   // sim, dds or recording
+  bool prerender = false;       // sensor sim: ray-cast the whole schedule before the epoch
   std::string recording;        // sensor recording: the sweep recording directory
   std::string record_sweeps;    // also write the sensed sweeps as a recording here
   std::string mcap;             // record the run as MCAP here

@@ -63,13 +63,20 @@ void ExpectConsistentAndScored(const nlohmann::json& r) {
     EXPECT_GT(r["totals"]["stage_cpu_ms_per_sweep"].value(stage, 0.0), 0.0) << stage;
 }
 
+// With --prerender: the nodes replay sweeps cast before the epoch, the same bit for bit (the
+// methods below cast live).
 TEST(FleetEndToEndTest, DistributedPathReproducesTheOfflinePath) {
   const fs::path d = TempDir("verify");
-  const auto run = V2v(VerifiedFleetArgs(d, "_e" + std::to_string(::getpid())));
+  const auto run = V2v(VerifiedFleetArgs(d, "_e" + std::to_string(::getpid())) + " --prerender");
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_NE(run.output.find("IDENTICAL"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("online score"), std::string::npos) << run.output;
   ExpectConsistentAndScored(ReadJson(d / "report.json"));
+  const nlohmann::json spec = ReadJson(d / "fleet.json");
+  EXPECT_TRUE(spec.value("prerender", false)) << spec.dump();
+  std::ifstream log(d / ("node_" + std::to_string(ReadJson(d / "report.json")["sdvs"][0].get<int>()) + ".log"));
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("ray-cast 7 sweeps before the epoch"), std::string::npos) << text;
   fs::remove_all(d);
 }
 
