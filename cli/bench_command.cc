@@ -53,6 +53,7 @@ void AddBenchCommand(CLI::App& app, const GlobalOptions& g) {
   AddSettingOptions(vehicle, vehicle::VehicleBenchSettings(*o));
   vehicle->add_option("--out", *out, "JSON report (empty: none)")->capture_default_str();
   vehicle->callback([&g, o, method, out] {
+    CheckBenchOut(*out);
     auto m = aggregation::ParseMethod(*method);
     Check(m.status());
     o->method = *m;

@@ -27,6 +27,11 @@ void EmitBenchReport(const BenchReport& r, const std::string& out, const HostCpu
 void EmitBenchReport(nlohmann::json j, const std::string& table, const std::string& out, const HostCpu& host = DescribeHostCpu(),
                      int indent = 1);
 
+// Throws CommandError, before a bench spends minutes, when `out` (non-empty) cannot be
+// written: its directory is missing (the defaults, docs/bench/..., are relative to the
+// repository root) or it names a directory.
+void CheckBenchOut(const std::string& out);
+
 // A bench's subcommand: its settings as flags, --out (default `out`) and `run(out)`.
 template <typename Options, typename Run>
 void AddBenchSubcommand(CLI::App* bench, const char* name, const char* help, std::vector<Setting> (*settings)(Options&), const char* out,
@@ -36,7 +41,10 @@ void AddBenchSubcommand(CLI::App* bench, const char* name, const char* help, std
   auto path = std::make_shared<std::string>(out);
   AddSettingOptions(cmd, settings(*o));
   cmd->add_option("--out", *path, "JSON report (empty: none)")->capture_default_str();
-  cmd->callback([o, path, run] { run(*o, *path); });
+  cmd->callback([o, path, run] {
+    CheckBenchOut(*path);
+    run(*o, *path);
+  });
 }
 
 }  // namespace v2v::cli

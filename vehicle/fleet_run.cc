@@ -123,10 +123,13 @@ StatusOr<FleetOutcome> RunFleetSpec(const FleetSpec& f, const std::atomic<bool>*
   o.time_scale = f.time_scale;
   // Real pipelines load three networks and a ray caster per process before the epoch.
   const bool synthetic = f.pipeline.method == "synthetic";
-  // Pre-rendering casts every node's sweeps before the epoch: ~4 ms of CPU a sweep, the
-  // nodes sharing the host's cores (2 here).
-  const double prerender_s = f.prerender && f.frames <= kMaxPrerenderedSweeps
-                                 ? 0.0025 * static_cast<double>(o.sdvs.size()) * static_cast<double>(f.frames + 4) : 0.0;
+  // Pre-rendering casts every node's sweeps before the epoch, the nodes sharing the host's
+  // cores: 4.1 ms of wall time per sweep of the fleet measured on 2 cores (the main job:
+  // 5 x 204 sweeps in 4.2 s); 5 ms leaves room for the model loads beside it.
+  const double prerender_s =
+      f.prerender && f.frames <= kMaxPrerenderedSweeps
+          ? 0.005 * static_cast<double>(o.sdvs.size()) * static_cast<double>(f.frames + config.grid.past_sweeps - 1)
+          : 0.0;
   o.startup_s = f.startup_s > 0 ? f.startup_s : (synthetic ? 3.0 : 5.0 + 1.5 * static_cast<double>(o.sdvs.size()) + prerender_s);
   o.method = f.pipeline.method;
   o.dds = f.dds;

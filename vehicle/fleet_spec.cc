@@ -28,7 +28,7 @@ std::vector<Setting> FleetSettings(FleetSpec& f) {
               "docs/bench/vehicle.md: it did not make the main job's deadlines)",
               &f.prerender),
       Setting("startup_s", "--startup",
-              "wall seconds for processes to load and discover (default: 3 for synthetic, 5 + 1.5 per SDV otherwise, + 2.5 ms per "
+              "wall seconds for processes to load and discover (default: 3 for synthetic, 5 + 1.5 per SDV otherwise, + 5 ms per "
               "pre-rendered sweep of the fleet)",
               &f.startup_s)
           .Range(0.5, 120)

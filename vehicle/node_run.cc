@@ -40,27 +40,17 @@ StatusOr<std::unique_ptr<runtime::SensorSource>> MakeSensor(const NodeSpec& s, c
     V2V_ASSIGN_OR_RETURN(auto recording, ReadSweepRecording(s.recording));
     return std::unique_ptr<runtime::SensorSource>(ReplaySource(std::move(recording)));
   }
-  if (s.prerender && s.frames <= kMaxPrerenderedSweeps && s.pipeline.method != "synthetic") {  // synthetic frames sense nothing
-    // Ray casting is the emulator's cost, not the vehicle's: every sweep the pipeline will ask
-    // for — the schedule and the first sweep's history, before frame 0 too — is cast now,
-    // before the epoch, and replayed from memory (the same calls, so the same points).
-    const auto t0 = std::chrono::steady_clock::now();
-    V2V_ASSIGN_OR_RETURN(auto live, SimSensorSource::Create(*scene, static_cast<int>(s.id), s.first_frame, s.frames, s.pipeline.options.threads));
-    const std::vector<runtime::SweepSlot>& schedule = live->Schedule();
-    std::vector<int64_t> starts;
-    for (int k = grid.past_sweeps - 1; k >= 1; --k) starts.push_back(schedule.front().start_ns - k * live->SweepPeriodNs());
-    for (const runtime::SweepSlot& slot : schedule) starts.push_back(slot.start_ns);
-    std::vector<runtime::SensorSweep> sweeps;
-    for (int64_t start : starts) {
-      V2V_ASSIGN_OR_RETURN(runtime::SensorSweep sweep, live->Sweep(start));
-      sweeps.push_back(std::move(sweep));
-    }
-    std::fprintf(stderr, "node %u: ray-cast %zu sweeps before the epoch in %.1f s (sensing apart from the run)\n", s.id,
-                 sweeps.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    return std::unique_ptr<runtime::SensorSource>(std::make_unique<runtime::RecordedSensorSource>(
-        live->SweepPeriodNs(), schedule, std::move(sweeps), live->EgoFootprint()));
-  }
   V2V_ASSIGN_OR_RETURN(auto source, SimSensorSource::Create(*scene, static_cast<int>(s.id), s.first_frame, s.frames, s.pipeline.options.threads));
+  if (s.prerender && s.frames <= kMaxPrerenderedSweeps && s.pipeline.method != "synthetic") {  // synthetic frames sense nothing
+    const auto t0 = std::chrono::steady_clock::now();
+    V2V_ASSIGN_OR_RETURN(auto pre, PrerenderedSimSensor::Create(std::move(source), grid.past_sweeps));
+    std::fprintf(stderr, "node %u: ray-cast %zu sweeps before the epoch in %.1f s (sensing apart from the run)\n", s.id,
+                 pre->sweeps_cast(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (o.epoch_unix_ns != 0 && runtime::SimClock::WallNowNs() > o.epoch_unix_ns)
+      std::fprintf(stderr, "node %u: the pre-render ended %.1f s after the epoch: the first sweeps are late (raise the fleet's --startup)\n",
+                   s.id, static_cast<double>(runtime::SimClock::WallNowNs() - o.epoch_unix_ns) * 1e-9);
+    return std::unique_ptr<runtime::SensorSource>(std::move(pre));
+  }
   return std::unique_ptr<runtime::SensorSource>(std::move(source));
 }
 
@@ -108,7 +98,7 @@ StatusOr<runtime::NodeSummary> RunVehicleNode(const NodeSpec& s, const std::func
   V2V_RETURN_IF_ERROR(ApplyLink(s.link, o));
   V2V_ASSIGN_OR_RETURN(std::unique_ptr<runtime::SensorSource> source, MakeSensor(s, scene ? &*scene : nullptr, config.grid, o));
   // Without a given epoch, sim time 0 is 1 s after the sensor is ready (a pre-render takes a while).
-  if (s.epoch_ns == 0 && s.sensor == "sim") o.epoch_unix_ns = runtime::SimClock::WallNowNs() + 1'000'000'000;
+  if (s.epoch_ns == 0 && s.sensor == "sim" && s.prerender) o.epoch_unix_ns = runtime::SimClock::WallNowNs() + 1'000'000'000;
   if (s.sensor == "recording" && s.epoch_ns == 0)  // its first sweep starts 1 s from now (a live run's stamps are Unix times)
     o.epoch_unix_ns = runtime::SimClock::WallNowNs() + 1'000'000'000 -
                       static_cast<int64_t>(static_cast<double>(source->Schedule().front().start_ns) / o.time_scale);

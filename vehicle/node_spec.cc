@@ -22,6 +22,8 @@ Status ValidateNodeSpec(const NodeSpec& spec) {
   NodeSpec s = spec;  // the settings bind mutable fields (one list for reading, writing and checking)
   if (const std::string e = FirstSettingError(Groups(s)); !e.empty()) return InvalidArgumentError("node spec: " + e);
   if (s.frames < 1 && s.sensor != "dds") return InvalidArgumentError("node spec: frames must be at least 1 (0, until stopped, is for sensor dds)");
+  if (s.prerender && s.sensor != "sim")
+    return InvalidArgumentError("--prerender casts V2V-Sim's sweeps ahead: it needs --sensor sim, not " + s.sensor);
   if (s.sensor == "recording" && s.recording.empty())
     return InvalidArgumentError("sensor recording needs a recording directory (--recording DIR; `v2v sim record-sweeps` writes one)");
   if (!s.secure.empty() && (s.sensor == "dds" || !s.ros2_objects.empty()))

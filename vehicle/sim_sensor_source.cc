@@ -1,5 +1,7 @@
 #include "vehicle/sim_sensor_source.h"
 
+#include <algorithm>
+#include <set>
 #include <string>
 
 #include "sim/labels.h"
@@ -59,5 +61,28 @@ StatusOr<runtime::SensorSweep> SimSensorSource::Sweep(int64_t start_ns) {
 }
 
 RotatedBox SimSensorSource::EgoFootprint() const { return sim::OwnFootprint(*impl_->scene, impl_->actor); }
+
+StatusOr<std::unique_ptr<PrerenderedSimSensor>> PrerenderedSimSensor::Create(std::unique_ptr<SimSensorSource> live, int past_sweeps) {
+  if (!live) return InvalidArgumentError("prerender: no sensor");
+  std::unique_ptr<PrerenderedSimSensor> p(new PrerenderedSimSensor());
+  std::set<int64_t> starts;
+  for (const runtime::SweepSlot& slot : live->Schedule())
+    for (int k = 0; k < std::max(1, past_sweeps); ++k) starts.insert(slot.start_ns - k * live->SweepPeriodNs());
+  for (int64_t start : starts) {
+    V2V_ASSIGN_OR_RETURN(runtime::SensorSweep sweep, live->Sweep(start));
+    p->cast_.emplace(start, std::move(sweep));
+  }
+  p->cast_count_ = p->cast_.size();
+  p->live_ = std::move(live);
+  return p;
+}
+
+StatusOr<runtime::SensorSweep> PrerenderedSimSensor::Sweep(int64_t start_ns) {
+  auto it = cast_.find(start_ns);
+  if (it == cast_.end()) return live_->Sweep(start_ns);
+  runtime::SensorSweep s = std::move(it->second);
+  cast_.erase(it);
+  return s;
+}
 
 }  // namespace v2v::vehicle

@@ -185,6 +185,24 @@ TEST(CliTest, BenchVehicleReportsEveryStageAndItsHost) {
   fs::remove_all(d);
 }
 
+// A report that could not be written is refused before the bench runs (the default --out,
+// docs/bench/..., is relative to the repository root; this test runs in the build tree).
+TEST(CliTest, ABenchReportThatCannotBeWrittenIsRefusedBeforeTheBenchRuns) {
+  ASSERT_FALSE(fs::exists("docs/bench"));
+  for (const char* cmd : {"bench vehicle --frames 1 --reps 1", "bench vehicle --out /nonexistent-dir/v.json",
+                                 "bench perception --frames 1", "bench codec"}) {
+    const CliRun r = V2v(cmd);
+    EXPECT_EQ(r.code, 1) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find("pass --out FILE, or --out '' for none"), std::string::npos) << cmd << "\n" << r.output;
+    EXPECT_EQ(r.output.find("p50"), std::string::npos) << cmd << ": it ran\n" << r.output;
+  }
+  const fs::path d = TempDir("bench_out_dir");
+  const CliRun r = V2v("bench vehicle --out " + d.string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("is a directory"), std::string::npos) << r.output;
+  fs::remove_all(d);
+}
+
 // The default weights (deploy/models/...) are found from any working directory — this test
 // runs in the build tree — and --models-dir (or $V2V_MODELS_DIR) is looked in first.
 TEST(CliTest, ShippedWeightsAreFoundFromAnyWorkingDirectory) {

@@ -87,6 +87,7 @@ TEST(NodeSpecTest, BadSpecsNameWhatIsWrong) {
       {R"({"link": {"window_ms": 50}})", "link.window_ms must be in"},
       {R"({"cloud_topic": "no/leading/slash"})", "not a ROS 2 topic name"},
       {R"({"sensor": "recording"})", "needs a recording directory"},
+      {R"({"sensor": "dds", "prerender": true})", "--prerender casts V2V-Sim's sweeps ahead: it needs --sensor sim"},
       {R"({"secure": "pki", "ros2_objects": "/objects"})", "--secure"},
   };
   for (const auto& [text, want] : cases) {

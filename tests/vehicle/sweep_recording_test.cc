@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "sim/labels.h"
 #include "sim/sim_config.h"
@@ -69,6 +70,59 @@ TEST_F(SweepRecordingTest, RecordedSimSweepsReplayExactlyAsTheSimSensorGivesThem
         << "frame " << slot.frame;
   }
   EXPECT_EQ(replay->EgoPose(replay->Schedule()[1].start_ns).x(), (*sim)->EgoPose((*sim)->Schedule()[3].start_ns).x());
+}
+
+// `--prerender`: every sweep the pipeline asks for — each scheduled start and its history,
+// s - k * period, before frame 0 too, also at a frame rate whose period does not divide a
+// second — is the live sensor's bit for bit, and so are the schedule and the ego pose (the
+// live one's, not a recorded sweep's re-rounded pose). A start never cast is cast live.
+TEST_F(SweepRecordingTest, APrerenderedSimSensorGivesWhatCastingLiveGives) {
+  for (int hz : {10, 3}) {
+    sim::SimConfig config;
+    config.snippet.frame_rate_hz = hz;
+    const sim::Scene scene = sim::GenerateScene(config, 300000);
+    const int actor = scene.recording_actor, past = 3;
+    auto live = SimSensorSource::Create(scene, actor, 0, 4, 1);
+    auto pre = PrerenderedSimSensor::Create(std::move(SimSensorSource::Create(scene, actor, 0, 4, 1)).value(), past);
+    ASSERT_TRUE(live.ok() && pre.ok()) << hz;
+    // At 10 Hz: four starts and two before frame 0. At 3 Hz the period (333 333 333 ns) does
+    // not divide the frame times, so a start minus a period is not the previous start: more.
+    if (hz == 10) {
+      EXPECT_EQ((*pre)->sweeps_cast(), 4u + past - 1);
+    } else {
+      EXPECT_GT((*pre)->sweeps_cast(), 4u + past - 1);
+    }
+    ASSERT_EQ((*pre)->Schedule().size(), (*live)->Schedule().size());
+    const int64_t period = (*live)->SweepPeriodNs();
+    std::set<int64_t> asked;
+    for (size_t i = 0; i < (*live)->Schedule().size(); ++i) {
+      const int64_t start = (*live)->Schedule()[i].start_ns;
+      EXPECT_EQ((*pre)->Schedule()[i].start_ns, start);
+      const Se2 got_pose = (*pre)->EgoPose(start);
+      const Se2 want_pose = (*live)->EgoPose(start);
+      EXPECT_EQ(got_pose.x(), want_pose.x());
+      EXPECT_EQ(got_pose.y(), want_pose.y());
+      EXPECT_EQ(got_pose.heading(), want_pose.heading()) << hz << " Hz, slot " << i;
+      for (int k = 0; k < past; ++k) {
+        if (!asked.insert(start - k * period).second) continue;  // the pipeline keeps what it was given
+        auto got = (*pre)->Sweep(start - k * period);
+        auto want = (*live)->Sweep(start - k * period);
+        ASSERT_TRUE(got.ok() && want.ok()) << hz << " Hz, slot " << i << ", k " << k;
+        EXPECT_EQ(got->start_ns, want->start_ns);
+        EXPECT_EQ(got->pose.heading(), want->pose.heading());
+        ASSERT_EQ(got->points.size(), want->points.size()) << hz << " Hz, slot " << i << ", k " << k;
+        EXPECT_EQ(std::memcmp(got->points.data(), want->points.data(), got->points.size() * sizeof(runtime::SensorPoint)), 0);
+      }
+    }
+    for (int64_t start : {(*live)->Schedule()[1].start_ns + period / 3, (*live)->Schedule()[2].start_ns}) {
+      auto again = (*pre)->Sweep(start);  // never cast, or handed out already: cast live
+      auto want = (*live)->Sweep(start);
+      ASSERT_TRUE(again.ok() && want.ok());
+      ASSERT_EQ(again->points.size(), want->points.size());
+      EXPECT_GT(again->points.size(), 1000u);
+    }
+  }
+  EXPECT_FALSE(PrerenderedSimSensor::Create(nullptr, 5).ok());
 }
 
 // What a node senses, recorded as it reads it (history sweeps first read out of order), replays
