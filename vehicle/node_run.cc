@@ -46,9 +46,9 @@ StatusOr<std::unique_ptr<runtime::SensorSource>> MakeSensor(const NodeSpec& s, c
     V2V_ASSIGN_OR_RETURN(auto pre, PrerenderedSimSensor::Create(std::move(source), grid.past_sweeps));
     std::fprintf(stderr, "node %u: ray-cast %zu sweeps before the epoch in %.1f s (sensing apart from the run)\n", s.id,
                  pre->sweeps_cast(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    if (o.epoch_unix_ns != 0 && runtime::SimClock::WallNowNs() > o.epoch_unix_ns)
+    if (s.epoch_ns != 0 && runtime::SimClock::WallNowNs() > s.epoch_ns)  // a given epoch (without one, it is set after this)
       std::fprintf(stderr, "node %u: the pre-render ended %.1f s after the epoch: the first sweeps are late (raise the fleet's --startup)\n",
-                   s.id, static_cast<double>(runtime::SimClock::WallNowNs() - o.epoch_unix_ns) * 1e-9);
+                   s.id, static_cast<double>(runtime::SimClock::WallNowNs() - s.epoch_ns) * 1e-9);
     return std::unique_ptr<runtime::SensorSource>(std::move(pre));
   }
   return std::unique_ptr<runtime::SensorSource>(std::move(source));
