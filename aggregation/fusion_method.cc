@@ -172,6 +172,7 @@ StatusOr<std::shared_ptr<MethodModels>> MethodModels::Load(const MethodOptions& 
     V2V_ASSIGN_OR_RETURN(m.codec, compression::LoadLearnedCodec(o.codec_weights));
     if (m.codec->shape().z_channels != o.z_channels)
       return InvalidArgumentError("codec model " + o.codec_weights + " does not match z channels");
+    m.codec->SetByteBudget(static_cast<size_t>(o.codec_budget_bytes));
   }
   m.single->eval();
   m.lidar->eval();
@@ -314,7 +315,8 @@ StatusOr<runtime::OutgoingMessage> Perception::Publish(Method kind) {
         std::memcpy(f.bitstream.data(), z.data_ptr<float>(), f.bitstream.size());
       } else if (kind == Method::kV2VNetCodec) {
         if (!m.codec) return FailedPreconditionError("Publish: no learned codec loaded");
-        f.codec_id = static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior);
+        // The container's codec id is the wire's (kLearnedHyperprior, or kLearnedSparse with a budget).
+        f.codec_id = static_cast<uint16_t>(m.codec->id());
         V2V_ASSIGN_OR_RETURN(f.bitstream, m.codec->Encode(ToMap(z)));
       } else {
         f.codec_id = static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd);
@@ -327,6 +329,12 @@ StatusOr<runtime::OutgoingMessage> Perception::Publish(Method kind) {
 }
 
 // ---------------------------------------------------------------------------------------
+// Either form of the learned codec (dense, or sparse under a byte budget): one decoder reads both.
+static bool IsLearned(uint16_t codec_id) {
+  return codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior) ||
+         codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedSparse);
+}
+
 struct Receiver::Impl {
   Method method;
   std::shared_ptr<MethodModels> models;
@@ -355,7 +363,7 @@ struct Receiver::Impl {
       return z;
     }
     const bool is_quant8 = f.codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd);
-    if (!is_quant8 && (f.codec_id != static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior) || !m.codec))
+    if (!is_quant8 && (!IsLearned(f.codec_id) || !m.codec))
       return Reject("feature_codec_unavailable"), std::nullopt;
     const compression::FeatureCodec& codec = is_quant8 ? *m.quant8 : *m.codec;
     StatusOr<compression::FeatureMap> map =
@@ -424,7 +432,7 @@ runtime::RejectReason Receiver::Admit(const runtime::AnyMessage& msg) const {
   const compression::Shape3 shape{static_cast<uint16_t>(f->channels), static_cast<uint16_t>(f->height),
                                   static_cast<uint16_t>(f->width)};
   const compression::FeatureCodec* codec = nullptr;
-  if (f->codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedHyperprior)) codec = m.codec.get();
+  if (IsLearned(f->codec_id)) codec = m.codec.get();
   if (f->codec_id == static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd)) codec = m.quant8.get();
   if (codec) {
     const size_t max_bytes = codec->MaxBytes(shape);

@@ -70,6 +70,9 @@ struct MethodOptions {
   // Trained on the z of the shipped V2VNet's own backbone: a codec must match the backbone
   // whose z it codes (deploy/models/codec is the pretrained one's).
   std::string codec_weights = "deploy/models/codec_joint/model.pt";
+  // The learned codec's rate target in bytes per message (compression/learned/learned_codec.h:
+  // the sparse form, issue 28); 0: the dense form, no target.
+  int codec_budget_bytes = 0;
   // LiDAR Fusion's detector, trained on merged sweeps (`v2v train --stage lidar`); empty:
   // the single-vehicle network, which never saw a merged cloud.
   std::string lidar_weights = "deploy/models/lidar/model.pt";

@@ -10,6 +10,11 @@ std::vector<Setting> MethodSettings(MethodOptions& o) {
               "the frozen backbone of a V2VNet model without its own (the v2vnet stage's --backbone)", &o.v2vnet_backbone_weights),
       Setting("fusion_weights", "--fusion-weights", "V2VNet model.pt (aggregation + output network)", &o.fusion_weights),
       Setting("codec_weights", "--codec-weights", "the learned feature codec (model.pt)", &o.codec_weights),
+      Setting("codec_budget_bytes", "--codec-budget",
+              "the learned codec's rate target, bytes per message (1398: one ITS-G5 packet): it sends the latent cells that "
+              "carry the most bits, as many as fit; 0: every cell",
+              &o.codec_budget_bytes)
+          .Range(0, 65535),
       Setting("lidar_weights", "--lidar-weights",
               "LiDAR Fusion's detector (`v2v train --stage lidar`; empty: the single-vehicle network)", &o.lidar_weights),
       Setting("draco_bits", "--draco-bits", "LiDAR Fusion: Draco position bits", &o.draco_bits).Range(1, 30),

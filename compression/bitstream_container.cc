@@ -39,13 +39,14 @@ Status Reject(ContainerError e, ContainerError* out, const std::string& what) {
 
 }  // namespace
 
-bool IsKnownCodec(uint8_t id) { return id == 0 || id == 1 || id == 2 || id == 16; }
+bool IsKnownCodec(uint8_t id) { return id == 0 || id == 1 || id == 2 || id == 3 || id == 16; }
 
 const char* CodecName(CodecId id) {
   switch (id) {
     case CodecId::kRawFloat32: return "raw-float32";
     case CodecId::kQuantZstd: return "quant8-zstd";
     case CodecId::kLearnedHyperprior: return "learned-hyperprior";
+    case CodecId::kLearnedSparse: return "learned-sparse";
     case CodecId::kDracoLidar: return "draco-lidar";
   }
   return "unknown";

@@ -33,6 +33,7 @@ enum class CodecId : uint8_t {
   kRawFloat32 = 0,
   kQuantZstd = 1,
   kLearnedHyperprior = 2,
+  kLearnedSparse = 3,  // the learned codec's rate-targeted form (compression/learned/learned_codec.h)
   kDracoLidar = 16,
 };
 bool IsKnownCodec(uint8_t id);

@@ -31,7 +31,7 @@ struct FrameHeader {
 };
 
 // Codec ids on the wire (frozen; never renumber).
-enum class FeatureCodecId : uint16_t { kRawFloat32 = 0, kQuantZstd = 1, kLearnedHyperprior = 2 };
+enum class FeatureCodecId : uint16_t { kRawFloat32 = 0, kQuantZstd = 1, kLearnedHyperprior = 2, kLearnedSparse = 3 };
 enum class LidarCodecId : uint16_t { kRawFloat32 = 0, kDraco = 1 };
 
 struct FeatureFrame {

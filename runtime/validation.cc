@@ -45,7 +45,7 @@ RejectReason ValidateFeatureFrame(const FeatureFrame& f, const ValidationLimits&
   if (f.bitstream.size() > l.max_payload_bytes) return RejectReason::kTooLarge;
   if (f.bitstream.empty()) return RejectReason::kEmptyPayload;
   if (const RejectReason r = CheckHeader(f.header, l, now_ns); r != RejectReason::kNone) return r;
-  if (f.codec_id > static_cast<uint16_t>(FeatureCodecId::kLearnedHyperprior)) return RejectReason::kUnknownCodec;
+  if (f.codec_id > static_cast<uint16_t>(FeatureCodecId::kLearnedSparse)) return RejectReason::kUnknownCodec;
   if (f.channels == 0 || f.height == 0 || f.width == 0 || f.channels > l.max_channels || f.height > l.max_height ||
       f.width > l.max_width)
     return RejectReason::kBadShape;

@@ -125,8 +125,8 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
         const aggregation::VehicleSweeps& s = ex.senders[i];
         aggregation::Perception p(models, s, sim::OwnFootprint(scene, s.actor));
         V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, p.Publish(aggregation::SendKind(o.method, scene.seed, s.actor, frame)));
-        if (auto f = aggregation::AsReceived(std::move(msg), aggregation::NodeHeader(s, frame), ex.receiver.pose, &sent[i]))
-          in.push_back(*f);
+        if (auto received = aggregation::AsReceived(std::move(msg), aggregation::NodeHeader(s, frame), ex.receiver.pose, &sent[i]))
+          in.push_back(*received);
       }
       return Status::Ok();
     };

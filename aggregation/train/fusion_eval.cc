@@ -12,6 +12,8 @@
 #include "aggregation/fusion_method.h"
 #include "aggregation/train/eval_settings.h"
 #include "aggregation/train/fusion_example.h"
+#include "compression/codec_bench.h"
+#include "core/stats.h"
 #include "core/setting_json.h"
 #include "runtime/pose6.h"
 #include "sim/labels.h"
@@ -113,6 +115,7 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
           const Method kind = SendKind(methods[mi], scene.seed, s.actor, frame);
           V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, sender[i].Publish(kind));
           me.bytes_per_message += MessageBytes(msg);
+          me.message_bytes.push_back(MessageBytes(msg));
           // Stamped with its odometry; the receiver localises it by `told`.
           std::optional<runtime::FusedFrame> f =
               AsReceived(std::move(msg), NodeHeader(s, frame), ex.receiver.pose, &sent[i], std::llround(ex.delay_s[i] * 1e9), told[i]);
@@ -152,6 +155,12 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
     for (int b = 0; b < 3; ++b) me.by_speed[static_cast<size_t>(b)] = perception::Evaluate(speed_frames[m][static_cast<size_t>(b)]);
     me.moving = perception::Evaluate(me.moving_frames);
     if (me.messages > 0) me.bytes_per_message /= static_cast<double>(me.messages);
+    if (!me.message_bytes.empty()) {
+      me.bytes_p99 = Quantile(me.message_bytes, 0.99);
+      size_t fit = 0;
+      for (double b : me.message_bytes) fit += b <= static_cast<double>(compression::kOnePacketBytes);
+      me.one_packet_share = static_cast<double>(fit) / static_cast<double>(me.message_bytes.size());
+    }
     if (r.frames > 0) me.ms_receiver /= r.frames;
   }
   if (o.bootstrap_resamples > 0) {
@@ -168,6 +177,14 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
     for (const MethodEval& a : r.methods)
       for (const MethodEval& b : r.methods)
         if (!is_baseline(a.method) && is_baseline(b.method)) pairs.emplace_back(a.method, b.method);
+    // What compression costs: each coded form of V2VNet against V2VNet on raw z, same frames.
+    auto is_coded_v2vnet = [](const std::string& m) {
+      const StatusOr<Method> x = ParseMethod(m);
+      return x.ok() && (*x == Method::kV2VNetCodec || *x == Method::kV2VNetQuant8);
+    };
+    for (const MethodEval& a : r.methods)
+      for (const MethodEval& b : r.methods)
+        if (is_coded_v2vnet(a.method) && b.method == MethodName(Method::kV2VNet)) pairs.emplace_back(a.method, b.method);
     perception::BootstrapOptions bo;
     bo.resamples = o.bootstrap_resamples;
     V2V_ASSIGN_OR_RETURN(r.paired_differences, perception::PairedBootstrap(frames, pairs, bo));
@@ -190,6 +207,8 @@ std::string FusionEvalToJson(const FusionEvalResult& r, const FusionEvalOptions&
     nlohmann::json m = nlohmann::json::parse(perception::MetricsToJson(me.all, false));
     m["method"] = me.method;
     m["bytes_per_message"] = me.bytes_per_message;
+    m["bytes_p99"] = me.bytes_p99;
+    m["one_packet_share"] = me.one_packet_share;
     m["messages"] = me.messages;
     m["ms_receiver"] = me.ms_receiver;
     for (int b = 0; b < 4; ++b)

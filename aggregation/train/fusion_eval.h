@@ -63,6 +63,9 @@ struct MethodEval {
   std::array<perception::Metrics, 3> by_speed;   // kSpeedBuckets
   perception::Metrics moving;                    // objects at >= kMovingMps only (the rest ignored)
   double bytes_per_message = 0;  // mean over messages sent
+  double bytes_p99 = 0;          // over messages sent (core/stats.h Quantile)
+  double one_packet_share = 0;   // messages sent of at most one ITS-G5 packet (kOnePacketBytes)
+  std::vector<double> message_bytes;  // each message sent
   int64_t messages = 0;
   double ms_receiver = 0;        // per frame: the receiver's fusion + output network + decoding
   std::vector<perception::EvalFrame> frames;

@@ -14,7 +14,8 @@ StatusOr<BitstreamInspection> InspectBitstream(const std::vector<uint8_t>& b, co
   ContainerError e;
   V2V_ASSIGN_OR_RETURN(const ContainerView v, ParseContainer(b.data(), b.size(), &e));
   const std::string text = DescribeContainer(v, b.size());
-  if (v.header.codec != CodecId::kLearnedHyperprior || codec_weights.empty()) return BitstreamInspection{text, Status::Ok()};
+  const bool learned = v.header.codec == CodecId::kLearnedHyperprior || v.header.codec == CodecId::kLearnedSparse;
+  if (!learned || codec_weights.empty()) return BitstreamInspection{text, Status::Ok()};
   auto codec = LoadLearnedCodec(ResolveModelPath(codec_weights));
   if (!codec.ok()) return BitstreamInspection{text, codec.status()};
   auto decoded = (*codec)->Decode(b.data(), b.size());

@@ -65,6 +65,26 @@ std::vector<int32_t> RoundToInts(const torch::Tensor& t) {
   return std::vector<int32_t>(r.data_ptr<int32_t>(), r.data_ptr<int32_t>() + r.numel());
 }
 
+// The sparse form's cell mask: symbols 0 (not sent), 1 (sent) and the escape, frequencies from
+// the kept count in integer arithmetic so encoder and decoder build the same table.
+CdfTable MaskTable(size_t kept, size_t cells) {
+  const uint64_t spare = kRansTotal - 1;  // the escape keeps one count
+  uint64_t f1 = (static_cast<uint64_t>(kept) * spare + cells / 2) / std::max<size_t>(cells, 1);
+  f1 = std::clamp<uint64_t>(f1, 1, spare - 1);
+  CdfTable t;
+  t.cdf = {0, static_cast<uint32_t>(spare - f1), static_cast<uint32_t>(spare), kRansTotal};
+  return t;
+}
+
+void Put16(std::vector<uint8_t>& b, size_t v) {
+  b.push_back(static_cast<uint8_t>(v & 0xff));
+  b.push_back(static_cast<uint8_t>(v >> 8));
+}
+size_t Get16(const uint8_t* p) { return static_cast<size_t>(p[0]) | (static_cast<size_t>(p[1]) << 8); }
+
+// The mask section's fixed part: budget and kept count.
+constexpr size_t kMaskHeaderBytes = 4;
+
 class HyperpriorCodec final : public LearnedCodec {
  public:
   HyperpriorCodec(HyperpriorNet net, std::vector<CdfTable> w_tables, std::vector<CdfTable> y_tables, HyperSynthesisWeights hs)
@@ -72,8 +92,10 @@ class HyperpriorCodec final : public LearnedCodec {
     net_->eval();
   }
 
-  CodecId id() const override { return CodecId::kLearnedHyperprior; }
+  CodecId id() const override { return budget_ > 0 ? CodecId::kLearnedSparse : CodecId::kLearnedHyperprior; }
   void SetSynthesisPrecision(Precision p) override { net_->synthesis_precision = p; }
+  void SetByteBudget(size_t bytes) override { budget_ = std::min(bytes, kMaxLearnedByteBudget); }
+  size_t byte_budget() const override { return budget_; }
   LearnedCodecShape shape() const override {
     return {net_->config.z_channels, net_->config.y_channels, net_->config.w_channels};
   }
@@ -81,18 +103,22 @@ class HyperpriorCodec final : public LearnedCodec {
   StatusOr<std::vector<uint8_t>> Encode(const FeatureMap& m) const override {
     V2V_ASSIGN_OR_RETURN(Latents l, Analyse(m));
     V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> w_bytes, EncodeWithIndexes(l.w, l.w_index, w_tables_));
+    if (budget_ > 0) return EncodeSparse(m.Shape(), l, std::move(w_bytes));
     V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> y_bytes, EncodeWithIndexes(l.y, l.y_index, y_tables_));
     V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> out, WriteContainer(id(), m.Shape(), {l.y_shape, l.w_shape}, {w_bytes, y_bytes}));
     if (out.size() > MaxBytes(m.Shape())) return InternalError("learned codec: message above its own size bound");
     return out;
   }
 
-  // The hyper-latent's and the latent's rANS streams at their longest (RansMaxStreamBytes);
-  // 0 for a shape this codec cannot code.
+  // The hyper-latent's and the latent's rANS streams at their longest (RansMaxStreamBytes),
+  // and the sparse form's mask; 0 for a shape this codec cannot code. The bound of either
+  // form, so a receiver admits both whatever its own budget.
   size_t MaxBytes(Shape3 z) const override {
     if (!CheckZShape(z.c, z.h, z.w).ok()) return 0;
+    const Shape3 ys = YShape(z);
     return kContainerHeaderBytes + RansMaxStreamBytes(static_cast<size_t>(WShape(z).Elements())) +
-           RansMaxStreamBytes(static_cast<size_t>(YShape(z).Elements()));
+           RansMaxStreamBytes(static_cast<size_t>(ys.Elements())) + kMaskHeaderBytes +
+           RansMaxStreamBytes(static_cast<size_t>(ys.h) * ys.w);
   }
 
   StatusOr<double> IdealBits(const FeatureMap& m) const override {
@@ -113,20 +139,26 @@ class HyperpriorCodec final : public LearnedCodec {
   // entropy decoding is the same either way: every symbol is read.
   StatusOr<FeatureMap> DecodeCells(const uint8_t* data, size_t size, const CellWindow* window) const {
     V2V_ASSIGN_OR_RETURN(const ContainerView c, ParseContainer(data, size));
-    if (c.header.codec != id()) return InvalidArgumentError("not a learned-hyperprior bitstream");
+    const bool sparse = c.header.codec == CodecId::kLearnedSparse;
+    if (!sparse && c.header.codec != CodecId::kLearnedHyperprior) return InvalidArgumentError("not a learned-codec bitstream");
     const Shape3 z = c.header.tensor;
     V2V_RETURN_IF_ERROR(CheckZShape(z.c, z.h, z.w));
     const CellWindow all{0, z.h, 0, z.w};
     const CellWindow& win = window ? *window : all;
     V2V_RETURN_IF_ERROR(CheckWindow(win, z.h, z.w));
     const Shape3 ys = YShape(z), ws = WShape(z);
-    if (c.header.latents.size() != 2 || !(c.header.latents[0] == ys) || !(c.header.latents[1] == ws) || c.sections.size() != 2)
+    if (c.header.latents.size() != 2 || !(c.header.latents[0] == ys) || !(c.header.latents[1] == ws) ||
+        c.sections.size() != (sparse ? 3u : 2u))
       return DataLossError("learned bitstream's latent shapes do not match this model");
     std::vector<int32_t> w_hat, y_hat;
     V2V_RETURN_IF_ERROR(DecodeWithIndexes(c.sections[0], c.header.section_lengths[0], ChannelIndexes(ws), w_tables_, &w_hat));
     V2V_RETURN_IF_ERROR(CheckMagnitudes(w_hat));
     const std::vector<int32_t> y_index = ScaleIndexes(hs_, w_hat, ws.c, ws.h, ws.w);
-    V2V_RETURN_IF_ERROR(DecodeWithIndexes(c.sections[1], c.header.section_lengths[1], y_index, y_tables_, &y_hat));
+    if (sparse) {
+      V2V_RETURN_IF_ERROR(DecodeSparseY(c, ys, y_index, &y_hat));
+    } else {
+      V2V_RETURN_IF_ERROR(DecodeWithIndexes(c.sections[1], c.header.section_lengths[1], y_index, y_tables_, &y_hat));
+    }
     V2V_RETURN_IF_ERROR(CheckMagnitudes(y_hat));
     torch::NoGradGuard g;
     const torch::Tensor y = torch::tensor(y_hat, torch::kInt32).to(torch::kFloat32).view({1, ys.c, ys.h, ys.w});
@@ -148,6 +180,99 @@ class HyperpriorCodec final : public LearnedCodec {
     std::vector<int32_t> w, w_index, y, y_index;
     Shape3 y_shape, w_shape;
   };
+
+  // The sparse form (header comment). Cells go in order of the bits their symbols cost (the
+  // most first: what the prior did not predict); the kept count is the largest whose
+  // estimated length fits the budget, shrunk if the real streams come out longer.
+  StatusOr<std::vector<uint8_t>> EncodeSparse(Shape3 z, const Latents& l, std::vector<uint8_t> w_bytes) const {
+    const size_t cells = static_cast<size_t>(l.y_shape.h) * l.y_shape.w;
+    std::vector<double> cell_bits(cells, 0.0);
+    for (size_t i = 0; i < l.y.size(); ++i) cell_bits[i % cells] += compression::IdealBits(l.y[i], y_tables_[l.y_index[i]]);
+    std::vector<size_t> order(cells);
+    for (size_t i = 0; i < cells; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return cell_bits[a] > cell_bits[b]; });
+    // Estimated length with the first k cells: fixed parts, the mask's ideal length, the
+    // kept symbols' ideal length, and each stream's 8-byte state and last word.
+    const double fixed = static_cast<double>(kContainerHeaderBytes + w_bytes.size() + kMaskHeaderBytes) + 2 * 12;
+    auto estimate = [&](size_t k, double y_bits) {
+      const CdfTable t = MaskTable(k, cells);
+      const double mask_bits = static_cast<double>(k) * compression::IdealBits(1, t) +
+                               static_cast<double>(cells - k) * compression::IdealBits(0, t);
+      return fixed + (mask_bits + y_bits) / 8 * 1.01;
+    };
+    size_t kept = 0;
+    double y_bits = 0;
+    for (size_t k = 1; k <= cells; ++k) {
+      y_bits += cell_bits[order[k - 1]];
+      if (estimate(k, y_bits) <= static_cast<double>(budget_)) kept = k;
+    }
+    for (;;) {
+      std::vector<uint8_t> keep(cells, 0);
+      for (size_t k = 0; k < kept; ++k) keep[order[k]] = 1;
+      V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> out, WriteSparse(z, l, w_bytes, keep, kept));
+      if (out.size() <= budget_ || kept == 0) {
+        if (out.size() > MaxBytes(z)) return InternalError("learned codec: message above its own size bound");
+        return out;
+      }
+      kept -= std::max<size_t>(1, kept / 50);
+    }
+  }
+
+  StatusOr<std::vector<uint8_t>> WriteSparse(Shape3 z, const Latents& l, const std::vector<uint8_t>& w_bytes,
+                                             const std::vector<uint8_t>& keep, size_t kept) const {
+    const size_t cells = keep.size();
+    const CdfTable table = MaskTable(kept, cells);
+    RansEncoder mask;
+    for (uint8_t k : keep) mask.Put(k, table);
+    std::vector<uint8_t> mask_bytes;
+    Put16(mask_bytes, budget_);
+    Put16(mask_bytes, kept);
+    const std::vector<uint8_t> mask_stream = mask.Finish();
+    mask_bytes.insert(mask_bytes.end(), mask_stream.begin(), mask_stream.end());
+    std::vector<int32_t> values, indexes;
+    values.reserve(kept * l.y_shape.c);
+    indexes.reserve(kept * l.y_shape.c);
+    for (size_t i = 0; i < l.y.size(); ++i)
+      if (keep[i % cells]) {
+        values.push_back(l.y[i]);
+        indexes.push_back(l.y_index[i]);
+      }
+    V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> y_bytes, EncodeWithIndexes(values, indexes, y_tables_));
+    return WriteContainer(CodecId::kLearnedSparse, z, {l.y_shape, l.w_shape}, {w_bytes, mask_bytes, y_bytes});
+  }
+
+  // y of a sparse message: the mask, then the kept cells' symbols; cells not sent are 0.
+  Status DecodeSparseY(const ContainerView& c, Shape3 ys, const std::vector<int32_t>& y_index, std::vector<int32_t>* y) const {
+    const size_t cells = static_cast<size_t>(ys.h) * ys.w;
+    const uint8_t* m = c.sections[1];
+    const size_t m_len = c.header.section_lengths[1];
+    if (m_len < kMaskHeaderBytes) return DataLossError("learned sparse bitstream: mask section truncated");
+    const size_t kept = Get16(m + 2);
+    if (kept > cells) return DataLossError("learned sparse bitstream: more cells kept than the latent has");
+    const CdfTable table = MaskTable(kept, cells);
+    RansDecoder mask(m + kMaskHeaderBytes, m_len - kMaskHeaderBytes);
+    std::vector<uint8_t> keep(cells, 0);
+    size_t ones = 0;
+    for (size_t i = 0; i < cells; ++i) {
+      V2V_ASSIGN_OR_RETURN(const int32_t v, mask.Get(table));
+      if (v != 0 && v != 1) return DataLossError("learned sparse bitstream: mask symbol out of range");
+      keep[i] = static_cast<uint8_t>(v);
+      ones += static_cast<size_t>(v);
+    }
+    V2V_RETURN_IF_ERROR(mask.Finish());
+    if (ones != kept) return DataLossError("learned sparse bitstream: mask does not match its kept count");
+    std::vector<int32_t> indexes;
+    indexes.reserve(kept * ys.c);
+    for (size_t i = 0; i < y_index.size(); ++i)
+      if (keep[i % cells]) indexes.push_back(y_index[i]);
+    std::vector<int32_t> values;
+    V2V_RETURN_IF_ERROR(DecodeWithIndexes(c.sections[2], c.header.section_lengths[2], indexes, y_tables_, &values));
+    y->assign(y_index.size(), 0);
+    size_t next = 0;
+    for (size_t i = 0; i < y->size(); ++i)
+      if (keep[i % cells]) (*y)[i] = values[next++];
+    return Status::Ok();
+  }
 
   Status CheckZShape(int c, int h, int w) const {
     if (c != net_->config.z_channels || h % 4 != 0 || w % 4 != 0 || h <= 0 || w <= 0)
@@ -194,6 +319,7 @@ class HyperpriorCodec final : public LearnedCodec {
   mutable HyperpriorNet net_;  // forward passes are not const in libtorch
   std::vector<CdfTable> w_tables_, y_tables_;
   HyperSynthesisWeights hs_;
+  size_t budget_ = 0;  // 0: the dense form
 };
 
 }  // namespace

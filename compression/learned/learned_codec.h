@@ -8,6 +8,17 @@
 // its scale index selects. The indexes come from the deterministic hyper-synthesis
 // (hyper_synthesis.h), so they match bit for bit on both sides.
 //
+// With a byte budget (SetByteBudget, issue 28: one ITS-G5 packet) Encode writes the sparse
+// form instead (container codec kLearnedSparse): the same w, then only the latent cells (one
+// cell of y = 2 x 2 cells of z, all y channels) that carry the most bits, as many as keep the
+// whole message within the budget. Section 0 = w as above; section 1 = the cell mask: uint16
+// budget (the rate target the sender used), uint16 kept cells, then an rANS stream of one
+// binary symbol per cell (raster order) under a table made from the kept count (integer
+// arithmetic, so both sides build the same); section 2 = round(y) of the kept cells only,
+// channel-major, raster order within a channel. A cell not sent decodes as y = 0, the
+// prior's mode (what the synthesis would be given with no information). Decode reads both
+// forms whatever the budget.
+//
 // Model file (torch archive): the network's parameters, "codec.config" (int64: z, y, w
 // channels and the four hidden widths), and the frozen integer CDF tables ("codec.w_cdf",
 // "codec.y_cdf": flattened, with lengths and offsets), so a model file fully defines its
@@ -37,7 +48,15 @@ class LearnedCodec : public FeatureCodec {
   // The decoder's synthesis transform's arithmetic (core/inference_precision.h): what Decode
   // returns moves by bfloat16 rounding; the bitstream, Encode and the decoded symbols do not.
   virtual void SetSynthesisPrecision(Precision p) = 0;
+  // 0 (the default): Encode writes the dense form. Otherwise the sparse form, at most `bytes`
+  // long unless w alone does not fit (then w and no cell: the shortest message there is).
+  // Set before the codec is shared; id() then says kLearnedSparse.
+  virtual void SetByteBudget(size_t bytes) = 0;
+  virtual size_t byte_budget() const = 0;
 };
+
+// The sparse form's budget field is 16 bits.
+inline constexpr size_t kMaxLearnedByteBudget = 65535;
 
 StatusOr<std::unique_ptr<LearnedCodec>> LoadLearnedCodec(const std::string& model_path);
 

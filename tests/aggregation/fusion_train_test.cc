@@ -305,11 +305,13 @@ TEST(FusionTrainTest, EveryStudyRunsEndToEndOnATinySplit) {
     EXPECT_GT(m["num_ground_truth"].get<int>(), 0) << m["method"];
     EXPECT_LE(m["ap50"].get<double>(), 100);
   }
-  // Each fusion method against each baseline, three metrics each, with ordered intervals.
-  ASSERT_EQ(t["paired_differences"].size(), 2u * 3u * 3u);
+  // Each fusion method against each baseline, and the codec against raw z, three metrics
+  // each, with ordered intervals.
+  ASSERT_EQ(t["paired_differences"].size(), 2u * 3u * 3u + 3u);
   for (const auto& d : t["paired_differences"]) {
     EXPECT_TRUE(d["method"] == "v2vnet" || d["method"] == "v2vnet+codec") << d;
-    EXPECT_TRUE(d["baseline"] == "nofusion" || d["baseline"] == "output" || d["baseline"] == "lidar") << d;
+    const bool codec_cost = d["method"] == "v2vnet+codec" && d["baseline"] == "v2vnet";
+    EXPECT_TRUE(codec_cost || d["baseline"] == "nofusion" || d["baseline"] == "output" || d["baseline"] == "lidar") << d;
     EXPECT_LE(d["ci95"][0].get<double>(), d["ci95"][1].get<double>()) << d;
   }
   std::ifstream md(dir / "out" / "table1.md");

@@ -72,6 +72,131 @@ std::vector<uint8_t> Bytes(const FeatureMap& m) {
   return {p, p + m.data.size() * sizeof(float)};
 }
 
+constexpr size_t kOnePacket = 1398;
+
+// The fixed test frame's real z (deploy/models/codec/manifest.json) and the shipped codec of
+// that backbone.
+const FeatureMap& FixedFrameZ() {
+  static const FeatureMap z = [] {
+    const nlohmann::json fixed = nlohmann::json::parse(std::ifstream(V2V_SOURCE_DIR "/deploy/models/codec/manifest.json")).at("fixed_frame");
+    auto frames = perception::ComputeFeatureMaps(sim::SimConfig(), perception::BevGrid(), V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt",
+                                                 sim::Split::kTest, 1, fixed.at("frame_stride").get<int>(), 1);
+    EXPECT_TRUE(frames.ok()) << frames.status();
+    return frames.ok() ? (*frames)[fixed.at("index").get<int>()].z : FeatureMap{};
+  }();
+  return z;
+}
+
+// Offsets of a sparse message's mask section (after w's) in the container.
+size_t MaskOffset(const std::vector<uint8_t>& b) {
+  const size_t w_len = b[28] | (b[29] << 8) | (b[30] << 16) | (static_cast<size_t>(b[31]) << 24);
+  return kContainerHeaderBytes + w_len;
+}
+void ResealPayload(std::vector<uint8_t>& b) {
+  const uint32_t pay = Crc32c(b.data() + kContainerHeaderBytes, b.size() - kContainerHeaderBytes);
+  for (int i = 0; i < 4; ++i) b[44 + i] = static_cast<uint8_t>(pay >> (8 * i));
+}
+double MaxAbsDiff(const FeatureMap& a, const FeatureMap& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) d = std::max(d, static_cast<double>(std::abs(a.data[i] - b.data[i])));
+  return d;
+}
+double SquaredError(const FeatureMap& a, const FeatureMap& b) {
+  double e = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) e += (a.data[i] - b.data[i]) * (a.data[i] - b.data[i]);
+  return e;
+}
+
+// The sparse form (issue 28): within its budget on a real z, the budget recorded, more budget
+// a closer z_hat, every cell kept when the budget allows it (then z_hat is the dense form's,
+// bit for bit), no cell when even w hardly fits, and the dense form back at budget 0.
+TEST(LearnedSparse, FitsItsBudgetAndConvergesToTheDenseForm) {
+  auto codec = LoadLearnedCodec(V2V_SOURCE_DIR "/deploy/models/codec/model.pt");
+  ASSERT_TRUE(codec.ok()) << codec.status();
+  const FeatureMap& z = FixedFrameZ();
+  ASSERT_GT(z.Elements(), 0);
+  const auto dense = *(*codec)->Encode(z);
+  const FeatureMap dense_hat = *(*codec)->Decode(dense.data(), dense.size());
+  ASSERT_GT(dense.size(), kOnePacket) << "the fixed frame should need the budget";
+  const size_t cells = 50 * 20;
+  double previous_error = -1;
+  for (size_t budget : {size_t{900}, kOnePacket, size_t{65535}}) {
+    (*codec)->SetByteBudget(budget);
+    EXPECT_EQ((*codec)->id(), CodecId::kLearnedSparse);
+    const auto bytes = *(*codec)->Encode(z);
+    EXPECT_EQ(bytes, *(*codec)->Encode(z)) << "deterministic";
+    EXPECT_LE(bytes.size(), budget);
+    auto view = ParseContainer(bytes.data(), bytes.size());
+    ASSERT_TRUE(view.ok());
+    EXPECT_EQ(view->header.codec, CodecId::kLearnedSparse);
+    ASSERT_EQ(view->sections.size(), 3u);
+    const uint8_t* mask = view->sections[1];
+    EXPECT_EQ(static_cast<size_t>(mask[0] | (mask[1] << 8)), budget) << "the container records the rate target";
+    const size_t kept = mask[2] | (mask[3] << 8);
+    const FeatureMap hat = *(*codec)->Decode(bytes.data(), bytes.size());
+    ASSERT_EQ(hat.Shape(), z.Shape());
+    const double error = SquaredError(hat, dense_hat);
+    if (budget == 65535) {
+      EXPECT_EQ(kept, cells);
+      EXPECT_EQ(MaxAbsDiff(hat, dense_hat), 0.0) << "every cell sent: the dense form's z_hat";
+      EXPECT_LT(bytes.size(), dense.size() + 16) << "an all-ones mask costs next to nothing";
+    } else {
+      EXPECT_GT(kept, 0u);
+      EXPECT_LT(kept, cells);
+      EXPECT_GT(bytes.size(), budget * 9 / 10) << "the budget is used, not wasted";
+      EXPECT_GT(error, 0);
+    }
+    if (previous_error >= 0) {
+      EXPECT_LT(error, previous_error) << "more budget, closer to the dense form";
+    }
+    previous_error = error;
+  }
+  (*codec)->SetByteBudget(60);  // below w's own stream: w and no cell
+  const auto tiny = *(*codec)->Encode(z);
+  auto tiny_view = ParseContainer(tiny.data(), tiny.size());
+  ASSERT_TRUE(tiny_view.ok());
+  EXPECT_EQ(tiny_view->sections[1][2] | (tiny_view->sections[1][3] << 8), 0);
+  EXPECT_LE(tiny.size(), (*codec)->MaxBytes(z.Shape()));
+  ASSERT_TRUE((*codec)->Decode(tiny.data(), tiny.size()).ok());
+  (*codec)->SetByteBudget(0);
+  EXPECT_EQ((*codec)->id(), CodecId::kLearnedHyperprior);
+  EXPECT_EQ(*(*codec)->Encode(z), dense);
+}
+
+// Bad sparse messages: truncations, resealed bit flips anywhere (mask and y streams
+// included), a forged kept count or mask: an error or a finite map, never a crash.
+TEST(LearnedSparse, CorruptOrForgedMessagesAreErrorsNeverCrashes) {
+  auto codec = LoadLearnedCodec(V2V_SOURCE_DIR "/deploy/models/codec/model.pt");
+  ASSERT_TRUE(codec.ok()) << codec.status();
+  (*codec)->SetByteBudget(kOnePacket);
+  const auto good = *(*codec)->Encode(FixedFrameZ());
+  ASSERT_TRUE((*codec)->Decode(good.data(), good.size()).ok());
+  for (size_t cut = 0; cut < good.size(); cut += 1 + good.size() / 30) EXPECT_FALSE((*codec)->Decode(good.data(), cut).ok());
+  std::mt19937 rng(9);
+  int errors = 0;
+  for (int k = 0; k < 60; ++k) {
+    auto b = good;
+    b[kContainerHeaderBytes + rng() % (b.size() - kContainerHeaderBytes)] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    ResealPayload(b);
+    auto r = (*codec)->Decode(b.data(), b.size());
+    if (!r.ok()) {
+      ++errors;
+      continue;
+    }
+    EXPECT_EQ(r->Elements(), 64 * 100 * 40);
+    for (float v : r->data) ASSERT_TRUE(std::isfinite(v));
+  }
+  EXPECT_GT(errors, 40);
+  const size_t mask = MaskOffset(good);
+  for (size_t forged : {size_t{1001}, size_t{65535}, size_t{0}, size_t{1}}) {
+    auto b = good;
+    b[mask + 2] = static_cast<uint8_t>(forged & 0xff);
+    b[mask + 3] = static_cast<uint8_t>(forged >> 8);
+    ResealPayload(b);
+    EXPECT_FALSE((*codec)->Decode(b.data(), b.size()).ok()) << "kept count " << forged;
+  }
+}
+
 TEST(LearnedCodec, RoundTripKeepsShapeAndEncodeIsDeterministic) {
   auto codec = LoadLearnedCodec(FreshModel());
   ASSERT_TRUE(codec.ok()) << codec.status();
@@ -260,12 +385,13 @@ TEST(ShippedCodecBound, EncodeStaysWithinMaxBytes) {
 
 // z_hat is bit-identical between a 1-thread process and a 2-thread one, at fp32 and (where
 // the CPU has it) with the synthesis at bf16.
-void ExpectCrossProcessDecodeIsBitIdentical(Precision synthesis) {
+void ExpectCrossProcessDecodeIsBitIdentical(Precision synthesis, size_t budget = 0) {
   at::set_num_threads(1);
   const std::string model = V2V_SOURCE_DIR "/deploy/models/codec/model.pt";  // the shipped one: must exist
   auto codec = LoadLearnedCodec(model);
   ASSERT_TRUE(codec.ok()) << codec.status();
   (*codec)->SetSynthesisPrecision(synthesis);
+  (*codec)->SetByteBudget(budget);
   const auto bytes = *(*codec)->Encode(SparseZ(7));
   const auto mine = Bytes(*(*codec)->Decode(bytes.data(), bytes.size()));
   const fs::path dir = fs::temp_directory_path() / ("v2v_det_" + std::to_string(getpid()));
@@ -283,6 +409,9 @@ void ExpectCrossProcessDecodeIsBitIdentical(Precision synthesis) {
 }
 
 TEST(LearnedCodecDeterminism, CrossProcessDecodeIsBitIdentical) { ExpectCrossProcessDecodeIsBitIdentical(Precision::kFloat32); }
+TEST(LearnedCodecDeterminism, CrossProcessSparseDecodeIsBitIdentical) {
+  ExpectCrossProcessDecodeIsBitIdentical(Precision::kFloat32, kOnePacket);
+}
 
 TEST(LearnedCodecDeterminism, CrossProcessBf16DecodeIsBitIdentical) {
   if (!CpuHasNativeBf16()) GTEST_SKIP() << "no AVX512_BF16 on this CPU";
@@ -317,33 +446,36 @@ TEST(LearnedCodec, DecodeWindowGivesTheWholeDecodesCellsInTheWindow) {
   auto codec = LoadLearnedCodec(V2V_SOURCE_DIR "/deploy/models/codec/model.pt");
   ASSERT_TRUE(codec.ok()) << codec.status();
   const FeatureMap z = SparseZ(11);
-  const auto bytes = *(*codec)->Encode(z);
   std::vector<Precision> precisions = {Precision::kFloat32};
   if (CpuHasNativeBf16()) precisions.push_back(Precision::kBFloat16);
-  for (Precision p : precisions) {
-    (*codec)->SetSynthesisPrecision(p);
-    const FeatureMap whole = *(*codec)->Decode(bytes.data(), bytes.size());
-    double scale = 0;
-    for (float v : whole.data) scale = std::max(scale, static_cast<double>(std::abs(v)));
-    ASSERT_GT(scale, 0);
-    for (const CellWindow& w : {CellWindow{0, 16, 0, 16}, CellWindow{37, 33, 7, 25}, CellWindow{84, 16, 24, 16},
-                                CellWindow{50, 1, 19, 1}, CellWindow{1, 98, 1, 38}, CellWindow{0, 100, 0, 40}}) {
-      auto part = (*codec)->DecodeWindow(bytes.data(), bytes.size(), w);
-      ASSERT_TRUE(part.ok()) << part.status();
-      ASSERT_EQ(part->Shape(), whole.Shape());
-      double inside = 0, outside = 0;
-      for (int c = 0; c < 64; ++c)
-        for (int r = 0; r < 100; ++r)
-          for (int x = 0; x < 40; ++x) {
-            const size_t i = (static_cast<size_t>(c) * 100 + r) * 40 + x;
-            const bool in = r >= w.row0 && r < w.row0 + w.rows && x >= w.col0 && x < w.col0 + w.cols;
-            (in ? inside : outside) = std::max(in ? inside : outside, static_cast<double>(std::abs(part->data[i] - (in ? whole.data[i] : 0.0f))));
-          }
-      EXPECT_LT(inside, 1e-5 * scale) << PrecisionName(p) << " window " << w.row0 << "+" << w.rows << ", " << w.col0 << "+" << w.cols;
-      EXPECT_EQ(outside, 0.0);
+  for (size_t budget : {size_t{0}, kOnePacket}) {
+    (*codec)->SetByteBudget(budget);
+    const auto bytes = *(*codec)->Encode(z);
+    for (Precision p : precisions) {
+      (*codec)->SetSynthesisPrecision(p);
+      const FeatureMap whole = *(*codec)->Decode(bytes.data(), bytes.size());
+      double scale = 0;
+      for (float v : whole.data) scale = std::max(scale, static_cast<double>(std::abs(v)));
+      ASSERT_GT(scale, 0);
+      for (const CellWindow& w : {CellWindow{0, 16, 0, 16}, CellWindow{37, 33, 7, 25}, CellWindow{84, 16, 24, 16},
+                                  CellWindow{50, 1, 19, 1}, CellWindow{1, 98, 1, 38}, CellWindow{0, 100, 0, 40}}) {
+        auto part = (*codec)->DecodeWindow(bytes.data(), bytes.size(), w);
+        ASSERT_TRUE(part.ok()) << part.status();
+        ASSERT_EQ(part->Shape(), whole.Shape());
+        double inside = 0, outside = 0;
+        for (int c = 0; c < 64; ++c)
+          for (int r = 0; r < 100; ++r)
+            for (int x = 0; x < 40; ++x) {
+              const size_t i = (static_cast<size_t>(c) * 100 + r) * 40 + x;
+              const bool in = r >= w.row0 && r < w.row0 + w.rows && x >= w.col0 && x < w.col0 + w.cols;
+              (in ? inside : outside) = std::max(in ? inside : outside, static_cast<double>(std::abs(part->data[i] - (in ? whole.data[i] : 0.0f))));
+            }
+        EXPECT_LT(inside, 1e-5 * scale) << PrecisionName(p) << " window " << w.row0 << "+" << w.rows << ", " << w.col0 << "+" << w.cols;
+        EXPECT_EQ(outside, 0.0);
+      }
+      EXPECT_FALSE((*codec)->DecodeWindow(bytes.data(), bytes.size(), CellWindow{90, 16, 0, 8}).ok());
+      EXPECT_FALSE((*codec)->DecodeWindow(bytes.data(), bytes.size(), CellWindow{0, 8, 0, 0}).ok());
     }
-    EXPECT_FALSE((*codec)->DecodeWindow(bytes.data(), bytes.size(), CellWindow{90, 16, 0, 8}).ok());
-    EXPECT_FALSE((*codec)->DecodeWindow(bytes.data(), bytes.size(), CellWindow{0, 8, 0, 0}).ok());
   }
 }
 

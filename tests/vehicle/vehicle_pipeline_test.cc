@@ -308,6 +308,42 @@ TEST_F(PipelineTest, Quant8FeaturesOfAnotherVehicleAreFused) {
   }
 }
 
+// A sender under the one-packet rate target (--codec-budget 1398) sends the learned codec's
+// sparse form within it; a receiver without a budget fuses it like any learned message.
+TEST_F(PipelineTest, ARateTargetedSenderFitsOnePacketAndIsFused) {
+  const sim::Scene& scene = *scene_;
+  const std::vector<int> near = sim::CandidatesAt(scene, frame_);
+  ASSERT_FALSE(near.empty());
+  const int other = near.front();
+  auto other_sensor = SimSensorSource::Create(scene, other, 0, scene.NumFrames());
+  ASSERT_TRUE(other_sensor.ok());
+  PipelineOptions targeted = Options(Method::kV2VNetCodec);
+  targeted.codec_budget_bytes = 1398;
+  auto sender = VehiclePipeline::Create(targeted, **other_sensor, perception::BevGrid(), other);
+  ASSERT_TRUE(sender.ok()) << sender.status().message();
+  auto sent = (*sender)->Produce(frame_, scene.SweepStart(other, frame_).ns());
+  ASSERT_TRUE(sent.ok()) << sent.status().message();
+  const auto& feature = std::get<runtime::FeatureFrame>(*sent);
+  EXPECT_EQ(feature.codec_id, static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedSparse));
+  EXPECT_LE(feature.bitstream.size(), 1398u);
+  runtime::AnyMessage m = feature;
+  auto p = VehiclePipeline::Create(Options(Method::kV2VNetCodec), *sensor_, perception::BevGrid(), scene.recording_actor);
+  ASSERT_TRUE(p.ok());
+  ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
+  auto alone = (*p)->Fuse(frame_, Start(), {});
+  ASSERT_TRUE(alone.ok());
+  runtime::FusedFrame f;
+  f.sender = static_cast<uint32_t>(other);
+  f.message = &m;
+  f.relative_pose.x = 8;
+  auto fused = (*p)->Fuse(frame_, Start(), {f});
+  ASSERT_TRUE(fused.ok()) << fused.status().message();
+  EXPECT_TRUE((*p)->Rejections().empty());
+  bool changed = fused->detections.size() != alone->detections.size();
+  for (size_t i = 0; !changed && i < alone->detections.size(); ++i) changed = fused->detections[i].score != alone->detections[i].score;
+  EXPECT_TRUE(changed) << "the sparse message's features must change the output";
+}
+
 // The sensor seam carries everything the pipeline senses: the same sweeps replayed from
 // memory (as a live or recorded source would hand them over) give the same bitstreams and
 // the same detections, bit for bit.
