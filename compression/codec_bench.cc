@@ -207,10 +207,12 @@ StatusOr<nlohmann::json> BenchCodecSuite(const std::vector<NamedFeatureCodec>& c
       V2V_RETURN_IF_ERROR(WriteFileAtomically(o.dump_dir + "/" + c.name + ".v2vb", std::string(first.begin(), first.end())));
     }
   }
-  if (j["feature_codecs"].contains("learned")) {
-    j["learned_bytes_p99"] = j["feature_codecs"]["learned"]["bytes_p99"];
-    j["one_packet_share"] = j["feature_codecs"]["learned"]["one_packet_share"];
-  }
+  for (const char* name : {"learned_sparse", "learned"})
+    if (j["feature_codecs"].contains(name)) {
+      j["learned_bytes_p99"] = j["feature_codecs"][name]["bytes_p99"];
+      j["one_packet_share"] = j["feature_codecs"][name]["one_packet_share"];
+      break;
+    }
   V2V_ASSIGN_OR_RETURN(j["rans"], BenchRans(o.rans_symbols));
   for (int bits : o.draco_bits) {
     const std::string stage = "draco " + std::to_string(bits) + " bits";

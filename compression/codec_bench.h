@@ -67,7 +67,8 @@ struct CodecSuiteOptions {
 };
 // Report keys: frames, z_shape, z_float32_bytes, link_mbps, feature_codecs.NAME, rans,
 // draco.BITS_bits; with a codec named "learned" also learned_bytes_p99 and one_packet_share
-// (its messages that fit one packet). kInvalidArgument without maps or with maps and sweeps of different counts.
+// (its messages that fit one packet) — those of "learned_sparse" (the rate-targeted form, what
+// a sender under the one-packet budget sends) where the suite has it. kInvalidArgument without maps or with maps and sweeps of different counts.
 StatusOr<nlohmann::json> BenchCodecSuite(const std::vector<NamedFeatureCodec>& codecs, const std::vector<const FeatureMap*>& maps,
                                          const std::vector<const std::vector<LidarPoint>*>& sweeps, const CodecSuiteOptions& options);
 // Markdown tables of such a report: feature codecs, the rANS line, Draco.

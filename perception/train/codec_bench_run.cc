@@ -17,6 +17,10 @@ std::vector<Setting> CodecBenchRunSettings(CodecBenchRunOptions& o) {
       Setting("frame_stride", "--frame-stride", "frames between samples", &o.frame_stride).Range(1, 1e6),
       Setting("weights", "--weights", "pretrained network (model.pt)", &o.weights),
       Setting("codec_weights", "--codec-weights", "learned codec (model.pt); skipped if missing", &o.codec_weights),
+      Setting("codec_budget_bytes", "--codec-budget",
+              "also bench the learned codec's rate-targeted form at this many bytes per message (learned_sparse); 0: not",
+              &o.codec_budget_bytes)
+          .Range(0, 65535),
       Setting("link_mbps", "--link-mbps", "link rate for the air-time column", &o.link_mbps).Range(1e-6, 1e6),
       Setting("dump_dir", "--dump-dir", "also write each codec's first message (NAME.v2vb) here", &o.dump_dir),
   };
@@ -40,6 +44,13 @@ StatusOr<nlohmann::json> RunCodecBench(const sim::SimConfig& c, const BevGrid& g
     compression::LearnedCodec* codec = l.get();
     codecs.push_back({"learned", codec, [codec](const compression::FeatureMap& z) { return codec->IdealBits(z); }});
     owned.push_back(std::move(l));
+    if (o.codec_budget_bytes > 0) {
+      V2V_ASSIGN_OR_RETURN(std::unique_ptr<compression::LearnedCodec> sparse,
+                           compression::LoadLearnedCodec(ResolveModelPath(o.codec_weights)));
+      sparse->SetByteBudget(static_cast<size_t>(o.codec_budget_bytes));
+      codecs.push_back({"learned_sparse", sparse.get(), {}});
+      owned.push_back(std::move(sparse));
+    }
   }
   std::vector<const compression::FeatureMap*> maps;
   std::vector<const std::vector<compression::LidarPoint>*> sweeps;

@@ -21,6 +21,7 @@ struct CodecBenchRunOptions {
   int frame_stride = 50;
   std::string weights = "deploy/models/pretrain/model.pt";      // the backbone whose z is coded
   std::string codec_weights = "deploy/models/codec/model.pt";   // skipped if missing
+  int codec_budget_bytes = 1398;  // the rate-targeted form's budget ("learned_sparse"); 0: not benched
   double link_mbps = 25;
   std::string dump_dir;  // non-empty: each codec's first message as DIR/NAME.v2vb
   std::function<void(const std::string& stage, int done, int total)> progress;

@@ -112,6 +112,11 @@ TEST(CodecBenchTest, TheSuiteReportsEveryCodecRansAndDracoAndTabulatesThem) {
   ASSERT_TRUE(named.ok());
   EXPECT_EQ((*named)["one_packet_share"], (*named)["feature_codecs"]["learned"]["one_packet_share"]);
   EXPECT_EQ((*named)["learned_bytes_p99"], (*named)["feature_codecs"]["learned"]["bytes_p99"]);
+  auto targeted = BenchCodecSuite({{"learned", raw.get(), {}}, {"learned_sparse", quant.get(), {}}}, mp, sp, o);
+  ASSERT_TRUE(targeted.ok());
+  EXPECT_EQ((*targeted)["learned_bytes_p99"], (*targeted)["feature_codecs"]["learned_sparse"]["bytes_p99"])
+      << "the rate-targeted form's where the suite has it";
+  EXPECT_NE((*targeted)["learned_bytes_p99"], (*targeted)["feature_codecs"]["learned"]["bytes_p99"]);
   EXPECT_FALSE(BenchCodecSuite({}, mp, {}, o).ok());
 }
 

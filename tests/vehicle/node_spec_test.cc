@@ -114,7 +114,9 @@ TEST(NodeSpecTest, EverySettingIsDeclaredOnceAndChecked) {
     for (const Setting& setting : settings) {
       EXPECT_TRUE(keys.insert(setting.key).second) << "key declared twice: " << setting.key;
       EXPECT_TRUE(obj.contains(setting.key)) << setting.key;
-      if (setting.flag != nullptr) EXPECT_TRUE(flags.insert(setting.flag).second) << "flag declared twice: " << setting.flag;
+      if (setting.flag != nullptr) {
+        EXPECT_TRUE(flags.insert(setting.flag).second) << "flag declared twice: " << setting.flag;
+      }
       EXPECT_FALSE(setting.help.empty()) << setting.key;
     }
     if (group.empty()) top_level_keys = keys.size();
