@@ -47,6 +47,10 @@ std::vector<Setting> TrainStageSettings(TrainStageRequest& r) {
           .Range(0, 1e9),
       Setting("object_weight", "--object-weight", "codec: reconstruction weight of cells on/next to objects vs others", &c.object_weight)
           .Range(1e-9, 1e9),
+      Setting("codec_budget", "--codec-budget",
+              "codec: train for the rate-targeted sparse form at this many bytes per message (1398: one packet); 0: the dense form",
+              &c.budget_bytes)
+          .Range(0, 65535),
       Setting("rounds", "--rounds", "v2vnet: message-passing rounds L", &f.rounds).Range(0, 8),
       Setting("full_graph", "--full-graph",
               "v2vnet: update every node each round (the paper's graph; O(N^2) messages) instead of the star around the receiver",

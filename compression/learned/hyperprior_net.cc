@@ -131,7 +131,14 @@ torch::Tensor HyperpriorNetImpl::SynthesisWindow(const torch::Tensor& y_hat, int
   return t.narrow(2, r0 - 2 * r.ya, rows).narrow(3, c0 - 2 * c.ya, cols);
 }
 
-HyperpriorNetImpl::Output HyperpriorNetImpl::forward(const torch::Tensor& z, bool training) {
+torch::Tensor KeptCells(const torch::Tensor& cell_bits, const torch::Tensor& budget_bits) {
+  const torch::Tensor flat = cell_bits.detach().flatten(1);
+  const auto sorted = flat.sort(1, /*descending=*/true);
+  const torch::Tensor within = (std::get<0>(sorted).cumsum(1) <= budget_bits.detach().view({-1, 1})).to(flat.dtype());
+  return torch::zeros_like(flat).scatter(1, std::get<1>(sorted), within).view_as(cell_bits).unsqueeze(1);
+}
+
+HyperpriorNetImpl::Output HyperpriorNetImpl::forward(const torch::Tensor& z, bool training, double budget_bytes) {
   const torch::Tensor y = Analysis(z);
   const torch::Tensor w = HyperAnalysis(y);
   const torch::Tensor w_q = training ? w + torch::rand_like(w) - 0.5 : torch::round(w);
@@ -142,8 +149,19 @@ HyperpriorNetImpl::Output HyperpriorNetImpl::forward(const torch::Tensor& z, boo
   Output o;
   const double inv_ln2 = 1.0 / std::log(2.0);
   o.bits_w = -torch::log(density->Likelihood(w_q)).sum({1, 2, 3}) * inv_ln2;
-  o.bits_y = -torch::log(GaussianLikelihood(y_q, sigma)).sum({1, 2, 3}) * inv_ln2;
-  o.z_hat = Synthesis(y_st);
+  const torch::Tensor y_bits = -torch::log(GaussianLikelihood(y_q, sigma)) * inv_ln2;
+  if (budget_bytes <= 0) {
+    o.bits_y = y_bits.sum({1, 2, 3});
+    o.z_hat = Synthesis(y_st);
+    return o;
+  }
+  // What the encoder leaves for y: the budget less the container header (52), the mask
+  // section (~1 bit a cell at most, and its 4-byte head and 8-byte state) and w's stream.
+  const double cells = static_cast<double>(y.size(2) * y.size(3));
+  const torch::Tensor y_budget = torch::clamp_min((budget_bytes - 52 - 4 - 8 - cells / 8 - 8) * 8 - o.bits_w, 0);
+  const torch::Tensor keep = KeptCells(y_bits.sum(1), y_budget);
+  o.bits_y = (y_bits * keep).sum({1, 2, 3});
+  o.z_hat = Synthesis(y_st * keep);
   return o;
 }
 

@@ -70,7 +70,10 @@ struct HyperpriorNetImpl : torch::nn::Module {
     torch::Tensor bits_y, bits_w;  // per sample (N)
   };
   // The training-time forward pass (noise for the rate, straight-through rounding for z_hat).
-  Output forward(const torch::Tensor& z, bool training);
+  // budget_bytes > 0 trains for the sparse form (learned_codec.h): per sample, only the y
+  // cells costing the most bits that fit the budget (after w, the container and the mask)
+  // are kept — the rest are zero in z_hat's input and cost no rate — as the encoder does.
+  Output forward(const torch::Tensor& z, bool training, double budget_bytes = 0);
 
   HyperpriorConfig config;
   torch::nn::Conv2d ga1{nullptr}, ga2{nullptr}, ha1{nullptr}, ha2{nullptr}, hs1{nullptr}, hs2{nullptr}, gs1{nullptr},
@@ -83,6 +86,10 @@ struct HyperpriorNetImpl : torch::nn::Module {
   tensor::Bf16Conv gs1_bf16, gs2_bf16;
 };
 TORCH_MODULE(HyperpriorNet);
+
+// The y cells the sparse form keeps under `budget_bits` for y (N): 1 for each cell of the
+// largest prefix, in descending order of cell_bits (N x H x W), whose bits fit; N x 1 x H x W.
+torch::Tensor KeptCells(const torch::Tensor& cell_bits, const torch::Tensor& budget_bits);
 
 // Gaussian-conditional likelihood of integer-offset values x under N(0, sigma) * U(-0.5, 0.5).
 torch::Tensor GaussianLikelihood(const torch::Tensor& x, const torch::Tensor& sigma);

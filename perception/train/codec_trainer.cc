@@ -64,7 +64,7 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
               torch::NoGradGuard ng;
               z = frozen->backbone->forward(b.bev);
             }
-            const auto out = net->forward(z, true);
+            const auto out = net->forward(z, true, o.budget_bytes);
             const double elements = static_cast<double>(z[0].numel());
             const torch::Tensor bits = (out.bits_y + out.bits_w).mean();
             const torch::Tensor rate = bits / elements;

@@ -29,6 +29,9 @@ struct CodecTrainOptions : TrainRunOptions {
   // Reconstruction error weight of z cells on and next to objects (the detection targets,
   // dilated by one cell) relative to other cells: the output network reads objects there.
   double object_weight = 1.0;
+  // > 0: train for the sparse form at this many bytes per message (HyperpriorNet::forward):
+  // the synthesis learns to work from the cells the encoder keeps under the budget.
+  double budget_bytes = 0;
   // Non-empty: initialise the codec from this model.pt / checkpoint.pt (fine-tuning a new
   // lambda from a trained codec); ignored when resuming.
   std::string init;

@@ -197,6 +197,29 @@ TEST(LearnedSparse, CorruptOrForgedMessagesAreErrorsNeverCrashes) {
   }
 }
 
+// Training for the sparse form keeps, per sample, the largest prefix of cells by bits that
+// fits the sample's budget, and a budgeted forward pass charges the kept cells only.
+TEST(LearnedSparse, TrainingKeepsTheCellsTheEncoderWouldKeep) {
+  const torch::Tensor bits = torch::tensor({5.f, 1.f, 3.f, 2.f, 4.f, 4.f, 4.f, 4.f}).view({2, 2, 2});
+  const torch::Tensor keep = KeptCells(bits, torch::tensor({8.5f, 0.f}));
+  ASSERT_EQ(keep.sizes(), (std::vector<int64_t>{2, 1, 2, 2}));
+  EXPECT_TRUE(torch::equal(keep[0].flatten(), torch::tensor({1.f, 0.f, 1.f, 0.f})));
+  EXPECT_EQ(keep[1].sum().item<float>(), 0.f);
+  torch::manual_seed(4);
+  HyperpriorNet net(HyperpriorConfig{});
+  const torch::Tensor z = torch::rand({2, 64, 16, 16}) * 3;
+  torch::manual_seed(5);
+  const auto dense = net->forward(z, true);
+  torch::manual_seed(5);
+  const auto sparse = net->forward(z, true, 52 + 4 + 8 + 64.0 / 8 + 8 + 200);
+  EXPECT_TRUE(torch::equal(dense.bits_w, sparse.bits_w));
+  for (int n = 0; n < 2; ++n) {
+    EXPECT_LT(sparse.bits_y[n].item<double>(), dense.bits_y[n].item<double>());
+    EXPECT_LE(sparse.bits_y[n].item<double>(), std::max(0.0, 200 * 8 - sparse.bits_w[n].item<double>()) + 1e-3);
+  }
+  EXPECT_EQ(sparse.z_hat.sizes(), z.sizes());
+}
+
 TEST(LearnedCodec, RoundTripKeepsShapeAndEncodeIsDeterministic) {
   auto codec = LoadLearnedCodec(FreshModel());
   ASSERT_TRUE(codec.ok()) << codec.status();
