@@ -55,6 +55,25 @@ class PipelineTest : public ::testing::Test {
   static SimSensorSource* sensor_;  // the recording vehicle's
   const int frame_ = 6;
   int64_t Start() const { return scene_->SweepStart(scene_->recording_actor, frame_).ns(); }
+  // A `receiver` pipeline of the recording vehicle fuses `m` from `sender` without a
+  // rejection, and the message changes its output.
+  void ExpectFusedAndChangesTheOutput(Method receiver, const runtime::AnyMessage& m, int sender) const {
+    auto p = VehiclePipeline::Create(Options(receiver), *sensor_, perception::BevGrid(), scene_->recording_actor);
+    ASSERT_TRUE(p.ok());
+    ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
+    auto alone = (*p)->Fuse(frame_, Start(), {});
+    ASSERT_TRUE(alone.ok());
+    runtime::FusedFrame f;
+    f.sender = static_cast<uint32_t>(sender);
+    f.message = &m;
+    f.relative_pose.x = 8;
+    auto fused = (*p)->Fuse(frame_, Start(), {f});
+    ASSERT_TRUE(fused.ok()) << fused.status().message();
+    EXPECT_TRUE((*p)->Rejections().empty()) << MethodName(receiver);
+    bool changed = fused->detections.size() != alone->detections.size();
+    for (size_t i = 0; !changed && i < alone->detections.size(); ++i) changed = fused->detections[i].score != alone->detections[i].score;
+    EXPECT_TRUE(changed) << "a fused neighbour's features must change the output";
+  }
 };
 sim::Scene* PipelineTest::scene_ = nullptr;
 SimSensorSource* PipelineTest::sensor_ = nullptr;
@@ -288,24 +307,7 @@ TEST_F(PipelineTest, Quant8FeaturesOfAnotherVehicleAreFused) {
   ASSERT_TRUE(sent.ok()) << sent.status().message();
   ASSERT_EQ(sent->index(), 1u);
   runtime::AnyMessage m = std::get<runtime::FeatureFrame>(*sent);
-  for (Method receiver : {Method::kV2VNetQuant8, Method::kV2VNetCodec}) {
-    auto p = VehiclePipeline::Create(Options(receiver), *sensor_, perception::BevGrid(), scene.recording_actor);
-    ASSERT_TRUE(p.ok());
-    ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
-    auto alone = (*p)->Fuse(frame_, Start(), {});
-    ASSERT_TRUE(alone.ok());
-    runtime::FusedFrame f;
-    f.sender = static_cast<uint32_t>(other);
-    f.message = &m;
-    f.relative_pose.x = 8;
-    auto fused = (*p)->Fuse(frame_, Start(), {f});
-    ASSERT_TRUE(fused.ok()) << fused.status().message();
-    EXPECT_TRUE((*p)->Rejections().empty()) << MethodName(receiver);
-    bool changed = fused->detections.size() != alone->detections.size();
-    for (size_t i = 0; !changed && i < alone->detections.size(); ++i)
-      changed = fused->detections[i].score != alone->detections[i].score;
-    EXPECT_TRUE(changed) << "a fused neighbour's features must change the output";
-  }
+  for (Method receiver : {Method::kV2VNetQuant8, Method::kV2VNetCodec}) ExpectFusedAndChangesTheOutput(receiver, m, other);
 }
 
 // A sender under the one-packet rate target (--codec-budget 1398) sends the learned codec's
@@ -326,22 +328,7 @@ TEST_F(PipelineTest, ARateTargetedSenderFitsOnePacketAndIsFused) {
   const auto& feature = std::get<runtime::FeatureFrame>(*sent);
   EXPECT_EQ(feature.codec_id, static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedSparse));
   EXPECT_LE(feature.bitstream.size(), 1398u);
-  runtime::AnyMessage m = feature;
-  auto p = VehiclePipeline::Create(Options(Method::kV2VNetCodec), *sensor_, perception::BevGrid(), scene.recording_actor);
-  ASSERT_TRUE(p.ok());
-  ASSERT_TRUE((*p)->Produce(frame_, Start()).ok());
-  auto alone = (*p)->Fuse(frame_, Start(), {});
-  ASSERT_TRUE(alone.ok());
-  runtime::FusedFrame f;
-  f.sender = static_cast<uint32_t>(other);
-  f.message = &m;
-  f.relative_pose.x = 8;
-  auto fused = (*p)->Fuse(frame_, Start(), {f});
-  ASSERT_TRUE(fused.ok()) << fused.status().message();
-  EXPECT_TRUE((*p)->Rejections().empty());
-  bool changed = fused->detections.size() != alone->detections.size();
-  for (size_t i = 0; !changed && i < alone->detections.size(); ++i) changed = fused->detections[i].score != alone->detections[i].score;
-  EXPECT_TRUE(changed) << "the sparse message's features must change the output";
+  ExpectFusedAndChangesTheOutput(Method::kV2VNetCodec, feature, other);
 }
 
 // The sensor seam carries everything the pipeline senses: the same sweeps replayed from
