@@ -186,6 +186,7 @@ class HyperpriorCodec final : public LearnedCodec {
   // estimated length fits the budget, shrunk if the real streams come out longer.
   StatusOr<std::vector<uint8_t>> EncodeSparse(Shape3 z, const Latents& l, std::vector<uint8_t> w_bytes) const {
     const size_t cells = static_cast<size_t>(l.y_shape.h) * l.y_shape.w;
+    if (cells > 0xffff) return InvalidArgumentError("learned codec: the sparse form counts at most 65535 latent cells");
     std::vector<double> cell_bits(cells, 0.0);
     for (size_t i = 0; i < l.y.size(); ++i) cell_bits[i % cells] += compression::IdealBits(l.y[i], y_tables_[l.y_index[i]]);
     std::vector<size_t> order(cells);
