@@ -114,7 +114,6 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
           const VehicleSweeps& s = ex.senders[i];
           const Method kind = SendKind(methods[mi], scene.seed, s.actor, frame);
           V2V_ASSIGN_OR_RETURN(runtime::OutgoingMessage msg, sender[i].Publish(kind));
-          me.bytes_per_message += MessageBytes(msg);
           me.message_bytes.push_back(MessageBytes(msg));
           // Stamped with its odometry; the receiver localises it by `told`.
           std::optional<runtime::FusedFrame> f =
@@ -154,8 +153,8 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
     for (int b = 0; b < 4; ++b) me.by_points[static_cast<size_t>(b)] = perception::Evaluate(bucket_frames[m][static_cast<size_t>(b)]);
     for (int b = 0; b < 3; ++b) me.by_speed[static_cast<size_t>(b)] = perception::Evaluate(speed_frames[m][static_cast<size_t>(b)]);
     me.moving = perception::Evaluate(me.moving_frames);
-    if (me.messages > 0) me.bytes_per_message /= static_cast<double>(me.messages);
     if (!me.message_bytes.empty()) {
+      for (double b : me.message_bytes) me.bytes_per_message += b / static_cast<double>(me.message_bytes.size());
       me.bytes_p99 = Quantile(me.message_bytes, 0.99);
       size_t fit = 0;
       for (double b : me.message_bytes) fit += b <= static_cast<double>(compression::kOnePacketBytes);

@@ -66,7 +66,7 @@ struct MethodEval {
   double bytes_p99 = 0;          // over messages sent (core/stats.h Quantile)
   double one_packet_share = 0;   // messages sent of at most one ITS-G5 packet (kOnePacketBytes)
   std::vector<double> message_bytes;  // each message sent
-  int64_t messages = 0;
+  int64_t messages = 0;          // of those, messages the receiver fused (AsReceived)
   double ms_receiver = 0;        // per frame: the receiver's fusion + output network + decoding
   std::vector<perception::EvalFrame> frames;
   std::vector<perception::EvalFrame> moving_frames;  // the same frames scored on moving objects only

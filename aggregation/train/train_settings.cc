@@ -48,10 +48,11 @@ std::vector<Setting> TrainStageSettings(TrainStageRequest& r) {
       Setting("object_weight", "--object-weight", "codec: reconstruction weight of cells on/next to objects vs others", &c.object_weight)
           .Range(1e-9, 1e9),
       Setting("codec_budget", "--codec-budget",
-              "codec: train for the rate-targeted sparse form at this many bytes per message (1398: one packet); 0: the dense form",
+              "codec: train for the rate-targeted sparse form at this many bytes per message (1398: one packet); v2vnet/delay: the "
+              "--sender-codec's budget; 0: the dense form",
               &c.budget_bytes)
           .Range(0, 65535),
-      Setting("rounds", "--rounds", "v2vnet: message-passing rounds L", &f.rounds).Range(0, 8),
+      Setting("rounds", "--rounds", "v2vnet: message-passing rounds L (also continuing --init: the rounds share their weights)", &f.rounds).Range(0, 8),
       Setting("full_graph", "--full-graph",
               "v2vnet: update every node each round (the paper's graph; O(N^2) messages) instead of the star around the receiver",
               &f.full_graph),
@@ -77,6 +78,13 @@ std::vector<Setting> TrainStageSettings(TrainStageRequest& r) {
               &f.weight_ema)
           .Range(0, 0.9999),
       Setting("draco_bits", "--draco-bits", "lidar: Draco position bits of the senders' sweeps (as v2v eval)", &f.draco_bits).Range(6, 20),
+      Setting("sender_codec", "--sender-codec",
+              "v2vnet/delay: a learned codec model.pt; a share of the cached senders' z goes through it (Encode, Decode, as a "
+              "receiver gets it, with --codec-budget) so the aggregation learns to fuse coded messages",
+              &f.sender_codec),
+      Setting("sender_codec_share", "--sender-codec-share", "v2vnet/delay: share of the senders coded by --sender-codec (others raw z)",
+              &f.sender_codec_share)
+          .Range(0, 1),
       Setting("max_delay_s", "--max-delay", "delay: senders' sweeps start U(0, this) seconds before the receiver's", &f.max_delay_s)
           .Range(0, 0.5),
   };

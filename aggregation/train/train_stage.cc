@@ -67,6 +67,7 @@ FusionTrainOptions FusionOptionsOf(const TrainStageRequest& r) {
   o.stage = r.stage;
   o.backbone_weights = r.backbone;
   o.init = r.init;
+  o.sender_codec_budget = static_cast<int>(r.codec.budget_bytes);
   if (o.init.empty() && r.stage == "joint") o.init = "deploy/models/v2vnet_long3/model.pt";  // the shipped chain
   if (o.init.empty() && r.stage == "delay") o.init = "deploy/models/box_beta3/model.pt";
   o.checkpoint_every = std::min(r.checkpoint_every, 50);
@@ -114,6 +115,7 @@ StatusOr<std::string> RunStage(const sim::SimConfig& c, const perception::BevGri
   V2V_RETURN_IF_ERROR(NeedFile("backbone weights", o.backbone_weights));
   if (o.backbone_weights.empty()) return InvalidArgumentError("the " + r.stage + " stage needs backbone weights");
   V2V_RETURN_IF_ERROR(NeedFile("--init model", o.init));
+  V2V_RETURN_IF_ERROR(NeedFile("--sender-codec", o.sender_codec));
   V2V_ASSIGN_OR_RETURN(const FusionTrainResult t, TrainFusion(c, g, o, [&](const FusionTrainProgress& p) {
     if (p.phase == "cache") {
       report({"cache examples", p.done, p.total, ""});

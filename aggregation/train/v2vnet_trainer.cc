@@ -9,6 +9,8 @@
 
 #include "aggregation/fused_pnp.h"
 #include "aggregation/train/fusion_example.h"
+#include "compression/learned/learned_codec.h"
+#include "core/model_paths.h"
 #include "perception/targets.h"
 #include "perception/train/checkpoint.h"
 #include "perception/train/training_loop.h"
@@ -89,10 +91,27 @@ Status CacheMerged(const perception::BevGrid& g, const FusionTrainOptions& o, ui
   return Status::Ok();
 }
 
+// Sender row k of z (k >= 1) as a receiver fuses it: through the codec and back.
+Status CodeSender(const compression::LearnedCodec& codec, torch::Tensor& z, int64_t k) {
+  const torch::Tensor row = z[k].to(torch::kFloat32).contiguous();
+  compression::FeatureMap m;
+  m.channels = static_cast<int>(row.size(0));
+  m.height = static_cast<int>(row.size(1));
+  m.width = static_cast<int>(row.size(2));
+  m.data.assign(row.data_ptr<float>(), row.data_ptr<float>() + row.numel());
+  V2V_ASSIGN_OR_RETURN(const std::vector<uint8_t> bytes, codec.Encode(m));
+  V2V_ASSIGN_OR_RETURN(const compression::FeatureMap d, codec.Decode(bytes.data(), bytes.size()));
+  if (d.data.size() != m.data.size()) return InternalError("the sender codec changed the map's shape");
+  z[k].copy_(FromVector(d.data, {row.size(0), row.size(1), row.size(2)}));
+  return Status::Ok();
+}
+
 // The fusion stages: every vehicle's own BEV, as z of the frozen backbone or ("joint") as
-// bit-packed occupancy; row 0 is the receiver.
-void CachePerVehicle(const perception::BevGrid& g, const FusionTrainOptions& o, const FusionExample& ex,
-                     perception::LidarBackbone& backbone, CachedExample& ce) {
+// bit-packed occupancy; row 0 is the receiver. With a sender codec, the senders that hash h
+// picks (share o.sender_codec_share) carry its decoded z instead.
+Status CachePerVehicle(const perception::BevGrid& g, const FusionTrainOptions& o, const FusionExample& ex,
+                       perception::LidarBackbone& backbone, const compression::LearnedCodec* codec, uint64_t h,
+                       CachedExample& ce) {
   torch::Tensor bev = torch::empty({static_cast<int64_t>(1 + ex.senders.size()), g.Channels(), g.Rows(), g.Cols()});
   auto put = [&](int64_t k, const VehicleSweeps& v) {
     const std::vector<float> b = VoxelizeOwn(g, v);
@@ -112,12 +131,17 @@ void CachePerVehicle(const perception::BevGrid& g, const FusionTrainOptions& o, 
     }
   } else {
     ce.z = backbone->forward(bev).to(torch::kFloat16).contiguous();
+    for (int64_t k = 1; codec && k < ce.z.size(0); ++k)
+      if (sim::ToUnit(sim::HashSeed(h, {static_cast<uint64_t>(k)})) < o.sender_codec_share)
+        V2V_RETURN_IF_ERROR(CodeSender(*codec, ce.z, k));
   }
+  return Status::Ok();
 }
 
 // Example e of the cache: snippet, frame and receiver from hashing (seed, e).
 StatusOr<std::vector<CachedExample>> BuildCache(const sim::SimConfig& c, const perception::BevGrid& g,
                                                 const FusionTrainOptions& o, perception::LidarBackbone& backbone,
+                                                const compression::LearnedCodec* codec,
                                                 const std::function<void(const FusionTrainProgress&)>& progress) {
   std::vector<CachedExample> cache;
   const sim::SplitRange& r = c.dataset.train;
@@ -157,7 +181,8 @@ StatusOr<std::vector<CachedExample>> BuildCache(const sim::SimConfig& c, const p
     if (o.stage == "lidar") {
       V2V_RETURN_IF_ERROR(CacheMerged(g, o, sim::HashSeed(o.seed, {0x11D, static_cast<uint64_t>(e)}), ex, ce));
     } else {
-      CachePerVehicle(g, o, ex, backbone, ce);
+      V2V_RETURN_IF_ERROR(
+          CachePerVehicle(g, o, ex, backbone, codec, sim::HashSeed(o.seed, {0xC0DEC, static_cast<uint64_t>(e)}), ce));
     }
     const perception::CellTargets t = perception::MakeTargets(g, ex.objects);
     ce.cls = FromVector(t.cls, {1, 1, g.OutRows(), g.OutCols()});
@@ -185,6 +210,18 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   if (o.draco_bits < 1 || o.draco_bits > 30) return InvalidArgumentError("Draco bits must be in 1..30");
   if (g.Channels() * g.Rows() * g.Cols() % 8 != 0) return InvalidArgumentError("BEV grid size must be a multiple of 8 voxels");
   if (o.cache_examples < 1 || o.batch < 1 || o.steps < 1) return InvalidArgumentError("cache examples, batch and steps must be >= 1");
+  std::unique_ptr<compression::LearnedCodec> sender_codec;
+  if (!o.sender_codec.empty()) {
+    if (o.stage != "v2vnet" && o.stage != "delay")
+      return InvalidArgumentError("--sender-codec applies to the v2vnet and delay stages (their cache holds z)");
+    if (o.sender_codec_share < 0 || o.sender_codec_share > 1) return InvalidArgumentError("the sender codec share must be in [0, 1]");
+    if (o.sender_codec_budget < 0 || static_cast<size_t>(o.sender_codec_budget) > compression::kMaxLearnedByteBudget)
+      return InvalidArgumentError("the sender codec budget must be in 0..65535 bytes");
+    V2V_ASSIGN_OR_RETURN(sender_codec, compression::LoadLearnedCodec(ResolveModelPath(o.sender_codec)));
+    if (sender_codec->shape().z_channels != o.z_channels)
+      return InvalidArgumentError("the sender codec " + o.sender_codec + " does not match z channels");
+    sender_codec->SetByteBudget(static_cast<size_t>(o.sender_codec_budget));
+  }
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec) return IoError("cannot create " + o.out_dir + ": " + ec.message());
@@ -209,6 +246,8 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
     // the sender geometry to a model trained without it (its zero-initialised parts), and
     // continues a joint model with that model's backbone frozen.
     if (o.stage != "v2vnet" || init->backbone) vc = init->v2vnet->config;
+    // The rounds share their weights, so the v2vnet stage may continue with another count.
+    if (o.stage == "v2vnet") vc.rounds = o.rounds;
   }
   // The lidar stage trains a FusedPnp's backbone and output network only (its V2VNet part is
   // never run) and ships them in the single-vehicle format.
@@ -278,7 +317,7 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
   // re-estimate them); its weights train in the joint stage.
   if (model->backbone) model->backbone->eval();
   V2V_ASSIGN_OR_RETURN(std::vector<CachedExample> cache,
-                       BuildCache(c, g, o, V2VNetBackbone(model, single), progress));
+                       BuildCache(c, g, o, V2VNetBackbone(model, single), sender_codec.get(), progress));
   r.cache_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
   r.cache_examples = static_cast<int>(cache.size());
   for (const CachedExample& e : cache) r.mean_senders += static_cast<double>(e.T_k_i.size()) / static_cast<double>(cache.size());

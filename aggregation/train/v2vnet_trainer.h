@@ -18,6 +18,10 @@
 //   "delay":  only the delay-compensation CNN, senders' sweeps start U(0, 0.1 s) earlier,
 //             everything else frozen (initialised from a "v2vnet" or "joint" model; z from
 //             that model's backbone);
+//   v2vnet and delay may see senders' z as a receiver does (--sender-codec): a hashed share
+//             of the cached senders' z is replaced by Decode(Encode(z)) of that learned
+//             codec (its sparse form with a byte budget), so the aggregation learns to fuse
+//             what arrives (issue 28: cells a one-packet message did not send);
 //   "lidar":  LiDAR Fusion's detector trained for its input: the single-vehicle network
 //             (backbone + output network, from --backbone) fine-tuned on the receiver's
 //             sweeps merged with 0..6 senders' (drawn per example; their current sweep
@@ -63,6 +67,9 @@ struct FusionTrainOptions : perception::TrainRunOptions {
   bool full_graph = false;
   bool sender_geometry = true;    // v2vnet (the delay stage keeps --init's)
   int draco_bits = 11;            // "lidar": the senders' sweeps' Draco position bits (as `v2v eval`)
+  std::string sender_codec;       // v2vnet, delay: learned codec model.pt the senders' z go through
+  int sender_codec_budget = 0;    // its byte budget (0: the dense form)
+  double sender_codec_share = 0.5;  // share of cached senders coded (the rest stay raw z)
 };
 
 struct FusionTrainProgress {

@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "compression/bitstream_container.h"
+#include "compression/learned/learned_codec.h"
+
 namespace v2v::compression {
 
 namespace nn = torch::nn;
@@ -155,10 +158,13 @@ HyperpriorNetImpl::Output HyperpriorNetImpl::forward(const torch::Tensor& z, boo
     o.z_hat = Synthesis(y_st);
     return o;
   }
-  // What the encoder leaves for y: the budget less the container header (52), the mask
-  // section (~1 bit a cell at most, and its 4-byte head and 8-byte state) and w's stream.
+  // What the encoder leaves for y: the budget less the container header, the mask section
+  // (~1 bit a cell at most, its head and an rANS stream's 8-byte state) and w's stream (its
+  // ideal bits and 8-byte state).
+  constexpr double kStreamStateBytes = 8;
   const double cells = static_cast<double>(y.size(2) * y.size(3));
-  const torch::Tensor y_budget = torch::clamp_min((budget_bytes - 52 - 4 - 8 - cells / 8 - 8) * 8 - o.bits_w, 0);
+  const double fixed = static_cast<double>(kContainerHeaderBytes + kMaskHeaderBytes) + 2 * kStreamStateBytes + cells / 8;
+  const torch::Tensor y_budget = torch::clamp_min((budget_bytes - fixed) * 8 - o.bits_w, 0);
   const torch::Tensor keep = KeptCells(y_bits.sum(1), y_budget);
   o.bits_y = (y_bits * keep).sum({1, 2, 3});
   o.z_hat = Synthesis(y_st * keep);

@@ -82,9 +82,6 @@ void Put16(std::vector<uint8_t>& b, size_t v) {
 }
 size_t Get16(const uint8_t* p) { return static_cast<size_t>(p[0]) | (static_cast<size_t>(p[1]) << 8); }
 
-// The mask section's fixed part: budget and kept count.
-constexpr size_t kMaskHeaderBytes = 4;
-
 class HyperpriorCodec final : public LearnedCodec {
  public:
   HyperpriorCodec(HyperpriorNet net, std::vector<CdfTable> w_tables, std::vector<CdfTable> y_tables, HyperSynthesisWeights hs)

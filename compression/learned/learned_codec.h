@@ -57,6 +57,8 @@ class LearnedCodec : public FeatureCodec {
 
 // The sparse form's budget field is 16 bits.
 inline constexpr size_t kMaxLearnedByteBudget = 65535;
+// The sparse form's mask section starts with these: uint16 budget, uint16 kept cells.
+inline constexpr size_t kMaskHeaderBytes = 4;
 
 StatusOr<std::unique_ptr<LearnedCodec>> LoadLearnedCodec(const std::string& model_path);
 

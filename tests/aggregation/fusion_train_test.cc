@@ -1,7 +1,8 @@
 // The fusion training stages and study commands, end to end on a few examples: a stopped
-// v2vnet run resumes to the same weights (also with a weight average shipped), the delay stage changes only the delay
-// compensation, the joint stage trains the backbone too, and every `v2v eval --study` runs
-// and writes its JSON, table and plot (also with a joint model).
+// v2vnet run resumes to the same weights (also with a weight average shipped), the delay
+// stage changes only the delay compensation, the senders' z can be the codec's decoded ones,
+// the joint stage trains the backbone too, and every `v2v eval --study` runs and writes its
+// JSON, table and plot (also with a joint model).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -174,6 +175,57 @@ TEST(FusionTrainTest, DelayStageTrainsOnlyTheDelayCompensation) {
   fs::remove_all(delay);
 }
 
+// `--sender-codec`: the cached senders' z are the codec's decoded ones (here all of them, in
+// its one-packet sparse form), so the same run trains to other weights; a share of 0 codes
+// none (the raw run's weights exactly); a stopped coded run resumes to the same weights (the
+// coded cache is rebuilt bit for bit); stages whose cache holds no z refuse it.
+TEST(FusionTrainTest, SendersThroughTheCodecAreWhatTheAggregationFuses) {
+  const fs::path raw = TempDir("codec_raw"), none = TempDir("codec_none"), coded = TempDir("codec_all"),
+                 split = TempDir("codec_split");
+  const sim::SimConfig c;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), Tiny(raw)).ok());
+  FusionTrainOptions o = Tiny(none);
+  o.sender_codec = V2V_SOURCE_DIR "/deploy/models/codec/model.pt";
+  o.sender_codec_budget = 1398;
+  o.sender_codec_share = 0;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  o.sender_codec_share = 1;
+  o.out_dir = coded.string();
+  auto straight = TrainFusion(c, perception::BevGrid(), o);
+  ASSERT_TRUE(straight.ok()) << straight.status();
+  ASSERT_GT(straight->mean_senders, 0);
+  o.out_dir = split.string();
+  o.max_steps_this_run = 2;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  o.max_steps_this_run = 0;
+  o.resume = true;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  const auto a = Params((raw / "model.pt").string()), n = Params((none / "model.pt").string()),
+             b = Params((coded / "model.pt").string()), r = Params((split / "model.pt").string());
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size());
+  double moved = 0;
+  for (const auto& [k, v] : a) {
+    EXPECT_TRUE(torch::equal(v, n.at(k))) << k;
+    EXPECT_TRUE(torch::allclose(b.at(k), r.at(k), 1e-5, 1e-6)) << k;
+    moved = std::max(moved, (v - b.at(k)).abs().max().item<double>());
+  }
+  EXPECT_GT(moved, 1e-6);
+  FusionTrainOptions bad = Tiny(split);
+  bad.sender_codec = o.sender_codec;
+  bad.stage = "joint";
+  bad.init = (raw / "model.pt").string();
+  EXPECT_FALSE(TrainFusion(c, perception::BevGrid(), bad).ok());
+  bad = Tiny(split);
+  bad.sender_codec = o.sender_codec;
+  bad.sender_codec_share = 1.5;
+  EXPECT_FALSE(TrainFusion(c, perception::BevGrid(), bad).ok());
+  bad.sender_codec_share = 0.5;
+  bad.sender_codec = (raw / "no_such_codec.pt").string();
+  EXPECT_FALSE(TrainFusion(c, perception::BevGrid(), bad).ok());
+  for (const auto& d : {raw, none, coded, split}) fs::remove_all(d);
+}
+
 // `--stage v2vnet --init`: a model trained without the sender geometry is the start of one
 // with it (shared weights copied, the geometry at zero); another config is refused.
 TEST(FusionTrainTest, WarmStartAddsTheSenderGeometry) {
@@ -268,6 +320,14 @@ TEST(FusionTrainTest, JointStageFineTunesTheBackboneToo) {
     if (k.rfind("head.", 0) == 0) head_changed += torch::equal(val, continued.at(k)) ? 0 : 1;
   }
   EXPECT_GT(head_changed, 0);
+  // ... also with another number of rounds (they share their weights).
+  v.out_dir = (delay / "v1").string();
+  v.rounds = 1;
+  ASSERT_TRUE(TrainFusion(c, g, v).ok());
+  const auto one_round = LoadFusedPnp((delay / "v1" / "model.pt").string(), g);
+  ASSERT_TRUE(one_round.ok()) << one_round.status();
+  EXPECT_EQ((*one_round)->v2vnet->config.rounds, 1);
+  EXPECT_EQ(Params((delay / "v1" / "model.pt").string()).size(), after.size());
   // Evaluation takes V2VNet's z from the joint backbone, baselines from the single one.
   const testing_support::CliRun e = testing_support::V2v(
       "eval --snippets 1 --frame-stride 300 --threads 1 --method nofusion,v2vnet,v2vnet+codec,mixed --backbone " V2V_SOURCE_DIR
