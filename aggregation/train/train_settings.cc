@@ -34,7 +34,7 @@ std::vector<Setting> TrainStageSettings(TrainStageRequest& r) {
       Setting("init", "--init",
               "pretrain: continue this single-vehicle model.pt (e.g. deploy/models/pretrain/model.pt with --box-beta); codec: start "
               "from this codec model.pt / checkpoint.pt (fine-tune another lambda); joint: the v2vnet model.pt (default "
-              "deploy/models/v2vnet_long3); delay: the V2VNet model.pt to compensate (default deploy/models/box_beta3); v2vnet: "
+              "deploy/models/v2vnet_long3); delay: the V2VNet model.pt to compensate (default deploy/models/sparse_aware); v2vnet: "
               "optional warm start from a V2VNet model.pt (one with its own backbone, from the joint stage, keeps it frozen)",
               &r.init),
       Setting("backbone", "--backbone",

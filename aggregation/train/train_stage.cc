@@ -69,7 +69,7 @@ FusionTrainOptions FusionOptionsOf(const TrainStageRequest& r) {
   o.init = r.init;
   o.sender_codec_budget = static_cast<int>(r.codec.budget_bytes);
   if (o.init.empty() && r.stage == "joint") o.init = "deploy/models/v2vnet_long3/model.pt";  // the shipped chain
-  if (o.init.empty() && r.stage == "delay") o.init = "deploy/models/box_beta3/model.pt";
+  if (o.init.empty() && r.stage == "delay") o.init = "deploy/models/sparse_aware/model.pt";
   o.checkpoint_every = std::min(r.checkpoint_every, 50);
   return o;
 }

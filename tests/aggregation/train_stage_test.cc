@@ -50,7 +50,7 @@ TEST(TrainStageTest, FusionStagesStartFromTheShippedChainAndCheckpointOften) {
   EXPECT_EQ(f.rounds, 3);
   EXPECT_EQ(f.steps, FusionTrainOptions{}.steps);
   r.stage = "delay";
-  EXPECT_EQ(FusionOptionsOf(r).init, "deploy/models/box_beta3/model.pt");
+  EXPECT_EQ(FusionOptionsOf(r).init, "deploy/models/sparse_aware/model.pt");
   r.stage = "v2vnet";
   EXPECT_EQ(FusionOptionsOf(r).init, "");
   r.init = "mine.pt";
