@@ -43,6 +43,17 @@ FusionTrainOptions Tiny(const fs::path& dir) {
   return o;
 }
 
+// o's run into `dir` as two runs: stopped after 2 steps, then resumed to the end.
+void TrainInTwoRuns(const sim::SimConfig& c, FusionTrainOptions o, const fs::path& dir) {
+  o.out_dir = dir.string();
+  o.max_steps_this_run = 2;
+  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  o.max_steps_this_run = 0;
+  o.resume = true;
+  const auto r = TrainFusion(c, perception::BevGrid(), o);
+  ASSERT_TRUE(r.ok()) << r.status();
+}
+
 // A model file's parameters by name (empty, and a test failure, if it does not load).
 template <typename Model>
 std::map<std::string, torch::Tensor> ParamsOf(const StatusOr<Model>& m) {
@@ -125,12 +136,7 @@ TEST(FusionTrainTest, LidarStageFineTunesTheSingleVehicleNetworkOnMergedSweeps) 
   auto r = TrainFusion(c, perception::BevGrid(), o);
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_GT(r->mean_senders, 0.0) << "some examples merge senders";
-  o.out_dir = split.string();
-  o.max_steps_this_run = 2;
-  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
-  o.max_steps_this_run = 0;
-  o.resume = true;
-  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  TrainInTwoRuns(c, o, split);
   const auto before = SingleParams(o.backbone_weights), a = SingleParams((straight / "model.pt").string()),
              b = SingleParams((split / "model.pt").string());
   ASSERT_FALSE(a.empty());
@@ -194,12 +200,7 @@ TEST(FusionTrainTest, SendersThroughTheCodecAreWhatTheAggregationFuses) {
   auto straight = TrainFusion(c, perception::BevGrid(), o);
   ASSERT_TRUE(straight.ok()) << straight.status();
   ASSERT_GT(straight->mean_senders, 0);
-  o.out_dir = split.string();
-  o.max_steps_this_run = 2;
-  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
-  o.max_steps_this_run = 0;
-  o.resume = true;
-  ASSERT_TRUE(TrainFusion(c, perception::BevGrid(), o).ok());
+  TrainInTwoRuns(c, o, split);
   const auto a = Params((raw / "model.pt").string()), n = Params((none / "model.pt").string()),
              b = Params((coded / "model.pt").string()), r = Params((split / "model.pt").string());
   ASSERT_FALSE(a.empty());
