@@ -3,13 +3,16 @@
 #include <time.h>
 
 #include <cmath>
+#include <filesystem>
 #include <cstring>
 #include <optional>
 
 #include "aggregation/fused_pnp.h"
+#include "core/model_paths.h"
 #include "compression/draco_lidar_codec.h"
 #include "compression/feature_codec.h"
 #include "compression/learned/learned_codec.h"
+#include "perception/int8_head.h"
 #include "perception/targets.h"
 #include "runtime/pose6.h"
 
@@ -125,6 +128,8 @@ struct MethodModels::Impl {
   FusedPnp fused{nullptr};
   perception::PnpNet v2vnet_single{nullptr};  // the frozen backbone of a V2VNet without its own
   Precision precision = Precision::kFloat32;
+  // The output networks' int8 blocks (--precision int8 only), applied by SetPrecision(kInt8).
+  std::shared_ptr<const perception::Int8Blocks> single_int8, lidar_int8, fused_int8;
   std::unique_ptr<compression::LearnedCodec> codec;
   // Torch-free and model-free: every feature receiver can decode it. (Raw float32 z is the
   // bare tensor on the wire: copied, no codec.)
@@ -177,6 +182,23 @@ StatusOr<std::shared_ptr<MethodModels>> MethodModels::Load(const MethodOptions& 
   m.single->eval();
   m.lidar->eval();
   V2V_ASSIGN_OR_RETURN(const Precision precision, ResolvePrecision(o.precision));
+  if (precision == Precision::kInt8) {
+    // Each method's own output network needs its calibration (a clear error, not a silent
+    // float head); the others use theirs where one lies beside their weights.
+    auto load = [](perception::OutputNetwork& head, const std::string& weights, bool required,
+                   std::shared_ptr<const perception::Int8Blocks>& out) -> Status {
+      const std::string path = ResolveModelPath(weights);
+      const std::string calibration = perception::Int8CalibrationPath(path);
+      if (!required && !std::filesystem::exists(calibration)) return Status::Ok();
+      V2V_ASSIGN_OR_RETURN(const perception::Int8Calibration c, perception::LoadInt8Calibration(calibration, path));
+      V2V_ASSIGN_OR_RETURN(out, perception::Int8Blocks::Make(*head, c));
+      return Status::Ok();
+    };
+    const bool single_used = uses(Method::kNoFusion) || uses(Method::kOutput) || (uses(Method::kLidar) && o.lidar_weights.empty());
+    V2V_RETURN_IF_ERROR(load(m.single->head, o.backbone_weights, single_used, m.single_int8));
+    if (lidar_receiver && !o.lidar_weights.empty()) V2V_RETURN_IF_ERROR(load(m.lidar->head, o.lidar_weights, true, m.lidar_int8));
+    if (m.fused) V2V_RETURN_IF_ERROR(load(m.fused->head, o.fusion_weights, true, m.fused_int8));
+  }
   models->SetPrecision(precision);
   return models;
 }
@@ -188,14 +210,37 @@ Precision MethodModels::precision() const { return impl_->precision; }
 void MethodModels::SetPrecision(Precision p) {
   Impl& m = *impl_;
   m.precision = p;
-  auto set = [p](auto& holder) {
-    if (holder) perception::SetConvPrecision(*holder, p);
+  const Precision dense = FloatPart(p);
+  auto set = [dense](auto& holder) {
+    if (holder) perception::SetConvPrecision(*holder, dense);
   };
   set(m.single);
   set(m.lidar);
   set(m.fused);
   set(m.v2vnet_single);
-  if (m.codec) m.codec->SetSynthesisPrecision(p);
+  if (m.codec) m.codec->SetSynthesisPrecision(dense);
+  const bool int8 = p == Precision::kInt8;
+  m.single->head->int8 = int8 ? m.single_int8 : nullptr;
+  if (m.lidar.get() != m.single.get()) m.lidar->head->int8 = int8 ? m.lidar_int8 : nullptr;
+  if (m.fused) m.fused->head->int8 = int8 ? m.fused_int8 : nullptr;
+}
+
+void MethodModels::ObserveHeads(const std::shared_ptr<perception::Int8Observer>& observer, Method method) {
+  Impl& m = *impl_;
+  m.single->head->observer = nullptr;
+  m.lidar->head->observer = nullptr;
+  if (m.fused) m.fused->head->observer = nullptr;
+  if (!observer) return;
+  if (UsesV2VNet(method) && m.fused) m.fused->head->observer = observer;
+  else if (method == Method::kLidar) m.lidar->head->observer = observer;
+  else m.single->head->observer = observer;
+}
+
+std::string MethodModels::HeadWeights(Method method) const {
+  const MethodOptions& o = impl_->o;
+  if (UsesV2VNet(method)) return o.fusion_weights;
+  if (method == Method::kLidar && !o.lidar_weights.empty()) return o.lidar_weights;
+  return o.backbone_weights;
 }
 const perception::BevGrid& MethodModels::grid() const { return impl_->grid; }
 

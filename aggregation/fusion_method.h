@@ -34,6 +34,10 @@
 #include "perception/metrics.h"
 #include "runtime/node/sweep_processor.h"
 
+namespace v2v::perception {
+class Int8Observer;  // perception/int8_head.h
+}  // namespace v2v::perception
+
 namespace v2v::aggregation {
 
 // Thread CPU milliseconds per stage of a vehicle's sweeps (cumulative). kSense is the
@@ -74,7 +78,13 @@ class MethodModels {
   // The dense convs' inference precision (MethodOptions::precision, resolved at Load);
   // benchmarks switch it to time both paths in one process.
   Precision precision() const;
+  // kInt8 needs Load at --precision int8 (it loads the calibrations); otherwise the heads stay float.
   void SetPrecision(Precision p);
+  // Calibration (`v2v eval --calibrate-int8`): the output network `method`'s receiver runs
+  // records its activation ranges into `observer` (null: none does).
+  void ObserveHeads(const std::shared_ptr<perception::Int8Observer>& observer, Method method);
+  // The weights file holding that output network.
+  std::string HeadWeights(Method method) const;
 
   struct Impl;
   Impl& impl() { return *impl_; }

@@ -25,9 +25,10 @@ std::vector<Setting> MethodSettings(MethodOptions& o) {
           .Range(0.01, 0.99),
       Setting("precision", "--precision",
               "the dense convs in inference (backbone, output networks, the codec's synthesis transform): fp32, bf16 "
-              "(needs AVX512_BF16) or auto (bf16 where the CPU has it)",
+              "(needs AVX512_BF16), int8 (the output networks' blocks at int8 from the calibration beside their weights, "
+              "model.int8.json; the rest as auto) or auto (bf16 where the CPU has it)",
               &o.precision)
-          .OneOf({"auto", "fp32", "bf16"}),
+          .OneOf({"auto", "fp32", "bf16", "int8"}),
       Setting("z_channels", nullptr, "channels of z (the shipped networks': 64)", &o.z_channels).Range(1, 1024),
   };
 }

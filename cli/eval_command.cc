@@ -78,7 +78,7 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& g) {
   AddSplitOption(cmd, a->nofusion.split);
   cmd->add_option("--weights", a->nofusion.weights, "No Fusion: model.pt")->capture_default_str();
   a->fusion.snippets = a->nofusion.snippets;  // every method's frames: No Fusion's defaults
-  AddSettingOptions(cmd, OnlySettings(aggregation::FusionEvalSettings(a->fusion), {"snippets", "frame_stride", "threads"}));
+  AddSettingOptions(cmd, OnlySettings(aggregation::FusionEvalSettings(a->fusion), {"snippets", "frame_stride", "threads", "calibrate_int8"}));
   cmd->add_option("--out", a->out.json, "write metrics JSON here");
   cmd->add_option("--plot", a->out.plot, "write PR curves (PNG) here");
   cmd->add_option("--dump-scoring", a->out.dump_dir, "write the scored frames here: gt.json and METHOD_det.json in v2v score's format "

@@ -17,14 +17,21 @@
 
 namespace v2v {
 
-enum class Precision { kFloat32, kBFloat16 };
+// int8: the output networks' blocks at int8 with activation ranges calibrated on val
+// (perception/int8_head.h; a network without a calibration file stays float), every other
+// dense conv at FloatPart(kInt8).
+enum class Precision { kFloat32, kBFloat16, kInt8 };
 
-// "fp32" / "bf16".
+// "fp32" / "bf16" / "int8".
 const char* PrecisionName(Precision p);
+// What the convs that are not int8 run at: p itself, or for int8 bf16 where the CPU has it
+// natively, else fp32.
+Precision FloatPart(Precision p);
 // Whether this CPU multiplies bfloat16 natively (AVX512_BF16).
 bool CpuHasNativeBf16();
-// "fp32", "bf16" or "auto" (bf16 where CpuHasNativeBf16, else fp32). bf16 on a CPU without
-// native bfloat16 is an error: it would be slower than fp32, the opposite of why one asks.
+// "fp32", "bf16", "int8" or "auto" (bf16 where CpuHasNativeBf16, else fp32). bf16 on a CPU
+// without native bfloat16 is an error: it would be slower than fp32, the opposite of why one
+// asks.
 StatusOr<Precision> ResolvePrecision(const std::string& name);
 
 }  // namespace v2v

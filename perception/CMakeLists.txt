@@ -8,8 +8,8 @@ target_link_libraries(v2v_metrics_plot PUBLIC v2v_metrics PRIVATE PkgConfig::CAI
 v2v_target_warnings(v2v_metrics_plot)
 
 # The network (libtorch). Only this library and its users compile torch headers.
-add_library(v2v_pnp_net STATIC pnp_net.cc sparse_conv.cc)
-target_link_libraries(v2v_pnp_net PUBLIC v2v_metrics ${TORCH_LIBRARIES})
+add_library(v2v_pnp_net STATIC pnp_net.cc sparse_conv.cc int8_head.cc)
+target_link_libraries(v2v_pnp_net PUBLIC v2v_metrics ${TORCH_LIBRARIES} PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(v2v_pnp_net SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 v2v_target_warnings(v2v_pnp_net)
 

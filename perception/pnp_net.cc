@@ -85,8 +85,29 @@ OutputNetworkImpl::OutputNetworkImpl(const NetConfig& c) {
   torch::NoGradGuard g;
   det->bias[0].fill_(-4.6);
 }
+namespace {
+
+// The blocks' forward (InceptionBlockImpl::forward, float32), recording every activation.
+torch::Tensor ObservedBlocks(const nn::Sequential& blocks, Int8Observer& observer, const torch::Tensor& z) {
+  torch::Tensor x = z;
+  for (size_t i = 0; i < blocks->size(); ++i) {
+    auto& b = *blocks->ptr(i)->as<InceptionBlockImpl>();
+    const std::array<torch::Tensor, 3> branches{b.b1->forward(x), b.b3->forward(x), b.b5->forward(x)};
+    const torch::Tensor p = tensor::OneDnnConv(*b.project, torch::cat({branches[0], branches[1], branches[2]}, 1));
+    const torch::Tensor out = torch::relu(x + p);
+    observer.Record(i, x, branches, p, out);
+    x = out;
+  }
+  return x;
+}
+
+}  // namespace
+
 HeadOutput OutputNetworkImpl::forward(const torch::Tensor& z) {
-  const torch::Tensor f = blocks->forward(z);
+  const bool inference = !is_training() && !torch::GradMode::is_enabled();
+  const torch::Tensor f = inference && int8       ? int8->Forward(z)
+                          : inference && observer ? ObservedBlocks(blocks, *observer, z)
+                                                  : blocks->forward(z);
   const torch::Tensor d = tensor::OneDnnConv(*det, f);
   return {d.narrow(1, 0, 1), d.narrow(1, 1, kBoxValues), tensor::OneDnnConv(*fcst, f)};
 }

@@ -15,6 +15,7 @@
 
 #include "core/inference_precision.h"
 #include "core/status.h"
+#include "perception/int8_head.h"
 #include "perception/targets.h"
 #include "tensor/onednn_conv.h"
 
@@ -68,6 +69,10 @@ struct OutputNetworkImpl : torch::nn::Module {
   HeadOutput forward(const torch::Tensor& z);
   torch::nn::Sequential blocks{nullptr};
   torch::nn::Conv2d det{nullptr}, fcst{nullptr};
+  // Inference only (eval mode, no autograd): the blocks at int8 when set (int8_head.h).
+  std::shared_ptr<const Int8Blocks> int8;
+  // When set, the float32 blocks record their activation ranges into it (calibration).
+  std::shared_ptr<Int8Observer> observer;
 };
 TORCH_MODULE(OutputNetwork);
 

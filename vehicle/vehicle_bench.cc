@@ -92,7 +92,10 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
     std::vector<double> stage_ms[kStages], total_cpu, total_wall;
   };
   const Precision chosen = models->precision();
-  const bool compare = chosen != Precision::kFloat32;
+  V2V_ASSIGN_OR_RETURN(const Precision baseline, ResolvePrecision(o.baseline));
+  if (baseline == Precision::kInt8) return InvalidArgumentError("--baseline must be fp32 or bf16");
+  const bool compare = chosen != baseline;
+  r.baseline = PrecisionName(baseline);
   Timings main_t, base_t;
   std::vector<double> sense;
   r.precision = PrecisionName(chosen);
@@ -171,9 +174,9 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
       const bool count = rep >= 0;
       // More sweeps than the snippet has frames after `first` repeat its last frame.
       V2V_RETURN_IF_ERROR(prepare(std::min(first + std::max(rep, 0), scene.NumFrames() - 1)));
-      if (compare && rep % 2 == 0) V2V_RETURN_IF_ERROR(timed_sweep(Precision::kFloat32, &base_t, count));
+      if (compare && rep % 2 == 0) V2V_RETURN_IF_ERROR(timed_sweep(baseline, &base_t, count));
       V2V_RETURN_IF_ERROR(timed_sweep(chosen, &main_t, count));
-      if (compare && rep % 2 != 0) V2V_RETURN_IF_ERROR(timed_sweep(Precision::kFloat32, &base_t, count));
+      if (compare && rep % 2 != 0) V2V_RETURN_IF_ERROR(timed_sweep(baseline, &base_t, count));
       warmed = true;
     }
     ++r.frames;
@@ -205,6 +208,9 @@ std::vector<Setting> VehicleBenchSettings(VehicleBenchOptions& o) {
               &o.idle_ms)
           .Range(0, 10000),
       Setting("pin", "!--no-pin", "do not bind the process to one CPU (threads may spread over the host)", &o.pin),
+      Setting("baseline", "--baseline", "the precision timed beside --precision in the same run, sweep for sweep (the ratio's base)",
+              &o.baseline)
+          .OneOf({"fp32", "bf16"}),
   };
   return JoinSettings(std::move(s), aggregation::MethodSettings(o));
 }
@@ -219,8 +225,11 @@ BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOp
                 r.mean_senders);
   t += b;
   if (compare) {
-    t += "(fp32: the float32 path on the same frames, timed in the same run, sweep for sweep)\n";
-    t += "| stage | p50 ms | p95 ms | mean ms | fp32 p50 ms | fp32 / this |\n|---|---|---|---|---|---|\n";
+    const char* base = r.baseline.c_str();
+    std::snprintf(b, sizeof b, "(%s: the %s path on the same frames, timed in the same run, sweep for sweep)\n", base, base);
+    t += b;
+    std::snprintf(b, sizeof b, "| stage | p50 ms | p95 ms | mean ms | %s p50 ms | %s / this |\n|---|---|---|---|---|---|\n", base, base);
+    t += b;
   } else {
     t += "| stage | p50 ms | p95 ms | mean ms |\n|---|---|---|---|\n";
   }
@@ -258,7 +267,7 @@ BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOp
       {"mean_points_per_sweep", r.mean_points_per_sweep}, {"mean_detections", r.mean_detections}, {"precision", r.precision},
       {"weights", {{"backbone", o.backbone_weights}, {"fusion", o.fusion_weights}, {"codec", o.codec_weights}}}};
   if (compare)
-    j["fp32_same_run"] = {{"total_ms_p50", r.fp32_total_cpu.p50},
+    j[r.baseline + "_same_run"] = {{"total_ms_p50", r.fp32_total_cpu.p50},
                           {"total_ms_p95", r.fp32_total_cpu.p95},
                           {"total_ms_mean", r.fp32_total_cpu.mean},
                           {"stages", fp32_stages},

@@ -27,6 +27,7 @@ struct VehicleBenchOptions : aggregation::MethodOptions {
   int senders = 6;    // messages the receiver's window hands over (fewer where a frame has fewer SDVs in range)
   bool pin = true;    // bind the process to the CPU it starts on: "one core" for every thread torch may start
   int idle_ms = 0;    // sleep between timed sweeps, as a node idles until its next sweep (caches and clocks go cold)
+  std::string baseline = "fp32";  // the precision timed beside `precision` in the same run (fp32 or bf16)
 };
 
 // Every setting but the method (core/setting.h): the CLI's flags and the report's "options".
@@ -51,8 +52,9 @@ struct VehicleBenchResult {
   double mean_points_per_sweep = 0;  // of its own LiDAR sweep
   double mean_detections = 0;      // it publishes
   std::string precision;           // of the dense convs (MethodOptions::precision, resolved)
-  // Where `precision` is not fp32: the fp32 path's stages and total, timed in the same run on
-  // the same frames, sweep for sweep (empty / zero otherwise).
+  // Where `precision` is not the baseline's: the baseline path's stages and total, timed in
+  // the same run on the same frames, sweep for sweep (empty / zero otherwise).
+  std::string baseline;  // its precision, e.g. "fp32"
   std::vector<StageQuantiles> fp32_stages;
   StageQuantiles fp32_total_cpu;
 };

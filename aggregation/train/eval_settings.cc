@@ -26,6 +26,10 @@ std::vector<Setting> FusionEvalSettings(FusionEvalOptions& o) {
       Setting("frame_stride", "--frame-stride", "frames between evaluated samples", &o.frame_stride).Range(1, 1e6),
       Setting("seed", nullptr, "the scenario's random draws (SDVs, delays, noise)", &o.seed),
       Setting("threads", "--threads", "threads", &o.threads).Range(1, 64),
+      Setting("calibrate_int8", "--calibrate-int8",
+              "measure the activation ranges of the one --method's output network on these frames (float32; choose val) "
+              "and write them here for --precision int8: beside its weights, e.g. deploy/models/delay/model.int8.json",
+              &o.calibrate_int8),
   };
   return JoinSettings(JoinSettings(std::move(s), FusionScenarioSettings(o)), MethodSettings(o));
 }

@@ -13,6 +13,8 @@
 #include "aggregation/train/eval_settings.h"
 #include "aggregation/train/fusion_example.h"
 #include "compression/codec_bench.h"
+#include "perception/int8_head.h"
+#include "core/model_paths.h"
 #include "core/stats.h"
 #include "core/setting_json.h"
 #include "runtime/pose6.h"
@@ -61,7 +63,14 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
     methods.push_back(x);
   }
   at::set_num_threads(o.threads);
+  if (!o.calibrate_int8.empty() && (methods.size() != 1 || o.precision != "fp32"))
+    return InvalidArgumentError("--calibrate-int8 measures one method's output network: one --method, --precision fp32");
   V2V_ASSIGN_OR_RETURN(const std::shared_ptr<MethodModels> models, MethodModels::Load(o, g, methods));
+  std::shared_ptr<perception::Int8Observer> observer;
+  if (!o.calibrate_int8.empty()) {
+    observer = std::make_shared<perception::Int8Observer>();
+    models->ObserveHeads(observer, methods[0]);
+  }
 
   FusionEvalResult r;
   r.v2vnet_graph = models->V2VNetGraph();
@@ -188,6 +197,18 @@ StatusOr<FusionEvalResult> EvaluateFusion(const sim::SimConfig& c, const percept
     bo.resamples = o.bootstrap_resamples;
     V2V_ASSIGN_OR_RETURN(r.paired_differences, perception::PairedBootstrap(frames, pairs, bo));
     V2V_ASSIGN_OR_RETURN(r.paired_differences_moving, perception::PairedBootstrap(moving, pairs, bo));
+  }
+  if (observer) {
+    models->ObserveHeads(nullptr, methods[0]);
+    perception::Int8Calibration cal = observer->Ranges();
+    if (cal.blocks.empty()) return FailedPreconditionError("--calibrate-int8: the output network never ran on these frames");
+    cal.weights = models->HeadWeights(methods[0]);
+    V2V_ASSIGN_OR_RETURN(cal.weights_crc32c, perception::FileCrc32c(ResolveModelPath(cal.weights)));
+    cal.measured_with = "v2v eval --method " + o.methods[0] + " --split " + sim::SplitName(o.split) + " --snippets " +
+                        std::to_string(o.snippets) + " --frame-stride " + std::to_string(o.frame_stride) +
+                        (o.codec_budget_bytes > 0 ? " --codec-budget " + std::to_string(o.codec_budget_bytes) : "") +
+                        " --calibrate-int8 " + o.calibrate_int8;
+    V2V_RETURN_IF_ERROR(perception::SaveInt8Calibration(cal, o.calibrate_int8));
   }
   return r;
 }

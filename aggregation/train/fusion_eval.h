@@ -48,6 +48,9 @@ struct FusionEvalOptions : MethodOptions {
   uint64_t seed = 7;
   // Paired bootstrap over frames of each fusion method against each baseline (0: none).
   int bootstrap_resamples = 1000;
+  // Non-empty: the one method's output network records its activation ranges (float32) and
+  // they are written here as an int8 calibration (perception/int8_head.h).
+  std::string calibrate_int8;
 };
 
 inline constexpr std::array<const char*, 4> kPointBuckets{"0", "1-6", "7-20", ">20"};

@@ -178,6 +178,20 @@ TEST(CliTest, BenchVehicleReportsEveryStageAndItsHost) {
   r = V2v("eval --method nofusion --precision bf16 --snippets 1");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("name another method too"), std::string::npos) << r.output;
+  // int8 heads (the shipped V2VNet's calibration lies beside its weights), timed against fp32.
+  r = V2v("bench vehicle --frames 1 --reps 2 --precision int8 --baseline fp32 --out " + (d / "q.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  {
+    std::ifstream qin(d / "q.json");
+    const nlohmann::json q = nlohmann::json::parse(qin);
+    EXPECT_EQ(q["precision"], "int8");
+    EXPECT_GT(q["fp32_same_run"]["stages"]["head"]["p50"].get<double>(), 0);
+  }
+  // A method whose network has no calibration is a clear error at int8, before any work.
+  r = V2v("bench vehicle --method output --precision int8 --out " + (d / "o.json").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("no int8 calibration"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "o.json"));
   r = V2v("bench vehicle --method mixed --out " + (d / "m.json").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("time one method, not mixed"), std::string::npos) << r.output;

@@ -18,3 +18,5 @@ target_link_libraries(training_loop_test PRIVATE v2v_train nlohmann_json::nlohma
 
 v2v_add_gtest(inference_precision_test inference_precision_test.cc)
 target_link_libraries(inference_precision_test PRIVATE v2v_pnp_net)
+v2v_add_gtest(int8_head_test int8_head_test.cc)
+target_link_libraries(int8_head_test PRIVATE v2v_pnp_net)

@@ -16,10 +16,16 @@ TEST(InferencePrecisionTest, ResolvesEveryName) {
   EXPECT_EQ(*ResolvePrecision("auto"), CpuHasNativeBf16() ? Precision::kBFloat16 : Precision::kFloat32);
   const StatusOr<Precision> bf16 = ResolvePrecision("bf16");
   EXPECT_EQ(bf16.ok(), CpuHasNativeBf16());
-  if (!bf16.ok()) EXPECT_NE(bf16.status().message().find("AVX512_BF16"), std::string::npos);
+  if (!bf16.ok()) {
+    EXPECT_NE(bf16.status().message().find("AVX512_BF16"), std::string::npos);
+  }
+  EXPECT_EQ(*ResolvePrecision("int8"), Precision::kInt8);
+  EXPECT_STREQ(PrecisionName(Precision::kInt8), "int8");
+  EXPECT_EQ(FloatPart(Precision::kInt8), CpuHasNativeBf16() ? Precision::kBFloat16 : Precision::kFloat32);
+  EXPECT_EQ(FloatPart(Precision::kFloat32), Precision::kFloat32);
   const StatusOr<Precision> bad = ResolvePrecision("fp16");
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("fp32, bf16 or auto"), std::string::npos);
+  EXPECT_NE(bad.status().message().find("fp32, bf16, int8 or auto"), std::string::npos);
   EXPECT_STREQ(PrecisionName(Precision::kBFloat16), "bf16");
   EXPECT_STREQ(PrecisionName(Precision::kFloat32), "fp32");
 }
