@@ -520,8 +520,9 @@ StatusOr<std::vector<ScoredDetection>> Receiver::Fuse(Perception& self_in, const
         continue;
       }
       // Only the sender cells V2VNet will read are synthesised (star topology).
-      if (auto z = r.DecodeFeatures(*f, self.Z(Backbone::kV2VNet).sizes(), m.fused->v2vnet->SenderCellsRead(T_k_i)))
-        features.push_back({*z, dt_s, T_k_i});
+      std::shared_ptr<const WarpSampling> sampling;
+      if (auto z = r.DecodeFeatures(*f, self.Z(Backbone::kV2VNet).sizes(), m.fused->v2vnet->SenderCellsRead(T_k_i, &sampling)))
+        features.push_back({*z, dt_s, T_k_i, std::move(sampling)});
     } else if (const auto* l = std::get_if<runtime::LidarFrame>(in.message)) {
       if (r.Hear(in.sender, *l)) {
         lidar.push_back(r.SweepsOf(in.sender, l->header.sweep_start_ns));

@@ -135,8 +135,17 @@ DelayCompensationImpl::DelayCompensationImpl(int channels) {
 }
 
 torch::Tensor DelayCompensationImpl::forward(const torch::Tensor& z, double dt_s) {
-  const torch::Tensor plane = torch::full({z.size(0), 1, z.size(2), z.size(3)}, dt_s / 0.1, z.options());
-  const torch::Tensor x = torch::relu(Conv(*mix_in, torch::cat({z, plane}, 1)));
+  torch::Tensor x;
+  if (!is_training() && !torch::GradMode::is_enabled()) {
+    // Inference: the Δt plane is constant, so its column of mix_in (a 1 x 1 conv, no
+    // padding) is a bias — no plane to fill and no concatenation to copy, seven times a sweep.
+    const int64_t c = z.size(1);
+    const torch::Tensor bias = mix_in->bias + mix_in->weight.narrow(1, c, 1).flatten() * (dt_s / 0.1);
+    x = torch::relu(tensor::OneDnnConv1x1(z, mix_in->weight.narrow(1, 0, c), bias));
+  } else {
+    const torch::Tensor plane = torch::full({z.size(0), 1, z.size(2), z.size(3)}, dt_s / 0.1, z.options());
+    x = torch::relu(Conv(*mix_in, torch::cat({z, plane}, 1)));
+  }
   return z + Conv(*mix_out, torch::relu(Conv(*depthwise, x)));
 }
 
@@ -211,10 +220,12 @@ V2VNetImpl::V2VNetImpl(const V2VNetConfig& c, const perception::BevGrid& g) : co
 
 }
 
-std::optional<SenderCells> V2VNetImpl::SenderCellsRead(const Se2& T_k_i) const {
+std::optional<SenderCells> V2VNetImpl::SenderCellsRead(const Se2& T_k_i, std::shared_ptr<const WarpSampling>* sampling) const {
   if (config.full_graph || !crop_to_overlap) return std::nullopt;
   if (!std::isfinite(T_k_i.x()) || !std::isfinite(T_k_i.y()) || !std::isfinite(T_k_i.heading())) return std::nullopt;
-  const WarpSampling ws = SamplingFor(T_k_i, grid, torch::TensorOptions().dtype(torch::kFloat32));
+  auto shared = std::make_shared<const WarpSampling>(SamplingFor(T_k_i, grid, torch::TensorOptions().dtype(torch::kFloat32)));
+  const WarpSampling& ws = *shared;
+  if (sampling) *sampling = shared;
   if (ws.mask.sum().item<double>() == 0.0) return std::nullopt;
   const Box b = StarCropsFor(ws, true).with_halo;
   return SenderCells{b.r0, b.rows, b.c0, b.cols};
@@ -291,7 +302,7 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
       reject(SenderRejection::kBadDelay);
       continue;
     }
-    const WarpSampling ws = SamplingFor(s.T_k_i, grid, s.z.options());
+    const WarpSampling ws = s.sampling && s.z.scalar_type() == torch::kFloat32 ? *s.sampling : SamplingFor(s.T_k_i, grid, s.z.options());
     if (ws.mask.sum().item<double>() == 0.0) {
       reject(SenderRejection::kNoOverlap);
       continue;

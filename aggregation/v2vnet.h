@@ -31,6 +31,7 @@
 
 #include <torch/torch.h>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -89,10 +90,15 @@ struct ConvGruImpl : torch::nn::Module {
 TORCH_MODULE(ConvGru);
 
 // One received (already decoded) feature map.
+struct WarpSampling;  // bev_warp.h
+
 struct SenderInput {
   torch::Tensor z;   // 1 x C x OutRows x OutCols
   double dt_s = 0;   // receiver sweep start - sender sweep start
   Se2 T_k_i;         // sender frame in the receiver's frame
+  // SamplingFor(T_k_i) at float32 when the caller has it already (SenderCellsRead's), so
+  // forward does not compute it again; null: forward computes it.
+  std::shared_ptr<const WarpSampling> sampling;
 };
 
 // Why a sender was left out (counted, never fused).
@@ -118,7 +124,8 @@ struct V2VNetImpl : torch::nn::Module {
   // with crop_to_overlap: what the receiver's overlap samples, + the delay compensation's
   // halo), so a receiver may decode just those. nullopt: all of them (full graph, no crop) —
   // or none matter (a pose that is not finite or overlaps nothing, which forward rejects).
-  std::optional<SenderCells> SenderCellsRead(const Se2& T_k_i) const;
+  // `sampling`, when given, receives the warp it computed for T_k_i (for SenderInput::sampling).
+  std::optional<SenderCells> SenderCellsRead(const Se2& T_k_i, std::shared_ptr<const WarpSampling>* sampling = nullptr) const;
   // z_self: 1 x C x OutRows x OutCols. Returns the updated z_k (same shape).
   torch::Tensor forward(const torch::Tensor& z_self, const std::vector<SenderInput>& senders,
                         AggregationStats* stats = nullptr);

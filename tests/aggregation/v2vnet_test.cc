@@ -157,8 +157,11 @@ TEST(V2VNetTest, OnlyTheSenderCellsReadMatter) {
   std::vector<SenderInput> windowed = senders;
   int64_t cells_read = 0, cells = 0;
   for (size_t i = 0; i < senders.size(); ++i) {
-    const std::optional<SenderCells> w = net->SenderCellsRead(senders[i].T_k_i);
+    std::shared_ptr<const WarpSampling> sampling;
+    const std::optional<SenderCells> w = net->SenderCellsRead(senders[i].T_k_i, &sampling);
     ASSERT_TRUE(w.has_value()) << i;
+    ASSERT_NE(sampling, nullptr) << i;
+    windowed[i].sampling = sampling;  // the receiver hands forward the warp it computed
     ASSERT_TRUE(w->r0 >= 0 && w->rows > 0 && w->r0 + w->rows <= z.size(2) && w->c0 >= 0 && w->cols > 0 && w->c0 + w->cols <= z.size(3));
     torch::Tensor noisy = RandomZ(20 + static_cast<int64_t>(i)) * 5;
     noisy.narrow(2, w->r0, w->rows).narrow(3, w->c0, w->cols).copy_(senders[i].z.narrow(2, w->r0, w->rows).narrow(3, w->c0, w->cols));
@@ -168,7 +171,7 @@ TEST(V2VNetTest, OnlyTheSenderCellsReadMatter) {
   }
   EXPECT_LT(cells_read, cells) << "the windows must leave some cells out for this test to mean anything";
   const torch::Tensor whole = net->forward(z, senders);
-  EXPECT_TRUE(torch::equal(whole, net->forward(z, windowed)));
+  EXPECT_TRUE(torch::equal(whole, net->forward(z, windowed)));  // windows and handed-over warps change nothing
   EXPECT_GT(MaxDiff(whole, net->forward(z, {})), 1e-3);  // the senders matter at all
   EXPECT_FALSE(net->SenderCellsRead(Se2(500, 0, 0.3)).has_value()) << "no overlap";
   EXPECT_FALSE(net->SenderCellsRead(Se2(std::nan(""), 0, 0)).has_value());
@@ -244,6 +247,25 @@ TEST(V2VNetTest, DelayEntersTheCompensation) {
   // Untrained, the compensation is the identity (its last layer starts at zero).
   DelayCompensation fresh(64);
   EXPECT_EQ(MaxDiff(fresh->forward(zs, 0.08), zs), 0.0);
+}
+
+// In inference the Δt plane is folded into mix_in's bias: the same function as the
+// concatenated plane that training differentiates through, up to float rounding.
+TEST(V2VNetTest, DelayCompensationFoldsItsDtPlaneInInference) {
+  DelayCompensation d(64);
+  {
+    torch::NoGradGuard ng;
+    for (auto& p : d->parameters()) p.copy_(torch::randn_like(p) * 0.2);
+  }
+  d->eval();
+  const torch::Tensor zs = RandomZ(2);
+  for (double dt : {0.0, 0.04, 0.1}) {
+    const torch::Tensor with_grad = d->forward(zs, dt).detach();  // autograd on: the plane path
+    torch::NoGradGuard ng;
+    const torch::Tensor folded = d->forward(zs, dt);
+    EXPECT_LT(MaxDiff(folded, with_grad), 1e-4) << dt;
+    EXPECT_GT(MaxDiff(folded, zs), 1e-3) << dt;  // it did compensate
+  }
 }
 
 TEST(V2VNetTest, FusedModelRoundTripsWithItsConfig) {

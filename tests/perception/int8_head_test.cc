@@ -71,7 +71,9 @@ TEST(Int8HeadTest, ObservingChangesNothingAndRecordsEveryBlock) {
   for (size_t i = 0; i < c.blocks.size(); ++i) {
     EXPECT_EQ(c.blocks[i].branches.lo, 0.0f);  // after ReLU
     EXPECT_GT(c.blocks[i].out.hi, 0.0f);
-    if (i > 0) EXPECT_EQ(c.blocks[i].in.hi, c.blocks[i - 1].out.hi);  // a block's input is the one before's output
+    if (i > 0) {
+      EXPECT_EQ(c.blocks[i].in.hi, c.blocks[i - 1].out.hi);  // a block's input is the one before's output
+    }
   }
 }
 
