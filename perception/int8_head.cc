@@ -139,23 +139,25 @@ StatusOr<Int8Calibration> LoadInt8Calibration(const std::string& path, const std
   std::ifstream f(path);
   if (!f) return NotFoundError("no int8 calibration " + path + " (measure it: v2v eval --method M --split val --calibrate-int8 " + path + ")");
   const nlohmann::json j = nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded() || !j.is_object() || j.value("format", "") != kFormat || !j.contains("blocks") || !j["blocks"].is_array() ||
+  if (j.is_discarded() || !j.is_object() || !j.contains("format") || j["format"] != kFormat || !j.contains("blocks") || !j["blocks"].is_array() ||
       !j.contains("weights_crc32c") || !j["weights_crc32c"].is_number_unsigned())
     return InvalidArgumentError("int8 calibration " + path + " is not a \"" + kFormat + "\" file");
+  auto text = [&j](const char* key) { return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string(); };
   Int8Calibration c;
-  c.weights = j.value("weights", "");
+  c.weights = text("weights");
   c.weights_crc32c = j["weights_crc32c"].get<uint32_t>();
-  c.frames = j.value("frames", int64_t{0});
-  c.measured_with = j.value("measured_with", "");
+  c.frames = j.contains("frames") && j["frames"].is_number_integer() ? j["frames"].get<int64_t>() : 0;
+  c.measured_with = text("measured_with");
   for (size_t i = 0; i < j["blocks"].size(); ++i) {
     const nlohmann::json& b = j["blocks"][i];
     const std::string at = "block " + std::to_string(i) + " ";
     if (!b.is_object()) return InvalidArgumentError("int8 calibration " + path + ": " + at + "is not an object");
     Int8Calibration::Block r;
-    V2V_ASSIGN_OR_RETURN(r.in, RangeFrom(b.value("in", nlohmann::json()), at + "in"));
-    V2V_ASSIGN_OR_RETURN(r.branches, RangeFrom(b.value("branches", nlohmann::json()), at + "branches"));
-    V2V_ASSIGN_OR_RETURN(r.project, RangeFrom(b.value("project", nlohmann::json()), at + "project"));
-    V2V_ASSIGN_OR_RETURN(r.out, RangeFrom(b.value("out", nlohmann::json()), at + "out"));
+    auto field = [&b](const char* key) { return b.contains(key) ? b[key] : nlohmann::json(); };
+    V2V_ASSIGN_OR_RETURN(r.in, RangeFrom(field("in"), at + "in"));
+    V2V_ASSIGN_OR_RETURN(r.branches, RangeFrom(field("branches"), at + "branches"));
+    V2V_ASSIGN_OR_RETURN(r.project, RangeFrom(field("project"), at + "project"));
+    V2V_ASSIGN_OR_RETURN(r.out, RangeFrom(field("out"), at + "out"));
     c.blocks.push_back(r);
   }
   V2V_ASSIGN_OR_RETURN(const uint32_t crc, FileCrc32c(weights_path));

@@ -136,7 +136,10 @@ TEST(Int8HeadTest, CalibrationFilesRoundTripAndStaleOrMalformedOnesAreErrors) {
 
   for (const std::string& bad : {std::string("{"), std::string("[]"), std::string("{\"format\": \"v2v int8 calibration 1\"}"),
                                  std::string("{\"format\": \"v2v int8 calibration 1\", \"weights_crc32c\": 1, \"blocks\": "
-                                             "[{\"in\": [1, -1], \"branches\": [0, 1], \"project\": [0, 1], \"out\": [0, 1]}]}")}) {
+                                             "[{\"in\": [1, -1], \"branches\": [0, 1], \"project\": [0, 1], \"out\": [0, 1]}]}"),
+                                 std::string("{\"format\": 3, \"weights_crc32c\": 1, \"blocks\": []}"),
+                                 std::string("{\"format\": \"v2v int8 calibration 1\", \"weights_crc32c\": 1, \"frames\": \"x\", "
+                                             "\"weights\": 7, \"blocks\": [{\"in\": \"wide\"}]}")}) {
     ASSERT_TRUE(WriteFileAtomically(path, bad).ok());
     EXPECT_FALSE(LoadInt8Calibration(path, weights).ok()) << bad;
   }
