@@ -135,6 +135,13 @@ struct MethodModels::Impl {
   // bare tensor on the wire: copied, no codec.)
   std::unique_ptr<compression::FeatureCodec> quant8 = compression::MakeQuantZstdCodec();
 
+  // The output network a receiver of `method` detects with, and the weights file holding it.
+  std::pair<perception::OutputNetwork, std::string> HeadOf(Method method) const {
+    if (UsesV2VNet(method) && fused) return {fused->head, o.fusion_weights};
+    if (method == Method::kLidar && !o.lidar_weights.empty()) return {lidar->head, o.lidar_weights};
+    return {single->head, o.backbone_weights};
+  }
+
   perception::LidarBackbone& BackboneOf(Backbone b) {
     return b == Backbone::kLidar ? lidar->backbone : b == Backbone::kV2VNet ? V2VNetBackbone(fused, v2vnet_single) : single->backbone;
   }
@@ -230,18 +237,10 @@ void MethodModels::ObserveHeads(const std::shared_ptr<perception::Int8Observer>&
   m.single->head->observer = nullptr;
   m.lidar->head->observer = nullptr;
   if (m.fused) m.fused->head->observer = nullptr;
-  if (!observer) return;
-  if (UsesV2VNet(method) && m.fused) m.fused->head->observer = observer;
-  else if (method == Method::kLidar) m.lidar->head->observer = observer;
-  else m.single->head->observer = observer;
+  if (observer) m.HeadOf(method).first->observer = observer;
 }
 
-std::string MethodModels::HeadWeights(Method method) const {
-  const MethodOptions& o = impl_->o;
-  if (UsesV2VNet(method)) return o.fusion_weights;
-  if (method == Method::kLidar && !o.lidar_weights.empty()) return o.lidar_weights;
-  return o.backbone_weights;
-}
+std::string MethodModels::HeadWeights(Method method) const { return impl_->HeadOf(method).second; }
 const perception::BevGrid& MethodModels::grid() const { return impl_->grid; }
 
 std::string MethodModels::V2VNetGraph() const {

@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/crc32c.h"
 #include "perception/pnp_net.h"
+#include "tensor/onednn_conv.h"
 
 namespace v2v::perception {
 namespace {
@@ -205,10 +206,7 @@ StatusOr<std::shared_ptr<const Int8Blocks>> Int8Blocks::Make(const OutputNetwork
   q->in_scale_ = c.blocks[0].in.Scale();
   q->in_zero_point_ = c.blocks[0].in.ZeroPoint();
   auto folded = [](const ConvBnReluImpl& cbr) {
-    const auto& bn = *cbr.bn;
-    const torch::Tensor scale = bn.weight / torch::sqrt(bn.running_var + bn.options.eps());
-    const torch::Tensor w = cbr.conv->weight * scale.view({-1, 1, 1, 1});
-    const torch::Tensor b = bn.bias - bn.running_mean * scale;
+    const auto [w, b] = tensor::FoldedConvBn(*cbr.conv, cbr.bn.get());
     const int64_t dilation = (*cbr.conv->options.dilation())[0];
     return Prepack(w, b, dilation, dilation);  // 3 x 3, padding = dilation (ConvBnReluImpl)
   };

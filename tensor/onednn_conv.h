@@ -36,6 +36,20 @@ inline torch::Tensor OneDnnConv1x1(const torch::Tensor& x, const torch::Tensor& 
                                 {0, 0}, {1, 1}, {1, 1}, 1);
 }
 
+// A conv's weights and bias (zeros without one) with the BatchNorm after it, if any, folded
+// in: the float32 tensors the reduced-precision paths start from (inference; detached).
+inline std::pair<torch::Tensor, torch::Tensor> FoldedConvBn(const torch::nn::Conv2dImpl& c, const torch::nn::BatchNorm2dImpl* bn) {
+  torch::NoGradGuard ng;
+  const int64_t out = c.weight.size(0);
+  torch::Tensor w = c.weight.detach(), b = c.bias.defined() ? c.bias.detach() : torch::zeros({out}, w.options());
+  if (bn) {
+    const torch::Tensor scale = bn->weight.detach() / torch::sqrt(bn->running_var + bn->options.eps());
+    w = w * scale.view({-1, 1, 1, 1});
+    b = (b - bn->running_mean) * scale + bn->bias.detach();
+  }
+  return {w, b};
+}
+
 // A conv (and the BatchNorm after it, folded in) run at bfloat16 for inference
 // (inference_precision.h): weights converted once and rebuilt when a source tensor changes —
 // a load or an optimizer step moves its version counter. The bias is added in float32 after
@@ -81,15 +95,9 @@ class Bf16Conv {
     }
     if (key == key_) return;
     torch::NoGradGuard ng;
-    const int64_t out = c.weight.size(0);
-    torch::Tensor w = c.weight.detach(), b = c.bias.defined() ? c.bias.detach() : torch::zeros({out}, w.options());
-    if (bn) {
-      const torch::Tensor scale = bn->weight.detach() / torch::sqrt(bn->running_var + bn->options.eps());
-      w = w * scale.view({-1, 1, 1, 1});
-      b = (b - bn->running_mean) * scale + bn->bias.detach();
-    }
+    const auto [w, b] = FoldedConvBn(c, bn);
     weight_ = w.to(torch::kBFloat16).contiguous();
-    bias_ = b.to(torch::kFloat32).view({1, out, 1, 1}).contiguous();
+    bias_ = b.to(torch::kFloat32).view({1, c.weight.size(0), 1, 1}).contiguous();
     key_ = key;
   }
 

@@ -187,12 +187,12 @@ StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& c, const percept
   for (int k = 0; k < kStages; ++k)
     if (k != static_cast<int>(Stage::kSense)) {
       r.stages.push_back(Summarise(aggregation::kStageNames[k], main_t.stage_ms[k]));
-      if (compare) r.fp32_stages.push_back(Summarise(aggregation::kStageNames[k], base_t.stage_ms[k]));
+      if (compare) r.baseline_stages.push_back(Summarise(aggregation::kStageNames[k], base_t.stage_ms[k]));
     }
   r.total_cpu = Summarise("total", main_t.total_cpu);
   r.total_wall = Summarise("total_wall", main_t.total_wall);
   r.sense = Summarise("sense", sense);
-  if (compare) r.fp32_total_cpu = Summarise("total", base_t.total_cpu);
+  if (compare) r.baseline_total_cpu = Summarise("total", base_t.total_cpu);
   return r;
 }
 
@@ -219,7 +219,7 @@ BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOp
   auto quantiles = [](const StageQuantiles& q) { return nlohmann::json{{"p50", q.p50}, {"p95", q.p95}, {"mean", q.mean}}; };
   std::string t;
   char b[512];
-  const bool compare = !r.fp32_stages.empty();
+  const bool compare = !r.baseline_stages.empty();
   std::snprintf(b, sizeof b, "%s vehicle on %s%s, dense convs at %s: %d snippets x %d consecutive sweeps, %.1f senders per sweep; thread CPU ms per sweep\n",
                 r.method.c_str(), ToString(r.host).c_str(), r.pinned ? ", pinned to one CPU" : "", r.precision.c_str(), r.frames, o.reps,
                 r.mean_senders);
@@ -233,16 +233,16 @@ BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOp
   } else {
     t += "| stage | p50 ms | p95 ms | mean ms |\n|---|---|---|---|\n";
   }
-  nlohmann::json stages, fp32_stages;
+  nlohmann::json stages, baseline_stages;
   for (size_t i = 0; i < r.stages.size(); ++i) {
     const StageQuantiles& q = r.stages[i];
     std::snprintf(b, sizeof b, "| %s | %.2f | %.2f | %.2f |", q.stage.c_str(), q.p50, q.p95, q.mean);
     t += b;
     if (compare) {
-      const StageQuantiles& f = r.fp32_stages[i];
+      const StageQuantiles& f = r.baseline_stages[i];
       std::snprintf(b, sizeof b, " %.2f | %.2fx |", f.p50, f.p50 / std::max(q.p50, 1e-9));
       t += b;
-      fp32_stages[f.stage] = quantiles(f);
+      baseline_stages[f.stage] = quantiles(f);
     }
     t += "\n";
     stages[q.stage] = quantiles(q);
@@ -250,7 +250,7 @@ BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOp
   std::snprintf(b, sizeof b, "| **vehicle total (CPU)** | **%.1f** | **%.1f** | %.1f |", r.total_cpu.p50, r.total_cpu.p95, r.total_cpu.mean);
   t += b;
   if (compare) {
-    std::snprintf(b, sizeof b, " **%.1f** | **%.2fx** |", r.fp32_total_cpu.p50, r.fp32_total_cpu.p50 / std::max(r.total_cpu.p50, 1e-9));
+    std::snprintf(b, sizeof b, " **%.1f** | **%.2fx** |", r.baseline_total_cpu.p50, r.baseline_total_cpu.p50 / std::max(r.total_cpu.p50, 1e-9));
     t += b;
   }
   std::snprintf(b, sizeof b, "\n| vehicle total (wall) | %.1f | %.1f | %.1f |\n"
@@ -267,11 +267,11 @@ BenchReport ReportVehicleBench(const VehicleBenchResult& r, const VehicleBenchOp
       {"mean_points_per_sweep", r.mean_points_per_sweep}, {"mean_detections", r.mean_detections}, {"precision", r.precision},
       {"weights", {{"backbone", o.backbone_weights}, {"fusion", o.fusion_weights}, {"codec", o.codec_weights}}}};
   if (compare)
-    j[r.baseline + "_same_run"] = {{"total_ms_p50", r.fp32_total_cpu.p50},
-                          {"total_ms_p95", r.fp32_total_cpu.p95},
-                          {"total_ms_mean", r.fp32_total_cpu.mean},
-                          {"stages", fp32_stages},
-                          {"speedup_p50", r.fp32_total_cpu.p50 / std::max(r.total_cpu.p50, 1e-9)}};
+    j[r.baseline + "_same_run"] = {{"total_ms_p50", r.baseline_total_cpu.p50},
+                          {"total_ms_p95", r.baseline_total_cpu.p95},
+                          {"total_ms_mean", r.baseline_total_cpu.mean},
+                          {"stages", baseline_stages},
+                          {"speedup_p50", r.baseline_total_cpu.p50 / std::max(r.total_cpu.p50, 1e-9)}};
   nlohmann::ordered_json out = j;
   VehicleBenchOptions settings_of = o;  // the settings bind mutable fields
   out["options"] = SettingsToJson(VehicleBenchSettings(settings_of));

@@ -55,8 +55,8 @@ struct VehicleBenchResult {
   // Where `precision` is not the baseline's: the baseline path's stages and total, timed in
   // the same run on the same frames, sweep for sweep (empty / zero otherwise).
   std::string baseline;  // its precision, e.g. "fp32"
-  std::vector<StageQuantiles> fp32_stages;
-  StageQuantiles fp32_total_cpu;
+  std::vector<StageQuantiles> baseline_stages;
+  StageQuantiles baseline_total_cpu;
 };
 
 StatusOr<VehicleBenchResult> BenchVehicle(const sim::SimConfig& config, const perception::BevGrid& grid,
