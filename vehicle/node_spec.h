@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/status.h"
+#include "runtime/window/fusion_window.h"
 #include "vehicle/vehicle_pipeline.h"
 
 namespace v2v::vehicle {
@@ -31,7 +32,7 @@ struct LinkSpec {
   double range_m = 0.0;       // > 0: broadcast range
   double fragment_loss = -1;  // >= 0: flat fragment error rate (1400-byte fragments)
   double jitter_ms = -1;      // >= 0: Gaussian access jitter sigma
-  double window_ms = 200;     // deadline after the receiver's sweep start
+  double window_ms = runtime::kNodeDeadlineNs * 1e-6;  // deadline after the receiver's sweep start (why 150 ms: fusion_window.h)
 };
 
 // A `--sensor sim --prerender` node ray-casts its schedule before the epoch only up to this

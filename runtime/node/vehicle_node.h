@@ -47,7 +47,7 @@ struct NodeOptions {
   // first-come (sender_bindings.h).
   std::string writer_registry_dir;
   LinkOptions link;             // receiver id and seed are set by the node
-  WindowOptions window{200'000'000, 300'000'000};
+  WindowOptions window{kNodeDeadlineNs, 300'000'000};
   ValidationLimits limits;
   double max_sender_rate_hz = 20.0;   // per sender, sim time: twice the sweep rate
   double max_sender_burst = 5.0;

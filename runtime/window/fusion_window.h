@@ -21,6 +21,16 @@
 
 namespace v2v::runtime {
 
+// A vehicle node's deadline after its sweep start (NodeOptions, the node spec's
+// link.window_ms): 1.5 sweep periods. A node computes on one thread and has two jobs per
+// period, publishing at each sweep's end and fusing at each deadline; at 1.5 periods they
+// fall due half a period apart, so neither starts behind the other. (At 2 periods both fell
+// due at the same instant and every fusion started a publish late: 33 % of events more than
+// 20 ms late at real time, 0 % at 1.5; docs/bench/vehicle.md.) A frame of a sender whose sweep
+// started just before the receiver's has 50 ms of link latency left (p99 4 ms on the default
+// radio link); a slower link wants a longer window.
+inline constexpr int64_t kNodeDeadlineNs = 150'000'000;
+
 struct WindowOptions {
   int64_t window_ns = 100'000'000;   // deadline = receiver sweep start + window
   int64_t max_age_ns = 200'000'000;  // oldest sender sweep start fused, relative to t
