@@ -11,5 +11,5 @@ mkdir -p out
 ./build/v2v sim render --out out/bev.png
 ./build/v2v sim stats --split val --snippets 5 --samples 3 --json out/sim_stats.json
 # Slow motion (0.15x): five full pipelines need ~0.65 CPU-s per sim-second each on 2 cores.
-./build/v2v fleet --method v2vnet+codec --sdvs 5 --frames 200 --time-scale 0.5 --out out/fleet
+./build/v2v fleet --method v2vnet+codec --sdvs 5 --frames 200 --time-scale 0.3 --out out/fleet
 echo "main job done: out/fleet/report.json, out/fleet/bev.png, out/bev.png, out/sim_stats.json"
