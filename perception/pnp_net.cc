@@ -70,10 +70,14 @@ InceptionBlockImpl::InceptionBlockImpl(int ch) {
   b5 = register_module("b5", ConvBnRelu(ch, b, 1, 4));
   project = register_module("project", nn::Conv2d(nn::Conv2dOptions(3 * b, ch, 1)));
 }
-torch::Tensor InceptionBlockImpl::forward(const torch::Tensor& x) {
-  const torch::Tensor branches = torch::cat({b1->forward(x), b3->forward(x), b5->forward(x)}, 1);
-  if (tensor::Bf16Conv::Runs(precision, *this, *project, branches)) return bf16(*project, nullptr, branches).add_(x).relu_();
-  return torch::relu(x + tensor::OneDnnConv(*project, branches));
+torch::Tensor InceptionBlockImpl::Forward(const torch::Tensor& x, Int8Observer* observer, size_t index) {
+  const std::array<torch::Tensor, 3> parts{b1->forward(x), b3->forward(x), b5->forward(x)};
+  const torch::Tensor branches = torch::cat({parts[0], parts[1], parts[2]}, 1);
+  if (!observer && tensor::Bf16Conv::Runs(precision, *this, *project, branches)) return bf16(*project, nullptr, branches).add_(x).relu_();
+  const torch::Tensor p = tensor::OneDnnConv(*project, branches);
+  const torch::Tensor out = torch::relu(x + p);
+  if (observer) observer->Record(index, x, parts, p, out);
+  return out;
 }
 
 OutputNetworkImpl::OutputNetworkImpl(const NetConfig& c) {
@@ -87,17 +91,10 @@ OutputNetworkImpl::OutputNetworkImpl(const NetConfig& c) {
 }
 namespace {
 
-// The blocks' forward (InceptionBlockImpl::forward, float32), recording every activation.
+// The blocks' forward, recording every activation (calibration).
 torch::Tensor ObservedBlocks(const nn::Sequential& blocks, Int8Observer& observer, const torch::Tensor& z) {
   torch::Tensor x = z;
-  for (size_t i = 0; i < blocks->size(); ++i) {
-    auto& b = *blocks->ptr(i)->as<InceptionBlockImpl>();
-    const std::array<torch::Tensor, 3> branches{b.b1->forward(x), b.b3->forward(x), b.b5->forward(x)};
-    const torch::Tensor p = tensor::OneDnnConv(*b.project, torch::cat({branches[0], branches[1], branches[2]}, 1));
-    const torch::Tensor out = torch::relu(x + p);
-    observer.Record(i, x, branches, p, out);
-    x = out;
-  }
+  for (size_t i = 0; i < blocks->size(); ++i) x = blocks->ptr(i)->as<InceptionBlockImpl>()->Forward(x, &observer, i);
   return x;
 }
 

@@ -50,7 +50,9 @@ TORCH_MODULE(LidarBackbone);
 // Multi-scale context: 1x1, 3x3 and dilated 3x3 branches, concatenated, projected, residual.
 struct InceptionBlockImpl : torch::nn::Module {
   explicit InceptionBlockImpl(int channels);
-  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward(const torch::Tensor& x) { return Forward(x, nullptr, 0); }
+  // forward, and with an observer (float32 only) its activations recorded as block `index`.
+  torch::Tensor Forward(const torch::Tensor& x, Int8Observer* observer, size_t index);
   ConvBnRelu b1{nullptr}, b3{nullptr}, b5{nullptr};
   torch::nn::Conv2d project{nullptr};
   Precision precision = Precision::kFloat32;  // of `project` (the branches have their own)
