@@ -33,7 +33,7 @@ std::vector<Setting> LinkSettings(LinkSpec& l) {
           .Range(0, 1)
           .Unset(-1),
       Setting("jitter_ms", "--jitter-ms", "access-latency jitter sigma, ms (default 0.5)", &l.jitter_ms).Range(0, 1000).Unset(-1),
-      Setting("window_ms", "--window-ms", "fusion deadline after the receiver's sweep start, ms", &l.window_ms).Range(100, 1000),
+      Setting("window_ms", "--window-ms", "fusion deadline after the receiver's sweep start, ms (default 1.5 sweep periods: a node's publish and fusion fall due half a period apart; a slow link wants more)", &l.window_ms).Range(100, 1000),
   };
 }
 
