@@ -26,7 +26,7 @@ void EmitBenchReport(const BenchReport& r, const std::string& out, const HostCpu
 void EmitBenchReport(nlohmann::json j, const std::string& table, const std::string& out, const HostCpu& host, int indent) {
   std::printf("%s", table.c_str());
   if (out.empty()) return;
-  j["host"] = HostJson(host);
+  j["host"] = HostCpuJson(host);
   Check(WriteFileAtomically(out, j.dump(indent) + "\n"));
   std::printf("wrote %s\n", out.c_str());
 }

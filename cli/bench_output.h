@@ -13,13 +13,9 @@
 #include "cli/setting_options.h"
 #include "core/bench_report.h"
 #include "core/host_cpu.h"
+#include "core/host_cpu_json.h"
 
 namespace v2v::cli {
-
-// `h`: this host now, or one described earlier (before a benchmark pinned itself to one CPU).
-inline nlohmann::json HostJson(const HostCpu& h = DescribeHostCpu()) {
-  return {{"cpu", h.model}, {"isa", h.isa}, {"logical_cpus", h.logical_cpus}};
-}
 
 // Prints the table, adds "host" to the JSON and writes it to `out` (nothing when empty).
 // Throws CommandError when the file cannot be written.

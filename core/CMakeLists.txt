@@ -14,6 +14,6 @@ set_source_files_properties(model_paths.cc PROPERTIES COMPILE_DEFINITIONS
   "V2V_INSTALL_MODELS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/v2v/models\";V2V_SOURCE_MODELS_DIR=\"${PROJECT_SOURCE_DIR}/deploy/models\"")
 
 # Settings declared once (core/setting.h) and their JSON form: spec files, reports' options.
-add_library(v2v_settings STATIC setting.cc setting_json.cc)
+add_library(v2v_settings STATIC setting.cc setting_json.cc host_cpu_json.cc)
 target_link_libraries(v2v_settings PUBLIC v2v_core nlohmann_json::nlohmann_json)
 v2v_target_warnings(v2v_settings)

@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "core/atomic_file.h"
+#include "core/host_cpu.h"
 #include "runtime/fleet/fleet_launcher.h"
 #include "runtime/transport/security.h"
 #include "sim/scene.h"
@@ -173,10 +174,11 @@ StatusOr<FleetOutcome> RunFleetSpec(const FleetSpec& f, const std::atomic<bool>*
     return std::vector<std::string>{f.node_binary, "node", "--spec", path};
   };
   if (cb.log) {
-    char line[512];
-    std::snprintf(line, sizeof line, "fleet: seed %llu, %zu SDVs, frames %d..%d, method %s, %s%s, link %s, time scale %.2f, startup %.1f s",
+    char line[768];
+    std::snprintf(line, sizeof line, "fleet: seed %llu, %zu SDVs, frames %d..%d, method %s, %s%s, link %s, time scale %.2f, startup %.1f s, host %s",
                   static_cast<unsigned long long>(f.seed), o.sdvs.size(), f.first_frame, f.first_frame + f.frames - 1, o.method.c_str(),
-                  f.dds.c_str(), f.secure_pki.empty() ? "" : " (DDS Security)", f.link.link.c_str(), f.time_scale, o.startup_s);
+                  f.dds.c_str(), f.secure_pki.empty() ? "" : " (DDS Security)", f.link.link.c_str(), f.time_scale, o.startup_s,
+                  ToString(DescribeHostCpu()).c_str());
     cb.log(line);
   }
   // The online scorer listens before any node starts publishing.

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/host_cpu_json.h"
 #include "core/stats.h"
 #include "runtime/node/vehicle_node.h"
 #include "runtime/sim_clock.h"
@@ -253,6 +254,7 @@ StatusOr<FleetReport> RunFleet(const FleetOptions& o, const std::atomic<bool>* i
   j["dds"] = o.dds;
   j["link"] = o.link;
   j["method"] = o.method;
+  j["host"] = HostCpuJson(DescribeHostCpu());  // the CPU the timings below ran on
   if (o.method == "synthetic") j["payload_bytes"] = o.payload_bytes;
   j["nodes"] = nodes;
   j["totals"] = {{"sweeps", sweeps},

@@ -38,6 +38,10 @@ TEST(FleetTest, FourNodesExchangeAndFuseFramesWithBothVendors) {
   ASSERT_TRUE(r.is_object());
   EXPECT_TRUE(r["totals"]["all_ok"].get<bool>());
   EXPECT_EQ(r["nodes"].size(), 4u);
+  // The timings name the CPU they ran on.
+  ASSERT_TRUE(r.contains("host") && r["host"].is_object()) << r.dump();
+  EXPECT_FALSE(r["host"]["cpu"].get<std::string>().empty());
+  EXPECT_GT(r["host"]["logical_cpus"].get<int>(), 0);
   EXPECT_EQ(r["totals"]["sweeps"].get<int>(), 80);
   EXPECT_GT(r["totals"]["fused_per_sweep"].get<double>(), 0.5);
   EXPECT_TRUE(r["totals"]["rejected"].empty());

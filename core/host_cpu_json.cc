@@ -1,0 +1,7 @@
+#include "core/host_cpu_json.h"
+
+namespace v2v {
+
+nlohmann::json HostCpuJson(const HostCpu& c) { return {{"cpu", c.model}, {"isa", c.isa}, {"logical_cpus", c.logical_cpus}}; }
+
+}  // namespace v2v
