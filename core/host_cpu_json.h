@@ -8,7 +8,8 @@
 
 namespace v2v {
 
-// {"cpu": model, "isa": widest vector extension, "logical_cpus": n}.
+// {"cpu": model, "isa": widest vector extension, "logical_cpus": n, "kernel_isa_cap": the
+// environment's cap on the math libraries' ISA, "" if none}.
 nlohmann::json HostCpuJson(const HostCpu& c);
 
 }  // namespace v2v

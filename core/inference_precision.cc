@@ -1,5 +1,7 @@
 #include "core/inference_precision.h"
 
+#include "core/host_cpu.h"
+
 namespace v2v {
 
 const char* PrecisionName(Precision p) {
@@ -18,7 +20,8 @@ Precision FloatPart(Precision p) {
 
 bool CpuHasNativeBf16() {
 #if defined(__GNUC__) && defined(__x86_64__)
-  return __builtin_cpu_supports("avx512bf16");
+  // oneDNN capped below AVX512_CORE_BF16 (host_cpu.h) emulates bfloat16 even here.
+  return __builtin_cpu_supports("avx512bf16") && !OneDnnCappedBelowBf16();
 #else
   return false;
 #endif

@@ -27,7 +27,8 @@ const char* PrecisionName(Precision p);
 // What the convs that are not int8 run at: p itself, or for int8 bf16 where the CPU has it
 // natively, else fp32.
 Precision FloatPart(Precision p);
-// Whether this CPU multiplies bfloat16 natively (AVX512_BF16).
+// Whether this CPU multiplies bfloat16 natively (AVX512_BF16) and oneDNN may use it (not
+// capped below it by ONEDNN_MAX_CPU_ISA: host_cpu.h).
 bool CpuHasNativeBf16();
 // "fp32", "bf16", "int8" or "auto" (bf16 where CpuHasNativeBf16, else fp32). bf16 on a CPU
 // without native bfloat16 is an error: it would be slower than fp32, the opposite of why one
