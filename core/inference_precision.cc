@@ -32,8 +32,12 @@ StatusOr<Precision> ResolvePrecision(const std::string& name) {
   if (name == "int8") return Precision::kInt8;
   if (name == "auto") return CpuHasNativeBf16() ? Precision::kBFloat16 : Precision::kFloat32;
   if (name == "bf16") {
-    if (!CpuHasNativeBf16())
+    if (!CpuHasNativeBf16()) {
+      if (OneDnnCappedBelowBf16())
+        return InvalidArgumentError("precision bf16: oneDNN is capped below AVX512_BF16 (" + KernelIsaCap() +
+                                    "), so bfloat16 would be emulated; use fp32 or auto");
       return InvalidArgumentError("precision bf16: this CPU has no native bfloat16 (AVX512_BF16); use fp32 or auto");
+    }
     return Precision::kBFloat16;
   }
   return InvalidArgumentError("precision must be fp32, bf16, int8 or auto, got \"" + name + "\"");

@@ -67,7 +67,10 @@ TEST(HostCpuTest, ReportsTheEnvironmentsIsaCap) {
   EXPECT_TRUE(OneDnnCappedBelowBf16());
   EXPECT_FALSE(CpuHasNativeBf16());
   EXPECT_EQ(*ResolvePrecision("auto"), Precision::kFloat32);
-  EXPECT_FALSE(ResolvePrecision("bf16").ok());
+  const StatusOr<Precision> bf16 = ResolvePrecision("bf16");
+  ASSERT_FALSE(bf16.ok());
+  EXPECT_NE(bf16.status().message().find("capped below AVX512_BF16 (ONEDNN_MAX_CPU_ISA=AVX2"), std::string::npos)
+      << bf16.status().message();
   EXPECT_EQ(FloatPart(Precision::kInt8), Precision::kFloat32);
   // Case as oneDNN takes it; a cap at or above AVX512_CORE_BF16, or a name oneDNN does not
   // know, caps nothing that matters here.
