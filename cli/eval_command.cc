@@ -93,7 +93,14 @@ void AddEvalCommand(CLI::App& app, const GlobalOptions& g) {
   cmd->add_option("--study-dir", a->study_dir, "studies write STUDY.json, STUDY.md and STUDY.png here")->capture_default_str();
   AddSettingOptions(cmd, WithoutSettings(aggregation::MethodSettings(a->fusion), {"codec_weights", "z_channels"}));
   AddSettingOptions(cmd, aggregation::FusionScenarioSettings(a->fusion));
-  cmd->callback([&g, a] { a->method == "nofusion" && a->study.empty() ? RunNoFusion(g, *a) : RunFusion(g, *a); });
+  cmd->callback([&g, a] {
+    // No Fusion alone has its own, faster evaluator; calibrating its output network needs the
+    // vehicle pipeline's (which observes the heads), so --calibrate-int8 takes that one.
+    const bool calibrate = !a->fusion.calibrate_int8.empty();
+    if (calibrate && a->nofusion.weights != aggregation::MethodOptions().backbone_weights)
+      throw CommandError("--calibrate-int8 runs the vehicle pipeline's evaluation, whose single-vehicle network is --backbone, not --weights");
+    a->method == "nofusion" && a->study.empty() && !calibrate ? RunNoFusion(g, *a) : RunFusion(g, *a);
+  });
 }
 
 }  // namespace v2v::cli

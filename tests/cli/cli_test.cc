@@ -124,6 +124,27 @@ TEST(CliTest, EvalDumpScoresToTheSameMetrics) {
   fs::remove_all(d);
 }
 
+// --calibrate-int8 with No Fusion alone writes the calibration (its own evaluator, which
+// observes no head, once took the flag and wrote nothing), tied to the single-vehicle
+// network; --weights there is refused, since the calibration is of --backbone.
+TEST(CliTest, EvalCalibratesNoFusionsOutputNetwork) {
+  const fs::path d = TempDir("calibrate");
+  const fs::path cal = d / "model.int8.json";
+  CliRun r = V2v("eval --method nofusion --split val --snippets 1 --frame-stride 100 --threads 1 --calibrate-int8 " + cal.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(cal)) << r.output;
+  std::ifstream in(cal);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_NE(j.dump().find("pretrain_box/model.pt"), std::string::npos) << j.dump();
+  EXPECT_NE(j.dump().find("--method nofusion"), std::string::npos) << j.dump();
+  r = V2v("eval --method nofusion --snippets 1 --weights " V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt --calibrate-int8 " +
+          (d / "other.int8.json").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("--backbone, not --weights"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "other.int8.json"));
+  fs::remove_all(d);
+}
+
 // `bench fusion --compare-weights`: both models timed per sender count in the same run; a
 // missing file is an error before any work.
 TEST(CliTest, BenchFusionComparesTwoModelsInOneRun) {
@@ -187,8 +208,13 @@ TEST(CliTest, BenchVehicleReportsEveryStageAndItsHost) {
     EXPECT_EQ(q["precision"], "int8");
     EXPECT_GT(q["fp32_same_run"]["stages"]["head"]["p50"].get<double>(), 0);
   }
+  // The single-vehicle network's calibration lies beside it too: Output Fusion runs at int8.
+  r = V2v("bench vehicle --method output --frames 1 --reps 1 --precision int8 --out " + (d / "s.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "s.json"));
   // A method whose network has no calibration is a clear error at int8, before any work.
-  r = V2v("bench vehicle --method output --precision int8 --out " + (d / "o.json").string());
+  r = V2v("bench vehicle --method output --backbone " V2V_SOURCE_DIR "/deploy/models/pretrain/model.pt --precision int8 --out " +
+          (d / "o.json").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("no int8 calibration"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "o.json"));
