@@ -153,6 +153,10 @@ StatusOr<std::shared_ptr<MethodModels>> MethodModels::Load(const MethodOptions& 
   if (!(o.output_min_score >= 0 && o.output_min_score < 1))
     return InvalidArgumentError("Output Fusion's send score must be in [0, 1)");
   if (!(o.output_nms_iou > 0 && o.output_nms_iou < 1)) return InvalidArgumentError("Output Fusion's NMS IoU must be in (0, 1)");
+  if (!(o.codec_object_score >= 0 && o.codec_object_score <= 1))
+    return InvalidArgumentError("the codec's object score must be in [0, 1]");
+  if (o.codec_object_score > 0 && o.codec_budget_bytes <= 0)
+    return InvalidArgumentError("--codec-object-score ranks the cells of the sparse form: it needs --codec-budget");
   auto uses = [&](Method part) {
     for (Method m : methods)
       if (Uses(m, part) || (part == Method::kV2VNet && UsesV2VNet(m))) return true;
@@ -296,6 +300,20 @@ struct Perception::Impl {
     if (!single_detections) single_detections = Detect(M().single->head, Z(Backbone::kSingle));
     return *single_detections;
   }
+
+  // One value per latent cell of the learned codec (2 x 2 cells of z, raster order): 1 where
+  // V2VNet's own-only detection score (its output network on this vehicle's z alone, as a
+  // receiver with no messages computes it) reaches `min_score` in any of its z cells, else 0.
+  std::vector<float> ObjectCells(double min_score) {
+    torch::NoGradGuard no_grad;
+    MethodModels::Impl& m = M();
+    // Charged to the encode stage by Publish, whose part of the message it is.
+    const torch::Tensor own = m.fused->v2vnet->forward(Z(Backbone::kV2VNet), {});
+    const torch::Tensor score = torch::max_pool2d(torch::sigmoid(m.fused->head->forward(own).score_logits), 2, 2);
+    const torch::Tensor hit = (score >= min_score).to(torch::kFloat32).contiguous();
+    const float* p = hit.data_ptr<float>();
+    return std::vector<float>(p, p + hit.numel());
+  }
 };
 
 Perception::Perception(std::shared_ptr<MethodModels> models, VehicleSweeps own, const RotatedBox& footprint, StageTimes* times)
@@ -361,7 +379,11 @@ StatusOr<runtime::OutgoingMessage> Perception::Publish(Method kind) {
         if (!m.codec) return FailedPreconditionError("Publish: no learned codec loaded");
         // The container's codec id is the wire's (kLearnedHyperprior, or kLearnedSparse with a budget).
         f.codec_id = static_cast<uint16_t>(m.codec->id());
-        V2V_ASSIGN_OR_RETURN(f.bitstream, m.codec->Encode(ToMap(z)));
+        if (m.o.codec_object_score > 0 && m.codec->byte_budget() > 0) {
+          V2V_ASSIGN_OR_RETURN(f.bitstream, m.codec->EncodeRanked(ToMap(z), p.ObjectCells(m.o.codec_object_score)));
+        } else {
+          V2V_ASSIGN_OR_RETURN(f.bitstream, m.codec->Encode(ToMap(z)));
+        }
       } else {
         f.codec_id = static_cast<uint16_t>(runtime::FeatureCodecId::kQuantZstd);
         V2V_ASSIGN_OR_RETURN(f.bitstream, m.quant8->Encode(ToMap(z)));

@@ -73,6 +73,10 @@ struct MethodOptions {
   // The learned codec's rate target in bytes per message (compression/learned/learned_codec.h:
   // the sparse form, issue 28); 0: the dense form, no target.
   int codec_budget_bytes = 0;
+  // Under a budget: the latent cells where the sender's own detection score (V2VNet's output
+  // network on its own z alone) reaches this go first, then the rest, each by bits
+  // (Where2comm's selection, issue 28); 0: by bits only. Costs the sender that head.
+  double codec_object_score = 0;
   // LiDAR Fusion's detector, trained on merged sweeps (`v2v train --stage lidar`); empty:
   // the single-vehicle network, which never saw a merged cloud.
   std::string lidar_weights = "deploy/models/lidar/model.pt";

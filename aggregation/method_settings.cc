@@ -15,6 +15,11 @@ std::vector<Setting> MethodSettings(MethodOptions& o) {
               "carry the most bits, as many as fit; 0: every cell",
               &o.codec_budget_bytes)
           .Range(0, 65535),
+      Setting("codec_object_score", "--codec-object-score",
+              "under --codec-budget: the latent cells where the sender's own detection score (V2VNet's output network on "
+              "its own z alone) reaches this go first (Where2comm's selection), then the rest, each by bits; 0: by bits only",
+              &o.codec_object_score)
+          .Range(0, 1),
       Setting("lidar_weights", "--lidar-weights",
               "LiDAR Fusion's detector (`v2v train --stage lidar`; empty: the single-vehicle network)", &o.lidar_weights),
       Setting("draco_bits", "--draco-bits", "LiDAR Fusion: Draco position bits", &o.draco_bits).Range(1, 30),

@@ -100,11 +100,24 @@ class HyperpriorCodec final : public LearnedCodec {
   StatusOr<std::vector<uint8_t>> Encode(const FeatureMap& m) const override {
     V2V_ASSIGN_OR_RETURN(Latents l, Analyse(m));
     V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> w_bytes, EncodeWithIndexes(l.w, l.w_index, w_tables_));
-    if (budget_ > 0) return EncodeSparse(m.Shape(), l, std::move(w_bytes));
+    if (budget_ > 0) return EncodeSparse(m.Shape(), l, std::move(w_bytes), nullptr);
     V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> y_bytes, EncodeWithIndexes(l.y, l.y_index, y_tables_));
     V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> out, WriteContainer(id(), m.Shape(), {l.y_shape, l.w_shape}, {w_bytes, y_bytes}));
     if (out.size() > MaxBytes(m.Shape())) return InternalError("learned codec: message above its own size bound");
     return out;
+  }
+
+  StatusOr<std::vector<uint8_t>> EncodeRanked(const FeatureMap& m, const std::vector<float>& cell_priority) const override {
+    if (budget_ == 0) return InvalidArgumentError("learned codec: ranked cells need a byte budget (the sparse form)");
+    const Shape3 ys = YShape(m.Shape());
+    if (cell_priority.size() != static_cast<size_t>(ys.h) * ys.w)
+      return InvalidArgumentError("learned codec: " + std::to_string(cell_priority.size()) + " cell priorities for " +
+                                  std::to_string(static_cast<size_t>(ys.h) * ys.w) + " latent cells");
+    for (float p : cell_priority)
+      if (!std::isfinite(p)) return InvalidArgumentError("learned codec: a cell priority is not finite");
+    V2V_ASSIGN_OR_RETURN(Latents l, Analyse(m));
+    V2V_ASSIGN_OR_RETURN(std::vector<uint8_t> w_bytes, EncodeWithIndexes(l.w, l.w_index, w_tables_));
+    return EncodeSparse(m.Shape(), l, std::move(w_bytes), &cell_priority);
   }
 
   // The hyper-latent's and the latent's rANS streams at their longest (RansMaxStreamBytes),
@@ -178,17 +191,22 @@ class HyperpriorCodec final : public LearnedCodec {
     Shape3 y_shape, w_shape;
   };
 
-  // The sparse form (header comment). Cells go in order of the bits their symbols cost (the
-  // most first: what the prior did not predict); the kept count is the largest whose
-  // estimated length fits the budget, shrunk if the real streams come out longer.
-  StatusOr<std::vector<uint8_t>> EncodeSparse(Shape3 z, const Latents& l, std::vector<uint8_t> w_bytes) const {
+  // The sparse form (header comment). Cells go in order of `priority` when given (highest
+  // first), then of the bits their symbols cost (the most first: what the prior did not
+  // predict); the kept count is the largest whose estimated length fits the budget, shrunk if
+  // the real streams come out longer.
+  StatusOr<std::vector<uint8_t>> EncodeSparse(Shape3 z, const Latents& l, std::vector<uint8_t> w_bytes,
+                                              const std::vector<float>* priority) const {
     const size_t cells = static_cast<size_t>(l.y_shape.h) * l.y_shape.w;
     if (cells > 0xffff) return InvalidArgumentError("learned codec: the sparse form counts at most 65535 latent cells");
     std::vector<double> cell_bits(cells, 0.0);
     for (size_t i = 0; i < l.y.size(); ++i) cell_bits[i % cells] += compression::IdealBits(l.y[i], y_tables_[l.y_index[i]]);
     std::vector<size_t> order(cells);
     for (size_t i = 0; i < cells; ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return cell_bits[a] > cell_bits[b]; });
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      if (priority && (*priority)[a] != (*priority)[b]) return (*priority)[a] > (*priority)[b];
+      return cell_bits[a] > cell_bits[b];
+    });
     // Estimated length with the first k cells: fixed parts, the mask's ideal length, the
     // kept symbols' ideal length, and each stream's 8-byte state and last word.
     const double fixed = static_cast<double>(kContainerHeaderBytes + w_bytes.size() + kMaskHeaderBytes) + 2 * 12;

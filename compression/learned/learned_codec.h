@@ -53,6 +53,13 @@ class LearnedCodec : public FeatureCodec {
   // Set before the codec is shared; id() then says kLearnedSparse.
   virtual void SetByteBudget(size_t bytes) = 0;
   virtual size_t byte_budget() const = 0;
+  // The sparse form with the cells ranked first by `cell_priority` (one value per latent
+  // cell, raster order: (z.h / 2) x (z.w / 2); higher goes first), then by their bits as
+  // Encode ranks them: a sender that knows which cells matter (its own detection scores,
+  // Where2comm) sends those before the ones the prior merely failed to predict. The same
+  // bitstream form, so any receiver decodes it. Needs a budget; kInvalidArgument for a
+  // priority of the wrong size or not finite.
+  virtual StatusOr<std::vector<uint8_t>> EncodeRanked(const FeatureMap& map, const std::vector<float>& cell_priority) const = 0;
 };
 
 // The sparse form's budget field is 16 bits.

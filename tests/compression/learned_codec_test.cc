@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -195,6 +196,63 @@ TEST(LearnedSparse, CorruptOrForgedMessagesAreErrorsNeverCrashes) {
     ResealPayload(b);
     EXPECT_FALSE((*codec)->Decode(b.data(), b.size()).ok()) << "kept count " << forged;
   }
+}
+
+// Ranked cells (EncodeRanked, Where2comm's selection): equal priorities are Encode's message
+// bit for bit; the cells given priority are sent first, so the part of z_hat they cover comes
+// out much closer to the dense form's than when the bits decide; any receiver decodes it; a
+// priority of the wrong size, not finite or without a budget is an error.
+TEST(LearnedSparse, RankedCellsGoFirstAndAnyReceiverDecodesThem) {
+  auto codec = LoadLearnedCodec(V2V_SOURCE_DIR "/deploy/models/codec/model.pt");
+  ASSERT_TRUE(codec.ok()) << codec.status();
+  const FeatureMap& z = FixedFrameZ();
+  ASSERT_GT(z.Elements(), 0);
+  const size_t rows = 50, cols = 20;
+  EXPECT_EQ((*codec)->EncodeRanked(z, std::vector<float>(rows * cols, 0.f)).status().code(), StatusCode::kInvalidArgument)
+      << "no budget";
+  const FeatureMap dense_hat = [&] {
+    const auto d = *(*codec)->Encode(z);
+    return *(*codec)->Decode(d.data(), d.size());
+  }();
+  (*codec)->SetByteBudget(kOnePacket);
+  const auto by_bits = *(*codec)->Encode(z);
+  EXPECT_EQ(*(*codec)->EncodeRanked(z, std::vector<float>(rows * cols, 0.5f)), by_bits) << "equal priorities: the bits decide";
+  const FeatureMap bits_hat = *(*codec)->Decode(by_bits.data(), by_bits.size());
+  // Priority to the 60 latent cells the bits-ranked message gets most wrong.
+  auto cell_error = [&](const FeatureMap& hat, size_t cell) {
+    const size_t r = cell / cols, c = cell % cols;
+    double e = 0;
+    for (int ch = 0; ch < z.channels; ++ch)
+      for (size_t dy = 0; dy < 2; ++dy)
+        for (size_t dx = 0; dx < 2; ++dx) {
+          const size_t i = (static_cast<size_t>(ch) * z.height + 2 * r + dy) * z.width + 2 * c + dx;
+          e += (hat.data[i] - dense_hat.data[i]) * (hat.data[i] - dense_hat.data[i]);
+        }
+    return e;
+  };
+  std::vector<size_t> cells(rows * cols);
+  for (size_t i = 0; i < cells.size(); ++i) cells[i] = i;
+  std::sort(cells.begin(), cells.end(), [&](size_t a, size_t b) { return cell_error(bits_hat, a) > cell_error(bits_hat, b); });
+  std::vector<float> priority(rows * cols, 0.f);
+  double bits_error = 0;
+  for (size_t k = 0; k < 60; ++k) {
+    priority[cells[k]] = 1.f;
+    bits_error += cell_error(bits_hat, cells[k]);
+  }
+  ASSERT_GT(bits_error, 0);
+  const auto ranked = *(*codec)->EncodeRanked(z, priority);
+  EXPECT_EQ(ranked, *(*codec)->EncodeRanked(z, priority)) << "deterministic";
+  EXPECT_LE(ranked.size(), kOnePacket);
+  EXPECT_NE(ranked, by_bits);
+  auto ranked_hat = (*codec)->Decode(ranked.data(), ranked.size());
+  ASSERT_TRUE(ranked_hat.ok()) << ranked_hat.status();
+  double ranked_error = 0;
+  for (size_t k = 0; k < 60; ++k) ranked_error += cell_error(*ranked_hat, cells[k]);
+  EXPECT_LT(ranked_error, 0.5 * bits_error);
+  priority.pop_back();
+  EXPECT_EQ((*codec)->EncodeRanked(z, priority).status().code(), StatusCode::kInvalidArgument);
+  priority.push_back(std::nanf(""));
+  EXPECT_EQ((*codec)->EncodeRanked(z, priority).status().code(), StatusCode::kInvalidArgument);
 }
 
 // Training for the sparse form keeps, per sample, the largest prefix of cells by bits that

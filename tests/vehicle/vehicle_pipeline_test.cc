@@ -329,6 +329,24 @@ TEST_F(PipelineTest, ARateTargetedSenderFitsOnePacketAndIsFused) {
   EXPECT_EQ(feature.codec_id, static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedSparse));
   EXPECT_LE(feature.bitstream.size(), 1398u);
   ExpectFusedAndChangesTheOutput(Method::kV2VNetCodec, feature, other);
+
+  // Cells the sender's own detections cover first (Where2comm's selection): another message
+  // within the same budget, fused alike; without a budget the setting is refused.
+  PipelineOptions objects_first = targeted;
+  objects_first.codec_object_score = 0.3;
+  auto ranked_sender = VehiclePipeline::Create(objects_first, **other_sensor, perception::BevGrid(), other);
+  ASSERT_TRUE(ranked_sender.ok()) << ranked_sender.status().message();
+  auto ranked = (*ranked_sender)->Produce(frame_, scene.SweepStart(other, frame_).ns());
+  ASSERT_TRUE(ranked.ok()) << ranked.status().message();
+  const auto& ranked_feature = std::get<runtime::FeatureFrame>(*ranked);
+  EXPECT_EQ(ranked_feature.codec_id, static_cast<uint16_t>(runtime::FeatureCodecId::kLearnedSparse));
+  EXPECT_LE(ranked_feature.bitstream.size(), 1398u);
+  EXPECT_NE(ranked_feature.bitstream, feature.bitstream);
+  ExpectFusedAndChangesTheOutput(Method::kV2VNetCodec, ranked_feature, other);
+  objects_first.codec_budget_bytes = 0;
+  auto refused = VehiclePipeline::Create(objects_first, **other_sensor, perception::BevGrid(), other);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("--codec-budget"), std::string::npos) << refused.status().message();
 }
 
 // The sensor seam carries everything the pipeline senses: the same sweeps replayed from
