@@ -172,15 +172,42 @@ StatusOr<PnpNet> LoadPnpNet(const std::string& given, const BevGrid& grid, int z
   return net;
 }
 
+torch::Tensor PredictedBoxIou(const torch::Tensor& predicted, const torch::Tensor& target, double cell_m) {
+  torch::NoGradGuard no_grad;
+  auto plane = [](const torch::Tensor& t, int64_t k) { return t.narrow(1, k, 1); };
+  const torch::Tensor g_norm = torch::clamp_min(torch::sqrt(plane(target, 4).square() + plane(target, 5).square()), 1e-6);
+  const torch::Tensor gs = plane(target, 4) / g_norm, gc = plane(target, 5) / g_norm;
+  const torch::Tensor p_norm = torch::clamp_min(torch::sqrt(plane(predicted, 4).square() + plane(predicted, 5).square()), 1e-6);
+  const torch::Tensor cos_error = torch::clamp_min((plane(predicted, 4) * gs + plane(predicted, 5) * gc) / p_norm, 0.0);
+  // The centre error in metres, in the ground truth's frame (u along its length).
+  const torch::Tensor ex = (plane(predicted, 0) - plane(target, 0)) * cell_m, ey = (plane(predicted, 1) - plane(target, 1)) * cell_m;
+  const torch::Tensor u = ex * gc + ey * gs, v = -ex * gs + ey * gc;
+  const torch::Tensor gl = torch::exp(plane(target, 2)), gw = torch::exp(plane(target, 3));
+  const torch::Tensor pl = torch::exp(torch::clamp(plane(predicted, 2), -2.0, 3.5));
+  const torch::Tensor pw = torch::exp(torch::clamp(plane(predicted, 3), -2.0, 2.5));
+  auto overlap = [](const torch::Tensor& centre, const torch::Tensor& a, const torch::Tensor& b) {
+    return torch::clamp_min(torch::min(a / 2, centre + b / 2) - torch::max(-a / 2, centre - b / 2), 0.0);
+  };
+  const torch::Tensor inter = overlap(u, gl, pl) * overlap(v, gw, pw);
+  const torch::Tensor iou = inter / torch::clamp_min(gl * gw + pl * pw - inter, 1e-6) * cos_error;
+  return torch::where(g_norm > 1e-3, torch::nan_to_num(iou, 0.0, 0.0, 0.0), torch::zeros_like(iou));
+}
+
 LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::Tensor& box, const torch::Tensor& fcst,
-                  double box_beta) {
+                  double box_beta, double iou_cell_m) {
   const torch::Tensor p = torch::sigmoid(out.score_logits);
-  const torch::Tensor ce = torch::binary_cross_entropy_with_logits(out.score_logits, cls, {}, {}, at::Reduction::None);
-  const torch::Tensor pt = cls * p + (1 - cls) * (1 - p);
-  const torch::Tensor alpha = cls * 0.25 + (1 - cls) * 0.75;
   const torch::Tensor npos = torch::clamp_min(cls.sum(), 1.0);
   LossTerms l;
-  l.cls = (alpha * torch::pow(1 - pt, 2.0) * ce).sum() / npos;
+  if (iou_cell_m > 0) {
+    const torch::Tensor quality = cls * PredictedBoxIou(out.box, box, iou_cell_m);
+    const torch::Tensor ce = torch::binary_cross_entropy_with_logits(out.score_logits, quality, {}, {}, at::Reduction::None);
+    l.cls = (torch::pow(torch::abs(quality - p), 2.0) * ce).sum() / npos;
+  } else {
+    const torch::Tensor ce = torch::binary_cross_entropy_with_logits(out.score_logits, cls, {}, {}, at::Reduction::None);
+    const torch::Tensor pt = cls * p + (1 - cls) * (1 - p);
+    const torch::Tensor alpha = cls * 0.25 + (1 - cls) * 0.75;
+    l.cls = (alpha * torch::pow(1 - pt, 2.0) * ce).sum() / npos;
+  }
   const torch::Tensor mask = cls;  // N x 1 x h x w, broadcast over value planes
   l.box = (torch::smooth_l1_loss(out.box, box, at::Reduction::None, box_beta) * mask).sum() / npos;
   l.forecast = (torch::smooth_l1_loss(out.forecast, fcst, at::Reduction::None) * mask).sum() / npos;

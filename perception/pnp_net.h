@@ -117,7 +117,17 @@ struct LossTerms {
 // the target's units: cells for the centre offset). At 1 (pretraining's) every sub-cell
 // error is in the quadratic zone, where the gradient fades as the box gets close; a
 // smaller one keeps pulling at errors of a few tenths of a metre, which IoU 0.7 needs.
+//
+// iou_cell_m > 0 (the output cell's size in metres) makes the score IoU-aware: a positive
+// cell's score target is the IoU of the box it predicts with its ground truth (detached;
+// the boxes compared in the ground truth's frame at its heading, times the cosine of the
+// heading error, clamped at 0), under the quality focal loss |target - p|^2 · BCE (Li et al.,
+// Generalized Focal Loss, 2020), so that a box that would miss IoU 0.7 ranks below one that
+// would not (issue 22: strict-IoU AP).
 LossTerms PnpLoss(const HeadOutput& out, const torch::Tensor& cls, const torch::Tensor& box, const torch::Tensor& fcst,
-                  double box_beta = 1.0);
+                  double box_beta = 1.0, double iou_cell_m = 0);
+// That IoU per cell (N x 1 x h x w; 0 where `box` is no target's), from predicted and target
+// box planes (N x 6 x h x w, targets.h's encoding) and the output cell's size.
+torch::Tensor PredictedBoxIou(const torch::Tensor& predicted, const torch::Tensor& target, double cell_m);
 
 }  // namespace v2v::perception

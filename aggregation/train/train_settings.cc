@@ -72,6 +72,10 @@ std::vector<Setting> TrainStageSettings(TrainStageRequest& r) {
               "cells); below 1 it keeps pulling at sub-cell errors",
               &f.box_beta)
           .Range(0.01, 10),
+      Setting("iou_aware_score", "--iou-aware-score",
+              "v2vnet/joint/delay: the score's target at a positive cell is the IoU of the box it predicts (quality focal loss), "
+              "so boxes that miss IoU 0.7 rank lower",
+              &f.iou_aware_score),
       Setting("weight_ema", "--weight-ema",
               "v2vnet/joint/delay: ship a moving average of the trained weights with this decay per step, e.g. 0.995 (0: the last "
               "weights); model_last.pt keeps the last ones, the checkpoint both",

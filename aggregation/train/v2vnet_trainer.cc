@@ -375,7 +375,8 @@ StatusOr<FusionTrainResult> TrainFusion(const sim::SimConfig& c, const perceptio
       fcst.push_back(e.fcst);
     }
     const perception::HeadOutput out = model->head->forward(torch::cat(fused, 0));
-    const perception::LossTerms l = perception::PnpLoss(out, torch::cat(cls, 0), torch::cat(box, 0), torch::cat(fcst, 0), o.box_beta);
+    const perception::LossTerms l = perception::PnpLoss(out, torch::cat(cls, 0), torch::cat(box, 0), torch::cat(fcst, 0), o.box_beta,
+                                                        o.iou_aware_score ? g.OutCell() : 0.0);
     opt.zero_grad();
     l.total.backward();
     torch::nn::utils::clip_grad_norm_(model->parameters(), 10.0);

@@ -53,6 +53,7 @@ struct FusionTrainOptions : perception::TrainRunOptions {
   double head_lr_scale = 0.3;     // output network learns slower than the new aggregation
   double backbone_lr_scale = 0.3; // "joint", "lidar": the backbone's learning rate relative to lr
   double box_beta = 1.0;          // smooth-l1 threshold of the box loss (perception::PnpLoss)
+  bool iou_aware_score = false;   // the score learns its box's IoU (perception::PnpLoss, issue 22)
   double weight_ema = 0;          // > 0: model.pt holds this decay's moving average of the
                                   // trained weights (perception/train/weight_average.h);
                                   // model_last.pt the last ones; checkpoint.pt both
