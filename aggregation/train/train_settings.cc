@@ -52,6 +52,10 @@ std::vector<Setting> TrainStageSettings(TrainStageRequest& r) {
               "--sender-codec's budget; 0: the dense form",
               &c.budget_bytes)
           .Range(0, 65535),
+      Setting("codec_context", "--codec-context",
+              "codec: add the checkerboard context (the other half of y's cells coded given the anchor half; an --init without it "
+              "starts the context at zero)",
+              &c.context),
       Setting("rounds", "--rounds", "v2vnet: message-passing rounds L (also continuing --init: the rounds share their weights)", &f.rounds).Range(0, 8),
       Setting("full_graph", "--full-graph",
               "v2vnet: update every node each round (the paper's graph; O(N^2) messages) instead of the star around the receiver",

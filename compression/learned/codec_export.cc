@@ -52,9 +52,10 @@ Status ExportLearnedCodec(HyperpriorNet& net, const std::string& path) {
     torch::serialize::OutputArchive out;
     net->save(out);
     const HyperpriorConfig& c = net->config;
-    out.write("codec.config", torch::tensor(std::vector<int64_t>{c.z_channels, c.y_channels, c.w_channels, c.analysis_hidden,
-                                                                  c.hyper_hidden, c.hyper_synth_hidden, c.synth_hidden},
-                                            torch::kInt64));
+    std::vector<int64_t> config = {c.z_channels,   c.y_channels,         c.w_channels,  c.analysis_hidden,
+                                   c.hyper_hidden, c.hyper_synth_hidden, c.synth_hidden};
+    if (c.context) config.push_back(1);  // models without the context keep the seven-field config
+    out.write("codec.config", torch::tensor(config, torch::kInt64));
     WriteTables(out, "codec.w", FactorizedTables(net));
     WriteTables(out, "codec.y", GaussianTables());
     out.save_to(path);

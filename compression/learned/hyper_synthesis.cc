@@ -104,13 +104,28 @@ void Conv3x3(const Conv3x3Weights& cw, const std::vector<float>& in, int h, int 
 Status ConvOk(const Conv3x3Weights& c, const char* name) {
   if (c.in <= 0 || c.out <= 0 || c.weight.size() != static_cast<size_t>(c.in) * c.out * 9 ||
       c.bias.size() != static_cast<size_t>(c.out))
-    return InvalidArgumentError(std::string("hyper-synthesis weights ") + name + " have the wrong size");
+    return InvalidArgumentError(std::string("codec weights ") + name + " have the wrong size");
   for (float v : c.weight)
-    if (!std::isfinite(v)) return InvalidArgumentError(std::string("hyper-synthesis weights ") + name + " are not finite");
+    if (!std::isfinite(v)) return InvalidArgumentError(std::string("codec weights ") + name + " are not finite");
+  for (float v : c.bias)
+    if (!std::isfinite(v)) return InvalidArgumentError(std::string("codec weights ") + name + " are not finite");
   return Status::Ok();
 }
 
 }  // namespace
+
+Status ValidateConv3x3(const Conv3x3Weights& c, int in, int out, const char* name) {
+  V2V_RETURN_IF_ERROR(ConvOk(c, name));
+  if (c.in != in || c.out != out)
+    return InvalidArgumentError(std::string("codec weights ") + name + " do not match the codec's channels");
+  return Status::Ok();
+}
+
+std::vector<float> DeterministicConv3x3(const Conv3x3Weights& c, const std::vector<float>& in, int h, int w) {
+  std::vector<float> out;
+  Conv3x3(c, in, h, w, &out);
+  return out;
+}
 
 Status HyperSynthesisWeights::Validate(int w_channels, int y_channels) const {
   V2V_RETURN_IF_ERROR(ConvOk(hs1, "hs1"));

@@ -22,6 +22,13 @@ struct Conv3x3Weights {
   std::vector<float> bias;    // out
 };
 
+// kInvalidArgument unless `c` is a finite in -> out 3x3 convolution.
+Status ValidateConv3x3(const Conv3x3Weights& c, int in, int out, const char* name);
+
+// The same-padded, stride-1 3x3 convolution of `in` (c.in x h x w) in the fixed order below
+// (c.out x h x w): what h_s and the checkerboard context (learned_codec.h) run on both sides.
+std::vector<float> DeterministicConv3x3(const Conv3x3Weights& c, const std::vector<float>& in, int h, int w);
+
 struct HyperSynthesisWeights {
   Conv3x3Weights hs1;  // w_channels -> 4 * hidden, then PixelShuffle(2), ReLU
   Conv3x3Weights hs2;  // hidden -> y_channels: log sigma

@@ -1,6 +1,7 @@
 #include "compression/learned/hyperprior_net.h"
 
 #include <cmath>
+#include <tuple>
 
 #include "compression/bitstream_container.h"
 #include "compression/learned/learned_codec.h"
@@ -90,6 +91,24 @@ HyperpriorNetImpl::HyperpriorNetImpl(const HyperpriorConfig& c) : config(c) {
   igdn = register_module("igdn", SimplifiedGdn(c.synth_hidden, true));
   gs2 = register_module("gs2", Conv3(c.synth_hidden, c.z_channels));
   density = register_module("density", FactorizedDensity(c.w_channels));
+  if (c.context) {
+    cx = register_module("cx", Conv3(c.y_channels, 2 * c.y_channels));
+    torch::NoGradGuard g;
+    cx->weight.zero_();
+    cx->bias.zero_();
+  }
+}
+
+torch::Tensor AnchorMask(int64_t h, int64_t w, const torch::TensorOptions& options) {
+  const torch::Tensor r = torch::arange(h, options).view({h, 1}), c = torch::arange(w, options).view({1, w});
+  return (1 - torch::remainder(r + c, 2)).view({1, 1, h, w});
+}
+
+std::pair<torch::Tensor, torch::Tensor> HyperpriorNetImpl::ContextMeanOffset(const torch::Tensor& y_hat) {
+  const torch::Tensor anchors = AnchorMask(y_hat.size(2), y_hat.size(3), y_hat.options());
+  const torch::Tensor out = cx->forward(y_hat * anchors) * (1 - anchors);
+  const int64_t c = config.y_channels;
+  return {out.narrow(1, 0, c), out.narrow(1, c, c)};
 }
 
 torch::Tensor HyperpriorNetImpl::Analysis(const torch::Tensor& z) { return ga2->forward(gdn->forward(ga1->forward(z))); }
@@ -145,27 +164,47 @@ HyperpriorNetImpl::Output HyperpriorNetImpl::forward(const torch::Tensor& z, boo
   const torch::Tensor y = Analysis(z);
   const torch::Tensor w = HyperAnalysis(y);
   const torch::Tensor w_q = training ? w + torch::rand_like(w) - 0.5 : torch::round(w);
-  const torch::Tensor log_sigma = torch::clamp(HyperSynthesisLogScale(w_q), std::log(kScaleMin), std::log(kScaleMax));
-  const torch::Tensor sigma = torch::exp(log_sigma);
-  const torch::Tensor y_q = training ? y + torch::rand_like(y) - 0.5 : torch::round(y);
+  const torch::Tensor hyper_log_sigma = HyperSynthesisLogScale(w_q);
   const torch::Tensor y_st = y + (torch::round(y) - y).detach();
-  Output o;
+  const torch::Tensor noise = training ? torch::rand_like(y) - 0.5 : torch::Tensor();
   const double inv_ln2 = 1.0 / std::log(2.0);
+  // Per-element bits and the decoded y (straight-through rounding), given the anchors the
+  // context sees (`anchor_keep`: 1 where an anchor cell is sent; undefined: all).
+  auto code = [&](const torch::Tensor& anchor_keep) {
+    torch::Tensor mean = torch::zeros_like(y), offset = torch::zeros_like(y);
+    if (config.context) std::tie(mean, offset) = ContextMeanOffset(anchor_keep.defined() ? y_st * anchor_keep : y_st);
+    const torch::Tensor sigma = torch::exp(torch::clamp(hyper_log_sigma + offset, std::log(kScaleMin), std::log(kScaleMax)));
+    const torch::Tensor residual = y - mean;
+    const torch::Tensor residual_q = training ? residual + noise : torch::round(residual);
+    const torch::Tensor bits = -torch::log(GaussianLikelihood(residual_q, sigma)) * inv_ln2;
+    const torch::Tensor y_hat = mean + residual + (torch::round(residual) - residual).detach();
+    return std::make_tuple(bits, y_hat, mean);
+  };
+  Output o;
   o.bits_w = -torch::log(density->Likelihood(w_q)).sum({1, 2, 3}) * inv_ln2;
-  const torch::Tensor y_bits = -torch::log(GaussianLikelihood(y_q, sigma)) * inv_ln2;
+  auto [y_bits, y_hat, mean] = code(torch::Tensor());
   if (budget_bytes <= 0) {
     o.bits_y = y_bits.sum({1, 2, 3});
-    o.z_hat = Synthesis(y_st);
+    o.z_hat = Synthesis(y_hat);
     return o;
   }
   // What the encoder leaves for y: the budget less the container header, the mask section
   // (~1 bit a cell at most, its head and an rANS stream's 8-byte state) and w's stream (its
-  // ideal bits and 8-byte state).
+  // ideal bits and 8-byte state); with the context, y's second stream's state too.
   constexpr double kStreamStateBytes = 8;
   const double cells = static_cast<double>(y.size(2) * y.size(3));
-  const double fixed = static_cast<double>(kContainerHeaderBytes + kMaskHeaderBytes) + 2 * kStreamStateBytes + cells / 8;
+  const double fixed = static_cast<double>(kContainerHeaderBytes + kMaskHeaderBytes) +
+                       (config.context ? 3 : 2) * kStreamStateBytes + cells / 8;
   const torch::Tensor y_budget = torch::clamp_min((budget_bytes - fixed) * 8 - o.bits_w, 0);
   const torch::Tensor keep = KeptCells(y_bits.sum(1), y_budget);
+  if (config.context) {
+    // As the encoder does: the cells ranked with every anchor's context, then coded with the
+    // kept anchors' only; a cell not sent decodes as its mean (zero on the anchors).
+    std::tie(y_bits, y_hat, mean) = code(keep);
+    o.bits_y = (y_bits * keep).sum({1, 2, 3});
+    o.z_hat = Synthesis(y_hat * keep + mean * (1 - keep));
+    return o;
+  }
   o.bits_y = (y_bits * keep).sum({1, 2, 3});
   o.z_hat = Synthesis(y_st * keep);
   return o;

@@ -7,6 +7,12 @@
 //   round(w) --h_s: conv3x3, PixelShuffle(2), ReLU, conv3x3--> log sigma      per-element scale
 //   round(y) --g_s: conv3x3, PixelShuffle(2), inverse GDN, conv3x3, ReLU--> z_hat
 //
+// With config.context (issue 28's "better context"): a checkerboard context (He et al.,
+// CVPR 2021). y's cells split like a chessboard; the anchors ((row + col) even) are coded
+// as above, then c_x (conv3x3 of the decoded anchors, zero elsewhere) gives every other
+// cell a mean and an offset to h_s's log sigma: those cells code round(y - mean) and decode
+// as that plus the mean. The decoder has the anchors before it needs the rest.
+//
 // Rate: w under a factorised, per-channel learned density (the "entropy bottleneck");
 // y under a zero-mean Gaussian with scale sigma, convolved with a unit uniform. Training
 // quantises with additive uniform noise for the rate and straight-through rounding for the
@@ -29,7 +35,11 @@ struct HyperpriorConfig {
   int hyper_hidden = 48;      // h_a's middle width
   int hyper_synth_hidden = 24;  // h_s's width after the pixel shuffle
   int synth_hidden = 32;      // g_s's width after the pixel shuffle
+  int context = 0;            // 1: the checkerboard context c_x (y -> 2 y channels: mean, log-scale offset)
 };
+
+// 1 on y's anchor cells ((row + col) even), 0 elsewhere.
+inline bool IsAnchorCell(int64_t row, int64_t col) { return ((row + col) & 1) == 0; }
 
 
 // Simplified GDN (Johnston et al. 2019): y = x / (beta + gamma * |x|), inverse y = x * (...).
@@ -58,6 +68,9 @@ struct HyperpriorNetImpl : torch::nn::Module {
   torch::Tensor Analysis(const torch::Tensor& z);
   torch::Tensor HyperAnalysis(const torch::Tensor& y);
   torch::Tensor HyperSynthesisLogScale(const torch::Tensor& w_hat);
+  // The context's mean and log-scale offset (each N x Cy x H x W, zero on the anchors) from
+  // y_hat on the anchors (anything elsewhere is masked off).
+  std::pair<torch::Tensor, torch::Tensor> ContextMeanOffset(const torch::Tensor& y_hat);
   // g_s. In inference (eval mode, no autograd) at `synthesis_precision` (core/inference_precision.h).
   torch::Tensor Synthesis(const torch::Tensor& y_hat);
   // g_s's output on z cells [r0, r0 + rows) x [c0, c0 + cols) only (N x C x rows x cols), from
@@ -77,7 +90,7 @@ struct HyperpriorNetImpl : torch::nn::Module {
 
   HyperpriorConfig config;
   torch::nn::Conv2d ga1{nullptr}, ga2{nullptr}, ha1{nullptr}, ha2{nullptr}, hs1{nullptr}, hs2{nullptr}, gs1{nullptr},
-      gs2{nullptr};
+      gs2{nullptr}, cx{nullptr};  // cx: only with config.context, zero at initialisation (no context yet)
   SimplifiedGdn gdn{nullptr}, igdn{nullptr};
   FactorizedDensity density{nullptr};
   // The decoder's z_hat feeds the receiver's own fusion only: the coded symbols and scale
@@ -86,6 +99,9 @@ struct HyperpriorNetImpl : torch::nn::Module {
   tensor::Bf16Conv gs1_bf16, gs2_bf16;
 };
 TORCH_MODULE(HyperpriorNet);
+
+// N x 1 x h x w: 1 on the anchor cells.
+torch::Tensor AnchorMask(int64_t h, int64_t w, const torch::TensorOptions& options);
 
 // The y cells the sparse form keeps under `budget_bits` for y (N): 1 for each cell of the
 // largest prefix, in descending order of cell_bits (N x H x W), whose bits fit; N x 1 x H x W.

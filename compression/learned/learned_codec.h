@@ -19,8 +19,17 @@
 // prior's mode (what the synthesis would be given with no information). Decode reads both
 // forms whatever the budget.
 //
+// A model with the checkerboard context (hyperprior_net.h, HyperpriorConfig::context) writes
+// y as two streams instead of one, in both forms: the anchor cells' symbols (under h_s's
+// indexes), then the other cells' residuals round(y - mean) under the indexes the context
+// gives from the decoded anchors; so the dense form has 3 sections and the sparse form 4. In
+// the sparse form the context sees only the anchors sent, and a non-anchor cell not sent
+// decodes as its mean. A receiver whose model differs in this respect refuses the message
+// (section count). The mean and indexes come from hyper_synthesis.h's deterministic
+// convolution, so both sides agree bit for bit.
+//
 // Model file (torch archive): the network's parameters, "codec.config" (int64: z, y, w
-// channels and the four hidden widths), and the frozen integer CDF tables ("codec.w_cdf",
+// channels, the four hidden widths, and with the context an eighth field, 1), and the frozen integer CDF tables ("codec.w_cdf",
 // "codec.y_cdf": flattened, with lengths and offsets), so a model file fully defines its
 // bitstream. Loading validates every table.
 #pragma once
@@ -38,6 +47,7 @@ inline constexpr int32_t kMaxLatentMagnitude = 1 << 14;
 
 struct LearnedCodecShape {
   int z_channels = 0, y_channels = 0, w_channels = 0;
+  bool context = false;  // the checkerboard context (below)
 };
 
 class LearnedCodec : public FeatureCodec {

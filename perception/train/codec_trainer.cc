@@ -29,6 +29,7 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
   hc.z_channels = o.z_channels;
   hc.y_channels = o.y_channels;
   hc.w_channels = o.w_channels;
+  hc.context = o.context ? 1 : 0;
   compression::HyperpriorNet net(hc);
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.lr));
   const TrainingLoopOptions lo = LoopOptionsOf(o, opt);
@@ -37,7 +38,21 @@ StatusOr<CodecTrainResult> TrainCodec(const sim::SimConfig& c, const BevGrid& g,
     try {
       torch::serialize::InputArchive in;
       in.load_from(ResolveModelPath(o.init));
-      net->load(in);
+      bool init_has_context = false;
+      torch::Tensor probe;
+      if (o.context) init_has_context = in.try_read("cx.weight", probe);
+      if (!o.context || init_has_context) {
+        net->load(in);
+      } else {
+        // A codec without the context: load it as such, copy every parameter, keep c_x at zero.
+        compression::HyperpriorConfig plain = hc;
+        plain.context = 0;
+        compression::HyperpriorNet base(plain);
+        base->load(in);
+        torch::NoGradGuard no_grad;
+        const auto mine = net->named_parameters();
+        for (const auto& p : base->named_parameters()) mine[p.key()].copy_(p.value());
+      }
     } catch (const std::exception& e) {
       return DataLossError("cannot initialise the codec from " + o.init + ": " + std::string(e.what()).substr(0, 300));
     }

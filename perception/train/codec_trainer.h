@@ -32,6 +32,9 @@ struct CodecTrainOptions : TrainRunOptions {
   // > 0: train for the sparse form at this many bytes per message (HyperpriorNet::forward):
   // the synthesis learns to work from the cells the encoder keeps under the budget.
   double budget_bytes = 0;
+  // The checkerboard context (compression/learned/hyperprior_net.h). From an --init without
+  // it, the rest of the network starts from that model and the context at zero (no context).
+  bool context = false;
   // Non-empty: initialise the codec from this model.pt / checkpoint.pt (fine-tuning a new
   // lambda from a trained codec); ignored when resuming.
   std::string init;

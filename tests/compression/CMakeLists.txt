@@ -14,3 +14,8 @@ target_compile_definitions(learned_codec_test PRIVATE V2V_SOURCE_DIR="${PROJECT_
   V2V_DECODE_CHILD="$<TARGET_FILE:learned_codec_decode_child>")
 v2v_target_warnings(learned_codec_test)
 gtest_discover_tests(learned_codec_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+
+add_executable(checkerboard_context_test checkerboard_context_test.cc)
+target_link_libraries(checkerboard_context_test PRIVATE GTest::gtest_main v2v_learned_codec)
+v2v_target_warnings(checkerboard_context_test)
+gtest_discover_tests(checkerboard_context_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
