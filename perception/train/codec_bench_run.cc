@@ -39,9 +39,11 @@ StatusOr<nlohmann::json> RunCodecBench(const sim::SimConfig& c, const BevGrid& g
   owned.push_back(compression::MakeQuantZstdCodec(3));
   std::vector<compression::NamedFeatureCodec> codecs{{"raw", owned[0].get(), {}}, {"quantzstd", owned[1].get(), {}}};
   const bool learned = std::filesystem::exists(ResolveModelPath(o.codec_weights));
+  bool context = false;
   if (learned) {
     V2V_ASSIGN_OR_RETURN(std::unique_ptr<compression::LearnedCodec> l, compression::LoadLearnedCodec(ResolveModelPath(o.codec_weights)));
     compression::LearnedCodec* codec = l.get();
+    context = codec->shape().context;
     codecs.push_back({"learned", codec, [codec](const compression::FeatureMap& z) { return codec->IdealBits(z); }});
     owned.push_back(std::move(l));
     if (o.codec_budget_bytes > 0) {
@@ -63,7 +65,10 @@ StatusOr<nlohmann::json> RunCodecBench(const sim::SimConfig& c, const BevGrid& g
   j["split"] = "test";
   CodecBenchRunOptions settings_of = o;  // the settings bind mutable fields
   j["options"] = SettingsToJson(CodecBenchRunSettings(settings_of));
-  if (learned) j["codec_weights"] = o.codec_weights;
+  if (learned) {
+    j["codec_weights"] = o.codec_weights;
+    j["codec_context"] = context;  // the checkerboard context (compression/learned/hyperprior_net.h)
+  }
   return j;
 }
 
