@@ -7,6 +7,7 @@
 #include <iterator>
 #include <memory>
 
+#include "aggregation/train/fusion_eval.h"
 #include "cli/bench_output.h"
 #include "cli/commands.h"
 #include "cli/progress_bar.h"
@@ -32,6 +33,44 @@ void RunPlotRate(const std::vector<std::string>& inputs, const std::string& metr
   Check(c.status());
   Check(perception::WriteRateAccuracyPng(c->series, c->references, metric == "ap70" ? "AP@0.7 (%)" : "AP@0.5 (%)", out));
   std::printf("wrote %s\n", out.c_str());
+}
+
+// What a coded message costs in accuracy (issue 28's measure): the shipped V2VNet on raw z
+// and through its codec at the bench's budget, the same frames, the paired difference.
+nlohmann::json CodecAccuracy(const vehicle::ExperimentConfig& c, const perception::CodecBenchRunOptions& o, std::string* line) {
+  auto split = sim::ParseSplit(o.accuracy_split);
+  Check(split.status());
+  aggregation::FusionEvalOptions eo;
+  eo.methods = {"v2vnet", "v2vnet+codec"};
+  eo.split = *split;
+  eo.snippets = o.accuracy_snippets;
+  eo.codec_budget_bytes = o.codec_budget_bytes;
+  ProgressBar bar(std::string("accuracy (") + sim::SplitName(*split) + ")");
+  auto r = aggregation::EvaluateFusion(c.sim, c.grid, eo, [&](int done, int total) { bar.Update(done, total); });
+  bar.Finish();
+  Check(r.status());
+  nlohmann::json a = {{"split", sim::SplitName(*split)},          {"frames", r->frames},
+                      {"codec_weights", eo.codec_weights},        {"fusion_weights", eo.fusion_weights},
+                      {"codec_budget_bytes", eo.codec_budget_bytes}, {"v2vnet_graph", r->v2vnet_graph}};
+  for (const aggregation::MethodEval& m : r->methods) {
+    const std::string key = m.method == "v2vnet" ? "raw_z" : "coded";
+    a[key] = {{"ap50", 100 * m.all.ap50.ap}, {"ap70", 100 * m.all.ap70.ap}, {"l2_3s", m.all.forecast.l2_3s}};
+    if (key == "coded") {
+      a[key]["bytes_per_message"] = m.bytes_per_message;
+      a[key]["bytes_p99"] = m.bytes_p99;
+    }
+  }
+  char buf[160];
+  *line = std::string("accuracy, ") + sim::SplitName(*split) + " (" + std::to_string(r->frames) +
+          " frames), V2VNet through its codec - on raw z:";
+  for (const perception::PairedDifference& d : r->paired_differences) {
+    if (d.method != "v2vnet+codec" || d.baseline != "v2vnet") continue;
+    a["loss"][d.metric] = {{"observed", d.observed}, {"mean", d.mean}, {"ci95", {d.ci95_lo, d.ci95_hi}}};
+    std::snprintf(buf, sizeof buf, " %s %+.2f [%+.2f, %+.2f]", d.metric.c_str(), d.observed, d.ci95_lo, d.ci95_hi);
+    *line += buf;
+  }
+  *line += "\n";
+  return a;
 }
 
 }  // namespace
@@ -62,10 +101,13 @@ void AddCodecCommands(CLI::App& app, CLI::App* bench, const GlobalOptions& g) {
                        StagedProgress bar;
                        o.progress = [&](const std::string& stage, int done, int total) { bar.Update(stage, done, total); };
                        const vehicle::ExperimentConfig c = LoadConfigOrThrow(g);
+                       if (!o.accuracy_split.empty()) Check(sim::ParseSplit(o.accuracy_split).status());  // before any work
                        auto j = perception::RunCodecBench(c.sim, c.grid, o);
                        bar.Finish();
                        Check(j.status());
-                       EmitBenchReport(*j, compression::CodecSuiteTable(*j), out);
+                       std::string accuracy;
+                       if (!o.accuracy_split.empty()) (*j)["accuracy"] = CodecAccuracy(c, o, &accuracy);
+                       EmitBenchReport(*j, compression::CodecSuiteTable(*j) + accuracy, out);
                      });
 }
 

@@ -23,6 +23,12 @@ std::vector<Setting> CodecBenchRunSettings(CodecBenchRunOptions& o) {
           .Range(0, 65535),
       Setting("link_mbps", "--link-mbps", "link rate for the air-time column", &o.link_mbps).Range(1e-6, 1e6),
       Setting("dump_dir", "--dump-dir", "also write each codec's first message (NAME.v2vb) here", &o.dump_dir),
+      Setting("accuracy_split", "--accuracy-split",
+              "also score the shipped V2VNet on raw z and through its codec at --codec-budget on this split (val, test, or test2: "
+              "held out, score it once per frozen recipe): the AP loss with its 95 % interval (about 75 s on val)",
+              &o.accuracy_split),
+      Setting("accuracy_snippets", "--accuracy-snippets", "snippets of --accuracy-split (every 25th frame)", &o.accuracy_snippets)
+          .Range(1, 1e6),
   };
 }
 

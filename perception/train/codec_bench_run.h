@@ -24,6 +24,11 @@ struct CodecBenchRunOptions {
   int codec_budget_bytes = 1398;  // the rate-targeted form's budget ("learned_sparse"); 0: not benched
   double link_mbps = 25;
   std::string dump_dir;  // non-empty: each codec's first message as DIR/NAME.v2vb
+  // Non-empty ("val", "test", "test2"): the CLI also scores the shipped V2VNet on raw z and
+  // through its codec at codec_budget_bytes on that split (aggregation's offline evaluation,
+  // which this module cannot call): "accuracy" in the report, the AP loss with its interval.
+  std::string accuracy_split;
+  int accuracy_snippets = 20;
   std::function<void(const std::string& stage, int done, int total)> progress;
 };
 // Its settings (core/setting.h): the CLI's flags and the report's "options".

@@ -225,6 +225,33 @@ TEST(CliTest, BenchVehicleReportsEveryStageAndItsHost) {
   fs::remove_all(d);
 }
 
+// --accuracy-split adds the coded V2VNet's AP loss against raw z, with its interval, on the
+// same frames; a split that does not exist is refused before the bench runs.
+TEST(CliTest, BenchCodecReportsTheCodedV2VNetsAccuracyLoss) {
+  const fs::path d = TempDir("bench_codec_accuracy");
+  CliRun r = V2v("bench codec --snippets 1 --frame-stride 300 --accuracy-split nonsense --out " + (d / "x.json").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.output.find("bytes/message"), std::string::npos) << "it ran\n" << r.output;
+  r = V2v("bench codec --snippets 1 --frame-stride 300 --accuracy-split val --accuracy-snippets 1 --out " + (d / "a.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("accuracy, val"), std::string::npos) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(d / "a.json"));
+  const nlohmann::json& a = j.at("accuracy");
+  EXPECT_EQ(a.at("split"), "val");
+  EXPECT_GT(a.at("frames").get<int>(), 0);
+  EXPECT_EQ(a.at("codec_budget_bytes").get<int>(), 1398);
+  EXPECT_LE(a.at("coded").at("bytes_p99").get<double>(), 1398);
+  for (const char* metric : {"ap50", "ap70", "l2_3s"}) {
+    const nlohmann::json& l = a.at("loss").at(metric);
+    const double observed = l.at("observed").get<double>();
+    EXPECT_LE(l.at("ci95")[0].get<double>(), l.at("ci95")[1].get<double>()) << metric;
+    if (std::string(metric) != "l2_3s") {
+      EXPECT_NEAR(observed, a.at("coded").at(metric).get<double>() - a.at("raw_z").at(metric).get<double>(), 1e-6) << metric;
+    }
+  }
+  fs::remove_all(d);
+}
+
 // A report that could not be written is refused before the bench runs (the default --out,
 // docs/bench/..., is relative to the repository root; this test runs in the build tree).
 TEST(CliTest, ABenchReportThatCannotBeWrittenIsRefusedBeforeTheBenchRuns) {
