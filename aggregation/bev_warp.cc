@@ -1,7 +1,10 @@
 #include "aggregation/bev_warp.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 namespace v2v::aggregation {
 
@@ -60,8 +63,69 @@ WarpSampling SamplingFor(const Se2& T_k_i, const perception::BevGrid& g, const t
   return w;
 }
 
+namespace {
+
+// grid_sample's bilinear, border-clamped, align_corners = false sampling for inference.
+// Why by hand: this libtorch's CPU grid_sample recomputes every sample point's four taps
+// and weights inside its channel loop and gathers across the NCHW planes; here the taps are
+// computed once per cell and each channel plane (16 KB at z size, cache-resident) is
+// gathered in turn — ~2x faster (64 x 100 x 40: 0.45 vs 0.82 ms, one core), a fifth of a
+// sweep's aggregation before. The same formulas as grid_sample, equal up to float rounding
+// (~1e-5 at unit-scale features).
+torch::Tensor SampleAtNoGrad(const torch::Tensor& sender, const torch::Tensor& grid) {
+  const torch::Tensor src = sender.contiguous();
+  const torch::Tensor g = grid.to(torch::kFloat32).contiguous();
+  const int64_t n = src.size(0), channels = src.size(1), rows = src.size(2), cols = src.size(3);
+  const int64_t cells = g.size(1) * g.size(2);
+  torch::Tensor out = torch::empty({n, channels, g.size(1), g.size(2)}, src.options());
+  std::vector<int32_t> tap(static_cast<size_t>(4 * cells));
+  std::vector<float> weight(static_cast<size_t>(4 * cells));
+  const float frows = static_cast<float>(rows), fcols = static_cast<float>(cols);
+  for (int64_t b = 0; b < n; ++b) {
+    if (b == 0 || g.size(0) > 1) {
+      const float* uv = g.data_ptr<float>() + (g.size(0) > 1 ? b * cells * 2 : 0);
+      for (int64_t i = 0; i < cells; ++i) {
+        // Un-normalise (align_corners = false) and clamp to the border, as grid_sample does
+        // (max(0, NaN) is 0 here: a non-finite coordinate reads the first cell, never outside).
+        // As one fused multiply-add, u * size / 2 + (size / 2 - 0.5), as its vector kernels
+        // compute it (either way the coordinates agree to an ulp, ~1e-5 of a cell).
+        const float x = std::min(std::max(0.0f, std::fma(uv[2 * i], fcols / 2, fcols / 2 - 0.5f)), fcols - 1);
+        const float y = std::min(std::max(0.0f, std::fma(uv[2 * i + 1], frows / 2, frows / 2 - 0.5f)), frows - 1);
+        const float x0 = std::floor(x), y0 = std::floor(y), x1 = x0 + 1, y1 = y0 + 1;
+        const auto c0 = static_cast<int32_t>(x0), r0 = static_cast<int32_t>(y0);
+        // A tap past the last row or column has weight 0 (grid_sample skips it); read the
+        // last one instead, so every index stays inside the plane.
+        const int32_t c1 = std::min<int32_t>(c0 + 1, static_cast<int32_t>(cols - 1));
+        const int32_t r1 = std::min<int32_t>(r0 + 1, static_cast<int32_t>(rows - 1));
+        const int32_t w = static_cast<int32_t>(cols);
+        int32_t* t = &tap[4 * i];
+        float* wt = &weight[4 * i];
+        t[0] = r0 * w + c0, t[1] = r0 * w + c1, t[2] = r1 * w + c0, t[3] = r1 * w + c1;
+        wt[0] = (x1 - x) * (y1 - y), wt[1] = (x - x0) * (y1 - y), wt[2] = (x1 - x) * (y - y0), wt[3] = (x - x0) * (y - y0);
+      }
+    }
+    for (int64_t k = 0; k < channels; ++k) {
+      const float* plane = src.data_ptr<float>() + (b * channels + k) * rows * cols;
+      float* o = out.data_ptr<float>() + (b * channels + k) * cells;
+      for (int64_t i = 0; i < cells; ++i) {
+        const int32_t* t = &tap[4 * i];
+        const float* wt = &weight[4 * i];
+        o[i] = wt[0] * plane[t[0]] + wt[1] * plane[t[1]] + wt[2] * plane[t[2]] + wt[3] * plane[t[3]];
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 torch::Tensor SampleAt(const torch::Tensor& sender, const torch::Tensor& grid) {
   namespace F = torch::nn::functional;
+  const bool needs_grad = torch::GradMode::is_enabled() && (sender.requires_grad() || grid.requires_grad());
+  if (!needs_grad && sender.scalar_type() == torch::kFloat32 && sender.device().is_cpu() && grid.device().is_cpu() &&
+      sender.dim() == 4 && grid.dim() == 4 && grid.size(3) == 2 && (grid.size(0) == 1 || grid.size(0) == sender.size(0)) &&
+      sender.size(2) * sender.size(3) < (int64_t{1} << 31) && sender.size(2) > 0 && sender.size(3) > 0)
+    return SampleAtNoGrad(sender, grid);
   const torch::Tensor gr = grid.size(0) == sender.size(0) ? grid : grid.expand({sender.size(0), -1, -1, -1});
   return F::grid_sample(sender, gr, F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(false));
 }

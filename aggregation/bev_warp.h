@@ -39,7 +39,9 @@ struct WarpSampling {
 WarpSampling SamplingFor(const Se2& T_k_i, const perception::BevGrid& grid, const torch::TensorOptions& options);
 
 // sender (N x C x OutRows x OutCols) at `grid` (N or 1 x h x w x 2, any crop of
-// WarpSampling::grid), bilinear, border-clamped; not masked.
+// WarpSampling::grid), bilinear, border-clamped; not masked. Without autograd (inference) a
+// hand-written sampler computes it (bev_warp.cc: ~2x faster), equal to grid_sample up to
+// float rounding; with autograd, grid_sample (and its backward).
 torch::Tensor SampleAt(const torch::Tensor& sender, const torch::Tensor& grid);
 
 // sender: N x C x OutRows x OutCols. One pose for the whole batch.

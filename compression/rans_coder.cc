@@ -149,51 +149,75 @@ bool RansDecoder::Renormalise() {
   return true;
 }
 
-StatusOr<uint32_t> RansDecoder::GetRaw(uint32_t bits) {
+bool RansDecoder::GetRaw(uint32_t bits, uint32_t* out) {
   // Uniform symbol of `bits` bits at the coder's precision.
   const uint32_t shift = kRansPrecisionBits - bits;
   const uint32_t slot = static_cast<uint32_t>(state_ & (kRansTotal - 1));
   const uint32_t s = slot >> shift;
   const uint32_t freq = 1u << shift;
   state_ = freq * (state_ >> kRansPrecisionBits) + slot - (s << shift);
-  if (!Renormalise()) return error_;
-  return s;
+  *out = s;
+  return Renormalise();
 }
 
 StatusOr<int32_t> RansDecoder::Get(const CdfTable& t) {
-  if (!error_.ok()) return error_;
+  int32_t value = 0;
+  if (!Next(t, &value)) return error_;
+  return value;
+}
+
+bool RansDecoder::Next(const CdfTable& t, int32_t* value) {
+  if (!error_.ok()) return false;
   const uint32_t slot = static_cast<uint32_t>(state_ & (kRansTotal - 1));
-  // First symbol whose upper CDF bound exceeds the slot.
-  const auto it = std::upper_bound(t.cdf.begin() + 1, t.cdf.end(), slot);
-  const int s = static_cast<int>(it - t.cdf.begin()) - 1;
-  const uint32_t start = t.cdf[s], freq = t.cdf[s + 1] - t.cdf[s];
-  state_ = freq * (state_ >> kRansPrecisionBits) + slot - start;
-  if (!Renormalise()) return error_;
+  // The symbol s with cdf[s] <= slot < cdf[s + 1]. Value 0's symbol is tried first: the
+  // learned codec's latents are mostly 0 (~0.7 bits a value), so most values decode without
+  // a search; otherwise a binary search on the side of it the slot lies.
+  const uint32_t* cdf = t.cdf.data();
   const int n = t.Symbols();
-  if (s < n - 1) return static_cast<int32_t>(t.offset + s);
-  V2V_ASSIGN_OR_RETURN(const uint32_t nibbles_minus_1, GetRaw(kBypassBits));
+  const int guess = std::clamp(-t.offset, 0, n - 1);
+  int s = guess;
+  if (slot < cdf[guess]) {
+    s = static_cast<int>(std::upper_bound(cdf + 1, cdf + guess + 1, slot) - cdf) - 1;
+  } else if (slot >= cdf[guess + 1]) {
+    s = static_cast<int>(std::upper_bound(cdf + guess + 2, cdf + n + 1, slot) - cdf) - 1;
+  }
+  const uint32_t start = cdf[s], freq = cdf[s + 1] - cdf[s];
+  state_ = freq * (state_ >> kRansPrecisionBits) + slot - start;
+  if (!Renormalise()) return false;
+  if (s < n - 1) {
+    *value = static_cast<int32_t>(t.offset + s);
+    return true;
+  }
+  return Escape(t, value);
+}
+
+bool RansDecoder::Escape(const CdfTable& t, int32_t* value) {
+  uint32_t nibbles_minus_1 = 0;
+  if (!GetRaw(kBypassBits, &nibbles_minus_1)) return false;
   if (nibbles_minus_1 >= kMaxNibbles) {
     error_ = DataLossError("rANS escape has an invalid length");
-    return error_;
+    return false;
   }
   uint64_t m = 0;
   for (uint32_t i = 0; i <= nibbles_minus_1; ++i) {
-    V2V_ASSIGN_OR_RETURN(const uint32_t nib, GetRaw(kBypassBits));
+    uint32_t nib = 0;
+    if (!GetRaw(kBypassBits, &nib)) return false;
     m |= static_cast<uint64_t>(nib) << (i * kBypassBits);
   }
   // Only the shortest nibble count is valid, so every value has exactly one code.
   if (NibblesFor(m) != nibbles_minus_1 + 1) {
     error_ = DataLossError("rANS escape is not canonical");
-    return error_;
+    return false;
   }
-  const int64_t in_range = n - 1;
+  const int64_t in_range = t.Symbols() - 1;
   const int64_t index = (m & 1) ? -static_cast<int64_t>((m - 1) / 2) - 1 : static_cast<int64_t>(m / 2) + in_range;
-  const int64_t value = index + t.offset;
-  if (value < INT32_MIN || value > INT32_MAX) {
+  const int64_t v = index + t.offset;
+  if (v < INT32_MIN || v > INT32_MAX) {
     error_ = DataLossError("rANS escape value overflows int32");
-    return error_;
+    return false;
   }
-  return static_cast<int32_t>(value);
+  *value = static_cast<int32_t>(v);
+  return true;
 }
 
 Status RansDecoder::Finish() const {
@@ -222,7 +246,7 @@ Status DecodeWithIndexes(const uint8_t* data, size_t size, const std::vector<int
   for (size_t k = 0; k < indexes.size(); ++k) {
     if (indexes[k] < 0 || static_cast<size_t>(indexes[k]) >= tables.size())
       return InvalidArgumentError("table index " + std::to_string(indexes[k]) + " out of range");
-    V2V_ASSIGN_OR_RETURN((*values)[k], dec.Get(tables[indexes[k]]));
+    if (!dec.Next(tables[static_cast<size_t>(indexes[k])], &(*values)[k])) return dec.Finish();  // Finish reports the error
   }
   return dec.Finish();
 }

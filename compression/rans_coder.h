@@ -72,12 +72,16 @@ class RansDecoder {
   RansDecoder(const uint8_t* data, size_t size);
   // Decodes the next value with `table`. After the first error every call fails.
   StatusOr<int32_t> Get(const CdfTable& table);
+  // Get without a StatusOr per value (the batch decoder's loop): false on an error, which
+  // Finish() then reports.
+  bool Next(const CdfTable& table, int32_t* value);
   // Succeeds when the stream was consumed exactly and ended in the encoder's start state.
   Status Finish() const;
 
  private:
   bool Renormalise();
-  StatusOr<uint32_t> GetRaw(uint32_t bits);
+  bool GetRaw(uint32_t bits, uint32_t* out);
+  bool Escape(const CdfTable& table, int32_t* value);  // the escape's bypass-coded payload
 
   const uint8_t* data_;
   size_t size_;

@@ -138,6 +138,47 @@ TEST(Warp, SenderEntirelyOutsideTheOverlapGivesAnEmptyMask) {
   EXPECT_EQ(w.features.abs().sum().item<float>(), 0.0f);
 }
 
+// Inference samples by hand (bev_warp.cc); it must be grid_sample's function: same taps,
+// same border clamping, for batches, shared and per-item grids, crops, and points outside.
+TEST(SampleAt, WithoutAutogradEqualsGridSampleAndWithAutogradIsGridSample) {
+  namespace F = torch::nn::functional;
+  const auto options = F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(false);
+  torch::manual_seed(3);
+  const torch::Tensor x = torch::randn({2, 5, kGrid.OutRows(), kGrid.OutCols()});
+  for (const Case& pose : {Case{0, 0, 0}, Case{-30, 4, -75}, Case{40, -10, 90}, Case{150, 0, 10}}) {
+    const WarpSampling ws = SamplingFor(Se2(pose.tx, pose.ty, pose.heading_deg * M_PI / 180), kGrid, x.options());
+    const torch::Tensor crop = ws.grid.narrow(1, 7, 33).narrow(2, 3, 21);
+    for (const torch::Tensor& g : {ws.grid, crop}) {
+      const torch::Tensor expected = F::grid_sample(x, g.expand({2, -1, -1, -1}), options);
+      torch::Tensor fast;
+      {
+        torch::NoGradGuard no_grad;
+        fast = SampleAt(x, g);
+      }
+      ASSERT_EQ(fast.sizes(), expected.sizes());
+      // A wrong tap or weight is off by O(1); a sample coordinate rounded one ulp apart
+      // (~1e-5 of a cell) moves a value by ~1e-5.
+      EXPECT_TRUE(torch::allclose(fast, expected, 1e-4, 1e-4)) << (fast - expected).abs().max().item<float>();
+    }
+  }
+  // Points far outside and non-finite ones read the border, never outside the map.
+  torch::Tensor wild = torch::rand({2, 4, 6, 2}) * 8 - 4;
+  wild[0][0][0][0] = std::nanf("");
+  wild[1][1][1][1] = INFINITY;
+  torch::Tensor fast;
+  {
+    torch::NoGradGuard no_grad;
+    fast = SampleAt(x, wild);
+  }
+  EXPECT_TRUE(torch::isfinite(fast).all().item<bool>());
+  const torch::Tensor finite = torch::nan_to_num(wild, 0.0, 4.0, -4.0);
+  EXPECT_TRUE(torch::allclose(fast.narrow(2, 1, 3), F::grid_sample(x, finite, options).narrow(2, 1, 3), 1e-4, 1e-4));
+  // Training differentiates through the sample.
+  const torch::Tensor leaf = x.clone().requires_grad_(true);
+  SampleAt(leaf, SamplingFor(Se2(10, 2, 0.3), kGrid, x.options()).grid).sum().backward();
+  EXPECT_GT(leaf.grad().abs().sum().item<float>(), 0.0f);
+}
+
 TEST(MaskedMean, IgnoresMaskedCellsAndLeavesUncoveredCellsZero) {
   const torch::Tensor a = torch::full({1, 1, 2, 2}, 4.0), b = torch::full({1, 1, 2, 2}, 2.0);
   torch::Tensor ma = torch::ones({1, 1, 2, 2}), mb = torch::zeros({1, 1, 2, 2});

@@ -55,6 +55,42 @@ TEST(Rans, RoundTripsUniformRandomValues) {
   EXPECT_EQ(out, v);
 }
 
+// The decoder looks at value 0's symbol first (rans_coder.cc); every other place of the slot
+// must still decode: tables whose range holds 0 at its start, middle or end, or not at all
+// (0 is then the escape), values on both sides of 0, and escapes, through both Get and the
+// batch decoder.
+TEST(Rans, TablesWithZeroAnywhereOrNowhereInTheirRangeRoundTrip) {
+  std::mt19937 rng(7);
+  std::vector<CdfTable> tables;
+  std::vector<std::vector<double>> pmfs;
+  for (int32_t offset : {-5, 0, -9, 3, -40, 12}) {
+    std::vector<double> p(10);
+    for (double& x : p) x = 0.05 + static_cast<double>(rng() % 100);
+    auto t = MakeCdfTable(p, offset);
+    ASSERT_TRUE(t.ok());
+    tables.push_back(*t);
+    pmfs.push_back(p);
+  }
+  std::vector<int32_t> v(30000), idx(30000);
+  for (size_t k = 0; k < v.size(); ++k) {
+    idx[k] = static_cast<int32_t>(rng() % tables.size());
+    const int32_t offset = tables[static_cast<size_t>(idx[k])].offset;
+    v[k] = rng() % 20 == 0 ? static_cast<int32_t>(rng() % 200) - 100 : offset + Sample(pmfs[static_cast<size_t>(idx[k])], rng);
+  }
+  auto bytes = EncodeWithIndexes(v, idx, tables);
+  ASSERT_TRUE(bytes.ok());
+  std::vector<int32_t> out;
+  ASSERT_TRUE(DecodeWithIndexes(bytes->data(), bytes->size(), idx, tables, &out).ok());
+  EXPECT_EQ(out, v);
+  RansDecoder dec(bytes->data(), bytes->size());
+  for (size_t k = 0; k < v.size(); ++k) {
+    auto x = dec.Get(tables[static_cast<size_t>(idx[k])]);
+    ASSERT_TRUE(x.ok()) << k;
+    ASSERT_EQ(*x, v[k]) << k;
+  }
+  EXPECT_TRUE(dec.Finish().ok());
+}
+
 TEST(Rans, SkewedDistributionsWithManyTablesStayWithinOnePercentOfTheEntropyBound) {
   std::mt19937 rng(7);
   std::vector<CdfTable> tables;
@@ -117,7 +153,9 @@ TEST(Rans, TheWorstBoundedValuesStayWithinTheStreamBound) {
     for (size_t k = 0; k < n; ++k) enc.Put(k % 2 ? 16384 : -16384, *t);
     const size_t bytes = enc.Finish().size();
     EXPECT_LE(bytes, RansMaxStreamBytes(n)) << n;
-    if (n >= 1000) EXPECT_GT(bytes, RansMaxStreamBytes(n) * 3 / 4) << n << ": the bound is not loose by much";
+    if (n >= 1000) {
+      EXPECT_GT(bytes, RansMaxStreamBytes(n) * 3 / 4) << n << ": the bound is not loose by much";
+    }
   }
 }
 
