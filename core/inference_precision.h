@@ -6,9 +6,10 @@
 // into its conv, outputs back to float32 with the bias added in float32 (tensor/onednn_conv.h).
 // ~1.7x faster convolutions where the CPU multiplies bfloat16 natively (AVX512_BF16);
 // elsewhere oneDNN would emulate it, slower than float32, so "auto" picks it only there.
-// Always float32: training and autograd, V2VNet's aggregation (small convs, bound by op
-// overhead), and everything of the codec that decides bits — its analysis transforms and the
-// scale indexes (hyper_synthesis.h), which sender and receiver must compute alike.
+// Always float32: training and autograd, V2VNet's aggregation (convs too small for bf16's
+// conversions to pay: its GRU's 144 -> 160 1 x 1 gains 0.3 ms, the rest lose), and
+// everything of the codec that decides bits — its analysis transforms and the scale indexes
+// (hyper_synthesis.h), which sender and receiver must compute alike.
 #pragma once
 
 #include <string>

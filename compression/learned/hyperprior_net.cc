@@ -27,6 +27,13 @@ torch::Tensor SimplifiedGdnImpl::forward(const torch::Tensor& x) {
   // The channel mix as a batched matmul, not a 1x1 conv2d: this libtorch's 1x1 convolution
   // gives thread-count-dependent results, and the decoder's z_hat must not.
   const int64_t n = x.size(0), c = beta.size(0);
+  if (!is_training() && !torch::GradMode::is_enabled() && x.scalar_type() == torch::kFloat32) {
+    // Inference: the mix as a 1 x 1 conv through oneDNN called directly, which is thread-count
+    // independent too (tensor/onednn_conv.h) and ~3.5x the matmul on this libtorch's reference
+    // BLAS (32 channels at 100 x 40: 0.10 vs 0.37 ms); the same function up to float rounding.
+    const torch::Tensor norm = tensor::OneDnnConv1x1(torch::abs(x), torch::abs(gamma).view({c, c, 1, 1}), torch::abs(beta) + 1e-3);
+    return inverse ? x * norm : x / norm;
+  }
   const torch::Tensor mixed = torch::matmul(torch::abs(gamma), torch::abs(x).reshape({n, c, -1}));
   const torch::Tensor norm = mixed.view_as(x) + (torch::abs(beta) + 1e-3).view({1, c, 1, 1});
   return inverse ? x * norm : x / norm;
