@@ -141,12 +141,12 @@ torch::Tensor DelayCompensationImpl::forward(const torch::Tensor& z, double dt_s
     // padding) is a bias — no plane to fill and no concatenation to copy, seven times a sweep.
     const int64_t c = z.size(1);
     const torch::Tensor bias = mix_in->bias + mix_in->weight.narrow(1, c, 1).flatten() * (dt_s / 0.1);
-    x = torch::relu(tensor::OneDnnConv1x1(z, mix_in->weight.narrow(1, 0, c), bias));
+    x = tensor::OneDnnConv1x1(z, mix_in->weight.narrow(1, 0, c), bias).relu_();
   } else {
     const torch::Tensor plane = torch::full({z.size(0), 1, z.size(2), z.size(3)}, dt_s / 0.1, z.options());
-    x = torch::relu(Conv(*mix_in, torch::cat({z, plane}, 1)));
+    x = Conv(*mix_in, torch::cat({z, plane}, 1)).relu_();
   }
-  return z + Conv(*mix_out, torch::relu(Conv(*depthwise, x)));
+  return z + Conv(*mix_out, Conv(*depthwise, x).relu_());
 }
 
 MessageNetImpl::MessageNetImpl(int state, int channels, bool sender_geometry) {
@@ -182,7 +182,8 @@ torch::Tensor MessageNetImpl::SenderTerm(const torch::Tensor& warped_h_i, double
 }
 
 torch::Tensor MessageNetImpl::Hidden(const torch::Tensor& sender_term, const torch::Tensor& receiver_term) {
-  return torch::relu(Conv(*depthwise, torch::relu(sender_term + receiver_term)));
+  // ReLUs in place on fresh results (a conv's backward needs its input, not its output).
+  return Conv(*depthwise, (sender_term + receiver_term).relu_()).relu_();
 }
 
 torch::Tensor MessageNetImpl::SumOfMessages(const torch::Tensor& masked_hidden_sum, const torch::Tensor& coverage) {
@@ -201,6 +202,15 @@ ConvGruImpl::ConvGruImpl(int input, int hidden) {
 }
 
 torch::Tensor ConvGruImpl::forward(const torch::Tensor& x, const torch::Tensor& h) {
+  if (!is_training() && !torch::GradMode::is_enabled()) {
+    // Inference: the same arithmetic in place, on the conv outputs (nothing is kept for a
+    // backward pass): half the elementwise passes' fresh 1.3 MB buffers at z size.
+    const torch::Tensor g = Conv(*gates, torch::cat({x, h}, 1)).sigmoid_();
+    const int64_t c = h.size(1);
+    torch::Tensor cand = Conv(*cand_x, x).addcmul_(g.narrow(1, c, c), Conv(*cand_h, h));
+    cand.mul_(2).sigmoid_().mul_(2).sub_(1);  // tanh, as below
+    return cand.sub_(h).mul_(g.narrow(1, 0, c)).add_(h);
+  }
   const std::vector<torch::Tensor> g = torch::sigmoid(Conv(*gates, torch::cat({x, h}, 1))).chunk(2, 1);
   const torch::Tensor& update = g[0];
   const torch::Tensor& reset = g[1];
@@ -355,7 +365,7 @@ torch::Tensor V2VNetImpl::forward(const torch::Tensor& z_self, const std::vector
   }
   const nn::Conv2dImpl& mlp_in = *output_mlp->ptr(0)->as<nn::Conv2dImpl>();
   const nn::Conv2dImpl& mlp_out = *output_mlp->ptr(2)->as<nn::Conv2dImpl>();
-  return z_self + Conv(mlp_out, torch::relu(Conv(mlp_in, h_k)));
+  return z_self + Conv(mlp_out, Conv(mlp_in, h_k).relu_());
 }
 
 }  // namespace v2v::aggregation

@@ -268,6 +268,22 @@ TEST(V2VNetTest, DelayCompensationFoldsItsDtPlaneInInference) {
   }
 }
 
+// Inference takes its own paths (the hand sampler, the folded Δt plane, the GRU in place);
+// they must compute what the autograd path computes, for both topologies.
+TEST(V2VNetTest, InferenceComputesWhatTheAutogradPathComputes) {
+  for (const V2VNetConfig& c : EveryTopologyAndGeometry()) {
+    V2VNet net = RandomNet(c);
+    const torch::Tensor z = RandomZ(1);
+    const std::vector<SenderInput> s{{RandomZ(2), 0.02, Se2(30, 5, 0.2)}, {RandomZ(3), 0.07, Se2(-40, -8, 2.5)}};
+    const torch::Tensor with_grad = net->forward(z, s);
+    ASSERT_TRUE(with_grad.requires_grad());
+    torch::NoGradGuard ng;
+    const torch::Tensor fast = net->forward(z, s);
+    EXPECT_LT(MaxDiff(fast, with_grad.detach()), 1e-4) << (c.full_graph ? "full graph" : "star");
+    EXPECT_GT(MaxDiff(fast, z), 1e-3) << "it aggregated";
+  }
+}
+
 TEST(V2VNetTest, FusedModelRoundTripsWithItsConfig) {
   V2VNetConfig c;
   c.rounds = 3;
