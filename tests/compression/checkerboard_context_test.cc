@@ -17,6 +17,7 @@
 #include "compression/learned/hyperprior_net.h"
 #include "compression/learned/learned_codec.h"
 #include "core/crc32c.h"
+#include "tests/compression/blob_feature_map.h"
 
 namespace v2v::compression {
 namespace {
@@ -25,23 +26,8 @@ namespace fs = std::filesystem;
 
 constexpr size_t kOnePacket = 1398;
 
-// Blobs of activity on a zero background, as a backbone's z looks.
-FeatureMap BlobZ(uint64_t seed, int c = 64, int h = 64, int w = 48) {
-  FeatureMap m{c, h, w, std::vector<float>(static_cast<size_t>(c) * h * w, 0.0f)};
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<float> u(0.5f, 4.0f);
-  for (int b = 0; b < 40; ++b) {
-    const int y0 = static_cast<int>(rng() % h), x0 = static_cast<int>(rng() % w);
-    for (int ch = 0; ch < c; ++ch) {
-      if (rng() % 3 != 0) continue;
-      const float v = u(rng);
-      for (int dy = 0; dy < 4; ++dy)
-        for (int dx = 0; dx < 4; ++dx)
-          if (y0 + dy < h && x0 + dx < w) m.data[(static_cast<size_t>(ch) * h + y0 + dy) * w + x0 + dx] = v;
-    }
-  }
-  return m;
-}
+// 4-cell blobs of one value per channel: the spatial structure a context model predicts.
+FeatureMap BlobZ(uint64_t seed) { return BlobFeatureMap(seed, 64, 64, 48, BlobShape{4, 0.5f, 4.0f, true}); }
 
 std::string TempModel(const std::string& name) {
   return (fs::temp_directory_path() / ("v2v_ctx_" + name + "_" + std::to_string(getpid()) + ".pt")).string();

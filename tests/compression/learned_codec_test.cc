@@ -25,27 +25,14 @@
 #include "core/inference_precision.h"
 #include "perception/train/feature_maps.h"
 #include "sim/sim_config.h"
+#include "tests/compression/blob_feature_map.h"
 
 namespace v2v::compression {
 namespace {
 
 namespace fs = std::filesystem;
 
-FeatureMap SparseZ(uint64_t seed, int c = 64, int h = 100, int w = 40) {
-  FeatureMap m{c, h, w, std::vector<float>(static_cast<size_t>(c) * h * w, 0.0f)};
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<float> u(0.0f, 3.0f);
-  // Blobs of activity, like objects and road in the BEV.
-  for (int b = 0; b < 40; ++b) {
-    const int y0 = static_cast<int>(rng() % h), x0 = static_cast<int>(rng() % w);
-    for (int ch = 0; ch < c; ++ch)
-      if (rng() % 3 == 0)
-        for (int dy = 0; dy < 3; ++dy)
-          for (int dx = 0; dx < 3; ++dx)
-            if (y0 + dy < h && x0 + dx < w) m.data[(static_cast<size_t>(ch) * h + y0 + dy) * w + x0 + dx] = u(rng);
-  }
-  return m;
-}
+FeatureMap SparseZ(uint64_t seed, int c = 64, int h = 100, int w = 40) { return BlobFeatureMap(seed, c, h, w); }
 
 // A freshly initialised (untrained) codec, exported and loaded as a shipped one would be.
 const std::string& FreshModel() {
